@@ -1,0 +1,32 @@
+"""Section 4 of the paper: a 3-DOF arm traces a 0.76 m half circle in 1 s under law (8).
+
+    python examples/circle_track.py [--scenario FILE] [--no-viewer] [--out DIR]
+                                    [--env wall|paper-model|none] [--hold]
+
+Writes summary.json, trajectory.npz and the figures into --out
+(default runs/circle_track/). Exit status: 0 done, 1 diverged, 2 bad input.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import pinforce
+
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("--scenario", type=Path, default=Path(__file__).parent / "scenarios" / "paper.toml")
+pinforce.cli.add_run_arguments(parser, default_out="runs/circle_track")
+args = parser.parse_args()
+
+with pinforce.guard():  # bad input: one line on stderr and exit status 2, no traceback
+    # Scenario file -> robot (URDF in Pinocchio), trajectory, law (8), environment.
+    scenario = pinforce.load_scenario(args.scenario, environment=args.env)
+    setup = pinforce.build(scenario, allow_unstable=args.allow_unstable)
+    print(setup.condition.describe())
+
+    # The stepping loop; a diverging run or Ctrl-C still returns what it recorded.
+    result = pinforce.run_simulation(setup, reference=args.reference)
+    pinforce.write_outputs(result, setup, args.out)
+    print(pinforce.format_summary(result))
+    print(f"results in {args.out}")
+    sys.exit(pinforce.exit_status(result))

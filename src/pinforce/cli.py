@@ -1,0 +1,109 @@
+"""The command line: ``pinforce run SCENARIO.toml`` and the exit-status contract.
+
+Exit status: 0 success; 1 the simulation diverged (partial results written);
+2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
+Ctrl-C (results so far written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+from pinforce.errors import PinforceError
+from pinforce.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+
+EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+class Exit(SystemExit):
+    """Raised inside :func:`guard` to stop with a status and a one-line message."""
+
+
+def fail(message: str, status: int) -> None:
+    """Print ``pinforce: <message>`` as one line on stderr and exit with ``status``."""
+    print("pinforce: " + " ".join(message.split()), file=sys.stderr)
+    raise Exit(status)
+
+
+@contextmanager
+def guard() -> Iterator[None]:
+    """Turn pinforce errors and Ctrl-C into one-line messages and exit codes, never tracebacks.
+
+    Set PINFORCE_DEBUG=1 to see the traceback of an internal error.
+    """
+    try:
+        yield
+    except PinforceError as exc:
+        fail(f"error: {exc}", EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        fail("interrupted (Ctrl-C); results computed so far were written", EXIT_INTERRUPTED)
+    except Exception as exc:
+        if os.environ.get("PINFORCE_DEBUG"):
+            raise
+        fail(f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)", EXIT_INTERNAL)
+
+
+def exit_status(result: Result) -> int:
+    """The exit status a finished run earns; prints why on stderr if it is not 0."""
+    if result.status == DIVERGED:
+        print(f"pinforce: {result.message}; results up to then were written", file=sys.stderr)
+        return EXIT_DIVERGED
+    if result.status == INTERRUPTED:
+        print(f"pinforce: {result.message} (Ctrl-C); results up to then were written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    assert result.status == COMPLETED
+    return EXIT_OK
+
+
+def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) -> None:
+    """The flags of the run contract: --no-viewer, --out, --env, --hold, and a few more."""
+    from pinforce.scenario import ENVIRONMENTS
+
+    parser.add_argument("--no-viewer", action="store_true", help="do not start the Meshcat viewer")
+    parser.add_argument("--out", type=Path, default=default_out,
+                        help="output folder (default: %(default)s)" if default_out else
+                        "output folder (default: runs/<scenario name>)")
+    parser.add_argument("--env", choices=ENVIRONMENTS, help="override the scenario's environment")
+    parser.add_argument("--hold", action="store_true", help="keep the viewer serving until Ctrl-C")
+    parser.add_argument("--allow-unstable", action="store_true",
+                        help="run even if the gains break condition (10)")
+    parser.add_argument("--reference", action="store_true",
+                        help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """``pinforce run``: load, build, simulate, write, view."""
+    from pinforce.runner import format_summary, run_simulation, write_outputs
+    from pinforce.scenario import build, load_scenario
+
+    scenario = load_scenario(args.scenario, environment=args.env)
+    setup = build(scenario, allow_unstable=args.allow_unstable)
+    print(setup.condition.describe())
+    result = run_simulation(setup, reference=args.reference)
+    out = write_outputs(result, setup, args.out or Path("runs") / scenario.name)
+    print(format_summary(result))
+    print(f"results in {out}")
+    return exit_status(result)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="pinforce", description="Robust position/force tracking on URDF arms.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    run_parser = commands.add_parser("run", help="run a scenario file")
+    run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
+    add_run_arguments(run_parser, default_out=None)
+    args = parser.parse_args(argv)
+    try:
+        with guard():
+            return run(args)
+    except Exit as exc:
+        return int(exc.code or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,43 @@
+"""The paper's robust tracking law (8)-(9)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pinforce.controllers.base import ControlOutput, Controller
+from pinforce.errors import InvalidGain
+from pinforce.gains import RobustGains
+from pinforce.robot import KinematicState
+from pinforce.trajectory import Reference
+
+
+class RobustTrackingController(Controller):
+    """Law (8) with sliding variable (9).
+
+    With e = Xd − X and ė = Ẋd − Ẋ:
+
+        σ = C (ė + Λ e)                                         (9)
+        U = Jᵀ [Kp e + Kv ė] + Jᵀ ė K σ sign(σ) + G             (8)
+
+    σ is a scalar, so σ sign(σ) = |σ| and the robust term is the nonlinear
+    task-space damping K |σ| Jᵀ ė: continuous in the state, no chattering.
+    The law uses neither Ke nor ΔKe: the environment's stiffness is unknown to it.
+    """
+
+    def __init__(self, gains: RobustGains) -> None:
+        self.gains = gains
+
+    def check_dimension(self, p: int) -> None:
+        """Raise :class:`InvalidGain` if the gains are not for a task space of dimension p."""
+        if self.gains.p != p:
+            raise InvalidGain(f"gains are {self.gains.p}x{self.gains.p} but the task space has p = {p} axes")
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        g = self.gains
+        e = ref.Xd - state.X
+        e_dot = ref.Xd_dot - state.Xdot
+        sigma = float(g.C @ (e_dot + g.Lambda @ e))
+        JT = state.J.T
+        U_pd = JT @ (g.Kp @ e + g.Kv @ e_dot)
+        U_robust = JT @ (g.K * abs(sigma) * e_dot)
+        return ControlOutput(U_pd + U_robust + state.G, U_pd, U_robust, state.G, sigma)

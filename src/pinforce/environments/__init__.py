@@ -1,0 +1,7 @@
+"""Environments behind one interface (:class:`Environment`)."""
+
+from pinforce.environments.base import Environment, FreeSpace
+from pinforce.environments.circular_wall import CircularWall
+from pinforce.environments.paper_model import PaperForceModel
+
+__all__ = ["CircularWall", "Environment", "FreeSpace", "PaperForceModel"]

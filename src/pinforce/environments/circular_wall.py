@@ -1,0 +1,62 @@
+"""A unilateral spring-damper wall shaped as a circle in the task plane."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pinforce.environments.base import Environment
+from pinforce.errors import PinforceError
+from pinforce.trajectory import Reference
+
+
+class CircularWall(Environment):
+    """Solid outside a circle of centre c and radius R; the arm works inside and pushes out.
+
+    With r = |X − c|, the outward normal n = (X − c)/r, penetration δ = r − R
+    and its rate δ̇ = nᵀẊ:
+
+        F = n max(0, kₙ δ + b δ̇)   if δ > 0,    F = 0 otherwise,
+
+    where kₙ = nᵀ(Ke + ΔKe)n is the normal stiffness [N/m] and b the normal
+    damping [N·s/m]. The wall pushes, never pulls, and has no friction.
+
+    Args:
+        center: c (2,) [m]. radius: R [m] > 0. damping: b [N·s/m] ≥ 0.
+    """
+
+    def __init__(
+        self, center: object, radius: float, Ke: object, delta_Ke: object, damping: float = 0.0
+    ) -> None:
+        super().__init__(Ke, delta_Ke, 2)
+        self.center = np.asarray(center, dtype=float)
+        if self.center.shape != (2,):
+            raise PinforceError(f"wall centre must have 2 coordinates, got shape {self.center.shape}")
+        if not radius > 0.0:
+            raise PinforceError(f"wall radius must be positive, got {radius}")
+        if not damping >= 0.0:
+            raise PinforceError(f"wall damping must be >= 0, got {damping}")
+        self.radius = float(radius)
+        self.damping = float(damping)
+        self._zero = np.zeros(2)
+
+    def penetration(self, X: np.ndarray) -> float:
+        """δ = |X − c| − R [m]; positive inside the wall."""
+        return math.hypot(X[0] - self.center[0], X[1] - self.center[1]) - self.radius
+
+    def normal_stiffness(self, X: np.ndarray) -> float:
+        """kₙ = nᵀ(Ke + ΔKe)n at X [N/m]."""
+        d = X - self.center
+        n = d / math.hypot(d[0], d[1])
+        return float(n @ self.stiffness @ n)
+
+    def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
+        d = X - self.center
+        r = math.hypot(d[0], d[1])
+        depth = r - self.radius
+        if depth <= 0.0:
+            return self._zero
+        n = d / r
+        magnitude = (n @ self.stiffness @ n) * depth + self.damping * (n @ Xdot)
+        return n * magnitude if magnitude > 0.0 else self._zero

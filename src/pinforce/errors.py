@@ -1,0 +1,40 @@
+"""Exceptions of pinforce: one base class, one subclass per kind of bad input.
+
+Every message is one line that says what is wrong and how to fix it; the command
+line prints it as is and exits with status 2.
+"""
+
+from __future__ import annotations
+
+
+class PinforceError(Exception):
+    """Base class of every error pinforce raises on purpose."""
+
+
+class URDFError(PinforceError):
+    """A URDF file is missing, unreadable or malformed."""
+
+
+class FrameNotFound(PinforceError):
+    """A frame name does not exist in the robot model."""
+
+    def __init__(self, name: str, frames: list[str]) -> None:
+        super().__init__(f"frame '{name}' not found; the model's frames are: {', '.join(frames)}")
+        self.name = name
+        self.frames = frames
+
+
+class InvalidGain(PinforceError):
+    """A gain has the wrong shape, or is not positive (semi)definite where it must be."""
+
+
+class UnstableGains(PinforceError):
+    """The gains break condition (10) and instability was not explicitly allowed."""
+
+
+class ScenarioError(PinforceError):
+    """A scenario file is missing, not valid TOML, or has an unknown or ill-typed key."""
+
+
+class UnreachableTarget(PinforceError):
+    """Inverse kinematics found no configuration that reaches a task-space target."""

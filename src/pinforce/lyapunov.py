@@ -1,0 +1,32 @@
+"""The Lyapunov function (17) of the paper and its derivative (24)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pinforce.environments.base import Environment
+from pinforce.gains import RobustGains
+
+
+class Lyapunov:
+    """V (17) and V̇ (24) for law (8) under force model (7).
+
+        V = ½ q̇ᵀ M q̇ + ½ Yᵀ K1 Y,    Y = X − Xd,   K1 = Kp − Ke − ΔKe      (17)
+        V̇ = −Ẏᵀ Kv Ẏ − K |σ| ẎᵀẎ                                        (24)
+
+    (24) holds exactly for a fixed target (Ẋd = 0) under model (7); in tracking,
+    or against a wall, V is still recorded but is no Lyapunov function.
+    """
+
+    def __init__(self, gains: RobustGains, environment: Environment) -> None:
+        self.K1 = gains.Kp - environment.Ke - environment.delta_Ke
+        self.Kv = gains.Kv
+        self.K = gains.K
+
+    def value(self, kinetic_energy: float, Y: np.ndarray) -> float:
+        """V (17) [J] from T = ½ q̇ᵀ M q̇ [J] and Y (p,) [m]."""
+        return kinetic_energy + 0.5 * float(Y @ self.K1 @ Y)
+
+    def rate(self, Y_dot: np.ndarray, sigma: float) -> float:
+        """V̇ (24) [W] from Ẏ = Ẋ − Ẋd (p,) [m/s] and σ (9)."""
+        return -float(Y_dot @ self.Kv @ Y_dot) - self.K * abs(sigma) * float(Y_dot @ Y_dot)

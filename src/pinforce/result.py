@@ -1,0 +1,130 @@
+"""The recorded result of a run, its summary figures and its files."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
+
+ARRAYS = ("t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "U_pd", "U_robust", "F", "sigma", "V")
+
+
+@dataclass
+class Result:
+    """Samples of a run, time along the first axis; sample k is the state at t[k]
+    and what the controller and environment computed from it.
+
+    Shapes: t (N,) [s]; q, v (N, n) [rad], [rad/s]; X, Xdot, Xd, Xd_dot (N, p) [m], [m/s];
+    U, U_pd, U_robust (N, n) [N·m]; F (N, p) [N]; sigma (N,); V (N,) [J] (17).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    X: np.ndarray
+    Xdot: np.ndarray
+    Xd: np.ndarray
+    Xd_dot: np.ndarray
+    U: np.ndarray
+    U_pd: np.ndarray
+    U_robust: np.ndarray
+    F: np.ndarray
+    sigma: np.ndarray
+    V: np.ndarray
+    dt: float
+    integrator: str
+    status: str = COMPLETED
+    message: str = ""
+    wall_time_s: float = 0.0
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def steps(self) -> int:
+        """Integration steps taken (samples − 1)."""
+        return max(len(self.t) - 1, 0)
+
+    @property
+    def error(self) -> np.ndarray:
+        """Euclidean tracking error |Xd − X| per sample, shape (N,) [m]."""
+        return np.linalg.norm(self.Xd - self.X, axis=1)
+
+    @property
+    def force_magnitude(self) -> np.ndarray:
+        """|F| per sample, shape (N,) [N]."""
+        return np.linalg.norm(self.F, axis=1)
+
+    def summary(self) -> dict[str, Any]:
+        """The figures of the summary.json contract (plus status and metadata)."""
+        err, force = self.error, self.force_magnitude
+        duration = float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
+        out: dict[str, Any] = dict(self.metadata)
+        out.update(
+            status=self.status,
+            message=self.message,
+            integrator=self.integrator,
+            duration_s=duration,
+            steps=self.steps,
+            dt_s=self.dt,
+            rms_error_m=_rms(err),
+            max_error_m=_max(err),
+            final_error_m=float(err[-1]) if len(err) else float("nan"),
+            max_abs_torque_nm=_max(np.abs(self.U)),
+            max_abs_torque_per_joint_nm=np.abs(self.U).max(axis=0).tolist() if len(self.U) else [],
+            max_force_n=_max(force),
+            rms_force_n=_rms(force),
+            final_force_n=float(force[-1]) if len(force) else float("nan"),
+            wall_time_s=self.wall_time_s,
+            real_time_factor=duration / self.wall_time_s if self.wall_time_s > 0 else float("inf"),
+        )
+        return out
+
+    def save(self, out_dir: Path) -> None:
+        """Write ``trajectory.npz`` and ``summary.json`` into out_dir (created if needed)."""
+        out_dir.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(out_dir / "trajectory.npz", **{name: getattr(self, name) for name in ARRAYS})
+        (out_dir / "summary.json").write_text(json.dumps(_jsonable(self.summary()), indent=2) + "\n")
+
+    @classmethod
+    def load(cls, out_dir: Path) -> Result:
+        """Read back what :meth:`save` wrote."""
+        with np.load(out_dir / "trajectory.npz") as npz:
+            arrays = {name: npz[name] for name in ARRAYS}
+        summary = json.loads((out_dir / "summary.json").read_text())
+        return cls(
+            **arrays,
+            dt=summary["dt_s"],
+            integrator=summary["integrator"],
+            status=summary["status"],
+            message=summary["message"],
+            wall_time_s=summary["wall_time_s"],
+            metadata={k: summary[k] for k in ("scenario", "robot", "environment") if k in summary},
+        )
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(x**2))) if len(x) else float("nan")
+
+
+def _max(x: np.ndarray) -> float:
+    return float(np.max(x)) if x.size else float("nan")
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        return float(value) if np.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value

@@ -1,0 +1,163 @@
+"""Robot model: a thin wrapper over a Pinocchio model and data.
+
+The wrapper loads a URDF, picks an end-effector frame and the task axes, and
+answers the questions of model (1) and kinematics (2)-(3) from one kinematics
+pass per evaluation (:meth:`Robot.update`):
+
+    X = h(q)          (2)   task position,  shape (p,)   [m]
+    Ẋ = J(q) q̇        (3)   task velocity,  shape (p,)   [m/s]
+    J                       task Jacobian,  shape (p, n) [m/rad]
+    G(q)                    gravity torque, shape (n,)   [N·m]
+
+and forward dynamics of (1), q̈ = M⁻¹ (U − Jᵀ F − H − G), by Pinocchio's ABA.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.errors import FrameNotFound, PinforceError, URDFError
+
+AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+
+
+@dataclass(frozen=True)
+class KinematicState:
+    """What one kinematics pass yields at (q, q̇); arrays belong to the caller after return."""
+
+    q: np.ndarray  # (n,) [rad]
+    v: np.ndarray  # (n,) [rad/s]
+    X: np.ndarray  # (p,) [m]
+    Xdot: np.ndarray  # (p,) [m/s]
+    J: np.ndarray  # (p, n) [m/rad]
+    G: np.ndarray  # (n,) [N·m]
+
+
+def check_urdf(path: Path) -> None:
+    """Raise :class:`URDFError` naming the file and the problem if it cannot be a robot."""
+    import yourdfpy
+
+    if not path.is_file():
+        raise URDFError(f"URDF file not found: {path}; give the path of an existing .urdf file")
+    try:
+        urdf = yourdfpy.URDF.load(
+            str(path), build_scene_graph=False, build_collision_scene_graph=False, load_meshes=False
+        )
+    except Exception as exc:  # yourdfpy raises lxml, KeyError, ValueError... for bad files
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise URDFError(f"malformed URDF {path}: {reason}") from exc
+    if urdf.robot is None or not urdf.robot.links:
+        raise URDFError(f"malformed URDF {path}: it declares no <link>")
+    movable = [j.name for j in urdf.robot.joints if j.type != "fixed"]
+    if not movable:
+        raise URDFError(f"URDF {path} has no movable joint; a robot arm needs at least one")
+    for link in urdf.robot.links:
+        inertial = link.inertial
+        if inertial is not None and inertial.mass is not None and inertial.mass < 0:
+            raise URDFError(f"malformed URDF {path}: link '{link.name}' has a negative mass")
+
+
+class Robot:
+    """A URDF arm in Pinocchio with an end-effector frame and task axes.
+
+    Args:
+        model: Pinocchio model (kept, never modified).
+        end_effector: name of the frame whose position is the task X.
+        task_axes: world axes spanned by the task space, e.g. ``"xz"`` for a
+            planar arm in the x-z plane (p = 2) or ``"xyz"`` (p = 3).
+        name: a label for summaries.
+    """
+
+    def __init__(
+        self, model: pin.Model, end_effector: str, task_axes: str = "xyz", name: str = ""
+    ) -> None:
+        if not model.existFrame(end_effector):
+            raise FrameNotFound(end_effector, [f.name for f in model.frames])
+        if not task_axes or any(a not in AXIS_INDEX for a in task_axes) or len(set(task_axes)) != len(task_axes):
+            raise PinforceError(
+                f"task axes '{task_axes}' are not valid; use distinct letters among x, y, z, e.g. 'xz'"
+            )
+        self.model = model
+        self.data = model.createData()
+        self.name = name or model.name
+        self.end_effector = end_effector
+        self.frame_id = model.getFrameId(end_effector)
+        self.task_axes = task_axes
+        self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
+        self._J6 = np.zeros((6, model.nv))
+
+    @classmethod
+    def from_urdf(cls, path: str | Path, end_effector: str, task_axes: str = "xyz") -> Robot:
+        """Load a URDF file, checking it first so a bad file gets a clear error."""
+        path = Path(path)
+        check_urdf(path)
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except Exception as exc:
+            raise URDFError(f"Pinocchio cannot load URDF {path}: {exc}") from exc
+        return cls(model, end_effector, task_axes, name=model.name)
+
+    @property
+    def n(self) -> int:
+        """Number of joint velocities n."""
+        return int(self.model.nv)
+
+    @property
+    def p(self) -> int:
+        """Task-space dimension p."""
+        return len(self.axes)
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Joint effort limits from the URDF, shape (n,) [N·m]."""
+        return np.array(self.model.effortLimit, dtype=float)
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
+        """One kinematics pass at (q, q̇): X (2), Ẋ = J q̇ (3), J and G."""
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        oMf = pin.updateFramePlacement(model, data, self.frame_id)
+        J = pin.getFrameJacobian(model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[self.axes]
+        X = oMf.translation[self.axes]
+        G = pin.computeGeneralizedGravity(model, data, q)
+        return KinematicState(q=q, v=v, X=X, Xdot=J @ v, J=J, G=G.copy())
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²]."""
+        return pin.aba(self.model, self.data, q, v, tau).copy()
+
+    def position(self, q: np.ndarray) -> np.ndarray:
+        """Task position X = h(q) (2), shape (p,) [m]."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id).translation[self.axes].copy()
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Task Jacobian J(q), shape (p, n) [m/rad]."""
+        return pin.computeFrameJacobian(
+            self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
+        )[self.axes].copy()
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Joint-space inertia M(q) by CRBA, symmetric, shape (n, n) [kg·m²]."""
+        M = pin.crba(self.model, self.data, q)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def nonlinear_effects(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """H(q, q̇) + G(q) of model (1) by RNEA with q̈ = 0, shape (n,) [N·m]."""
+        return pin.nonLinearEffects(self.model, self.data, q, v).copy()
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """G(q), shape (n,) [N·m]."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """T = ½ q̇ᵀ M q̇ [J]."""
+        return float(pin.computeKineticEnergy(self.model, self.data, q, v))
+
+    def potential_energy(self, q: np.ndarray) -> float:
+        """Gravitational potential energy [J], zero at the world origin height."""
+        return float(pin.computePotentialEnergy(self.model, self.data, q))

@@ -1,0 +1,75 @@
+"""A run from a built scenario: simulate, then write the contract files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from pinforce.plots import plot_error_force, plot_path, plot_torques
+from pinforce.result import Result
+from pinforce.scenario import Setup
+from pinforce.simulation import simulate, simulate_adaptive
+
+FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png")
+
+
+def describe(setup: Setup) -> dict[str, Any]:
+    """What the summary says of the set-up: scenario, robot, environment, condition (10), start."""
+    s, robot, env, cond = setup.scenario, setup.robot, setup.environment, setup.condition
+    return {
+        "scenario": s.name,
+        "scenario_file": s.path.name,
+        "robot": robot.name,
+        "end_effector": robot.end_effector,
+        "task_axes": robot.task_axes,
+        "environment": s.environment.type,
+        "Ke": env.Ke.tolist(),
+        "delta_Ke": env.delta_Ke.tolist(),
+        "K1": setup.lyapunov.K1.tolist(),
+        "condition_10": {"holds": cond.holds, "margin": cond.margin, "eigenvalues": cond.eigenvalues.tolist()},
+        "q0_rad": setup.q0.tolist(),
+        "effort_limit_nm": robot.effort_limit.tolist(),
+    }
+
+
+def run_simulation(setup: Setup, reference: bool = False) -> Result:
+    """Simulate the scenario (fixed step, or the adaptive reference if asked); never raises on divergence."""
+    sim = setup.scenario.simulation
+    common: dict[str, Any] = dict(
+        duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
+    )
+    if reference:
+        result = simulate_adaptive(setup.loop, setup.q0, **common)
+    else:
+        result = simulate(
+            setup.loop, setup.q0, integrator=sim.integrator,
+            control_period=sim.control_period or None, **common,
+        )
+    result.metadata = describe(setup)
+    return result
+
+
+def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
+    """Write summary.json, trajectory.npz and the figures into out_dir; returns it."""
+    out = Path(out_dir)
+    result.save(out)
+    if len(result.t) >= 2:
+        model = setup.robot.model
+        joint_names = [model.names[i] for i in range(1, model.njoints)]
+        plot_path(result, setup.robot.task_axes, setup.environment, out / FIGURES[0])
+        plot_torques(result, joint_names, out / FIGURES[1])
+        plot_error_force(result, out / FIGURES[2])
+    return out
+
+
+def format_summary(result: Result) -> str:
+    """A few lines for the terminal."""
+    s = result.summary()
+    return (
+        f"{s['scenario']} on {s['robot']} against {s['environment']}: {s['status']} "
+        f"({s['steps']} steps of {s['dt_s']:g} s, {s['wall_time_s']:.2f} s wall, "
+        f"{s['real_time_factor']:.1f}x real time)\n"
+        f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
+        f"final {1e3 * s['final_error_m']:.2f} mm; max |U| {s['max_abs_torque_nm']:.2f} N·m; "
+        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N"
+    )
