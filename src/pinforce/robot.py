@@ -14,6 +14,7 @@ and forward dynamics of (1), q̈ = M⁻¹ (U − Jᵀ F − H − G), by Pinocch
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,27 +39,45 @@ class KinematicState:
 
 
 def check_urdf(path: Path) -> None:
-    """Raise :class:`URDFError` naming the file and the problem if it cannot be a robot."""
+    """Raise :class:`URDFError` naming the file and the problem if it cannot describe an arm.
+
+    Checks, before Pinocchio sees the file: well-formed XML with a <robot> root,
+    values yourdfpy can parse, valid joint types, joints that name existing
+    links, one root link, and at least one movable joint.
+    """
+    import xml.etree.ElementTree as ET
+
     import yourdfpy
 
     if not path.is_file():
         raise URDFError(f"URDF file not found: {path}; give the path of an existing .urdf file")
     try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise URDFError(f"malformed URDF {path}: not well-formed XML ({exc})") from None
+    if root.tag != "robot":
+        raise URDFError(f"malformed URDF {path}: the root element is <{root.tag}>, not <robot>")
+    logging.getLogger("yourdfpy").setLevel(logging.CRITICAL)
+    try:
         urdf = yourdfpy.URDF.load(
             str(path), build_scene_graph=False, build_collision_scene_graph=False, load_meshes=False
         )
-    except Exception as exc:  # yourdfpy raises lxml, KeyError, ValueError... for bad files
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise URDFError(f"malformed URDF {path}: {reason}") from exc
-    if urdf.robot is None or not urdf.robot.links:
+    except Exception as exc:  # yourdfpy raises ValueError, KeyError, ... on bad values
+        raise URDFError(f"malformed URDF {path}: {type(exc).__name__}: {exc}") from None
+    if not urdf.validate():
+        raise URDFError(f"malformed URDF {path}: {urdf._errors[0]}")
+    links = {link.name for link in urdf.robot.links}
+    if not links:
         raise URDFError(f"malformed URDF {path}: it declares no <link>")
-    movable = [j.name for j in urdf.robot.joints if j.type != "fixed"]
-    if not movable:
+    for joint in urdf.robot.joints:
+        for role, name in (("parent", joint.parent), ("child", joint.child)):
+            if name not in links:
+                raise URDFError(f"malformed URDF {path}: joint '{joint.name}' names {role} link '{name}', which does not exist")
+    roots = links - {joint.child for joint in urdf.robot.joints}
+    if len(roots) != 1:
+        raise URDFError(f"malformed URDF {path}: the links must form one tree, found roots {sorted(roots)}")
+    if not any(joint.type != "fixed" for joint in urdf.robot.joints):
         raise URDFError(f"URDF {path} has no movable joint; a robot arm needs at least one")
-    for link in urdf.robot.links:
-        inertial = link.inertial
-        if inertial is not None and inertial.mass is not None and inertial.mass < 0:
-            raise URDFError(f"malformed URDF {path}: link '{link.name}' has a negative mass")
 
 
 class Robot:
