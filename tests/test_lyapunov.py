@@ -40,8 +40,10 @@ def test_v_rate_matches_equation_24(robot) -> None:
     gap = np.abs(numerical - predicted) / scale
     # The central difference errs by dt^2/6 d3V/dt3, largest in the first steps after rest.
     settled = res.t[1:-1] > 0.02
-    print(f"dV/dt against (24): largest gap {gap[settled].max():.2e} after 20 ms, {gap.max():.2e} overall, "
-          f"of max |dV/dt| = {scale:.3f} W")
+    print(
+        f"dV/dt against (24): largest gap {gap[settled].max():.2e} after 20 ms, {gap.max():.2e} overall, "
+        f"of max |dV/dt| = {scale:.3f} W"
+    )
     assert gap[settled].max() < 5e-5
     assert gap.max() < 1e-3
     # Integrated form: V(t) − V(0) = ∫ (24) dt, free of the difference quotient's error.
@@ -55,8 +57,10 @@ def test_gains_breaking_condition_10_let_the_error_grow(robot) -> None:
     # Kp = 60 N/m < Ke + ΔKe = (120, 150) N/m: K1 = Kp − Ke − ΔKe = diag(−60, −90) < 0.
     res, _ = _regulate(robot, [60, 60], duration=3.0, dt=5e-4)
     stable, _ = _regulate(robot, [300, 500], duration=3.0, dt=5e-4)
-    print(f"error after 3 s: {res.error[-1]:.4f} m with (10) broken, {stable.error[-1]:.4f} m with it holding "
-          f"(start {res.error[0]:.4f} m)")
+    print(
+        f"error after 3 s: {res.error[-1]:.4f} m with (10) broken, {stable.error[-1]:.4f} m with it holding "
+        f"(start {res.error[0]:.4f} m)"
+    )
     assert res.error[-1] > 1.5 * res.error[0]
     half = len(res.t) // 2
     assert np.all(np.diff(res.error[half:]) > 0)

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.conftest import PLANAR3, random_configurations
 
 import pinforce
-from tests.conftest import PLANAR3, random_configurations
 
 G0 = 9.81
 
@@ -46,7 +46,9 @@ def _planar3_parameters(urdf: Path) -> dict[str, np.ndarray]:
     root = ET.parse(urdf).getroot()
     joints = {j.get("name"): j for j in root.iter("joint")}
     links = {link.get("name"): link for link in root.iter("link")}
-    lengths = [float(joints[name].find("origin").get("xyz").split()[0]) for name in ("elbow", "wrist", "tip_joint")]
+    lengths = [
+        float(joints[name].find("origin").get("xyz").split()[0]) for name in ("elbow", "wrist", "tip_joint")
+    ]
     masses, coms, inertias = [], [], []
     for name in ("link1", "link2", "link3"):
         inertial = links[name].find("inertial")
@@ -71,10 +73,20 @@ def _lagrangian_model(P: dict[str, np.ndarray], q: np.ndarray, v: np.ndarray):
     c2, c3, c23 = np.cos(q[1]), np.cos(q[2]), np.cos(q[1] + q[2])
     s2, s3, s23 = np.sin(q[1]), np.sin(q[2]), np.sin(q[1] + q[2])
     M = np.zeros((3, 3))
-    M[0, 0] = (I1 + I2 + I3 + m1 * r1**2 + m2 * (a1**2 + r2**2 + 2 * a1 * r2 * c2)
-               + m3 * (a1**2 + a2**2 + r3**2 + 2 * a1 * a2 * c2 + 2 * a1 * r3 * c23 + 2 * a2 * r3 * c3))
-    M[0, 1] = (I2 + I3 + m2 * (r2**2 + a1 * r2 * c2)
-               + m3 * (a2**2 + r3**2 + a1 * a2 * c2 + a1 * r3 * c23 + 2 * a2 * r3 * c3))
+    M[0, 0] = (
+        I1
+        + I2
+        + I3
+        + m1 * r1**2
+        + m2 * (a1**2 + r2**2 + 2 * a1 * r2 * c2)
+        + m3 * (a1**2 + a2**2 + r3**2 + 2 * a1 * a2 * c2 + 2 * a1 * r3 * c23 + 2 * a2 * r3 * c3)
+    )
+    M[0, 1] = (
+        I2
+        + I3
+        + m2 * (r2**2 + a1 * r2 * c2)
+        + m3 * (a2**2 + r3**2 + a1 * a2 * c2 + a1 * r3 * c23 + 2 * a2 * r3 * c3)
+    )
     M[0, 2] = I3 + m3 * (r3**2 + a1 * r3 * c23 + a2 * r3 * c3)
     M[1, 1] = I2 + I3 + m2 * r2**2 + m3 * (a2**2 + r3**2 + 2 * a2 * r3 * c3)
     M[1, 2] = I3 + m3 * (r3**2 + a2 * r3 * c3)
@@ -119,7 +131,9 @@ def test_dynamics_match_closed_form_lagrangian(robot: pinforce.Robot) -> None:
         M_ref, H_ref, G_ref = _lagrangian_model(P, q, v)
         np.testing.assert_allclose(robot.mass_matrix(q), M_ref, rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(robot.gravity(q), G_ref, rtol=1e-10, atol=1e-12)
-        np.testing.assert_allclose(robot.nonlinear_effects(q, v) - robot.gravity(q), H_ref, rtol=1e-9, atol=1e-11)
+        np.testing.assert_allclose(
+            robot.nonlinear_effects(q, v) - robot.gravity(q), H_ref, rtol=1e-9, atol=1e-11
+        )
         # ABA solves model (1): M q̈ + H + G = tau.
         tau = rng.normal(scale=5.0, size=3)
         a = robot.forward_dynamics(q, v, tau)
@@ -130,7 +144,7 @@ def test_planar3_parameters_are_the_readme_ones() -> None:
     P = _planar3_parameters(PLANAR3)
     np.testing.assert_allclose(P["a"], [0.40, 0.35, 0.25])
     # Solid aluminium bars: m = ρ L w², I = m (L² + w²) / 12 about the joint axis through the COM.
-    for L, w, m, I in zip(P["a"], [0.04, 0.035, 0.03], P["m"], P["I"]):
+    for L, w, m, I in zip(P["a"], [0.04, 0.035, 0.03], P["m"], P["I"], strict=True):
         assert m == pytest.approx(2700 * L * w * w, rel=1e-6)
         assert I == pytest.approx(m * (L * L + w * w) / 12, rel=1e-6)
 
@@ -174,12 +188,22 @@ _LIMIT = "<axis xyz='0 0 1'/><limit effort='1' velocity='1' lower='0' upper='1'/
 @pytest.mark.parametrize(
     "body, reason",
     [
-        ("<link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
-         + _LIMIT + "</joint>", "child link 'b'"),
-        ("<link name='a'/><link name='b'/><joint name='j' type='weird'><parent link='a'/>"
-         "<child link='b'/></joint>", "type"),
-        ("<link name='a'><inertial><mass value='abc'/></inertial></link><link name='b'/>"
-         "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>" + _LIMIT + "</joint>", "abc"),
+        (
+            "<link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
+            + _LIMIT
+            + "</joint>",
+            "child link 'b'",
+        ),
+        (
+            "<link name='a'/><link name='b'/><joint name='j' type='weird'><parent link='a'/>"
+            "<child link='b'/></joint>",
+            "type",
+        ),
+        (
+            "<link name='a'><inertial><mass value='abc'/></inertial></link><link name='b'/>"
+            "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>" + _LIMIT + "</joint>",
+            "abc",
+        ),
     ],
 )
 def test_structurally_broken_urdf_is_caught_before_pinocchio(

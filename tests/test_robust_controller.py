@@ -50,7 +50,9 @@ def test_robust_term_is_continuous_across_sigma_zero(robot, paper_gains) -> None
     shift = -sigma0 * paper_gains.C / (paper_gains.C @ paper_gains.C)
     for delta in (1e-3, 1e-6):
         outs = [
-            ctrl.compute(s, Reference(base.Xd, base.Xd_dot + shift + sign * delta * paper_gains.C, base.Xd_ddot))
+            ctrl.compute(
+                s, Reference(base.Xd, base.Xd_dot + shift + sign * delta * paper_gains.C, base.Xd_ddot)
+            )
             for sign in (-1, 1)
         ]
         assert outs[0].sigma < 0 < outs[1].sigma

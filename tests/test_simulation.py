@@ -36,7 +36,9 @@ class InterruptAt(pinforce.RobustTrackingController):
 
 def _paper_loop(robot, gains, environment=None, trajectory=None) -> pinforce.ClosedLoop:
     env = environment or pinforce.PaperForceModel([100, 100], [20, 50], 2)
-    return pinforce.ClosedLoop(robot, pinforce.RobustTrackingController(gains), env, trajectory or pinforce.CircleArc())
+    return pinforce.ClosedLoop(
+        robot, pinforce.RobustTrackingController(gains), env, trajectory or pinforce.CircleArc()
+    )
 
 
 Q0 = np.array([0.8284, -1.1076, -0.6312])  # near the paper's start posture
@@ -46,7 +48,9 @@ def test_passive_arm_conserves_energy(robot) -> None:
     loop = pinforce.ClosedLoop(robot, ZeroTorque(3), pinforce.FreeSpace(2), pinforce.FixedPoint([0.0, 0.0]))
     q0, v0 = np.array([1.0, 0.3, -0.2]), np.array([0.5, -1.0, 2.0])
     res = pinforce.simulate(loop, q0, v0, duration=1.0, dt=1e-4)
-    energy = np.array([robot.kinetic_energy(q, v) + robot.potential_energy(q) for q, v in zip(res.q, res.v)])
+    energy = np.array(
+        [robot.kinetic_energy(q, v) + robot.potential_energy(q) for q, v in zip(res.q, res.v, strict=True)]
+    )
     drift = np.abs(energy - energy[0]).max() / abs(energy[0])
     print(f"passive arm, RK4 dt=1e-4 s, 1 s: relative energy drift {drift:.2e} (E0 = {energy[0]:.4f} J)")
     assert drift < 1e-6
@@ -59,7 +63,9 @@ def _difference(a: pinforce.Result, b: pinforce.Result) -> float:
 
 
 @pytest.mark.parametrize("integrator, order", [("rk4", 4), ("euler", 1)])
-def test_halving_the_step_shrinks_the_change_by_the_order(robot, paper_gains, integrator: str, order: int) -> None:
+def test_halving_the_step_shrinks_the_change_by_the_order(
+    robot, paper_gains, integrator: str, order: int
+) -> None:
     loop = _paper_loop(robot, paper_gains)
     dts = [2.5e-4, 1.25e-4, 6.25e-5]
     runs = [pinforce.simulate(loop, Q0, duration=0.3, dt=dt, integrator=integrator) for dt in dts]
@@ -117,5 +123,6 @@ def test_ctrl_c_keeps_what_was_recorded(robot, paper_gains) -> None:
 
 def test_dimension_mismatch_is_refused(robot, paper_gains) -> None:
     with pytest.raises(pinforce.PinforceError, match="3-dimensional"):
-        pinforce.ClosedLoop(robot, pinforce.RobustTrackingController(paper_gains), pinforce.FreeSpace(3),
-                            pinforce.CircleArc())
+        pinforce.ClosedLoop(
+            robot, pinforce.RobustTrackingController(paper_gains), pinforce.FreeSpace(3), pinforce.CircleArc()
+        )

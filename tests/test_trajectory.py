@@ -33,7 +33,9 @@ def test_circle_derivatives_match_finite_differences() -> None:
     h = 1e-6
     for t in np.linspace(0.01, 0.79, 17):
         ref = circle.sample(t)
-        np.testing.assert_allclose(ref.Xd_dot, (circle.sample(t + h).Xd - circle.sample(t - h).Xd) / (2 * h), atol=1e-7)
+        np.testing.assert_allclose(
+            ref.Xd_dot, (circle.sample(t + h).Xd - circle.sample(t - h).Xd) / (2 * h), atol=1e-7
+        )
         np.testing.assert_allclose(
             ref.Xd_ddot, (circle.sample(t + h).Xd_dot - circle.sample(t - h).Xd_dot) / (2 * h), atol=1e-6
         )

@@ -6,7 +6,7 @@ Environment → :func:`simulate` → :class:`Result` → figures, viewer, summar
 """
 
 from pinforce.cli import exit_status, guard
-from pinforce.controllers import ControlOutput, Controller, RobustTrackingController
+from pinforce.controllers import Controller, ControlOutput, RobustTrackingController
 from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel
 from pinforce.errors import (
     FrameNotFound,
@@ -30,11 +30,42 @@ from pinforce.trajectory import CircleArc, FixedPoint, Reference, Trajectory
 __version__ = "0.1.0"
 
 __all__ = [
-    "CircleArc", "CircularWall", "ClosedLoop", "Condition10", "ControlOutput", "Controller",
-    "Environment", "FixedPoint", "FrameNotFound", "FreeSpace", "InvalidGain", "KinematicState",
-    "Lyapunov", "PaperForceModel", "PinforceError", "Reference", "Result", "RobustGains",
-    "RobustTrackingController", "Robot", "Scenario", "ScenarioError", "Setup", "Trajectory",
-    "URDFError", "UnreachableTarget", "UnstableGains", "build", "condition_10", "exit_status",
-    "format_summary", "guard", "load_scenario", "run_simulation", "simulate", "simulate_adaptive",
-    "solve_position_ik", "write_outputs",
+    "CircleArc",
+    "CircularWall",
+    "ClosedLoop",
+    "Condition10",
+    "ControlOutput",
+    "Controller",
+    "Environment",
+    "FixedPoint",
+    "FrameNotFound",
+    "FreeSpace",
+    "InvalidGain",
+    "KinematicState",
+    "Lyapunov",
+    "PaperForceModel",
+    "PinforceError",
+    "Reference",
+    "Result",
+    "Robot",
+    "RobustGains",
+    "RobustTrackingController",
+    "Scenario",
+    "ScenarioError",
+    "Setup",
+    "Trajectory",
+    "URDFError",
+    "UnreachableTarget",
+    "UnstableGains",
+    "build",
+    "condition_10",
+    "exit_status",
+    "format_summary",
+    "guard",
+    "load_scenario",
+    "run_simulation",
+    "simulate",
+    "simulate_adaptive",
+    "solve_position_ik",
+    "write_outputs",
 ]

@@ -45,7 +45,10 @@ def guard() -> Iterator[None]:
     except Exception as exc:
         if os.environ.get("PINFORCE_DEBUG"):
             raise
-        fail(f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)", EXIT_INTERNAL)
+        fail(
+            f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)",
+            EXIT_INTERNAL,
+        )
 
 
 def exit_status(result: Result) -> int:
@@ -65,15 +68,24 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
     from pinforce.scenario import ENVIRONMENTS
 
     parser.add_argument("--no-viewer", action="store_true", help="do not start the Meshcat viewer")
-    parser.add_argument("--out", type=Path, default=default_out,
-                        help="output folder (default: %(default)s)" if default_out else
-                        "output folder (default: runs/<scenario name>)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=default_out,
+        help="output folder (default: %(default)s)"
+        if default_out
+        else "output folder (default: runs/<scenario name>)",
+    )
     parser.add_argument("--env", choices=ENVIRONMENTS, help="override the scenario's environment")
     parser.add_argument("--hold", action="store_true", help="keep the viewer serving until Ctrl-C")
-    parser.add_argument("--allow-unstable", action="store_true",
-                        help="run even if the gains break condition (10)")
-    parser.add_argument("--reference", action="store_true",
-                        help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)")
+    parser.add_argument(
+        "--allow-unstable", action="store_true", help="run even if the gains break condition (10)"
+    )
+    parser.add_argument(
+        "--reference",
+        action="store_true",
+        help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -92,7 +104,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="pinforce", description="Robust position/force tracking on URDF arms.")
+    parser = argparse.ArgumentParser(
+        prog="pinforce", description="Robust position/force tracking on URDF arms."
+    )
     commands = parser.add_subparsers(dest="command", required=True)
     run_parser = commands.add_parser("run", help="run a scenario file")
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")

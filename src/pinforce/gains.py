@@ -53,9 +53,7 @@ class RobustGains:
     C: np.ndarray
 
     @classmethod
-    def from_values(
-        cls, p: int, Kp: object, Kv: object, Lambda: object, K: object, C: object
-    ) -> RobustGains:
+    def from_values(cls, p: int, Kp: object, Kv: object, Lambda: object, K: object, C: object) -> RobustGains:
         """Build from per-axis lists, scalars or matrices, for a task space of dimension p."""
         c = np.asarray(C, dtype=float)
         if c.ndim == 0:
@@ -85,10 +83,13 @@ class RobustGains:
             )
         if min_eigenvalue(self.Lambda) <= 0.0:
             raise InvalidGain(
-                f"Lambda must be positive definite; its eigenvalues are {_fmt(np.linalg.eigvalsh(self.Lambda))}"
+                "Lambda must be positive definite; its eigenvalues are "
+                f"{_fmt(np.linalg.eigvalsh(self.Lambda))}"
             )
         if min_eigenvalue(self.Kp) < 0.0:
-            raise InvalidGain(f"Kp must be positive semidefinite; its eigenvalues are {_fmt(np.linalg.eigvalsh(self.Kp))}")
+            raise InvalidGain(
+                f"Kp must be positive semidefinite; its eigenvalues are {_fmt(np.linalg.eigvalsh(self.Kp))}"
+            )
         if not (np.isfinite(self.K) and self.K >= 0.0):
             raise InvalidGain(f"gain K must be a finite scalar >= 0, got {self.K}")
 

@@ -7,11 +7,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from pinforce.environments import CircularWall, Environment  # noqa: E402
-from pinforce.result import Result  # noqa: E402
+from pinforce.environments import CircularWall, Environment
+from pinforce.result import Result
 
 
 def plot_path(result: Result, axes_names: str, environment: Environment | None, path: Path) -> None:
@@ -23,7 +23,9 @@ def plot_path(result: Result, axes_names: str, environment: Environment | None, 
         ax.fill(
             np.concatenate([c[0] + R * np.cos(phi), c[0] + 1.15 * R * np.cos(phi[::-1])]),
             np.concatenate([c[1] + R * np.sin(phi), c[1] + 1.15 * R * np.sin(phi[::-1])]),
-            color="0.85", label="wall", zorder=0,
+            color="0.85",
+            label="wall",
+            zorder=0,
         )
     ax.plot(result.Xd[:, 0], result.Xd[:, 1], "k--", lw=1.2, label="desired $X_d$")
     ax.plot(result.X[:, 0], result.X[:, 1], "C3", lw=1.6, label="end effector $X$")

@@ -72,7 +72,10 @@ def check_urdf(path: Path) -> None:
     for joint in urdf.robot.joints:
         for role, name in (("parent", joint.parent), ("child", joint.child)):
             if name not in links:
-                raise URDFError(f"malformed URDF {path}: joint '{joint.name}' names {role} link '{name}', which does not exist")
+                raise URDFError(
+                    f"malformed URDF {path}: joint '{joint.name}' names {role} link '{name}', "
+                    "which does not exist"
+                )
     roots = links - {joint.child for joint in urdf.robot.joints}
     if len(roots) != 1:
         raise URDFError(f"malformed URDF {path}: the links must form one tree, found roots {sorted(roots)}")
@@ -91,12 +94,14 @@ class Robot:
         name: a label for summaries.
     """
 
-    def __init__(
-        self, model: pin.Model, end_effector: str, task_axes: str = "xyz", name: str = ""
-    ) -> None:
+    def __init__(self, model: pin.Model, end_effector: str, task_axes: str = "xyz", name: str = "") -> None:
         if not model.existFrame(end_effector):
             raise FrameNotFound(end_effector, [f.name for f in model.frames])
-        if not task_axes or any(a not in AXIS_INDEX for a in task_axes) or len(set(task_axes)) != len(task_axes):
+        if (
+            not task_axes
+            or any(a not in AXIS_INDEX for a in task_axes)
+            or len(set(task_axes)) != len(task_axes)
+        ):
             raise PinforceError(
                 f"task axes '{task_axes}' are not valid; use distinct letters among x, y, z, e.g. 'xz'"
             )
@@ -156,9 +161,9 @@ class Robot:
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Task Jacobian J(q), shape (p, n) [m/rad]."""
-        return pin.computeFrameJacobian(
-            self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
-        )[self.axes].copy()
+        return pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[
+            self.axes
+        ].copy()
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia M(q) by CRBA, symmetric, shape (n, n) [kg·m²]."""

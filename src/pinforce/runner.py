@@ -26,7 +26,11 @@ def describe(setup: Setup) -> dict[str, Any]:
         "Ke": env.Ke.tolist(),
         "delta_Ke": env.delta_Ke.tolist(),
         "K1": setup.lyapunov.K1.tolist(),
-        "condition_10": {"holds": cond.holds, "margin": cond.margin, "eigenvalues": cond.eigenvalues.tolist()},
+        "condition_10": {
+            "holds": cond.holds,
+            "margin": cond.margin,
+            "eigenvalues": cond.eigenvalues.tolist(),
+        },
         "q0_rad": setup.q0.tolist(),
         "effort_limit_nm": robot.effort_limit.tolist(),
     }
@@ -42,8 +46,11 @@ def run_simulation(setup: Setup, reference: bool = False) -> Result:
         result = simulate_adaptive(setup.loop, setup.q0, **common)
     else:
         result = simulate(
-            setup.loop, setup.q0, integrator=sim.integrator,
-            control_period=sim.control_period or None, **common,
+            setup.loop,
+            setup.q0,
+            integrator=sim.integrator,
+            control_period=sim.control_period or None,
+            **common,
         )
     result.metadata = describe(setup)
     return result

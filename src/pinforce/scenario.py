@@ -140,14 +140,18 @@ def _check_value(value: Any, annotation: Any, where: str) -> Any:
             raise ScenarioError(f"{where} must be a string, got {value!r}")
         return value
     if annotation == list[float]:
-        if not isinstance(value, list) or any(isinstance(x, bool) or not isinstance(x, _NUMBER) for x in value):
+        if not isinstance(value, list) or any(
+            isinstance(x, bool) or not isinstance(x, _NUMBER) for x in value
+        ):
             raise ScenarioError(f"{where} must be a list of numbers, got {value!r}")
         return [float(x) for x in value]
     if annotation is Gain:
         try:
             return np.asarray(value, dtype=float).tolist()
         except (TypeError, ValueError):
-            raise ScenarioError(f"{where} must be a number, a list of numbers or a matrix, got {value!r}") from None
+            raise ScenarioError(
+                f"{where} must be a number, a list of numbers or a matrix, got {value!r}"
+            ) from None
     if dataclasses.is_dataclass(annotation):
         if not isinstance(value, dict):
             raise ScenarioError(f"{where} must be a table [{where}], got {value!r}")
@@ -162,11 +166,11 @@ def _parse(cls: Any, table: dict[str, Any], where: str) -> Any:
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls) if f.name != "path"}
     prefix = f"{where}." if where else ""
+    place = f"in [{where}]" if where else "at the top level"
     for key in table:
         if key not in fields:
             raise ScenarioError(
-                f"unknown key '{prefix}{key}'; the keys allowed {'in [' + where + ']' if where else 'at the top level'} "
-                f"are: {', '.join(fields)}"
+                f"unknown key '{prefix}{key}'; the keys allowed {place} are: {', '.join(fields)}"
             )
     values = {}
     for name, f in fields.items():
@@ -204,9 +208,13 @@ def _check_choices(s: Scenario) -> None:
     if s.controller.type != "robust":
         raise ScenarioError(f"unknown controller type '{s.controller.type}'; known: robust")
     if s.environment.type not in ENVIRONMENTS:
-        raise ScenarioError(f"unknown environment type '{s.environment.type}'; known: {', '.join(ENVIRONMENTS)}")
+        raise ScenarioError(
+            f"unknown environment type '{s.environment.type}'; known: {', '.join(ENVIRONMENTS)}"
+        )
     if s.simulation.integrator not in INTEGRATORS:
-        raise ScenarioError(f"unknown integrator '{s.simulation.integrator}'; known: {', '.join(INTEGRATORS)}")
+        raise ScenarioError(
+            f"unknown integrator '{s.simulation.integrator}'; known: {', '.join(INTEGRATORS)}"
+        )
     for name in ("Kp", "Kv", "Lambda"):
         if getattr(s.controller, name) is None:
             raise ScenarioError(f"missing key 'controller.{name}'")
@@ -226,7 +234,9 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     robot = Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes)
     p = robot.p
     if ts.type == "circle" and p != 2:
-        raise PinforceError(f"a circle trajectory needs a 2-axis task space, but task_axes is '{rs.task_axes}'")
+        raise PinforceError(
+            f"a circle trajectory needs a 2-axis task space, but task_axes is '{rs.task_axes}'"
+        )
     c = scenario.controller
     gains = RobustGains.from_values(p, c.Kp, c.Kv, c.Lambda, c.K, c.C)
     environment: Environment

@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pinforce.controllers.base import ControlOutput, Controller
+from pinforce.controllers.base import Controller, ControlOutput
 from pinforce.environments.base import Environment
 from pinforce.errors import PinforceError
 from pinforce.lyapunov import Lyapunov
@@ -56,7 +56,9 @@ class ClosedLoop:
         self.environment = environment
         self.trajectory = trajectory
 
-    def evaluate(self, t: float, q: np.ndarray, v: np.ndarray, held: ControlOutput | None = None) -> Evaluation:
+    def evaluate(
+        self, t: float, q: np.ndarray, v: np.ndarray, held: ControlOutput | None = None
+    ) -> Evaluation:
         """q̈ of model (1) with U from the controller, or the held command if given."""
         state = self.robot.update(q, v)
         ref = self.trajectory.sample(t)
@@ -67,7 +69,12 @@ class ClosedLoop:
 
 
 def rk4_step(
-    loop: ClosedLoop, t: float, q: np.ndarray, v: np.ndarray, h: float, first: Evaluation,
+    loop: ClosedLoop,
+    t: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    h: float,
+    first: Evaluation,
     held: ControlOutput | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Classical 4th-order Runge-Kutta on (q, q̇); ``first`` is the evaluation at (t, q, q̇)."""
@@ -84,7 +91,12 @@ def rk4_step(
 
 
 def euler_step(
-    loop: ClosedLoop, t: float, q: np.ndarray, v: np.ndarray, h: float, first: Evaluation,
+    loop: ClosedLoop,
+    t: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    h: float,
+    first: Evaluation,
     held: ControlOutput | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Semi-implicit (symplectic) Euler: q̇⁺ = q̇ + h q̈, q⁺ = q + h q̇⁺."""
@@ -125,10 +137,24 @@ class _Recorder:
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
         k = self.count
         return Result(
-            t=self.t[:k], q=self.q[:k], v=self.v[:k], X=self.X[:k], Xdot=self.Xdot[:k],
-            Xd=self.Xd[:k], Xd_dot=self.Xd_dot[:k], U=self.U[:k], U_pd=self.U_pd[:k],
-            U_robust=self.U_robust[:k], F=self.F[:k], sigma=self.sigma[:k], V=self.V[:k],
-            dt=dt, integrator=integrator, status=status, message=message, wall_time_s=wall,
+            t=self.t[:k],
+            q=self.q[:k],
+            v=self.v[:k],
+            X=self.X[:k],
+            Xdot=self.Xdot[:k],
+            Xd=self.Xd[:k],
+            Xd_dot=self.Xd_dot[:k],
+            U=self.U[:k],
+            U_pd=self.U_pd[:k],
+            U_robust=self.U_robust[:k],
+            F=self.F[:k],
+            sigma=self.sigma[:k],
+            V=self.V[:k],
+            dt=dt,
+            integrator=integrator,
+            status=status,
+            message=message,
+            wall_time_s=wall,
         )
 
 
@@ -188,7 +214,9 @@ def simulate(
     q = np.array(q0, dtype=float)
     v = np.zeros(robot.n) if v0 is None else np.array(v0, dtype=float)
     if q.shape != (robot.model.nq,) or v.shape != (robot.n,):
-        raise PinforceError(f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)")
+        raise PinforceError(
+            f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
+        )
     rec = _Recorder(steps + 1, robot.n, robot.p, lyapunov, robot)
     status, message = COMPLETED, ""
     held: ControlOutput | None = None
@@ -249,14 +277,22 @@ def simulate_adaptive(
     too_fast.terminal = True  # type: ignore[attr-defined]
     grid = np.arange(steps + 1) * dt
     start = time.perf_counter()
-    sol = solve_ivp(rhs, (0.0, grid[-1]), np.concatenate((q, v)), method=method, t_eval=grid,
-                    rtol=rtol, atol=atol, events=too_fast)
+    sol = solve_ivp(
+        rhs,
+        (0.0, grid[-1]),
+        np.concatenate((q, v)),
+        method=method,
+        t_eval=grid,
+        rtol=rtol,
+        atol=atol,
+        events=too_fast,
+    )
     wall = time.perf_counter() - start
     status, message = COMPLETED, ""
     if sol.status == 1 or not sol.success:
         status = DIVERGED
         message = f"simulation diverged at t = {sol.t[-1]:.4f} s: {sol.message}"
     rec = _Recorder(len(sol.t), n, robot.p, lyapunov, robot)
-    for t, x in zip(sol.t, sol.y.T):
+    for t, x in zip(sol.t, sol.y.T, strict=True):
         rec.record(float(t), x[:n], x[n:], loop.evaluate(float(t), x[:n], x[n:]))
     return rec.result(dt, f"solve_ivp:{method}", status, message, wall)

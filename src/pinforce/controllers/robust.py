@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-
-from pinforce.controllers.base import ControlOutput, Controller
+from pinforce.controllers.base import Controller, ControlOutput
 from pinforce.errors import InvalidGain
 from pinforce.gains import RobustGains
 from pinforce.robot import KinematicState

@@ -1,0 +1,59 @@
+"""Scenario files: every key checked, the paper's values, the wall built around the circle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from tests.conftest import PAPER
+
+import pinforce
+
+
+def test_paper_scenario_has_the_papers_values() -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER))
+    gains = setup.loop.controller.gains
+    np.testing.assert_array_equal(np.diag(gains.Kp), [300, 500])
+    np.testing.assert_array_equal(np.diag(gains.Kv), [200, 350])
+    np.testing.assert_array_equal(np.diag(gains.Lambda), [10, 10])
+    assert gains.K == 30 and list(gains.C) == [1, 1]
+    np.testing.assert_array_equal(np.diag(setup.environment.Ke), [100, 100])
+    np.testing.assert_array_equal(np.diag(setup.environment.delta_Ke), [20, 50])
+    assert setup.scenario.simulation.duration == 1.5
+
+
+def test_wall_lies_on_the_circle_and_the_reference_presses_into_it() -> None:
+    wall_setup = pinforce.build(pinforce.load_scenario(PAPER, environment="wall"))
+    wall = wall_setup.environment
+    assert isinstance(wall, pinforce.CircularWall) and wall.radius == 0.76
+    assert wall_setup.loop.trajectory.radius == pytest.approx(0.76 + 0.05)
+    model_setup = pinforce.build(pinforce.load_scenario(PAPER, environment="paper-model"))
+    assert isinstance(model_setup.environment, pinforce.PaperForceModel)
+    assert model_setup.loop.trajectory.radius == 0.76
+
+
+def test_missing_key_is_named(scenario_file) -> None:
+    path = scenario_file()
+    text = path.read_text().replace('end_effector = "tip"\n', "")
+    path.write_text(text)
+    with pytest.raises(pinforce.ScenarioError, match=r"missing key 'robot\.end_effector'"):
+        pinforce.load_scenario(path)
+
+
+@pytest.mark.parametrize(
+    "changes, pattern",
+    [
+        ({"colour": "red"}, "unknown key 'colour'"),
+        ({"environment": {"type": "sponge"}}, "unknown environment type 'sponge'"),
+        ({"simulation": {"integrator": "leapfrog"}}, "unknown integrator 'leapfrog'"),
+        ({"robot": {"start_posture": [0.1, "a"]}}, "robot.start_posture must be a list of numbers"),
+        ({"simulation": {"allow_unstable": 1}}, "must be true or false"),
+    ],
+)
+def test_bad_scenarios_are_refused(scenario_file, changes: dict, pattern: str) -> None:
+    with pytest.raises(pinforce.ScenarioError, match=pattern):
+        pinforce.load_scenario(scenario_file(changes))
+
+
+def test_start_posture_of_the_wrong_size(scenario_file) -> None:
+    with pytest.raises(pinforce.ScenarioError, match="start_posture has 2 entries"):
+        pinforce.build(pinforce.load_scenario(scenario_file({"robot": {"start_posture": [0.1, 0.2]}})))
