@@ -38,3 +38,19 @@ class ScenarioError(PinforceError):
 
 class UnreachableTarget(PinforceError):
     """Inverse kinematics found no configuration that reaches a task-space target."""
+
+
+class UnknownRobot(PinforceError):
+    """A robot name is not in the catalogue of arms (:mod:`pinforce.catalog`)."""
+
+    def __init__(self, name: str, known: list[str]) -> None:
+        super().__init__(
+            f"unknown robot '{name}'; the robots known by name are: {', '.join(known)} "
+            "(or give [robot] urdf = PATH)"
+        )
+        self.name = name
+        self.known = known
+
+
+class IKNotConverged(PinforceError):
+    """Inverse kinematics was still improving when its iteration budget ran out."""

@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import FrameNotFound, PinforceError, URDFError
+from pinforce.sources import RobotSource, find_package_dirs
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 
@@ -92,9 +93,17 @@ class Robot:
         task_axes: world axes spanned by the task space, e.g. ``"xz"`` for a
             planar arm in the x-z plane (p = 2) or ``"xyz"`` (p = 3).
         name: a label for summaries.
+        source: the files the model was built from (URDF, mesh package dirs), if known.
     """
 
-    def __init__(self, model: pin.Model, end_effector: str, task_axes: str = "xyz", name: str = "") -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        end_effector: str,
+        task_axes: str = "xyz",
+        name: str = "",
+        source: RobotSource | None = None,
+    ) -> None:
         if not model.existFrame(end_effector):
             raise FrameNotFound(end_effector, [f.name for f in model.frames])
         if (
@@ -113,17 +122,29 @@ class Robot:
         self.task_axes = task_axes
         self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
         self._J6 = np.zeros((6, model.nv))
+        self.source = source
 
     @classmethod
-    def from_urdf(cls, path: str | Path, end_effector: str, task_axes: str = "xyz") -> Robot:
-        """Load a URDF file, checking it first so a bad file gets a clear error."""
+    def from_urdf(
+        cls,
+        path: str | Path,
+        end_effector: str,
+        task_axes: str = "xyz",
+        package_dirs: tuple[str, ...] | list[str] = (),
+    ) -> Robot:
+        """Load a URDF file, checking it first so a bad file gets a clear error.
+
+        ``package_dirs`` are searched first for ``package://`` meshes; the folders
+        above the URDF are searched next (:func:`pinforce.sources.find_package_dirs`).
+        """
         path = Path(path)
         check_urdf(path)
         try:
             model = pin.buildModelFromUrdf(str(path))
         except Exception as exc:
             raise URDFError(f"Pinocchio cannot load URDF {path}: {exc}") from exc
-        return cls(model, end_effector, task_axes, name=model.name)
+        source = RobotSource(str(path.resolve()), find_package_dirs(path, package_dirs))
+        return cls(model, end_effector, task_axes, name=model.name, source=source)
 
     @property
     def n(self) -> int:

@@ -1,9 +1,11 @@
 """Scenario files (TOML): load, validate every key, and build the objects of a run.
 
-A scenario names a robot (URDF, end-effector frame, task axes, start posture),
-a trajectory, the gains of law (8), an environment and the simulation settings.
+A scenario names a robot (a URDF or an example-robot-data name, end-effector
+frame, task axes, start posture), a trajectory, the gains of law (8) (and the
+optional null-space posture term), an environment and the simulation settings.
 Relative paths are relative to the scenario file. See
-``examples/scenarios/paper.toml`` for every key with its meaning.
+``examples/scenarios/paper.toml`` for every key with its meaning, and
+``examples/scenarios/ur5_table.toml`` for the 3-D keys.
 """
 
 from __future__ import annotations
@@ -17,40 +19,56 @@ from typing import Any
 
 import numpy as np
 
-from pinforce.controllers import RobustTrackingController
-from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel
+from pinforce.controllers import Controller, NullSpacePosture, RobustTrackingController
+from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel, PlaneWall
 from pinforce.errors import PinforceError, ScenarioError, UnstableGains
 from pinforce.gains import Condition10, RobustGains, condition_10
-from pinforce.ik import solve_position_ik
+from pinforce.ik import check_reachable, solve_position_ik
 from pinforce.lyapunov import Lyapunov
 from pinforce.robot import Robot
 from pinforce.simulation import INTEGRATORS, ClosedLoop
+from pinforce.trajectory import Trajectory
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-ENVIRONMENTS = ("wall", "paper-model", "none")
+ENVIRONMENTS = ("wall", "plane", "paper-model", "none")
+TRAJECTORIES = ("circle", "circle3d", "segment")
 Gain = Any  # a scalar, a per-axis list or a matrix; shapes are checked by RobustGains
 
 
 @dataclass
 class RobotSpec:
-    urdf: str
-    end_effector: str
-    task_axes: str = "xyz"
+    urdf: str = ""  # a URDF file, or:
+    name: str = ""  # an arm of example-robot-data (see `pinforce robots`)
+    end_effector: str = ""  # required with urdf; the catalogue's frame by default with name
+    task_axes: str = ""  # "xyz" by default with urdf; the catalogue's with name
     start_posture: list[float] = field(default_factory=list)  # IK seed [rad]; zeros if empty
+    package_dirs: list[str] = field(default_factory=list)  # extra folders for package:// meshes
+    ik_max_iterations: int = 500
 
 
 @dataclass
 class TrajectorySpec:
-    type: str = "circle"
+    type: str = "circle"  # circle (2-D) | circle3d | segment
     center: list[float] = field(default_factory=lambda: [0.0, 0.0])  # [m]
     radius: float = 0.76  # [m]
+    normal: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])  # circle3d: the plane's normal
+    start: list[float] = field(default_factory=list)  # segment: first point [m]
+    end: list[float] = field(default_factory=list)  # segment: last point [m]
     start_angle_deg: float = 0.0
     sweep_deg: float = 180.0
     duration: float = 1.0  # [s]
+
+
+@dataclass
+class NullspaceSpec:
+    enabled: bool = False
+    posture: list[float] = field(default_factory=list)  # q_posture [rad]; the start configuration if empty
+    Kp: Gain = 0.0  # [N·m/rad], scalar, per joint or n x n
+    Kv: Gain = 0.0  # [N·m·s/rad]
 
 
 @dataclass
@@ -61,6 +79,7 @@ class ControllerSpec:
     Lambda: Gain = None
     K: float = 0.0
     C: Gain = 1.0
+    nullspace: NullspaceSpec = field(default_factory=NullspaceSpec)
 
 
 @dataclass
@@ -70,11 +89,20 @@ class WallSpec:
 
 
 @dataclass
+class PlaneSpec:
+    point: list[float] = field(default_factory=list)  # a point of the surface [m]
+    normal: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])  # out of the solid
+    depth: float = 0.005  # [m] the reference lies this far beyond the surface
+    damping: float = 5.0  # [N·s/m]
+
+
+@dataclass
 class EnvironmentSpec:
     type: str = "wall"
     Ke: Gain = 0.0
     delta_Ke: Gain = 0.0
     wall: WallSpec = field(default_factory=WallSpec)
+    plane: PlaneSpec = field(default_factory=PlaneSpec)
 
 
 @dataclass
@@ -131,6 +159,14 @@ def _check_value(value: Any, annotation: Any, where: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, _NUMBER):
             raise ScenarioError(f"{where} must be a number, got {value!r}")
         return float(value)
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{where} must be a whole number, got {value!r}")
+        return value
+    if annotation == list[str]:
+        if not isinstance(value, list) or any(not isinstance(x, str) for x in value):
+            raise ScenarioError(f"{where} must be a list of strings, got {value!r}")
+        return list(value)
     if annotation is bool:
         if not isinstance(value, bool):
             raise ScenarioError(f"{where} must be true or false, got {value!r}")
@@ -203,8 +239,21 @@ def load_scenario(path: str | Path, environment: str | None = None) -> Scenario:
 
 
 def _check_choices(s: Scenario) -> None:
-    if s.trajectory.type != "circle":
-        raise ScenarioError(f"unknown trajectory type '{s.trajectory.type}'; known: circle")
+    r = s.robot
+    if bool(r.urdf) == bool(r.name):
+        raise ScenarioError(
+            "[robot] needs exactly one of 'urdf' (a URDF file) and 'name' (an example-robot-data arm)"
+            if not r.urdf
+            else "[robot] has both 'urdf' and 'name'; keep one"
+        )
+    if r.urdf and not r.end_effector:
+        raise ScenarioError("missing key 'robot.end_effector' (a robot given by urdf needs its frame)")
+    if r.ik_max_iterations < 1:
+        raise ScenarioError(f"robot.ik_max_iterations must be >= 1, got {r.ik_max_iterations}")
+    if s.trajectory.type not in TRAJECTORIES:
+        raise ScenarioError(
+            f"unknown trajectory type '{s.trajectory.type}'; known: {', '.join(TRAJECTORIES)}"
+        )
     if s.controller.type != "robust":
         raise ScenarioError(f"unknown controller type '{s.controller.type}'; known: robust")
     if s.environment.type not in ENVIRONMENTS:
@@ -220,45 +269,108 @@ def _check_choices(s: Scenario) -> None:
             raise ScenarioError(f"missing key 'controller.{name}'")
     if s.environment.wall.depth < 0.0:
         raise ScenarioError(f"environment.wall.depth must be >= 0, got {s.environment.wall.depth}")
+    if s.environment.plane.depth < 0.0:
+        raise ScenarioError(f"environment.plane.depth must be >= 0, got {s.environment.plane.depth}")
+    if s.environment.type == "plane" and not s.environment.plane.point:
+        raise ScenarioError("missing key 'environment.plane.point' (a point of the wall's surface)")
+
+
+def load_robot(scenario: Scenario) -> Robot:
+    """The scenario's robot: a URDF file (meshes found through package dirs) or a catalogue arm by name."""
+    from pinforce.catalog import load_arm
+
+    rs = scenario.robot
+    if rs.name:
+        return load_arm(rs.name, rs.end_effector, rs.task_axes)
+    package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
+    return Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
+
+
+def _trajectory(ts: TrajectorySpec, p: int, task_axes: str, offset: np.ndarray) -> Trajectory:
+    """The scenario's trajectory, shifted by ``offset`` (p,) [m] (into a plane wall)."""
+    from pinforce.trajectory import CircleArc
+    from pinforce.trajectory_3d import Circle3D, Segment
+
+    start, sweep = math.radians(ts.start_angle_deg), math.radians(ts.sweep_deg)
+    if ts.type == "segment":
+        for key in ("start", "end"):
+            if len(getattr(ts, key)) != p:
+                raise ScenarioError(
+                    f"trajectory.{key} has {len(getattr(ts, key))} coordinates; the task space "
+                    f"'{task_axes}' has p = {p}"
+                )
+        return Segment(np.array(ts.start) + offset, np.array(ts.end) + offset, ts.duration)
+    need = 2 if ts.type == "circle" else 3
+    if p != need:
+        raise PinforceError(
+            f"a {ts.type} trajectory needs a {need}-axis task space, but task_axes is '{task_axes}'"
+            + ("; use type = 'circle3d'" if p == 3 else "")
+        )
+    if len(ts.center) != p:
+        raise ScenarioError(f"trajectory.center has {len(ts.center)} coordinates; expected {p}")
+    center = np.array(ts.center) + offset
+    if ts.type == "circle":
+        return CircleArc(center, ts.radius, start, sweep, ts.duration)
+    return Circle3D(center, ts.normal, ts.radius, start, sweep, ts.duration)
+
+
+def _environment(es: EnvironmentSpec, ts: TrajectorySpec, p: int) -> tuple[Environment, float, np.ndarray]:
+    """The environment, the extra circle radius (circular wall) and the reference offset (plane)."""
+    if es.type == "paper-model":
+        return PaperForceModel(es.Ke, es.delta_Ke, p), 0.0, np.zeros(p)
+    if es.type == "wall":
+        if p != 2 or ts.type != "circle":
+            raise PinforceError(
+                "environment 'wall' is the circular wall around a 2-D circle; "
+                "use type = 'plane' for a planar wall"
+            )
+        return (
+            CircularWall(ts.center, ts.radius, es.Ke, es.delta_Ke, es.wall.damping),
+            es.wall.depth,
+            np.zeros(p),
+        )
+    if es.type == "plane":
+        ps = es.plane
+        if len(ps.point) != p or len(ps.normal) != p:
+            raise ScenarioError(
+                f"environment.plane.point and normal need {p} coordinates (the task space's), "
+                f"got {len(ps.point)} and {len(ps.normal)}"
+            )
+        wall = PlaneWall(ps.point, ps.normal, es.Ke, es.delta_Ke, ps.damping)
+        return wall, 0.0, -ps.depth * wall.normal
+    return FreeSpace(p), 0.0, np.zeros(p)
 
 
 def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     """Load the robot, build trajectory, controller and environment, check (10), solve the start posture.
 
     Raises :class:`UnstableGains` if condition (10) is broken, unless allowed here
-    or by ``simulation.allow_unstable``.
+    or by ``simulation.allow_unstable``; :class:`~pinforce.errors.UnreachableTarget`
+    naming the first point of the trajectory out of reach.
     """
-    from pinforce.trajectory import CircleArc
-
     rs, ts, es = scenario.robot, scenario.trajectory, scenario.environment
-    robot = Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes)
+    robot = load_robot(scenario)
     p = robot.p
-    if ts.type == "circle" and p != 2:
-        raise PinforceError(
-            f"a circle trajectory needs a 2-axis task space, but task_axes is '{rs.task_axes}'"
-        )
     c = scenario.controller
     gains = RobustGains.from_values(p, c.Kp, c.Kv, c.Lambda, c.K, c.C)
-    environment: Environment
-    radius = ts.radius
-    if es.type == "paper-model":
-        environment = PaperForceModel(es.Ke, es.delta_Ke, p)
-    elif es.type == "wall":
-        environment = CircularWall(ts.center, ts.radius, es.Ke, es.delta_Ke, es.wall.damping)
-        radius = ts.radius + es.wall.depth
-    else:
-        environment = FreeSpace(p)
+    environment, extra_radius, offset = _environment(es, ts, p)
     condition = condition_10(gains.Kp, gains.Kv, environment.Ke, environment.delta_Ke)
     if not condition.holds and not (allow_unstable or scenario.simulation.allow_unstable):
         raise UnstableGains(f"{condition.describe()}; raise Kp or pass --allow-unstable to run anyway")
-    trajectory = CircleArc(
-        ts.center, radius, math.radians(ts.start_angle_deg), math.radians(ts.sweep_deg), ts.duration
-    )
+    if extra_radius:
+        ts = dataclasses.replace(ts, radius=ts.radius + extra_radius)
+    trajectory = _trajectory(ts, p, robot.task_axes, offset)
     seed = np.array(rs.start_posture) if rs.start_posture else np.zeros(robot.model.nq)
     if seed.shape != (robot.model.nq,):
         raise ScenarioError(
             f"robot.start_posture has {seed.size} entries; the robot has {robot.model.nq} joint coordinates"
         )
-    q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed)
-    loop = ClosedLoop(robot, RobustTrackingController(gains), environment, trajectory)
+    q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=rs.ik_max_iterations)
+    check_reachable(robot, trajectory, q0, ts.duration)
+    controller: Controller = RobustTrackingController(gains)
+    ns = c.nullspace
+    if ns.enabled:
+        posture = np.array(ns.posture) if ns.posture else q0
+        controller = NullSpacePosture(controller, robot, posture, ns.Kp, ns.Kv)
+    loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(scenario, robot, loop, q0, condition, Lyapunov(gains, environment))

@@ -1,6 +1,7 @@
 """Controllers behind one interface (:class:`Controller`)."""
 
 from pinforce.controllers.base import Controller, ControlOutput
+from pinforce.controllers.nullspace import NullSpacePosture
 from pinforce.controllers.robust import RobustTrackingController
 
-__all__ = ["ControlOutput", "Controller", "RobustTrackingController"]
+__all__ = ["ControlOutput", "Controller", "NullSpacePosture", "RobustTrackingController"]
