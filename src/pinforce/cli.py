@@ -1,4 +1,4 @@
-"""The command line: ``pinforce run SCENARIO.toml`` and the exit-status contract.
+"""The command line: ``pinforce run SCENARIO.toml``, ``pinforce robots``, and the exit-status contract.
 
 Exit status: 0 success; 1 the simulation diverged (partial results written);
 2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
@@ -103,6 +103,18 @@ def run(args: argparse.Namespace) -> int:
     return exit_status(result)
 
 
+def robots(args: argparse.Namespace) -> int:
+    """``pinforce robots``: the arms known by name, with their degrees of freedom and end-effector frame."""
+    from pinforce.catalog import describe_arms
+
+    rows = describe_arms()
+    print(f"{'name':<16} {'dof':>3}  {'end effector':<16} {'task axes':<9}  note")
+    for r in rows:
+        print(f"{r['name']:<16} {r['dof']:>3}  {r['end_effector']:<16} {r['task_axes']:<9}  {r['note']}")
+    print("use one with [robot] name = ...; any other arm with [robot] urdf = PATH")
+    return EXIT_OK
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="pinforce", description="Robust position/force tracking on URDF arms."
@@ -111,10 +123,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_parser = commands.add_parser("run", help="run a scenario file")
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
     add_run_arguments(run_parser, default_out=None)
+    commands.add_parser("robots", help="list the arms known by name (example-robot-data)")
     args = parser.parse_args(argv)
     try:
         with guard():
-            return run(args)
+            return robots(args) if args.command == "robots" else run(args)
     except Exit as exc:
         return int(exc.code or 0)
 

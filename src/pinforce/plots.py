@@ -10,8 +10,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pinforce.environments import CircularWall, Environment
+from pinforce.environments import CircularWall, Environment, PlaneWall
 from pinforce.result import Result
+from pinforce.trajectory_3d import Circle3D, plane_basis
 
 
 def plot_path(result: Result, axes_names: str, environment: Environment | None, path: Path) -> None:
@@ -34,6 +35,8 @@ def plot_path(result: Result, axes_names: str, environment: Environment | None, 
     pad = 0.08
     lo = np.minimum(result.X.min(0), result.Xd.min(0)) - pad
     hi = np.maximum(result.X.max(0), result.Xd.max(0)) + pad
+    if isinstance(environment, PlaneWall) and environment.p == 2:
+        _shade_line_wall(ax, environment, lo, hi)
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -45,6 +48,21 @@ def plot_path(result: Result, axes_names: str, environment: Environment | None, 
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def _shade_line_wall(ax: plt.Axes, wall: PlaneWall, lo: np.ndarray, hi: np.ndarray) -> None:
+    """The solid side of a 2-D plane wall (a line) over the box [lo, hi], shaded."""
+    n, P = wall.normal, wall.point
+    along = np.array([-n[1], n[0]])
+    span = 2.0 * float(np.linalg.norm(hi - lo)) + float(np.linalg.norm(P - lo))
+    a, b = P - span * along, P + span * along
+    ax.fill(
+        [a[0], b[0], b[0] - span * n[0], a[0] - span * n[0]],
+        [a[1], b[1], b[1] - span * n[1], a[1] - span * n[1]],
+        color="0.85",
+        label="wall",
+        zorder=0,
+    )
 
 
 def plot_torques(result: Result, joint_names: list[str], path: Path) -> None:
@@ -80,3 +98,58 @@ def plot_error_force(result: Result, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_path_in_plane(
+    result: Result, circle: Circle3D | None, environment: Environment | None, path: Path
+) -> None:
+    """Fig. 1 for a 3-D task: the path in the circle's plane, and its height above a plane wall.
+
+    Left: X and Xd projected onto the plane's in-plane axes (u, w) (:func:`plane_basis`).
+    Right: the signed distance of X and Xd to the wall's surface against time, with
+    the solid shaded; or, without a plane wall, the out-of-plane coordinate.
+    """
+    if circle is not None:
+        center, u, w, n = circle.center, circle.u, circle.w, circle.normal
+    else:  # a segment, say: the plane of the first two task axes through the start
+        center, (u, w, n) = result.Xd[0], plane_basis([0.0, 0.0, 1.0])
+    wall = environment if isinstance(environment, PlaneWall) else None
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(10.0, 4.4), gridspec_kw={"width_ratios": [1.0, 1.3]})
+    rel, rel_d = result.X - center, result.Xd - center
+    ax.plot(rel_d @ u, rel_d @ w, "k--", lw=1.2, label="desired $X_d$")
+    ax.plot(rel @ u, rel @ w, "C3", lw=1.4, label="end effector $X$")
+    ax.plot(rel[0] @ u, rel[0] @ w, "o", color="C2", label="start")
+    ax.plot(rel[-1] @ u, rel[-1] @ w, "s", color="C0", label="end")
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"u = {_vec(u)} [m]")
+    ax.set_ylabel(f"w = {_vec(w)} [m]")
+    ax.set_title("Path in the circle's plane (Fig. 1)")
+    ax.legend(loc="upper right", fontsize=7)
+    ax.grid(alpha=0.3)
+    if wall is not None:
+        height, height_d = -wall.penetration(result.X), -wall.penetration(result.Xd)
+        label = "height above the wall surface [mm]"
+    else:
+        height, height_d = rel @ n, rel_d @ n
+        label = f"along n = {_vec(n)} [mm]"
+    side.plot(result.t, 1e3 * height_d, "k--", lw=1.2, label="desired $X_d$")
+    side.plot(result.t, 1e3 * height, "C3", lw=1.4, label="end effector $X$")
+    lo = 1e3 * min(float(np.min(height)), float(np.min(height_d)))
+    hi = 1e3 * max(float(np.max(height)), float(np.max(height_d)))
+    pad = 0.25 * max(hi - lo, 1.0)
+    if wall is not None:
+        side.axhspan(lo - pad, 0.0, color="0.85", label="wall (solid)", zorder=0)
+        side.axhline(0.0, color="0.4", lw=1.0)
+    side.set_ylim(lo - pad, max(hi, 0.0) + pad)
+    side.set_xlabel("t [s]")
+    side.set_ylabel(label)
+    side.set_title("Across the plane: pressing into the wall")
+    side.legend(loc="lower right", fontsize=7)
+    side.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _vec(v: np.ndarray) -> str:
+    return "(" + ", ".join(f"{x:.2g}" for x in np.where(np.abs(v) < 1e-12, 0.0, v)) + ")"

@@ -5,10 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from pinforce.plots import plot_error_force, plot_path, plot_torques
+from pinforce.controllers import NullSpacePosture
+from pinforce.drift import joint_drift
+from pinforce.plots import plot_error_force, plot_path, plot_path_in_plane, plot_torques
 from pinforce.result import Result
 from pinforce.scenario import Setup
 from pinforce.simulation import simulate, simulate_adaptive
+from pinforce.trajectory_3d import Circle3D
 
 FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png")
 
@@ -33,6 +36,10 @@ def describe(setup: Setup) -> dict[str, Any]:
         },
         "q0_rad": setup.q0.tolist(),
         "effort_limit_nm": robot.effort_limit.tolist(),
+        "dof": robot.n,
+        "trajectory": s.trajectory.type,
+        "nullspace_posture_term": isinstance(setup.loop.controller, NullSpacePosture),
+        **(robot.source.describe() if robot.source is not None else {}),
     }
 
 
@@ -53,6 +60,7 @@ def run_simulation(setup: Setup, reference: bool = False) -> Result:
             **common,
         )
     result.metadata = describe(setup)
+    result.metadata.update(joint_drift(setup.robot, result))
     return result
 
 
@@ -63,7 +71,12 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
     if len(result.t) >= 2:
         model = setup.robot.model
         joint_names = [model.names[i] for i in range(1, model.njoints)]
-        plot_path(result, setup.robot.task_axes, setup.environment, out / FIGURES[0])
+        if setup.robot.p == 3:
+            trajectory = setup.loop.trajectory
+            circle = trajectory if isinstance(trajectory, Circle3D) else None
+            plot_path_in_plane(result, circle, setup.environment, out / FIGURES[0])
+        else:
+            plot_path(result, setup.robot.task_axes, setup.environment, out / FIGURES[0])
         plot_torques(result, joint_names, out / FIGURES[1])
         plot_error_force(result, out / FIGURES[2])
     return out
