@@ -5,31 +5,38 @@ Pinocchio's dynamics. Data flow: scenario → Robot + Trajectory + Controller +
 Environment → :func:`simulate` → :class:`Result` → figures, viewer, summary.
 """
 
+from pinforce.catalog import known_arms, load_arm, load_visual_model
 from pinforce.cli import exit_status, guard
-from pinforce.controllers import Controller, ControlOutput, RobustTrackingController
-from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel
+from pinforce.controllers import Controller, ControlOutput, NullSpacePosture, RobustTrackingController
+from pinforce.drift import joint_drift
+from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel, PlaneWall
 from pinforce.errors import (
     FrameNotFound,
+    IKNotConverged,
     InvalidGain,
     PinforceError,
     ScenarioError,
+    UnknownRobot,
     UnreachableTarget,
     UnstableGains,
     URDFError,
 )
 from pinforce.gains import Condition10, RobustGains, condition_10
-from pinforce.ik import solve_position_ik
+from pinforce.ik import check_reachable, solve_position_ik
 from pinforce.lyapunov import Lyapunov
 from pinforce.result import Result
 from pinforce.robot import KinematicState, Robot
 from pinforce.runner import format_summary, run_simulation, write_outputs
 from pinforce.scenario import Scenario, Setup, build, load_scenario
 from pinforce.simulation import ClosedLoop, simulate, simulate_adaptive
+from pinforce.sources import RobotSource
 from pinforce.trajectory import CircleArc, FixedPoint, Reference, Trajectory
+from pinforce.trajectory_3d import Circle3D, Segment, plane_basis
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Circle3D",
     "CircleArc",
     "CircularWall",
     "ClosedLoop",
@@ -40,29 +47,41 @@ __all__ = [
     "FixedPoint",
     "FrameNotFound",
     "FreeSpace",
+    "IKNotConverged",
     "InvalidGain",
     "KinematicState",
     "Lyapunov",
+    "NullSpacePosture",
     "PaperForceModel",
     "PinforceError",
+    "PlaneWall",
     "Reference",
     "Result",
     "Robot",
+    "RobotSource",
     "RobustGains",
     "RobustTrackingController",
     "Scenario",
     "ScenarioError",
+    "Segment",
     "Setup",
     "Trajectory",
     "URDFError",
+    "UnknownRobot",
     "UnreachableTarget",
     "UnstableGains",
     "build",
+    "check_reachable",
     "condition_10",
     "exit_status",
     "format_summary",
     "guard",
+    "joint_drift",
+    "known_arms",
+    "load_arm",
     "load_scenario",
+    "load_visual_model",
+    "plane_basis",
     "run_simulation",
     "simulate",
     "simulate_adaptive",

@@ -47,6 +47,8 @@ def solve_position_ik(
         norm = float(np.linalg.norm(dq))
         q = pin.integrate(robot.model, q, dq if norm < 0.5 else dq * (0.5 / norm))
     residual = float(np.linalg.norm(target - robot.position(q)))
+    if residual < tolerance:
+        return q
     where = (
         f"target {np.round(target, 6).tolist()} m",
         f"from posture {np.round(np.asarray(seed), 4).tolist()} rad",
@@ -88,11 +90,11 @@ def check_reachable(
         Xd = trajectory.sample(t).Xd
         try:
             q = solve_position_ik(robot, Xd, q, tolerance=tolerance)
-        except (UnreachableTarget, IKNotConverged) as exc:
+        except (UnreachableTarget, IKNotConverged) as exc:  # either way, this point is not reached
             gap = float(getattr(exc, "residual", float("nan")))
             raise UnreachableTarget(
                 f"the trajectory leaves the reach of '{robot.name}': its first unreachable point is "
                 f"Xd = {np.round(Xd, 4).tolist()} m at t = {t:.3f} s (check point {k} of {samples}); "
-                f"inverse kinematics stops {gap:.3g} m short ({type(exc).__name__}); "
+                f"inverse kinematics stops {gap:.3g} m short; "
                 "shrink or move the trajectory"
             ) from None

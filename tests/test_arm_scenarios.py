@@ -1,0 +1,234 @@
+"""The shipped arm scenarios end to end: tracking and force bounds, joint drift with and
+without the null-space posture term, the command line on them, and bad inputs.
+
+Measured with the shipped settings (RK4, dt = 1 ms), printed by the tests; the
+bounds are a little looser.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from tests.conftest import ROOT, dump_toml
+
+import pinforce
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+SCENARIOS = ROOT / "examples" / "scenarios"
+
+# name: error rms, max, final [m]; force rms and final ranges [N]; max |U| [N·m]; self-motion [rad].
+# Measured: ur5_table 3.01/7.25/2.25 mm, |F| rms 5.67 N, final 5.63 N, 32.7 N·m, 0.14 rad;
+# panda_table 2.24/2.40/2.25 mm, 5.68 N, 5.63 N, 36.0 N·m, 0.19 rad;
+# double_pendulum_segment 1.50/1.64/1.50 mm, 0.75 N, 0.75 N, 0.59 N·m, 0 rad (n = p);
+# paper_nullspace 11.38/16.10/13.76 mm, 5.66 N, 4.55 N, 28.5 N·m, 0.31 rad.
+BOUNDS: dict[str, dict[str, Any]] = {
+    "ur5_table": dict(error=(0.0035, 0.008, 0.0026), force=((5.0, 6.3), (5.3, 5.9)), torque=36.0, self=0.2),
+    "panda_table": dict(
+        error=(0.0026, 0.0028, 0.0026), force=((5.0, 6.3), (5.3, 5.9)), torque=40.0, self=0.25
+    ),
+    "double_pendulum_segment": dict(
+        error=(0.0017, 0.0019, 0.0017), force=((0.6, 0.9), (0.6, 0.9)), torque=0.7, self=1e-6
+    ),
+    "paper_nullspace": dict(
+        error=(0.013, 0.018, 0.0155), force=((5.0, 6.3), (4.0, 5.0)), torque=32.0, self=0.4
+    ),
+}
+
+
+def test_every_shipped_scenario_is_covered() -> None:
+    shipped = {p.stem for p in SCENARIOS.glob("*.toml")}
+    assert shipped == set(BOUNDS) | {"paper"}  # paper.toml: tests/test_paper_scenario.py
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[str, tuple[pinforce.Setup, pinforce.Result]]:
+    out = {}
+    for name in BOUNDS:
+        setup = pinforce.build(pinforce.load_scenario(SCENARIOS / f"{name}.toml"))
+        out[name] = (setup, pinforce.run_simulation(setup))
+    return out
+
+
+def _line(name: str, s: dict[str, Any]) -> str:
+    return (
+        f"{name}: error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
+        f"final {1e3 * s['final_error_m']:.2f} mm; |F| max {s['max_force_n']:.2f} N, "
+        f"rms {s['rms_force_n']:.2f} N, "
+        f"final {s['final_force_n']:.2f} N; max |U| {s['max_abs_torque_nm']:.1f} N·m; "
+        f"max |q̇| {s['max_joint_speed_rad_s']:.2f} rad/s, self-motion {s['self_motion_rad']:.3f} rad, "
+        f"posture change {s['final_posture_change_rad']:.4f} rad; {s['wall_time_s']:.1f} s wall"
+    )
+
+
+@pytest.mark.parametrize("name", sorted(BOUNDS))
+def test_scenario_meets_its_bounds(runs, name: str) -> None:
+    setup, res = runs[name]
+    s = res.summary()
+    print(_line(name, s))
+    b = BOUNDS[name]
+    assert res.status == "completed" and setup.condition.holds
+    assert s["rms_error_m"] < b["error"][0] and s["max_error_m"] < b["error"][1]
+    assert s["final_error_m"] < b["error"][2]
+    (rms_lo, rms_hi), (final_lo, final_hi) = b["force"]
+    assert rms_lo < s["rms_force_n"] < rms_hi and final_lo < s["final_force_n"] < final_hi
+    assert s["max_abs_torque_nm"] < b["torque"]
+    assert s["self_motion_rad"] < b["self"]
+    assert s["wall_time_s"] < 30.0
+
+
+@pytest.mark.parametrize("name", ["ur5_table", "panda_table"])
+def test_the_tool_stays_on_the_table_and_draws_the_circle(runs, name: str) -> None:
+    setup, res = runs[name]
+    wall, circle = setup.environment, setup.loop.trajectory
+    assert isinstance(wall, pinforce.PlaneWall) and isinstance(circle, pinforce.Circle3D)
+    depth = wall.penetration(res.X)
+    print(f"{name}: penetration {1e3 * depth.min():.2f} to {1e3 * depth.max():.2f} mm")
+    assert depth.min() > 0.001 and depth.max() < 0.0065  # in contact all along, never deeper than Xd
+    radius = np.linalg.norm(circle.in_plane(res.X), axis=1)
+    assert np.abs(radius - circle.radius).max() < 0.006
+    angle = np.unwrap(np.arctan2(*circle.in_plane(res.X).T[::-1]))
+    assert angle[-1] - angle[0] == pytest.approx(2 * np.pi, abs=0.05)  # the whole circle
+    np.testing.assert_allclose(res.F[:, :2], 0.0)  # a frictionless table pushes along z only
+
+
+@pytest.mark.parametrize("name", ["ur5_table", "panda_table", "paper_nullspace"])
+def test_the_posture_term_stops_the_drift(runs, name: str) -> None:
+    """Measured without the term: ur5 self-motion 5.98 rad, posture change after the closed
+    circle 4.65 rad; panda 3.56 and 2.48 rad; paper 10.26 rad, max |q̇| 19.3 rad/s."""
+    _setup, with_term = runs[name]
+    scenario = pinforce.load_scenario(SCENARIOS / f"{name}.toml")
+    scenario.controller.nullspace.enabled = False
+    without = pinforce.run_simulation(pinforce.build(scenario))
+    on, off = with_term.summary(), without.summary()
+    print(_line(name + " with the term", on))
+    print(_line(name + " without it", off))
+    assert off["nullspace_posture_term"] is False and on["nullspace_posture_term"] is True
+    assert off["self_motion_rad"] > 10 * on["self_motion_rad"]
+    assert off["self_motion_rad"] > 2.0
+    if name != "paper_nullspace":  # a full circle: the task returns to its start, so should the joints
+        assert on["final_posture_change_rad"] < 0.02 < 1.0 < off["final_posture_change_rad"]
+
+
+# ---- the command line on arm scenarios -------------------------------------------------
+
+
+def _run(*args: str | Path, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run(
+        [sys.executable, *map(str, args)], capture_output=True, text=True, timeout=timeout, cwd=ROOT, env=env
+    )
+
+
+def _summary(out: Path) -> dict[str, Any]:
+    assert {"summary.json", "trajectory.npz", "fig1_path.png", "fig2_control.png"} <= {
+        p.name for p in out.iterdir()
+    }
+    assert (out / "fig1_path.png").stat().st_size > 20_000
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_pinforce_run_on_the_ur5_records_where_the_meshes_are(tmp_path: Path) -> None:
+    out = tmp_path / "ur5"
+    proc = _run("-m", "pinforce", "run", SCENARIOS / "ur5_table.toml", "--no-viewer", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    s = _summary(out)
+    assert s["robot"] == "ur5" and s["robot_example_robot_data"] == "ur5" and s["dof"] == 6
+    assert Path(s["robot_urdf"]).is_file() and s["robot_missing_meshes"] == []
+    assert all(Path(d).is_dir() for d in s["robot_package_dirs"])
+    assert s["condition_10"]["holds"] and s["environment"] == "plane"
+    with np.load(out / "trajectory.npz") as npz:
+        assert npz["X"].shape == (5001, 3) and npz["q"].shape == (5001, 6)
+
+
+def test_the_example_script_runs_the_panda(tmp_path: Path) -> None:
+    out = tmp_path / "panda"
+    proc = _run(
+        "examples/circle_track.py", "--scenario", SCENARIOS / "panda_table.toml", "--no-viewer", "--out", out
+    )
+    assert proc.returncode == 0, proc.stderr
+    s = _summary(out)
+    assert s["robot"] == "panda" and s["dof"] == 7
+    assert s["robot_locked_joints"] == {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+
+
+def test_pinforce_robots_lists_dof_and_frames() -> None:
+    proc = _run("-m", "pinforce", "robots")
+    assert proc.returncode == 0, proc.stderr
+    lines = {line.split()[0]: line.split() for line in proc.stdout.splitlines()[1:] if line.strip()}
+    assert lines["ur5"][1:3] == ["6", "tool0"]
+    assert lines["panda"][1:3] == ["7", "panda_hand_tcp"]
+    assert lines["double_pendulum"][1:3] == ["2", "tip"]
+
+
+def _ur5_variant(tmp_path: Path, changes: dict[str, Any]) -> Path:
+    table = tomllib.loads((SCENARIOS / "ur5_table.toml").read_text())
+    table = copy.deepcopy(table)
+    for section, values in changes.items():
+        for key, value in values.items():
+            if isinstance(value, dict):
+                table[section].setdefault(key, {}).update(value)
+            else:
+                table[section][key] = value
+    path = tmp_path / "variant.toml"
+    path.write_text(dump_toml(table) + "\n")
+    return path
+
+
+BAD_ARM_INPUTS = {
+    "unknown robot name": (
+        {"robot": {"name": "ur6"}},
+        ["unknown robot 'ur6'", "ur5", "panda", "double_pendulum"],
+    ),
+    "unknown frame": ({"robot": {"end_effector": "gripper"}}, ["frame 'gripper' not found", "tool0"]),
+    "unreachable point": (
+        {"trajectory": {"center": [0.3, 0.11, 0.15], "radius": 0.7, "start_angle_deg": 180.0}},
+        ["first unreachable point is Xd = [0.9511, -0.1472, 0.144] m at t = 1.840 s", "ur5"],
+    ),
+    "gain of the wrong size": (
+        {"controller": {"Kp": [2000.0, 2000.0]}},
+        ["gain Kp has shape (2,)", "expected 3"],
+    ),
+    "null-space gain of the wrong size": (
+        {"controller": {"nullspace": {"Kv": [1.0, 2.0, 3.0]}}},
+        ["gain nullspace.Kv has shape (3,)", "expected 6"],
+    ),
+    "IK does not converge": (
+        {"robot": {"start_posture": [0.0] * 6, "ik_max_iterations": 4}},
+        ["did not converge", "in 4 iterations", "ik_max_iterations"],
+    ),
+    "circle in a 2-D task space": (
+        {
+            "robot": {"task_axes": "xz"},
+            "controller": {"Kp": 2000.0, "Kv": 200.0, "Lambda": 10.0, "C": 1.0},
+            "environment": {"type": "none"},
+        },
+        ["circle3d trajectory needs a 3-axis task space"],
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_ARM_INPUTS))
+def test_bad_arm_input_gets_one_line_and_status_2(tmp_path: Path, case: str) -> None:
+    changes, fragments = BAD_ARM_INPUTS[case]
+    proc = _run(
+        "-m", "pinforce", "run", _ur5_variant(tmp_path, changes), "--no-viewer", "--out", tmp_path / "o"
+    )
+    assert proc.returncode == 2, (proc.stdout, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    print(lines)
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    for fragment in fragments:
+        assert fragment in lines[0]
+    assert not (tmp_path / "o").exists()

@@ -1,0 +1,98 @@
+"""Arms by name: the catalogue, frame Jacobians against finite differences for each
+robot, meshes found through package dirs, and clear errors for unknown names."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import pinforce
+from pinforce.catalog import ARMS, describe_arms, known_arms, load_arm, load_visual_model
+from pinforce.sources import find_package_dirs, missing_meshes
+
+
+@pytest.fixture(scope="module")
+def arms() -> dict[str, pinforce.Robot]:
+    return {name: load_arm(name) for name in known_arms()}
+
+
+def test_the_catalogue_has_the_issue_s_robots() -> None:
+    assert {"ur5", "panda", "double_pendulum"} <= set(known_arms())
+
+
+@pytest.mark.parametrize(
+    "name, dof, frame, axes",
+    [("ur5", 6, "tool0", "xyz"), ("panda", 7, "panda_hand_tcp", "xyz"), ("double_pendulum", 2, "tip", "yz")],
+)
+def test_arms_have_their_dof_and_end_effector(arms, name: str, dof: int, frame: str, axes: str) -> None:
+    robot = arms[name]
+    assert (robot.n, robot.end_effector, robot.task_axes) == (dof, frame, axes)
+    assert robot.source is not None and robot.source.example_robot_data == name
+    assert np.allclose(robot.model.gravity.linear, [0.0, 0.0, -9.81])
+
+
+@pytest.mark.parametrize("name", sorted(ARMS))
+def test_frame_jacobian_matches_finite_differences(arms, name: str) -> None:
+    robot = arms[name]
+    eps = 1e-7
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q = pin.randomConfiguration(
+            robot.model, -np.pi * np.ones(robot.model.nq), np.pi * np.ones(robot.model.nq)
+        )
+        J = robot.jacobian(q)
+        J_fd = np.zeros_like(J)
+        for i in range(robot.n):
+            dq = np.zeros(robot.n)
+            dq[i] = eps
+            J_fd[:, i] = (
+                robot.position(pin.integrate(robot.model, q, dq))
+                - robot.position(pin.integrate(robot.model, q, -dq))
+            ) / (2 * eps)
+        np.testing.assert_allclose(J, J_fd, atol=1e-7)
+        v = rng.normal(size=robot.n)
+        np.testing.assert_allclose(robot.update(q, v).Xdot, J @ v, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_meshes_are_found_through_the_package_dirs(arms, name: str) -> None:
+    robot = arms[name]
+    assert robot.source is not None
+    assert missing_meshes(Path(robot.source.urdf), robot.source.package_dirs) == []
+    geometry = load_visual_model(robot)
+    assert geometry.ngeoms > 5
+    assert all(Path(g.meshPath).is_file() for g in geometry.geometryObjects)
+
+
+def test_a_urdf_by_path_finds_its_package_dirs(arms) -> None:
+    """The UR5's URDF given by path: package:// meshes resolve from the folders above it."""
+    urdf = Path(arms["ur5"].source.urdf)
+    robot = pinforce.Robot.from_urdf(urdf, "tool0")
+    assert robot.source is not None and robot.source.package_dirs == find_package_dirs(urdf)
+    assert missing_meshes(urdf, robot.source.package_dirs) == []
+    assert robot.n == 6
+    np.testing.assert_allclose(robot.jacobian(np.ones(6)), arms["ur5"].jacobian(np.ones(6)), atol=1e-14)
+    summary = robot.source.describe()
+    assert summary["robot_urdf"] == str(urdf) and summary["robot_missing_meshes"] == []
+
+
+def test_unknown_name_lists_the_known_ones() -> None:
+    with pytest.raises(pinforce.UnknownRobot) as info:
+        load_arm("ur6")
+    message = str(info.value)
+    assert "unknown robot 'ur6'" in message and "ur5" in message and "panda" in message
+    assert "\n" not in message
+
+
+def test_unknown_frame_of_a_named_arm_lists_its_frames() -> None:
+    with pytest.raises(pinforce.FrameNotFound, match=r"'gripper' not found.*tool0"):
+        load_arm("ur5", end_effector="gripper")
+
+
+def test_listing_gives_dof_and_frame() -> None:
+    rows = {r["name"]: r for r in describe_arms()}
+    assert rows["panda"]["dof"] == 7 and rows["panda"]["end_effector"] == "panda_hand_tcp"
+    assert rows["ur5"]["dof"] == 6 and rows["double_pendulum"]["dof"] == 2
