@@ -1,7 +1,10 @@
 """Section 4 of the paper: a 3-DOF arm traces a 0.76 m half circle in 1 s under law (8).
 
+Any other scenario with --scenario, e.g. examples/scenarios/ur5_table.toml (a UR5
+drawing a circle on a table).
+
     python examples/circle_track.py [--scenario FILE] [--no-viewer] [--out DIR]
-                                    [--env wall|paper-model|none] [--hold]
+                                    [--env wall|plane|paper-model|none] [--hold]
 
 Writes summary.json, trajectory.npz and the figures into --out
 (default runs/circle_track/). Exit status: 0 done, 1 diverged, 2 bad input.
