@@ -38,3 +38,7 @@ class ScenarioError(PinforceError):
 
 class UnreachableTarget(PinforceError):
     """Inverse kinematics found no configuration that reaches a task-space target."""
+
+
+class ViewerError(PinforceError):
+    """The Meshcat viewer cannot start or show a run (meshcat missing, port taken, no scene data)."""

@@ -11,6 +11,9 @@ import numpy as np
 
 COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
 
+# Metadata keys read back by Result.load: the labels, and what the viewer's scene needs.
+METADATA = ("scenario", "robot", "environment", "urdf", "end_effector", "task_axes", "wall")
+
 ARRAYS = ("t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "U_pd", "U_robust", "F", "sigma", "V")
 
 
@@ -102,7 +105,7 @@ class Result:
             status=summary["status"],
             message=summary["message"],
             wall_time_s=summary["wall_time_s"],
-            metadata={k: summary[k] for k in ("scenario", "robot", "environment") if k in summary},
+            metadata={k: summary[k] for k in METADATA if k in summary},
         )
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from pinforce.environments import CircularWall
 from pinforce.plots import plot_error_force, plot_path, plot_torques
 from pinforce.result import Result
 from pinforce.scenario import Setup
@@ -14,15 +15,26 @@ FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png")
 
 
 def describe(setup: Setup) -> dict[str, Any]:
-    """What the summary says of the set-up: scenario, robot, environment, condition (10), start."""
+    """What the summary says of the set-up: scenario, robot, environment, condition (10), start.
+
+    It also keeps what the viewer needs to rebuild the scene from the run folder
+    alone: the absolute ``urdf`` path, ``end_effector``, ``task_axes`` (task
+    coordinate i is world axis ``task_axes[i]``) and ``wall`` (centre [m] and
+    radius [m] in task coordinates, or None if the environment is not a wall).
+    """
     s, robot, env, cond = setup.scenario, setup.robot, setup.environment, setup.condition
+    wall = (
+        {"center": env.center.tolist(), "radius": env.radius} if isinstance(env, CircularWall) else None
+    )
     return {
         "scenario": s.name,
         "scenario_file": s.path.name,
         "robot": robot.name,
+        "urdf": str(s.resolve(s.robot.urdf).resolve()),
         "end_effector": robot.end_effector,
         "task_axes": robot.task_axes,
         "environment": s.environment.type,
+        "wall": wall,
         "Ke": env.Ke.tolist(),
         "delta_Ke": env.delta_Ke.tolist(),
         "K1": setup.lyapunov.K1.tolist(),
