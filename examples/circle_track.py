@@ -1,10 +1,11 @@
 """Section 4 of the paper: a 3-DOF arm traces a 0.76 m half circle in 1 s under law (8).
 
     python examples/circle_track.py [--scenario FILE] [--no-viewer] [--out DIR]
-                                    [--env wall|paper-model|none] [--hold]
+                                    [--env wall|paper-model|none] [--hold] [--speed X]
 
-Writes summary.json, trajectory.npz and the figures into --out
-(default runs/circle_track/). Exit status: 0 done, 1 diverged, 2 bad input.
+Writes summary.json, trajectory.npz, the figures and animation.html into --out
+(default runs/circle_track/), and plays the run in the Meshcat viewer (its URL
+is printed). Exit status: 0 done, 1 diverged, 2 bad input.
 """
 
 import argparse
@@ -29,4 +30,8 @@ with pinforce.guard():  # bad input: one line on stderr and exit status 2, no tr
     pinforce.write_outputs(result, setup, args.out)
     print(pinforce.format_summary(result))
     print(f"results in {args.out}")
+
+    # The viewer replays the recorded run: animation.html, then live in the browser.
+    if not args.no_viewer:
+        pinforce.show(result, args.out, hold=args.hold, speed=args.speed, port=args.viewer_port)
     sys.exit(pinforce.exit_status(result))

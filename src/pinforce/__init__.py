@@ -16,6 +16,7 @@ from pinforce.errors import (
     UnreachableTarget,
     UnstableGains,
     URDFError,
+    ViewerError,
 )
 from pinforce.gains import Condition10, RobustGains, condition_10
 from pinforce.ik import solve_position_ik
@@ -26,6 +27,7 @@ from pinforce.runner import format_summary, run_simulation, write_outputs
 from pinforce.scenario import Scenario, Setup, build, load_scenario
 from pinforce.simulation import ClosedLoop, simulate, simulate_adaptive
 from pinforce.trajectory import CircleArc, FixedPoint, Reference, Trajectory
+from pinforce.viewer import show
 
 __version__ = "0.1.0"
 
@@ -34,7 +36,7 @@ __all__ = [
     "Environment", "FixedPoint", "FrameNotFound", "FreeSpace", "InvalidGain", "KinematicState",
     "Lyapunov", "PaperForceModel", "PinforceError", "Reference", "Result", "RobustGains",
     "RobustTrackingController", "Robot", "Scenario", "ScenarioError", "Setup", "Trajectory",
-    "URDFError", "UnreachableTarget", "UnstableGains", "build", "condition_10", "exit_status",
+    "URDFError", "UnreachableTarget", "UnstableGains", "ViewerError", "build", "condition_10", "exit_status",
     "format_summary", "guard", "load_scenario", "run_simulation", "simulate", "simulate_adaptive",
-    "solve_position_ik", "write_outputs",
+    "show", "solve_position_ik", "write_outputs",
 ]

@@ -69,11 +69,20 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
                         help="output folder (default: %(default)s)" if default_out else
                         "output folder (default: runs/<scenario name>)")
     parser.add_argument("--env", choices=ENVIRONMENTS, help="override the scenario's environment")
-    parser.add_argument("--hold", action="store_true", help="keep the viewer serving until Ctrl-C")
+    add_viewer_arguments(parser)
     parser.add_argument("--allow-unstable", action="store_true",
                         help="run even if the gains break condition (10)")
     parser.add_argument("--reference", action="store_true",
                         help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)")
+
+
+def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
+    """The live viewer's flags: --hold, --speed, --viewer-port."""
+    parser.add_argument("--hold", action="store_true", help="keep the viewer serving, replaying the run, until Ctrl-C")
+    parser.add_argument("--speed", type=float, default=1.0,
+                        help="live playback speed, 1 for real time (default: %(default)s)")
+    parser.add_argument("--viewer-port", type=int, default=None,
+                        help="HTTP port of the live viewer (default: the first free one from 7000)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -88,7 +97,26 @@ def run(args: argparse.Namespace) -> int:
     out = write_outputs(result, setup, args.out or Path("runs") / scenario.name)
     print(format_summary(result))
     print(f"results in {out}")
+    if not args.no_viewer:
+        from pinforce.viewer import show
+
+        show(result, out, hold=args.hold, speed=args.speed, port=args.viewer_port)
     return exit_status(result)
+
+
+def view(args: argparse.Namespace) -> int:
+    """``pinforce view RUN_DIR``: replay a finished run, live, or only write its animation.html."""
+    from pinforce.viewer import build_scene, show, write_recording
+
+    run_dir: Path = args.run_dir
+    if not (run_dir / "summary.json").is_file() or not (run_dir / "trajectory.npz").is_file():
+        raise PinforceError(f"{run_dir} is not a run folder: it needs summary.json and trajectory.npz")
+    result = Result.load(run_dir)
+    if args.html:
+        print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
+    else:
+        show(result, run_dir, hold=args.hold, speed=args.speed, port=args.viewer_port)
+    return EXIT_OK
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -97,10 +125,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_parser = commands.add_parser("run", help="run a scenario file")
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
     add_run_arguments(run_parser, default_out=None)
+    view_parser = commands.add_parser("view", help="replay a finished run in the viewer")
+    view_parser.add_argument("run_dir", type=Path, help="a run's output folder")
+    view_parser.add_argument("--html", action="store_true", help="only write animation.html, no live viewer")
+    add_viewer_arguments(view_parser)
     args = parser.parse_args(argv)
     try:
         with guard():
-            return run(args)
+            return view(args) if args.command == "view" else run(args)
     except Exit as exc:
         return int(exc.code or 0)
 

@@ -15,10 +15,13 @@ import atexit
 import base64
 import os
 import select
+import signal
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -147,6 +150,7 @@ class LiveViewer:
         self.process = subprocess.Popen(
             [sys.executable, "-u", "-c", _SERVER, "" if port is None else str(port), str(os.getpid())],
             stdout=subprocess.PIPE, stderr=self._stderr, stdin=subprocess.DEVNULL,
+            bufsize=0,  # unbuffered, so that select() sees every line not yet read
         )
         atexit.register(self.close)
         try:
@@ -257,7 +261,7 @@ def show(
             recording = write_recording(result, out_dir, scene)
             print(f"recording in {recording}")
         if live:
-            with LiveViewer(port) as viewer:
+            with LiveViewer(port) as viewer, _interruptible():
                 print(f"viewer at {viewer.url}" + ("  (Ctrl-C to stop)" if hold else ""), flush=True)
                 viewer.play(scene, speed)
                 while hold:
@@ -269,3 +273,22 @@ def show(
         if not hold:
             raise
     return recording
+
+
+@contextmanager
+def _interruptible() -> Iterator[None]:
+    """Ctrl-C and SIGTERM raise KeyboardInterrupt meanwhile, even where the shell ignores SIGINT
+    (a background job), so that the server is always killed on the way out."""
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread: leave the handlers alone
+        previous = {}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
