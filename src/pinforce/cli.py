@@ -78,7 +78,7 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
 
 def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
     """The live viewer's flags: --hold, --speed, --viewer-port."""
-    parser.add_argument("--hold", action="store_true", help="keep the viewer serving, replaying the run, until Ctrl-C")
+    parser.add_argument("--hold", action="store_true", help="keep serving the viewer until Ctrl-C")
     parser.add_argument("--speed", type=float, default=1.0,
                         help="live playback speed, 1 for real time (default: %(default)s)")
     parser.add_argument("--viewer-port", type=int, default=None,

@@ -30,7 +30,7 @@ from pinforce.robot import AXIS_INDEX
 FPS = 60  # frames per second of simulated time, live and recorded
 ARROW_LENGTH = 0.25  # [m] length of the force arrow at the run's largest |F|
 TRAIL_RADIUS = 0.006  # [m]
-WALL_HEIGHT = 0.3  # [m] extent of the wall surface across the task plane
+WALL_HEIGHT = 0.2  # [m] extent of the wall surface across the task plane
 Command = Any  # a meshcat.commands SetObject, SetTransform or SetProperty
 
 
@@ -230,13 +230,15 @@ class Scene:
         normal[self.normal_axis] = -1.0
         up = np.zeros(3)
         up[2] = 1.0
-        offset = 0.8 * size * (normal + 0.15 * up + 0.1 * np.eye(3)[self.axes[0]])
-        self.commands.append(SetTransform(tf.translation_matrix(target), _path("/Cameras/default")))
+        offset = 0.85 * size * (normal + 0.1 * up + 0.1 * np.eye(3)[self.axes[0]])
+        # Meshcat 0.3's camera always looks at the world origin: move the scene there instead.
+        self.commands.append(SetTransform(tf.translation_matrix(-target), _path("/meshcat")))
         # The camera's frame is y up: world (x, y, z) is (x, z, -y) there.
         position = [float(offset[0]), float(offset[2]), float(-offset[1])]
         self.commands.append(SetProperty("position", position, _path("/Cameras/default/rotated/<object>")))
-        # A light background and no floor grid, which the camera would see edge on.
+        # A light background; no floor grid (seen edge on) and no world axes (the scene is moved).
         self.commands.append(SetProperty("visible", False, _path("/Grid")))
+        self.commands.append(SetProperty("visible", False, _path("/Axes")))
         self.commands.append(SetProperty("top_color", [1.0, 1.0, 1.0], _path("/Background")))
         self.commands.append(SetProperty("bottom_color", [0.78, 0.8, 0.84], _path("/Background")))
 

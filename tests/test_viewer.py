@@ -1,0 +1,191 @@
+"""The viewer: the recording in a real browser, the live server's lifetime, the failure path."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import urllib.error
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pinforce
+from conftest import ROOT
+from pinforce.cli import main
+from pinforce.scene import SceneSpec
+
+EXAMPLE = ROOT / "examples" / "circle_track.py"
+OUTPUTS = ("summary.json", "trajectory.npz", "fig1_path.png", "fig2_control.png", "animation.html")
+TIMEOUT_S = 120
+Run = tuple[subprocess.CompletedProcess, Path]  # the finished process and its output folder
+
+
+def example(*args: str) -> list[str]:
+    return [sys.executable, str(EXAMPLE), *args]
+
+
+@pytest.fixture(scope="module")
+def taken_port() -> Iterator[int]:
+    """A loopback port held open by the test, so the viewer cannot have it."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        sock.listen()
+        yield sock.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def port_taken_run(tmp_path_factory: pytest.TempPathFactory, taken_port: int) -> Run:
+    """The paper's run, its viewer asked to serve on a port already taken."""
+    out = tmp_path_factory.mktemp("port_taken")
+    proc = subprocess.run(example("--out", str(out), "--viewer-port", str(taken_port)),
+                          capture_output=True, text=True, timeout=TIMEOUT_S)
+    return proc, out
+
+
+def test_port_taken_run_still_writes_results_and_exits_0(port_taken_run: Run) -> None:
+    proc, out = port_taken_run
+    assert proc.returncode == 0, proc.stderr
+    for name in OUTPUTS:
+        assert (out / name).is_file(), name
+    said = [line for line in proc.stderr.splitlines() if "viewer" in line]
+    assert len(said) == 1 and "viewer unavailable" in said[0] and "in use" in said[0], proc.stderr
+    assert "viewer at" not in proc.stdout
+
+
+def test_run_folder_records_the_scene(port_taken_run: Run) -> None:
+    summary = json.loads((port_taken_run[1] / "summary.json").read_text())
+    assert Path(summary["urdf"]).is_absolute() and Path(summary["urdf"]).is_file()
+    assert summary["end_effector"] == "tip" and summary["task_axes"] == "xz"
+    assert summary["wall"] == {"center": [0.0, 0.0], "radius": 0.76}
+    spec = SceneSpec.from_metadata(pinforce.Result.load(port_taken_run[1]).metadata)
+    assert spec.wall_radius == 0.76
+
+
+def test_view_writes_the_recording_of_the_run(port_taken_run: Run,
+                                              tmp_path: Path) -> None:
+    for name in ("summary.json", "trajectory.npz"):
+        shutil.copy(port_taken_run[1] / name, tmp_path / name)
+    assert main(["view", str(tmp_path), "--html"]) == 0
+    assert (tmp_path / "animation.html").read_bytes() == (port_taken_run[1] / "animation.html").read_bytes()
+
+
+def test_view_refuses_a_folder_that_is_not_a_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["view", str(tmp_path), "--html"]) == 2
+    assert "not a run folder" in capsys.readouterr().err
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        if shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+def test_browser_renders_the_arm(port_taken_run: Run) -> None:
+    """Headless Chromium opens animation.html from disk; the screenshot shows the arm's three colours."""
+    from PIL import Image
+
+    browser = _chromium()
+    if browser is None:
+        pytest.skip("no Chromium found (apt-get install chromium); the recording was not rendered")
+    page = port_taken_run[1] / "animation.html"
+    shot = port_taken_run[1] / "screenshot.png"
+    with tempfile.TemporaryDirectory() as profile:
+        subprocess.run(
+            [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
+             f"--screenshot={shot}", "--window-size=800,600", "--virtual-time-budget=5000", page.as_uri()],
+            capture_output=True, timeout=TIMEOUT_S, check=False,
+        )
+    print(f"screenshot: {shot}")
+    assert shot.is_file(), "Chromium wrote no screenshot"
+    rgb = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    assert rgb.std() > 10 and len(np.unique(rgb.reshape(-1, 3), axis=0)) > 100, "the screenshot is blank"
+    links = {  # planar3's links: orange 0.95 0.45 0.05, blue 0.10 0.35 0.85, green 0.15 0.70 0.25
+        "orange": (r > 180) & (g > 60) & (g < 170) & (b < 90),
+        "blue": (b > 150) & (b - r > 80) & (b - g > 40),
+        "green": (g > 120) & (g - r > 50) & (g - b > 40),
+    }
+    for colour, pixels in links.items():
+        assert pixels.sum() > 150, f"no {colour} link in {shot} ({pixels.sum()} pixels)"
+
+
+def _get(url: str) -> bytes:
+    with urllib.request.urlopen(url, timeout=5) as reply:
+        return bytes(reply.read())
+
+
+def _url_of(proc: subprocess.Popen[str]) -> str:
+    assert proc.stdout is not None
+    for line in proc.stdout:
+        if line.startswith("viewer at "):
+            return line.split()[2]
+    raise AssertionError(f"no viewer URL printed; stderr: {proc.stderr.read() if proc.stderr else ''}")
+
+
+def _gone(url: str) -> bool:
+    try:
+        _get(url)
+    except (urllib.error.URLError, ConnectionError):
+        return True
+    return False
+
+
+@pytest.mark.parametrize("hold", [False, True], ids=["exits-when-shown", "hold-until-ctrl-c"])
+def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool) -> None:
+    args = ["--out", str(tmp_path)] + (["--hold"] if hold else [])
+    proc = subprocess.Popen(example(*args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        url = _url_of(proc)
+        assert url.startswith("http://127.0.0.1:")
+        assert b"meshcat" in _get(url).lower()
+        if hold:
+            proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=TIMEOUT_S) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.communicate()
+    assert _gone(url), f"the viewer still answers at {url} after the script exited"
+    assert (tmp_path / "animation.html").is_file()
+
+
+def test_meshcat_missing_costs_one_line(port_taken_run: Run,
+                                        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    result = pinforce.Result.load(port_taken_run[1])
+    monkeypatch.setitem(sys.modules, "meshcat", None)  # import meshcat now raises ImportError
+    assert pinforce.show(result, tmp_path) is None
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "meshcat is not installed" in err[0] and "pip install" in err[0]
+
+
+def test_a_run_without_viewer_never_imports_meshcat(tmp_path: Path) -> None:
+    code = (
+        "import runpy, sys\n"
+        f"sys.argv = [{str(EXAMPLE)!r}, '--no-viewer', '--out', {str(tmp_path)!r}]\n"
+        "try:\n"
+        f"    runpy.run_path({str(EXAMPLE)!r}, run_name='__main__')\n"
+        "except SystemExit as exc:\n"
+        "    assert exc.code == 0, exc.code\n"
+        "assert 'meshcat' not in sys.modules, 'meshcat was imported'\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=TIMEOUT_S,
+                          env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    assert proc.returncode == 0, proc.stderr
+    assert not (tmp_path / "animation.html").exists()
+
+
+def test_scene_metadata_must_name_the_robot() -> None:
+    with pytest.raises(pinforce.ViewerError, match="urdf, end_effector, task_axes"):
+        SceneSpec.from_metadata({"scenario": "paper"})
