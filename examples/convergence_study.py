@@ -1,0 +1,56 @@
+"""Convergence study of the stepping loop on the paper's scenario (docs/convergence.md).
+
+    python examples/convergence_study.py [--quick]
+
+For each environment and integrator, runs the scenario at halving steps and
+compares each run with scipy's adaptive DOP853 at rtol = atol = 1e-12 on a
+common 2 ms grid; then the zero-order-hold control periods. Prints Markdown.
+"""
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+import pinforce
+
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("--quick", action="store_true", help="fewer steps, for a smoke test")
+args = parser.parse_args()
+PAPER = Path(__file__).parent / "scenarios" / "paper.toml"
+GRID = 2e-3  # every run is compared on this grid [s]
+steps = [2e-3, 1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4]
+
+for environment in ("paper-model", "wall"):
+    setup = pinforce.build(pinforce.load_scenario(PAPER, environment=environment))
+    sim = setup.scenario.simulation
+    ref = pinforce.simulate_adaptive(setup.loop, setup.q0, duration=sim.duration, dt=GRID, rtol=1e-12, atol=1e-12)
+    J, M = setup.robot.jacobian(setup.q0), setup.robot.mass_matrix(setup.q0)
+    fastest = np.abs(np.linalg.eigvals(np.linalg.solve(M, J.T @ setup.loop.controller.gains.Kv @ J))).max()
+    print(f"\n### {environment}\n\nfastest mode of the task damping at q0: |eig(M⁻¹ Jᵀ Kv J)| = {fastest:.0f} 1/s\n")
+    print("| integrator | dt [s] | status | max abs(q − q_ref) [rad] | max abs(X − X_ref) [m] | ratio | wall [s] |")
+    print("|---|---|---|---|---|---|---|")
+    for integrator in ("rk4", "euler"):
+        previous = None
+        for dt in steps:
+            res = pinforce.simulate(setup.loop, setup.q0, duration=sim.duration, dt=dt, integrator=integrator)
+            if res.status != "completed":
+                print(f"| {integrator} | {dt:g} | {res.message} | | | | |")
+                previous = None
+                continue
+            stride = round(GRID / dt)
+            q_gap = np.abs(res.q[::stride] - ref.q).max()
+            X_gap = np.linalg.norm(res.X[::stride] - ref.X, axis=1).max()
+            ratio = f"{previous / q_gap:.1f}" if previous else ""
+            print(f"| {integrator} | {dt:g} | ok | {q_gap:.2e} | {X_gap:.2e} | {ratio} | {res.wall_time_s:.2f} |")
+            previous = q_gap
+
+print("\n### Sampled control (zero-order hold), RK4 at dt = 5e-4 s, paper-model\n")
+print("| control period [s] | status | max abs(X − X_continuous) [m] |")
+print("|---|---|---|")
+setup = pinforce.build(pinforce.load_scenario(PAPER, environment="paper-model"))
+continuous = pinforce.simulate(setup.loop, setup.q0, duration=1.5, dt=5e-4)
+for period in (5e-4, 1e-3, 2e-3):
+    res = pinforce.simulate(setup.loop, setup.q0, duration=1.5, dt=5e-4, control_period=period)
+    gap = np.linalg.norm(res.X - continuous.X[: len(res.X)], axis=1).max()
+    print(f"| {period:g} | {res.status if res.status == 'completed' else res.message} | {gap:.2e} |")
