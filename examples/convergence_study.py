@@ -24,11 +24,17 @@ steps = [2e-3, 1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4
 for environment in ("paper-model", "wall"):
     setup = pinforce.build(pinforce.load_scenario(PAPER, environment=environment))
     sim = setup.scenario.simulation
-    ref = pinforce.simulate_adaptive(setup.loop, setup.q0, duration=sim.duration, dt=GRID, rtol=1e-12, atol=1e-12)
+    ref = pinforce.simulate_adaptive(
+        setup.loop, setup.q0, duration=sim.duration, dt=GRID, rtol=1e-12, atol=1e-12
+    )
     J, M = setup.robot.jacobian(setup.q0), setup.robot.mass_matrix(setup.q0)
     fastest = np.abs(np.linalg.eigvals(np.linalg.solve(M, J.T @ setup.loop.controller.gains.Kv @ J))).max()
-    print(f"\n### {environment}\n\nfastest mode of the task damping at q0: |eig(M⁻¹ Jᵀ Kv J)| = {fastest:.0f} 1/s\n")
-    print("| integrator | dt [s] | status | max abs(q − q_ref) [rad] | max abs(X − X_ref) [m] | ratio | wall [s] |")
+    print(f"\n### {environment}\n")
+    print(f"fastest mode of the task damping at q0: |eig(M⁻¹ Jᵀ Kv J)| = {fastest:.0f} 1/s\n")
+    print(
+        "| integrator | dt [s] | status | max abs(q − q_ref) [rad] | max abs(X − X_ref) [m] "
+        "| ratio | wall [s] |"
+    )
     print("|---|---|---|---|---|---|---|")
     for integrator in ("rk4", "euler"):
         previous = None
@@ -42,7 +48,8 @@ for environment in ("paper-model", "wall"):
             q_gap = np.abs(res.q[::stride] - ref.q).max()
             X_gap = np.linalg.norm(res.X[::stride] - ref.X, axis=1).max()
             ratio = f"{previous / q_gap:.1f}" if previous else ""
-            print(f"| {integrator} | {dt:g} | ok | {q_gap:.2e} | {X_gap:.2e} | {ratio} | {res.wall_time_s:.2f} |")
+            wall = res.wall_time_s
+            print(f"| {integrator} | {dt:g} | ok | {q_gap:.2e} | {X_gap:.2e} | {ratio} | {wall:.2f} |")
             previous = q_gap
 
 print("\n### Sampled control (zero-order hold), RK4 at dt = 5e-4 s, paper-model\n")

@@ -14,7 +14,10 @@ import numpy as np
 import pinforce
 
 scenario = pinforce.load_scenario(Path(__file__).parent / "scenarios" / "paper.toml", environment="wall")
-print("| depth [cm] | smallest penetration [mm] | in contact | final force [N] | max force [N] | rms error [mm] |")
+print(
+    "| depth [cm] | smallest penetration [mm] | in contact | final force [N] "
+    "| max force [N] | rms error [mm] |"
+)
 print("|---|---|---|---|---|---|")
 for depth in (0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08):
     scenario.environment.wall.depth = depth
