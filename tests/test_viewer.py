@@ -46,8 +46,12 @@ def taken_port() -> Iterator[int]:
 def port_taken_run(tmp_path_factory: pytest.TempPathFactory, taken_port: int) -> Run:
     """The paper's run, its viewer asked to serve on a port already taken."""
     out = tmp_path_factory.mktemp("port_taken")
-    proc = subprocess.run(example("--out", str(out), "--viewer-port", str(taken_port)),
-                          capture_output=True, text=True, timeout=TIMEOUT_S)
+    proc = subprocess.run(
+        example("--out", str(out), "--viewer-port", str(taken_port)),
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT_S,
+    )
     return proc, out
 
 
@@ -70,8 +74,7 @@ def test_run_folder_records_the_scene(port_taken_run: Run) -> None:
     assert spec.wall_radius == 0.76
 
 
-def test_view_writes_the_recording_of_the_run(port_taken_run: Run,
-                                              tmp_path: Path) -> None:
+def test_view_writes_the_recording_of_the_run(port_taken_run: Run, tmp_path: Path) -> None:
     for name in ("summary.json", "trajectory.npz"):
         shutil.copy(port_taken_run[1] / name, tmp_path / name)
     assert main(["view", str(tmp_path), "--html"]) == 0
@@ -101,10 +104,24 @@ def test_browser_renders_the_arm(port_taken_run: Run) -> None:
     shot = port_taken_run[1] / "screenshot.png"
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run(
-            [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={profile}",
-             f"--screenshot={shot}", "--window-size=800,600", "--virtual-time-budget=5000", page.as_uri()],
-            capture_output=True, timeout=TIMEOUT_S, check=False,
+            [
+                browser,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+                f"--user-data-dir={profile}",
+                f"--screenshot={shot}",
+                "--window-size=800,600",
+                "--virtual-time-budget=5000",
+                page.as_uri(),
+            ],
+            capture_output=True,
+            timeout=TIMEOUT_S,
+            check=False,
         )
     print(f"screenshot: {shot}")
     assert shot.is_file(), "Chromium wrote no screenshot"
@@ -160,9 +177,9 @@ def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool
     assert (tmp_path / "animation.html").is_file()
 
 
-def test_meshcat_missing_costs_one_line(port_taken_run: Run,
-                                        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                        capsys: pytest.CaptureFixture[str]) -> None:
+def test_meshcat_missing_costs_one_line(
+    port_taken_run: Run, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     result = pinforce.Result.load(port_taken_run[1])
     monkeypatch.setitem(sys.modules, "meshcat", None)  # import meshcat now raises ImportError
     assert pinforce.show(result, tmp_path) is None
@@ -180,8 +197,13 @@ def test_a_run_without_viewer_never_imports_meshcat(tmp_path: Path) -> None:
         "    assert exc.code == 0, exc.code\n"
         "assert 'meshcat' not in sys.modules, 'meshcat was imported'\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=TIMEOUT_S,
-                          env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT_S,
+        env={**os.environ, "PYTHONWARNINGS": "ignore"},
+    )
     assert proc.returncode == 0, proc.stderr
     assert not (tmp_path / "animation.html").exists()
 

@@ -45,7 +45,10 @@ def guard() -> Iterator[None]:
     except Exception as exc:
         if os.environ.get("PINFORCE_DEBUG"):
             raise
-        fail(f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)", EXIT_INTERNAL)
+        fail(
+            f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)",
+            EXIT_INTERNAL,
+        )
 
 
 def exit_status(result: Result) -> int:
@@ -65,24 +68,38 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
     from pinforce.scenario import ENVIRONMENTS
 
     parser.add_argument("--no-viewer", action="store_true", help="do not start the Meshcat viewer")
-    parser.add_argument("--out", type=Path, default=default_out,
-                        help="output folder (default: %(default)s)" if default_out else
-                        "output folder (default: runs/<scenario name>)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=default_out,
+        help="output folder (default: %(default)s)"
+        if default_out
+        else "output folder (default: runs/<scenario name>)",
+    )
     parser.add_argument("--env", choices=ENVIRONMENTS, help="override the scenario's environment")
     add_viewer_arguments(parser)
-    parser.add_argument("--allow-unstable", action="store_true",
-                        help="run even if the gains break condition (10)")
-    parser.add_argument("--reference", action="store_true",
-                        help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)")
+    parser.add_argument(
+        "--allow-unstable", action="store_true", help="run even if the gains break condition (10)"
+    )
+    parser.add_argument(
+        "--reference",
+        action="store_true",
+        help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
+    )
 
 
 def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
     """The live viewer's flags: --hold, --speed, --viewer-port."""
     parser.add_argument("--hold", action="store_true", help="keep serving the viewer until Ctrl-C")
-    parser.add_argument("--speed", type=float, default=1.0,
-                        help="live playback speed, 1 for real time (default: %(default)s)")
-    parser.add_argument("--viewer-port", type=int, default=None,
-                        help="HTTP port of the live viewer (default: the first free one from 7000)")
+    parser.add_argument(
+        "--speed", type=float, default=1.0, help="live playback speed, 1 for real time (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--viewer-port",
+        type=int,
+        default=None,
+        help="HTTP port of the live viewer (default: the first free one from 7000)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,7 +137,9 @@ def view(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="pinforce", description="Robust position/force tracking on URDF arms.")
+    parser = argparse.ArgumentParser(
+        prog="pinforce", description="Robust position/force tracking on URDF arms."
+    )
     commands = parser.add_subparsers(dest="command", required=True)
     run_parser = commands.add_parser("run", help="run a scenario file")
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")

@@ -64,8 +64,11 @@ class SceneSpec:
             raise ViewerError(f"the run's URDF is no longer at {urdf}; run the scenario again")
         wall = metadata.get("wall")
         return cls(
-            urdf, metadata["end_effector"], metadata["task_axes"],
-            tuple(wall["center"]) if wall else None, float(wall["radius"]) if wall else None,
+            urdf,
+            metadata["end_effector"],
+            metadata["task_axes"],
+            tuple(wall["center"]) if wall else None,
+            float(wall["radius"]) if wall else None,
         )
 
 
@@ -156,8 +159,12 @@ class Scene:
             pin.forwardKinematics(model, data, result.q[k])
             pin.updateGeometryPlacements(model, data, visuals, vdata)
             tips.append(pin.updateFramePlacement(model, data, frame_id).translation.copy())
-            placements.append([vdata.oMg[visuals.getGeometryId(p.rsplit("/", 1)[1])].homogeneous
-                               @ offset for p, offset in arm])
+            placements.append(
+                [
+                    vdata.oMg[visuals.getGeometryId(p.rsplit("/", 1)[1])].homogeneous @ offset
+                    for p, offset in arm
+                ]
+            )
         self.tips = np.array(tips)  # (m, 3) [m] end-effector positions
         self.plane = self.tips[0]  # world point of the task plane
         self.normal_axis = 3 - sum(self.axes) if len(self.axes) == 2 else 1  # world axis across the plane
@@ -186,25 +193,38 @@ class Scene:
     def _add_static(self, result: Result, spec: SceneSpec) -> None:
         add = self.commands.append
         desired = self.world(result.Xd).T.astype(np.float32)
-        line = _object(mg.Line, "/meshcat/desired", mg.PointsGeometry(desired),
-                       mg.LineBasicMaterial(color=0x202020))
+        line = _object(
+            mg.Line, "/meshcat/desired", mg.PointsGeometry(desired), mg.LineBasicMaterial(color=0x202020)
+        )
         add(SetObject(line, path=_path("/meshcat/desired")))
         if spec.wall_center is not None and spec.wall_radius is not None:
             wall = self._wall(np.array(spec.wall_center), spec.wall_radius)
             add(SetObject(wall, path=_path("/meshcat/wall")))
         for j in range(1, len(self.tips)):
             length = float(np.linalg.norm(self.tips[j] - self.tips[j - 1]))
-            segment = _object(mg.Mesh, f"/meshcat/trail/{j}", mg.Cylinder(max(length, 1e-6), TRAIL_RADIUS),
-                              mg.MeshLambertMaterial(color=0xcc1f1f))
+            segment = _object(
+                mg.Mesh,
+                f"/meshcat/trail/{j}",
+                mg.Cylinder(max(length, 1e-6), TRAIL_RADIUS),
+                mg.MeshLambertMaterial(color=0xCC1F1F),
+            )
             add(SetObject(segment, path=_path(f"/meshcat/trail/{j}")))
             middle = tf.translation_matrix((self.tips[j] + self.tips[j - 1]) / 2)
             add(SetTransform(middle @ _aim(self.tips[j] - self.tips[j - 1]), _path(f"/meshcat/trail/{j}")))
-        arrow = mg.MeshLambertMaterial(color=0xe0b000)
-        add(SetObject(_object(mg.Mesh, "/meshcat/force/shaft", mg.Cylinder(1.0, 0.008), arrow),
-                      path=_path("/meshcat/force/shaft")))
+        arrow = mg.MeshLambertMaterial(color=0xE0B000)
+        add(
+            SetObject(
+                _object(mg.Mesh, "/meshcat/force/shaft", mg.Cylinder(1.0, 0.008), arrow),
+                path=_path("/meshcat/force/shaft"),
+            )
+        )
         head = mg.Cylinder(0.05, radiusTop=0.0, radiusBottom=0.02)
-        add(SetObject(_object(mg.Mesh, "/meshcat/force/head", head, mg.MeshLambertMaterial(color=0xe0b000)),
-                      path=_path("/meshcat/force/head")))
+        add(
+            SetObject(
+                _object(mg.Mesh, "/meshcat/force/head", head, mg.MeshLambertMaterial(color=0xE0B000)),
+                path=_path("/meshcat/force/head"),
+            )
+        )
         self.force_scale = ARROW_LENGTH / max(float(result.force_magnitude.max()), 1e-9)  # [m/N]
 
     def _wall(self, center: np.ndarray, radius: float) -> mg.Object:
@@ -216,7 +236,7 @@ class Scene:
         vertices = np.concatenate([ring - normal, ring + normal])
         n = len(phi)
         faces = [[i, i + 1, n + i] for i in range(n - 1)] + [[i + 1, n + i + 1, n + i] for i in range(n - 1)]
-        material = mg.MeshLambertMaterial(color=0x8090a0, opacity=0.25, transparent=True)
+        material = mg.MeshLambertMaterial(color=0x8090A0, opacity=0.25, transparent=True)
         return _object(mg.Mesh, "/meshcat/wall", mg.TriangularMeshGeometry(vertices, faces), material)
 
     def _add_camera(self, points: np.ndarray) -> None:
@@ -242,8 +262,9 @@ class Scene:
         self.commands.append(SetProperty("top_color", [1.0, 1.0, 1.0], _path("/Background")))
         self.commands.append(SetProperty("bottom_color", [0.78, 0.8, 0.84], _path("/Background")))
 
-    def _frame(self, j: int, k: int, placements: list[np.ndarray], arm: list[tuple[str, np.ndarray]],
-               result: Result) -> list[Update]:
+    def _frame(
+        self, j: int, k: int, placements: list[np.ndarray], arm: list[tuple[str, np.ndarray]], result: Result
+    ) -> list[Update]:
         updates = [Update(path, matrix) for (path, _), matrix in zip(arm, placements, strict=True)]
         if j == 0:
             updates += [Update(f"/meshcat/trail/{i}", visible=False) for i in range(1, len(self.tips))]
@@ -254,7 +275,11 @@ class Scene:
         base = tf.translation_matrix(self.tips[j]) @ _aim(force)
         updates.append(Update("/meshcat/force", visible=length > 1e-3))
         updates.append(Update("/meshcat/force", base))
-        updates.append(Update("/meshcat/force/shaft", tf.translation_matrix([0, length / 2, 0])
-                              @ np.diag([1.0, max(length, 1e-6), 1.0, 1.0])))
+        updates.append(
+            Update(
+                "/meshcat/force/shaft",
+                tf.translation_matrix([0, length / 2, 0]) @ np.diag([1.0, max(length, 1e-6), 1.0, 1.0]),
+            )
+        )
         updates.append(Update("/meshcat/force/head", tf.translation_matrix([0, length + 0.025, 0])))
         return updates

@@ -149,7 +149,9 @@ class LiveViewer:
         self._stderr = tempfile.TemporaryFile()
         self.process = subprocess.Popen(
             [sys.executable, "-u", "-c", _SERVER, "" if port is None else str(port), str(os.getpid())],
-            stdout=subprocess.PIPE, stderr=self._stderr, stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=self._stderr,
+            stdin=subprocess.DEVNULL,
             bufsize=0,  # unbuffered, so that select() sees every line not yet read
         )
         atexit.register(self.close)
@@ -243,8 +245,13 @@ def write_recording(result: Result, out_dir: str | Path, scene: Any = None) -> P
 
 
 def show(
-    result: Result, out_dir: str | Path | None = None, *, live: bool = True, hold: bool = False,
-    speed: float = 1.0, port: int | None = None,
+    result: Result,
+    out_dir: str | Path | None = None,
+    *,
+    live: bool = True,
+    hold: bool = False,
+    speed: float = 1.0,
+    port: int | None = None,
 ) -> Path | None:
     """Write the recording into out_dir (if given), then play the run live (if ``live``).
 
