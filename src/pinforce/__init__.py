@@ -20,6 +20,7 @@ from pinforce.errors import (
     UnreachableTarget,
     UnstableGains,
     URDFError,
+    ViewerError,
 )
 from pinforce.gains import Condition10, RobustGains, condition_10
 from pinforce.ik import check_reachable, solve_position_ik
@@ -32,6 +33,7 @@ from pinforce.simulation import ClosedLoop, simulate, simulate_adaptive
 from pinforce.sources import RobotSource
 from pinforce.trajectory import CircleArc, FixedPoint, Reference, Trajectory
 from pinforce.trajectory_3d import Circle3D, Segment, plane_basis
+from pinforce.viewer import show
 
 __version__ = "0.1.0"
 
@@ -70,6 +72,7 @@ __all__ = [
     "UnknownRobot",
     "UnreachableTarget",
     "UnstableGains",
+    "ViewerError",
     "build",
     "check_reachable",
     "condition_10",
@@ -83,6 +86,7 @@ __all__ = [
     "load_visual_model",
     "plane_basis",
     "run_simulation",
+    "show",
     "simulate",
     "simulate_adaptive",
     "solve_position_ik",

@@ -77,7 +77,7 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
         else "output folder (default: runs/<scenario name>)",
     )
     parser.add_argument("--env", choices=ENVIRONMENTS, help="override the scenario's environment")
-    parser.add_argument("--hold", action="store_true", help="keep the viewer serving until Ctrl-C")
+    add_viewer_arguments(parser)
     parser.add_argument(
         "--allow-unstable", action="store_true", help="run even if the gains break condition (10)"
     )
@@ -85,6 +85,20 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
         "--reference",
         action="store_true",
         help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
+    )
+
+
+def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
+    """The live viewer's flags: --hold, --speed, --viewer-port."""
+    parser.add_argument("--hold", action="store_true", help="keep serving the viewer until Ctrl-C")
+    parser.add_argument(
+        "--speed", type=float, default=1.0, help="live playback speed, 1 for real time (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--viewer-port",
+        type=int,
+        default=None,
+        help="HTTP port of the live viewer (default: the first free one from 7000)",
     )
 
 
@@ -100,6 +114,10 @@ def run(args: argparse.Namespace) -> int:
     out = write_outputs(result, setup, args.out or Path("runs") / scenario.name)
     print(format_summary(result))
     print(f"results in {out}")
+    if not args.no_viewer:
+        from pinforce.viewer import show
+
+        show(result, out, hold=args.hold, speed=args.speed, port=args.viewer_port)
     return exit_status(result)
 
 
@@ -115,6 +133,21 @@ def robots(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def view(args: argparse.Namespace) -> int:
+    """``pinforce view RUN_DIR``: replay a finished run, live, or only write its animation.html."""
+    from pinforce.viewer import build_scene, show, write_recording
+
+    run_dir: Path = args.run_dir
+    if not (run_dir / "summary.json").is_file() or not (run_dir / "trajectory.npz").is_file():
+        raise PinforceError(f"{run_dir} is not a run folder: it needs summary.json and trajectory.npz")
+    result = Result.load(run_dir)
+    if args.html:
+        print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
+    else:
+        show(result, run_dir, hold=args.hold, speed=args.speed, port=args.viewer_port)
+    return EXIT_OK
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="pinforce", description="Robust position/force tracking on URDF arms."
@@ -124,10 +157,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
     add_run_arguments(run_parser, default_out=None)
     commands.add_parser("robots", help="list the arms known by name (example-robot-data)")
+    view_parser = commands.add_parser("view", help="replay a finished run in the viewer")
+    view_parser.add_argument("run_dir", type=Path, help="a run's output folder")
+    view_parser.add_argument("--html", action="store_true", help="only write animation.html, no live viewer")
+    add_viewer_arguments(view_parser)
     args = parser.parse_args(argv)
+    commands_run = {"robots": robots, "view": view}
     try:
         with guard():
-            return robots(args) if args.command == "robots" else run(args)
+            return commands_run.get(args.command, run)(args)
     except Exit as exc:
         return int(exc.code or 0)
 

@@ -54,3 +54,7 @@ class UnknownRobot(PinforceError):
 
 class IKNotConverged(PinforceError):
     """Inverse kinematics was still improving when its iteration budget ran out."""
+
+
+class ViewerError(PinforceError):
+    """The Meshcat viewer cannot start or show a run (meshcat missing, port taken, no scene data)."""
