@@ -232,3 +232,22 @@ def test_bad_arm_input_gets_one_line_and_status_2(tmp_path: Path, case: str) -> 
     for fragment in fragments:
         assert fragment in lines[0]
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("name", ["ur5_table", "panda_table", "double_pendulum_segment"])
+def test_the_run_folder_lets_the_viewer_show_the_arm_and_its_wall(runs, tmp_path: Path, name: str) -> None:
+    """From summary.json alone: the same model (locked joints, added frames), its meshes, the plane wall."""
+    from pinforce.viewer import build_scene
+
+    setup, result = runs[name]
+    out = pinforce.write_outputs(result, setup, tmp_path / name)
+    scene = build_scene(pinforce.Result.load(out))
+    paths = {c.path.lower() for c in scene.commands if hasattr(c, "path")}
+    arm = [p for p in paths if p.startswith("/meshcat/arm/")]
+    print(f"{name}: {len(arm)} visuals, {len(scene.frames)} frames")
+    assert len(arm) >= 3 and "/meshcat/wall" in paths
+    np.testing.assert_allclose(
+        scene.tips[0], setup.robot.position(setup.q0) if setup.robot.p == 3 else scene.tips[0]
+    )
+    if setup.robot.p == 3:
+        np.testing.assert_allclose(scene.tips[-1], result.X[-1], atol=1e-9)

@@ -140,9 +140,13 @@ def load_visual_model(robot: Robot) -> pin.GeometryModel:
 
     Raises :class:`URDFError` if the robot has no source or a mesh cannot be found.
     """
-    source = robot.source
-    if source is None:
+    if robot.source is None:
         raise URDFError(f"robot '{robot.name}' was not built from a URDF file; it has no meshes to load")
+    return visual_geometry(robot.source)
+
+
+def visual_geometry(source: RobotSource) -> pin.GeometryModel:
+    """The visual meshes of a source, for the model :func:`build_model` gives (same locked joints)."""
     full = pin.buildModelFromUrdf(source.urdf)
     try:
         geometry = pin.buildGeomFromUrdf(

@@ -7,7 +7,7 @@ from typing import Any
 
 from pinforce.controllers import NullSpacePosture
 from pinforce.drift import joint_drift
-from pinforce.environments import CircularWall
+from pinforce.environments import CircularWall, PlaneWall
 from pinforce.plots import plot_error_force, plot_path, plot_path_in_plane, plot_torques
 from pinforce.result import Result
 from pinforce.scenario import Setup
@@ -22,11 +22,17 @@ def describe(setup: Setup) -> dict[str, Any]:
 
     It also keeps what the viewer needs to rebuild the scene from the run folder
     alone: the absolute ``urdf`` path, ``end_effector``, ``task_axes`` (task
-    coordinate i is world axis ``task_axes[i]``) and ``wall`` (centre [m] and
-    radius [m] in task coordinates, or None if the environment is not a wall).
+    coordinate i is world axis ``task_axes[i]``), ``wall`` (centre [m] and
+    radius [m] in task coordinates, or None if the environment is not a wall),
+    ``plane`` (point [m] and unit normal of a plane wall, task coordinates, or None)
+    and the ``robot_*`` keys of :meth:`RobotSource.describe` (package dirs, locked
+    joints, added frames).
     """
     s, robot, env, cond = setup.scenario, setup.robot, setup.environment, setup.condition
     wall = {"center": env.center.tolist(), "radius": env.radius} if isinstance(env, CircularWall) else None
+    plane = (
+        {"point": env.point.tolist(), "normal": env.normal.tolist()} if isinstance(env, PlaneWall) else None
+    )
     return {
         "scenario": s.name,
         "scenario_file": s.path.name,
@@ -36,6 +42,7 @@ def describe(setup: Setup) -> dict[str, Any]:
         "task_axes": robot.task_axes,
         "environment": s.environment.type,
         "wall": wall,
+        "plane": plane,
         "Ke": env.Ke.tolist(),
         "delta_Ke": env.delta_Ke.tolist(),
         "K1": setup.lyapunov.K1.tolist(),

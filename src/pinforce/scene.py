@@ -23,9 +23,12 @@ import pinocchio as pin
 from meshcat.commands import SetObject, SetProperty, SetTransform
 from meshcat.path import Path as MeshcatPath
 
-from pinforce.errors import ViewerError
+from pinforce.catalog import build_model, visual_geometry
+from pinforce.errors import URDFError, ViewerError
 from pinforce.result import Result
 from pinforce.robot import AXIS_INDEX
+from pinforce.sources import AddedFrame, RobotSource
+from pinforce.trajectory_3d import plane_basis
 
 FPS = 60  # frames per second of simulated time, live and recorded
 ARROW_LENGTH = 0.25  # [m] length of the force arrow at the run's largest |F|
@@ -51,6 +54,17 @@ class SceneSpec:
     task_axes: str  # task coordinate i is world axis task_axes[i]
     wall_center: tuple[float, float] | None = None  # [m], task coordinates
     wall_radius: float | None = None  # [m]
+    # How the run built its model from the URDF (runner.describe, RobotSource.describe):
+    package_dirs: tuple[str, ...] = ()
+    locked_joints: tuple[tuple[str, float], ...] = ()
+    added_frames: tuple[AddedFrame, ...] = ()
+    plane_point: tuple[float, ...] | None = None  # [m], task coordinates
+    plane_normal: tuple[float, ...] | None = None
+
+    def source(self) -> RobotSource:
+        """The robot's source, with the URDF's own folder as a last package dir."""
+        dirs = (*self.package_dirs, str(self.urdf.parent))
+        return RobotSource(str(self.urdf), dirs, "", self.locked_joints, self.added_frames)
 
     @classmethod
     def from_metadata(cls, metadata: dict[str, Any]) -> SceneSpec:
@@ -62,13 +76,23 @@ class SceneSpec:
         urdf = Path(metadata["urdf"])
         if not urdf.is_file():
             raise ViewerError(f"the run's URDF is no longer at {urdf}; run the scenario again")
-        wall = metadata.get("wall")
+        wall, plane = metadata.get("wall"), metadata.get("plane")
         return cls(
             urdf,
             metadata["end_effector"],
             metadata["task_axes"],
             tuple(wall["center"]) if wall else None,
             float(wall["radius"]) if wall else None,
+            tuple(metadata.get("robot_package_dirs") or ()),
+            tuple(
+                (name, float(value)) for name, value in (metadata.get("robot_locked_joints") or {}).items()
+            ),
+            tuple(
+                AddedFrame(f["name"], f["parent"], tuple(f["offset_m"]))
+                for f in metadata.get("robot_added_frames") or ()
+            ),
+            tuple(plane["point"]) if plane else None,
+            tuple(plane["normal"]) if plane else None,
         )
 
 
@@ -135,10 +159,11 @@ class Scene:
         if len(result.t) < 2:
             raise ViewerError("the run recorded fewer than two samples; there is nothing to show")
         self.fps = fps
-        urdf = str(spec.urdf)
-        model = pin.buildModelFromUrdf(urdf)
-        package_dirs = [str(spec.urdf.parent)]
-        visuals = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.VISUAL, package_dirs=package_dirs)
+        try:  # the model the run used (locked joints, added frames) and its meshes
+            model = build_model(spec.source())
+            visuals = visual_geometry(spec.source())
+        except URDFError as exc:
+            raise ViewerError(f"cannot show the robot: {exc}") from None
         data, vdata = model.createData(), pin.GeometryData(visuals)
         frame_id = model.getFrameId(spec.end_effector)
         self.axes = [AXIS_INDEX[a] for a in spec.task_axes]
@@ -200,6 +225,9 @@ class Scene:
         if spec.wall_center is not None and spec.wall_radius is not None:
             wall = self._wall(np.array(spec.wall_center), spec.wall_radius)
             add(SetObject(wall, path=_path("/meshcat/wall")))
+        if spec.plane_point is not None and spec.plane_normal is not None:
+            plane = self._plane(np.array(spec.plane_point), np.array(spec.plane_normal), result)
+            add(SetObject(plane, path=_path("/meshcat/wall")))
         for j in range(1, len(self.tips)):
             length = float(np.linalg.norm(self.tips[j] - self.tips[j - 1]))
             segment = _object(
@@ -238,6 +266,19 @@ class Scene:
         faces = [[i, i + 1, n + i] for i in range(n - 1)] + [[i + 1, n + i + 1, n + i] for i in range(n - 1)]
         material = mg.MeshLambertMaterial(color=0x8090A0, opacity=0.25, transparent=True)
         return _object(mg.Mesh, "/meshcat/wall", mg.TriangularMeshGeometry(vertices, faces), material)
+
+    def _plane(self, point: np.ndarray, normal: np.ndarray, result: Result) -> mg.Object:
+        """A plane wall's surface: a square around the desired path, in the plane through ``point``."""
+        u, w, n = plane_basis(self.vector(normal))
+        path = self.world(result.Xd)
+        origin = self.world(point[None])[0]
+        middle = path.mean(0)
+        middle = middle - ((middle - origin) @ n) * n  # the path's centre, projected onto the surface
+        half = 0.6 * float(np.ptp(path, axis=0).max()) + WALL_HEIGHT / 2
+        corners = [middle + half * (a * u + b * w) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        material = mg.MeshLambertMaterial(color=0x8090A0, opacity=0.35, transparent=True)
+        geometry = mg.TriangularMeshGeometry(np.array(corners), [[0, 1, 2], [0, 2, 3]])
+        return _object(mg.Mesh, "/meshcat/wall", geometry, material)
 
     def _add_camera(self, points: np.ndarray) -> None:
         """Frame ``points`` (k, 3), looking at the task plane square on from a little above and aside.
