@@ -57,3 +57,31 @@ def test_bad_scenarios_are_refused(scenario_file, changes: dict, pattern: str) -
 def test_start_posture_of_the_wrong_size(scenario_file) -> None:
     with pytest.raises(pinforce.ScenarioError, match="start_posture has 2 entries"):
         pinforce.build(pinforce.load_scenario(scenario_file({"robot": {"start_posture": [0.1, 0.2]}})))
+
+
+@pytest.mark.parametrize(
+    "kind, expected",
+    [
+        ("robust", "RobustTrackingController"),
+        ("pd", "RobustTrackingController"),
+        ("impedance", "ImpedanceController"),
+        ("sliding-mode", "SlidingModeController"),
+        ("force-position", "ForcePositionController"),
+    ],
+)
+def test_every_controller_type_builds(scenario_file, kind: str, expected: str) -> None:
+    setup = pinforce.build(pinforce.load_scenario(scenario_file({"controller": {"type": kind}})))
+    assert type(setup.loop.controller).__name__ == expected
+    if kind == "pd":
+        assert setup.loop.controller.gains.K == 0.0
+
+
+def test_unknown_controller_and_keys_of_the_new_tables_are_refused(scenario_file) -> None:
+    with pytest.raises(pinforce.ScenarioError, match="unknown controller type 'lqr'; known: robust, pd"):
+        pinforce.load_scenario(scenario_file({"controller": {"type": "lqr"}}))
+    with pytest.raises(pinforce.ScenarioError, match=r"unknown key 'controller\.sliding_mode\.phi'"):
+        pinforce.load_scenario(scenario_file({"controller": {"sliding_mode": {"phi": 0.1}}}))
+    with pytest.raises(pinforce.ScenarioError, match=r"unknown key 'uncertainty\.noise'"):
+        pinforce.load_scenario(scenario_file({"uncertainty": {"noise": 0.1}}))
+    with pytest.raises(pinforce.ScenarioError, match="delay_steps must be a whole number"):
+        pinforce.load_scenario(scenario_file({"uncertainty": {"delay_steps": 1.5}}))

@@ -6,7 +6,17 @@ Environment → :func:`simulate` → :class:`Result` → figures, viewer, summar
 """
 
 from pinforce.cli import exit_status, guard
-from pinforce.controllers import Controller, ControlOutput, RobustTrackingController
+from pinforce.controllers import (
+    Controller,
+    ControlOutput,
+    ForcePositionController,
+    ForcePositionGains,
+    ImpedanceController,
+    ImpedanceGains,
+    RobustTrackingController,
+    SlidingModeController,
+    SlidingModeGains,
+)
 from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel
 from pinforce.errors import (
     FrameNotFound,
@@ -38,8 +48,12 @@ __all__ = [
     "Controller",
     "Environment",
     "FixedPoint",
+    "ForcePositionController",
+    "ForcePositionGains",
     "FrameNotFound",
     "FreeSpace",
+    "ImpedanceController",
+    "ImpedanceGains",
     "InvalidGain",
     "KinematicState",
     "Lyapunov",
@@ -53,6 +67,8 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "Setup",
+    "SlidingModeController",
+    "SlidingModeGains",
     "Trajectory",
     "URDFError",
     "UnreachableTarget",

@@ -125,3 +125,17 @@ def condition_10(Kp: np.ndarray, Kv: np.ndarray, Ke: np.ndarray, delta_Ke: np.nd
 
 def _fmt(values: np.ndarray) -> str:
     return "[" + ", ".join(f"{x:.6g}" for x in np.asarray(values)) + "]"
+
+
+def check_gain(name: str, A: np.ndarray, p: int, definite: bool) -> None:
+    """Raise :class:`InvalidGain` unless A is a finite symmetric (p, p) matrix, positive
+    definite if ``definite`` else positive semidefinite."""
+    if A.shape != (p, p):
+        raise InvalidGain(f"gain {name} has shape {A.shape}; expected ({p}, {p})")
+    if not np.all(np.isfinite(A)):
+        raise InvalidGain(f"gain {name} has non-finite entries: {A.tolist()}")
+    _check_symmetric(name, A)
+    low = min_eigenvalue(A)
+    if low < 0.0 or (definite and low == 0.0):
+        kind = "positive definite" if definite else "positive semidefinite"
+        raise InvalidGain(f"gain {name} must be {kind}; its eigenvalues are {_fmt(np.linalg.eigvalsh(A))}")

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from pinforce.controllers import RobustTrackingController
+from pinforce.assembly import CONTROLLERS, build_controller
 from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel
 from pinforce.errors import PinforceError, ScenarioError, UnstableGains
 from pinforce.gains import Condition10, RobustGains, condition_10
@@ -54,6 +54,25 @@ class TrajectorySpec:
 
 
 @dataclass
+class ImpedanceSpec:
+    inertia: Gain = 1.0  # Md [kg]; Kp and Kv are the target stiffness Kd and damping Dd
+    force_feedback: bool = True  # measure F (sensor model) to shape the inertia in contact
+
+
+@dataclass
+class SlidingModeSpec:
+    eta: Gain = 10.0  # switching amplitude [N]
+    boundary_layer: float = 0.0  # φ [m/s]; 0 for sign(s)
+
+
+@dataclass
+class ForcePositionSpec:
+    force_setpoint: float = 5.0  # Fd [N]
+    force_gain: float = 9.0  # kf [-]
+    normal_damping: float = 100.0  # Dn [N·s/m]
+
+
+@dataclass
 class ControllerSpec:
     type: str = "robust"
     Kp: Gain = None
@@ -61,6 +80,9 @@ class ControllerSpec:
     Lambda: Gain = None
     K: float = 0.0
     C: Gain = 1.0
+    impedance: ImpedanceSpec = field(default_factory=ImpedanceSpec)
+    sliding_mode: SlidingModeSpec = field(default_factory=SlidingModeSpec)
+    force_position: ForcePositionSpec = field(default_factory=ForcePositionSpec)
 
 
 @dataclass
@@ -88,6 +110,17 @@ class SimulationSpec:
 
 
 @dataclass
+class UncertaintySpec:
+    mass_scale: float = 1.0  # the controller's model: link masses and inertias x this
+    torque_limit: float = 0.0  # [N·m] on every joint; 0 for none
+    use_effort_limits: bool = False  # clip at the URDF's effort limits
+    noise_q: float = 0.0  # std of the noise on measured q [rad]
+    noise_v: float = 0.0  # std of the noise on measured q̇ [rad/s]
+    delay_steps: int = 0  # measurement delay [control periods]
+    seed: int = 0  # seed of the measurement noise
+
+
+@dataclass
 class Scenario:
     """A validated scenario; ``path`` is the file it came from."""
 
@@ -97,6 +130,7 @@ class Scenario:
     controller: ControllerSpec
     environment: EnvironmentSpec
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
+    uncertainty: UncertaintySpec = field(default_factory=UncertaintySpec)
     description: str = ""
     path: Path = Path(".")
 
@@ -131,6 +165,10 @@ def _check_value(value: Any, annotation: Any, where: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, _NUMBER):
             raise ScenarioError(f"{where} must be a number, got {value!r}")
         return float(value)
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{where} must be a whole number, got {value!r}")
+        return value
     if annotation is bool:
         if not isinstance(value, bool):
             raise ScenarioError(f"{where} must be true or false, got {value!r}")
@@ -205,8 +243,10 @@ def load_scenario(path: str | Path, environment: str | None = None) -> Scenario:
 def _check_choices(s: Scenario) -> None:
     if s.trajectory.type != "circle":
         raise ScenarioError(f"unknown trajectory type '{s.trajectory.type}'; known: circle")
-    if s.controller.type != "robust":
-        raise ScenarioError(f"unknown controller type '{s.controller.type}'; known: robust")
+    if s.controller.type not in CONTROLLERS:
+        raise ScenarioError(
+            f"unknown controller type '{s.controller.type}'; known: {', '.join(CONTROLLERS)}"
+        )
     if s.environment.type not in ENVIRONMENTS:
         raise ScenarioError(
             f"unknown environment type '{s.environment.type}'; known: {', '.join(ENVIRONMENTS)}"
@@ -260,5 +300,6 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             f"robot.start_posture has {seed.size} entries; the robot has {robot.model.nq} joint coordinates"
         )
     q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed)
-    loop = ClosedLoop(robot, RobustTrackingController(gains), environment, trajectory)
+    controller = build_controller(scenario, robot, environment, gains)
+    loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(scenario, robot, loop, q0, condition, Lyapunov(gains, environment))

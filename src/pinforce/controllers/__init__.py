@@ -1,6 +1,19 @@
 """Controllers behind one interface (:class:`Controller`)."""
 
 from pinforce.controllers.base import Controller, ControlOutput
+from pinforce.controllers.force_position import ForcePositionController, ForcePositionGains
+from pinforce.controllers.impedance import ImpedanceController, ImpedanceGains
 from pinforce.controllers.robust import RobustTrackingController
+from pinforce.controllers.sliding_mode import SlidingModeController, SlidingModeGains
 
-__all__ = ["ControlOutput", "Controller", "RobustTrackingController"]
+__all__ = [
+    "ControlOutput",
+    "Controller",
+    "ForcePositionController",
+    "ForcePositionGains",
+    "ImpedanceController",
+    "ImpedanceGains",
+    "RobustTrackingController",
+    "SlidingModeController",
+    "SlidingModeGains",
+]

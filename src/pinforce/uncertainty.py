@@ -1,0 +1,165 @@
+"""Uncertainty and realism as decorators around a controller, so the stepping loop stays untouched.
+
+- :func:`scaled_model`: the controller's model of the robot, with every link's
+  mass and rotational inertia scaled (model error);
+- :class:`ModelGravity`: a Jᵀ-based law (8 and its kin) that compensates the
+  gravity of the controller's model instead of the plant's G;
+- :class:`NoisyMeasurement`: Gaussian noise on the measured q and q̇;
+- :class:`Delayed`: the controller acts on the measurement of ``steps`` control
+  periods ago;
+- :class:`Saturated`: the command is clipped to ±limit per joint.
+
+Noise and delay act at control instants: use them with a control period
+(``simulate(..., control_period=...)`` calls the controller once per period).
+The decorators compose, innermost first: model error, noise, delay, saturation.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.controllers.base import Controller, ControlOutput
+from pinforce.errors import PinforceError
+from pinforce.robot import KinematicState, Robot
+from pinforce.trajectory import Reference
+
+
+def scaled_model(robot: Robot, mass_scale: float) -> Robot:
+    """A copy of ``robot`` whose link masses and inertias are ``mass_scale`` times the plant's.
+
+    Each body's spatial inertia (mass, centre of mass, rotational inertia about
+    it) becomes (s m, c, s I): the kinematics are unchanged, M, H and G scale by s.
+    """
+    if not (np.isfinite(mass_scale) and mass_scale > 0.0):
+        raise PinforceError(f"mass scale must be a positive number, got {mass_scale}")
+    model = pin.Model(robot.model)
+    for i in range(model.njoints):
+        inertia = model.inertias[i]
+        model.inertias[i] = pin.Inertia(
+            mass_scale * inertia.mass, inertia.lever.copy(), mass_scale * inertia.inertia
+        )
+    return Robot(model, robot.end_effector, robot.task_axes, name=f"{robot.name} (masses x{mass_scale:g})")
+
+
+class ModelGravity(Controller):
+    """Replace the G that a Jᵀ-based law took from the state by the controller's model's G(q).
+
+    U = U_inner − G_plant(q) + G_model(q), where q is the (measured) state.
+    """
+
+    def __init__(self, inner: Controller, model: Robot) -> None:
+        self.inner = inner
+        self.model = model
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        out = self.inner.compute(state, ref)
+        G = self.model.gravity(state.q)
+        return ControlOutput(out.U - out.G + G, out.U_pd, out.U_robust, G, out.sigma)
+
+
+class NoisyMeasurement(Controller):
+    """The controller sees q + N(0, σq²) and q̇ + N(0, σv²), independent per joint and sample.
+
+    Kinematics (X, Ẋ, J, G) are recomputed at the noisy measurement with
+    ``model``, a robot of the controller's own (never the plant's data).
+
+    Args:
+        sigma_q: standard deviation on q [rad]. sigma_v: on q̇ [rad/s].
+        seed: seed of the noise generator (same seed, same noise).
+    """
+
+    def __init__(self, inner: Controller, model: Robot, sigma_q: float, sigma_v: float, seed: int) -> None:
+        if not (sigma_q >= 0.0 and sigma_v >= 0.0):
+            raise PinforceError(f"noise levels must be >= 0, got sigma_q = {sigma_q}, sigma_v = {sigma_v}")
+        self.inner = inner
+        self.model = model
+        self.sigma_q = float(sigma_q)
+        self.sigma_v = float(sigma_v)
+        self.rng = np.random.default_rng(seed)
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        n = len(state.v)
+        q = state.q + self.sigma_q * self.rng.standard_normal(len(state.q))
+        v = state.v + self.sigma_v * self.rng.standard_normal(n)
+        return self.inner.compute(self.model.update(q, v), ref)
+
+
+class Delayed(Controller):
+    """The controller computes from the state measured ``steps`` calls (control periods) ago.
+
+    Until ``steps`` measurements exist it uses the oldest one (the start state).
+    The reference is the current one: the controller knows the time, only its
+    measurement is late.
+    """
+
+    def __init__(self, inner: Controller, steps: int) -> None:
+        if steps < 0:
+            raise PinforceError(f"delay must be a whole number of control periods >= 0, got {steps}")
+        self.inner = inner
+        self.steps = int(steps)
+        self._states: deque[KinematicState] = deque(maxlen=self.steps + 1)
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        self._states.append(
+            KinematicState(
+                q=state.q.copy(),
+                v=state.v.copy(),
+                X=state.X.copy(),
+                Xdot=state.Xdot.copy(),
+                J=state.J.copy(),
+                G=state.G.copy(),
+            )
+        )
+        return self.inner.compute(self._states[0], ref)
+
+
+class Saturated(Controller):
+    """Actuator torque limits: U is clipped to [−limit, limit] per joint.
+
+    The recorded U is the clipped one; the time saturated is the share of
+    samples where some |Uᵢ| reaches its limit (:func:`saturated_fraction`).
+
+    Args:
+        limits: (n,) [N·m], positive.
+    """
+
+    def __init__(self, inner: Controller, limits: np.ndarray) -> None:
+        limits = np.asarray(limits, dtype=float)
+        if limits.ndim != 1 or not np.all(limits > 0.0):
+            raise PinforceError(
+                f"torque limits must be positive numbers, one per joint, got {limits.tolist()}"
+            )
+        self.inner = inner
+        self.limits = limits
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        out = self.inner.compute(state, ref)
+        return out._replace(U=np.clip(out.U, -self.limits, self.limits))
+
+
+def saturated_fraction(U: np.ndarray, limits: np.ndarray | None) -> float:
+    """Share of samples (rows of U, (N, n) [N·m]) where some |Uᵢ| is at its limit (n,) [N·m]."""
+    if limits is None or len(U) == 0:
+        return 0.0
+    at_limit = np.abs(U) >= np.asarray(limits) * (1.0 - 1e-9)
+    return float(np.mean(at_limit.any(axis=1)))
+
+
+def innermost(controller: Controller) -> Controller:
+    """The controller inside any stack of decorators."""
+    while hasattr(controller, "inner"):
+        controller = controller.inner
+    return controller
+
+
+def torque_limits(controller: Controller) -> np.ndarray | None:
+    """The limits of the outermost :class:`Saturated` in a stack of decorators, or None."""
+    while True:
+        if isinstance(controller, Saturated):
+            return controller.limits
+        if not hasattr(controller, "inner"):
+            return None
+        controller = controller.inner

@@ -1,0 +1,52 @@
+"""Parallel force/position control: the wall force settles at the setpoint, whatever ΔKe."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pinforce
+from pinforce.trajectory import Reference
+
+SEED = np.array([0.5, -1.0, -0.5])
+
+
+def _gains(Fd: float = 5.0) -> pinforce.ForcePositionGains:
+    return pinforce.ForcePositionGains.from_values(2, [300, 500], [200, 350], Fd, 9.0, 100.0)
+
+
+@pytest.mark.parametrize("delta_Ke", [0.0, 200.0])
+def test_settles_at_its_force_setpoint_on_the_wall(robot, delta_Ke: float) -> None:
+    wall = pinforce.CircularWall([0, 0], 0.76, [100, 100], delta_Ke, damping=5.0)
+    target = np.array([0.76 * np.cos(1.2), 0.76 * np.sin(1.2)])  # on the surface
+    ctrl = pinforce.ForcePositionController(_gains(), wall, [0.0, 0.0])
+    loop = pinforce.ClosedLoop(robot, ctrl, wall, pinforce.FixedPoint(target))
+    q0 = pinforce.solve_position_ik(robot, 0.98 * target, SEED)  # 1.5 cm off the wall
+    res = pinforce.simulate(loop, q0, duration=1.5, dt=5e-4)
+    force = np.linalg.norm(res.F[-1])
+    n = res.X[-1] / np.linalg.norm(res.X[-1])
+    tangential = abs(n[0] * target[1] - n[1] * target[0])
+    print(
+        f"dKe = {delta_Ke}: final |F| = {force:.4f} N (setpoint 5), "
+        f"tangential error {1e3 * tangential:.3f} mm "
+        "(the tangential PD settles slowly, Kp / Kv ≈ 1.5 1/s)"
+    )
+    assert res.status == "completed"
+    assert force == pytest.approx(5.0, rel=2e-3)
+
+
+def test_without_contact_it_pushes_along_the_normal(robot) -> None:
+    wall = pinforce.CircularWall([0, 0], 0.9, 100, 0, damping=5.0)
+    ctrl = pinforce.ForcePositionController(_gains(), wall, [0.0, 0.0])
+    s = robot.update(np.array([0.8, -1.1, -0.6]), np.zeros(3))
+    out = ctrl.compute(s, Reference(s.X.copy(), np.zeros(2), np.zeros(2)))
+    n = s.X / np.linalg.norm(s.X)
+    np.testing.assert_allclose(out.U_robust, s.J.T @ (n * 5.0 * 10.0), atol=1e-12)  # Fd (1 + kf)
+    assert not out.U_pd.any()
+
+
+def test_gains_are_validated() -> None:
+    with pytest.raises(pinforce.InvalidGain, match="force_setpoint"):
+        _gains(0.0)
+    with pytest.raises(pinforce.InvalidGain, match="centre"):
+        pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(2), [0, 0, 0])

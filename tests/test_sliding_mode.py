@@ -1,0 +1,66 @@
+"""First-order sliding mode: chattering with sign(s), none within a boundary layer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pinforce
+from pinforce.trajectory import Reference
+
+Q0 = np.array([0.8284, -1.1076, -0.6312])
+
+
+def _gains(phi: float) -> pinforce.SlidingModeGains:
+    return pinforce.SlidingModeGains.from_values(2, [300, 500], [200, 350], [10, 10], 10.0, phi)
+
+
+def _total_variation_per_second(res: pinforce.Result) -> float:
+    return float(np.abs(np.diff(res.U, axis=0)).sum() / (res.t[-1] - res.t[0]))
+
+
+def test_chatters_without_a_boundary_layer_and_not_with_one(robot) -> None:
+    env = pinforce.PaperForceModel([100, 100], [20, 50], 2)
+    tv = {}
+    for phi in (0.0, 0.05):
+        loop = pinforce.ClosedLoop(
+            robot, pinforce.SlidingModeController(_gains(phi)), env, pinforce.CircleArc()
+        )
+        res = pinforce.simulate(loop, Q0, duration=0.6, dt=5e-4)
+        assert res.status == "completed"
+        tv[phi] = _total_variation_per_second(res)
+    robust = pinforce.ClosedLoop(
+        robot,
+        pinforce.RobustTrackingController(
+            pinforce.RobustGains.from_values(2, [300, 500], [200, 350], [10, 10], 30, [1, 1])
+        ),
+        env,
+        pinforce.CircleArc(),
+    )
+    tv_robust = _total_variation_per_second(pinforce.simulate(robust, Q0, duration=0.6, dt=5e-4))
+    print(
+        f"total variation of U [N·m/s]: sign {tv[0.0]:.0f}, "
+        f"boundary layer {tv[0.05]:.0f}, law (8) {tv_robust:.0f}"
+    )
+    assert tv[0.0] > 10 * tv[0.05]
+    assert tv[0.05] < 3 * tv_robust
+
+
+def test_switching_term_is_a_sign_or_a_saturation(robot) -> None:
+    q, v = Q0, np.array([0.1, 0.2, -0.1])
+    s = robot.update(q, v)
+    JT = s.J.T
+    for phi, expected in ((0.0, np.sign), (1.0, lambda x: np.clip(x, -1, 1))):
+        ctrl = pinforce.SlidingModeController(_gains(phi))
+        ref = Reference(s.X + np.array([0.001, -0.002]), s.Xdot + np.array([0.01, 0.0]), np.zeros(2))
+        out = ctrl.compute(s, ref)
+        sv = (ref.Xd_dot - s.Xdot) + 10 * (ref.Xd - s.X)
+        np.testing.assert_allclose(out.U_robust, JT @ (10.0 * expected(sv / (phi or 1.0))), atol=1e-12)
+        np.testing.assert_allclose(out.U, out.U_pd + out.U_robust + s.G, atol=1e-12)
+
+
+def test_gains_are_validated() -> None:
+    with pytest.raises(pinforce.InvalidGain, match="boundary layer"):
+        _gains(-0.1)
+    with pytest.raises(pinforce.InvalidGain, match="eta"):
+        pinforce.SlidingModeGains.from_values(2, 300, 200, 10, -1.0, 0.0)
