@@ -1,4 +1,4 @@
-"""The command line: ``pinforce run SCENARIO.toml`` and the exit-status contract.
+"""The command line: ``pinforce run SCENARIO.toml``, ``pinforce sweep SPEC.toml``, and exit statuses.
 
 Exit status: 0 success; 1 the simulation diverged (partial results written);
 2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
@@ -111,10 +111,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_parser = commands.add_parser("run", help="run a scenario file")
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
     add_run_arguments(run_parser, default_out=None)
+    from pinforce.sweep import add_sweep_arguments, sweep_command
+
+    sweep_parser = commands.add_parser("sweep", help="run a sweep spec: a grid or Monte Carlo of scenarios")
+    add_sweep_arguments(sweep_parser)
     args = parser.parse_args(argv)
     try:
         with guard():
-            return run(args)
+            return sweep_command(args) if args.command == "sweep" else run(args)
     except Exit as exc:
         return int(exc.code or 0)
 

@@ -38,3 +38,7 @@ class ScenarioError(PinforceError):
 
 class UnreachableTarget(PinforceError):
     """Inverse kinematics found no configuration that reaches a task-space target."""
+
+
+class SweepError(PinforceError):
+    """A sweep spec is missing, not valid TOML, or has an unknown key, an empty range or a bad value."""

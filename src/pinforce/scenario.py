@@ -303,3 +303,18 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     controller = build_controller(scenario, robot, environment, gains)
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(scenario, robot, loop, q0, condition, Lyapunov(gains, environment))
+
+
+def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
+    """Validate a scenario given as a TOML table, as if read from ``path`` (for relative paths).
+
+    The sweep uses it for a base scenario with overrides; unknown keys and
+    unknown types are refused as in :func:`load_scenario`.
+    """
+    path = Path(path)
+    table = dict(table)
+    table.setdefault("name", path.stem)
+    scenario: Scenario = _parse(Scenario, table, "")
+    scenario.path = path
+    _check_choices(scenario)
+    return scenario
