@@ -88,7 +88,7 @@ def _lines(part: Part, rows: list[dict[str, Any]]) -> str:
         for name, group in groups.items():
             pts = sorted(
                 (((_scalar(r.get(x)) if numeric else cats.index(str(r.get(x)))), r) for r in group),
-                key=lambda p: p[0],
+                key=lambda p: float(p[0] or 0.0),
             )
             xv = np.array([p[0] for p in pts], dtype=float)
             yv = np.array([_num(p[1].get(metric)) * scale for p in pts])

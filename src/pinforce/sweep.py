@@ -10,7 +10,9 @@ See ``examples/sweeps/study.toml`` for every key.
 Reproducible: Monte-Carlo draws come from ``SeedSequence([seed, part])`` and each
 run's noise seed from ``SeedSequence([seed, run])``, so the same spec gives the
 same table, whatever the executor. Rows are written as runs finish (Ctrl-C
-keeps them) and sorted by run index at the end.
+keeps them) and sorted by run index at the end. Runs may break condition (10)
+(``simulation.allow_unstable`` is true unless the spec says otherwise): measuring
+what happens then is what sweeps are for.
 """
 
 from __future__ import annotations
@@ -255,6 +257,7 @@ def expand(spec: SweepSpec) -> list[RunTask]:
                 index = len(tasks)
                 table = copy.deepcopy(base_table)
                 set_dotted(table, "uncertainty.seed", run_seed(spec.seed, index))
+                set_dotted(table, "simulation.allow_unstable", True)  # a sweep measures beyond (10)
                 for key, value in (*spec.base.items(), *part.base.items(), *params.items()):
                     try:
                         set_dotted(table, key, value)
