@@ -234,20 +234,29 @@ def test_bad_arm_input_gets_one_line_and_status_2(tmp_path: Path, case: str) -> 
     assert not (tmp_path / "o").exists()
 
 
+SCENE_PROBE = """
+import json, sys
+import pinforce
+from pinforce.viewer import build_scene
+scene = build_scene(pinforce.Result.load(__import__("pathlib").Path(sys.argv[1])))
+paths = sorted({c.path.lower() for c in scene.commands if hasattr(c, "path")})
+print(json.dumps({"paths": paths, "frames": len(scene.frames), "tips": scene.tips[[0, -1]].tolist()}))
+"""
+
+
 @pytest.mark.parametrize("name", ["ur5_table", "panda_table", "double_pendulum_segment"])
 def test_the_run_folder_lets_the_viewer_show_the_arm_and_its_wall(runs, tmp_path: Path, name: str) -> None:
-    """From summary.json alone: the same model (locked joints, added frames), its meshes, the plane wall."""
-    from pinforce.viewer import build_scene
+    """From summary.json alone: the same model (locked joints, added frames), its meshes, the plane wall.
 
+    The scene is built in a child process: meshcat stays out of the test process.
+    """
     setup, result = runs[name]
     out = pinforce.write_outputs(result, setup, tmp_path / name)
-    scene = build_scene(pinforce.Result.load(out))
-    paths = {c.path.lower() for c in scene.commands if hasattr(c, "path")}
-    arm = [p for p in paths if p.startswith("/meshcat/arm/")]
-    print(f"{name}: {len(arm)} visuals, {len(scene.frames)} frames")
-    assert len(arm) >= 3 and "/meshcat/wall" in paths
-    np.testing.assert_allclose(
-        scene.tips[0], setup.robot.position(setup.q0) if setup.robot.p == 3 else scene.tips[0]
-    )
-    if setup.robot.p == 3:
-        np.testing.assert_allclose(scene.tips[-1], result.X[-1], atol=1e-9)
+    proc = _run("-c", SCENE_PROBE, out)
+    assert proc.returncode == 0, proc.stderr
+    scene = json.loads(proc.stdout.strip().splitlines()[-1])
+    arm = [p for p in scene["paths"] if p.startswith("/meshcat/arm/")]
+    print(f"{name}: {len(arm)} visuals, {scene['frames']} frames")
+    assert len(arm) >= 3 and "/meshcat/wall" in scene["paths"]
+    tips = np.array(scene["tips"])[:, list(setup.robot.axes)]  # the scene's tip is the run's end effector
+    np.testing.assert_allclose(tips, result.X[[0, -1]], atol=1e-9)

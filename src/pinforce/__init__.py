@@ -7,7 +7,18 @@ Environment → :func:`simulate` → :class:`Result` → figures, viewer, summar
 
 from pinforce.catalog import known_arms, load_arm, load_visual_model
 from pinforce.cli import exit_status, guard
-from pinforce.controllers import Controller, ControlOutput, NullSpacePosture, RobustTrackingController
+from pinforce.controllers import (
+    Controller,
+    ControlOutput,
+    ForcePositionController,
+    ForcePositionGains,
+    ImpedanceController,
+    ImpedanceGains,
+    NullSpacePosture,
+    RobustTrackingController,
+    SlidingModeController,
+    SlidingModeGains,
+)
 from pinforce.drift import joint_drift
 from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel, PlaneWall
 from pinforce.errors import (
@@ -47,9 +58,13 @@ __all__ = [
     "Controller",
     "Environment",
     "FixedPoint",
+    "ForcePositionController",
+    "ForcePositionGains",
     "FrameNotFound",
     "FreeSpace",
     "IKNotConverged",
+    "ImpedanceController",
+    "ImpedanceGains",
     "InvalidGain",
     "KinematicState",
     "Lyapunov",
@@ -67,6 +82,8 @@ __all__ = [
     "ScenarioError",
     "Segment",
     "Setup",
+    "SlidingModeController",
+    "SlidingModeGains",
     "Trajectory",
     "URDFError",
     "UnknownRobot",

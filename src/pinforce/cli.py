@@ -1,4 +1,5 @@
-"""The command line: ``pinforce run SCENARIO.toml``, ``pinforce robots``, and the exit-status contract.
+"""The command line: ``pinforce run SCENARIO.toml``, ``pinforce sweep SPEC.toml``, ``pinforce robots``,
+and exit statuses.
 
 Exit status: 0 success; 1 the simulation diverged (partial results written);
 2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
@@ -161,11 +162,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     view_parser.add_argument("run_dir", type=Path, help="a run's output folder")
     view_parser.add_argument("--html", action="store_true", help="only write animation.html, no live viewer")
     add_viewer_arguments(view_parser)
+    from pinforce.sweep import add_sweep_arguments, sweep_command
+
+    sweep_parser = commands.add_parser("sweep", help="run a sweep spec: a grid or Monte Carlo of scenarios")
+    add_sweep_arguments(sweep_parser)
     args = parser.parse_args(argv)
-    commands_run = {"robots": robots, "view": view}
+    handlers = {"run": run, "view": view, "sweep": sweep_command, "robots": robots}
     try:
         with guard():
-            return commands_run.get(args.command, run)(args)
+            return handlers[args.command](args)
     except Exit as exc:
         return int(exc.code or 0)
 

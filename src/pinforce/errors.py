@@ -58,3 +58,7 @@ class IKNotConverged(PinforceError):
 
 class ViewerError(PinforceError):
     """The Meshcat viewer cannot start or show a run (meshcat missing, port taken, no scene data)."""
+
+
+class SweepError(PinforceError):
+    """A sweep spec is missing, not valid TOML, or has an unknown key, an empty range or a bad value."""

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from pinforce.controllers import NullSpacePosture
 from pinforce.drift import joint_drift
 from pinforce.environments import CircularWall, PlaneWall
 from pinforce.plots import plot_error_force, plot_path, plot_path_in_plane, plot_torques
@@ -55,7 +54,7 @@ def describe(setup: Setup) -> dict[str, Any]:
         "effort_limit_nm": robot.effort_limit.tolist(),
         "dof": robot.n,
         "trajectory": s.trajectory.type,
-        "nullspace_posture_term": isinstance(setup.loop.controller, NullSpacePosture),
+        "nullspace_posture_term": s.controller.nullspace.enabled,
         **(robot.source.describe() if robot.source is not None else {}),
     }
 

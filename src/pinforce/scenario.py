@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from pinforce.controllers import Controller, NullSpacePosture, RobustTrackingController
+from pinforce.assembly import CONTROLLERS, build_controller
 from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel, PlaneWall
 from pinforce.errors import PinforceError, ScenarioError, UnstableGains
 from pinforce.gains import Condition10, RobustGains, condition_10
@@ -72,6 +72,25 @@ class NullspaceSpec:
 
 
 @dataclass
+class ImpedanceSpec:
+    inertia: Gain = 1.0  # Md [kg]; Kp and Kv are the target stiffness Kd and damping Dd
+    force_feedback: bool = True  # measure F (sensor model) to shape the inertia in contact
+
+
+@dataclass
+class SlidingModeSpec:
+    eta: Gain = 10.0  # switching amplitude [N]
+    boundary_layer: float = 0.0  # φ [m/s]; 0 for sign(s)
+
+
+@dataclass
+class ForcePositionSpec:
+    force_setpoint: float = 5.0  # Fd [N]
+    force_gain: float = 9.0  # kf [-]
+    normal_damping: float = 100.0  # Dn [N·s/m]
+
+
+@dataclass
 class ControllerSpec:
     type: str = "robust"
     Kp: Gain = None
@@ -80,6 +99,9 @@ class ControllerSpec:
     K: float = 0.0
     C: Gain = 1.0
     nullspace: NullspaceSpec = field(default_factory=NullspaceSpec)
+    impedance: ImpedanceSpec = field(default_factory=ImpedanceSpec)
+    sliding_mode: SlidingModeSpec = field(default_factory=SlidingModeSpec)
+    force_position: ForcePositionSpec = field(default_factory=ForcePositionSpec)
 
 
 @dataclass
@@ -116,6 +138,17 @@ class SimulationSpec:
 
 
 @dataclass
+class UncertaintySpec:
+    mass_scale: float = 1.0  # the controller's model: link masses and inertias x this
+    torque_limit: float = 0.0  # [N·m] on every joint; 0 for none
+    use_effort_limits: bool = False  # clip at the URDF's effort limits
+    noise_q: float = 0.0  # std of the noise on measured q [rad]
+    noise_v: float = 0.0  # std of the noise on measured q̇ [rad/s]
+    delay_steps: int = 0  # measurement delay [control periods]
+    seed: int = 0  # seed of the measurement noise
+
+
+@dataclass
 class Scenario:
     """A validated scenario; ``path`` is the file it came from."""
 
@@ -125,6 +158,7 @@ class Scenario:
     controller: ControllerSpec
     environment: EnvironmentSpec
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
+    uncertainty: UncertaintySpec = field(default_factory=UncertaintySpec)
     description: str = ""
     path: Path = Path(".")
 
@@ -254,8 +288,8 @@ def _check_choices(s: Scenario) -> None:
         raise ScenarioError(
             f"unknown trajectory type '{s.trajectory.type}'; known: {', '.join(TRAJECTORIES)}"
         )
-    if s.controller.type != "robust":
-        raise ScenarioError(f"unknown controller type '{s.controller.type}'; known: robust")
+    if s.controller.type not in CONTROLLERS:
+        raise ScenarioError(f"unknown controller type '{s.controller.type}'; known: {', '.join(CONTROLLERS)}")
     if s.environment.type not in ENVIRONMENTS:
         raise ScenarioError(
             f"unknown environment type '{s.environment.type}'; known: {', '.join(ENVIRONMENTS)}"
@@ -367,10 +401,21 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
         )
     q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=rs.ik_max_iterations)
     check_reachable(robot, trajectory, q0, ts.duration)
-    controller: Controller = RobustTrackingController(gains)
-    ns = c.nullspace
-    if ns.enabled:
-        posture = np.array(ns.posture) if ns.posture else q0
-        controller = NullSpacePosture(controller, robot, posture, ns.Kp, ns.Kv)
+    controller = build_controller(scenario, robot, environment, gains, q0)
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(scenario, robot, loop, q0, condition, Lyapunov(gains, environment))
+
+
+def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
+    """Validate a scenario given as a TOML table, as if read from ``path`` (for relative paths).
+
+    The sweep uses it for a base scenario with overrides; unknown keys and
+    unknown types are refused as in :func:`load_scenario`.
+    """
+    path = Path(path)
+    table = dict(table)
+    table.setdefault("name", path.stem)
+    scenario: Scenario = _parse(Scenario, table, "")
+    scenario.path = path
+    _check_choices(scenario)
+    return scenario
