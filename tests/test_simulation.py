@@ -3,12 +3,18 @@ reference, zero-order hold, divergence and Ctrl-C."""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import pinforce
 from pinforce.controllers.base import ControlOutput
-from pinforce.result import DIVERGED, INTERRUPTED
+from pinforce.result import ARRAYS, DIVERGED, INTERRUPTED
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "data"))
+import record_reference
 
 
 class ZeroTorque(pinforce.Controller):
@@ -126,3 +132,20 @@ def test_dimension_mismatch_is_refused(robot, paper_gains) -> None:
         pinforce.ClosedLoop(
             robot, pinforce.RobustTrackingController(paper_gains), pinforce.FreeSpace(3), pinforce.CircleArc()
         )
+
+
+REFERENCE = Path(__file__).resolve().parent / "data" / "reference_runs.npz"
+
+
+@pytest.mark.parametrize("label", [run[0] for run in record_reference.RUNS])
+def test_the_loop_reproduces_the_recorded_reference_runs(label: str) -> None:
+    """The paper scenario gives the run recorded before the loop was optimised (issue 6), to ~1e-12."""
+    _, environment, integrator, period, duration = next(r for r in record_reference.RUNS if r[0] == label)
+    result = record_reference.run(environment, integrator, period, duration)
+    assert result.status == "completed"
+    with np.load(REFERENCE) as ref:
+        stride = int(ref["stride"])
+        for name in ARRAYS:
+            expected, got = ref[f"{label}/{name}"], getattr(result, name)[::stride]
+            scale = max(1.0, float(np.abs(expected).max()))
+            np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-12 * scale, err_msg=name)
