@@ -15,8 +15,8 @@ and forward dynamics of (1), q̈ = M⁻¹ (U − Jᵀ F − H − G), by Pinocch
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -26,8 +26,7 @@ from pinforce.errors import FrameNotFound, PinforceError, URDFError
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 
 
-@dataclass(frozen=True)
-class KinematicState:
+class KinematicState(NamedTuple):
     """What one kinematics pass yields at (q, q̇); arrays belong to the caller after return."""
 
     q: np.ndarray  # (n,) [rad]
@@ -83,6 +82,14 @@ def check_urdf(path: Path) -> None:
         raise URDFError(f"URDF {path} has no movable joint; a robot arm needs at least one")
 
 
+def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
+    """The rows ``axes`` of a (6, n) Jacobian as a slice if they are evenly spaced and increasing."""
+    steps = set(np.diff(axes).tolist()) or {1}
+    if len(steps) == 1 and (step := steps.pop()) > 0:
+        return slice(int(axes[0]), int(axes[-1]) + 1, step)
+    return axes
+
+
 class Robot:
     """A URDF arm in Pinocchio with an end-effector frame and task axes.
 
@@ -112,7 +119,7 @@ class Robot:
         self.frame_id = model.getFrameId(end_effector)
         self.task_axes = task_axes
         self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
-        self._J6 = np.zeros((6, model.nv))
+        self._rows = _as_slice(self.axes)
 
     @classmethod
     def from_urdf(cls, path: str | Path, end_effector: str, task_axes: str = "xyz") -> Robot:
@@ -141,14 +148,17 @@ class Robot:
         return np.array(self.model.effortLimit, dtype=float)
 
     def update(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
-        """One kinematics pass at (q, q̇): X (2), Ẋ = J q̇ (3), J and G."""
-        model, data = self.model, self.data
-        pin.computeJointJacobians(model, data, q)
-        oMf = pin.updateFramePlacement(model, data, self.frame_id)
-        J = pin.getFrameJacobian(model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[self.axes]
-        X = oMf.translation[self.axes]
-        G = pin.computeGeneralizedGravity(model, data, q)
-        return KinematicState(q=q, v=v, X=X, Xdot=J @ v, J=J, G=G.copy())
+        """One kinematics pass at (q, q̇): X (2), Ẋ = J q̇ (3), J and G.
+
+        The pass runs along the end effector's chain only (``computeFrameJacobian``);
+        G takes a second, gravity-only pass. Task rows are picked by a slice when the
+        axes allow it (a view, no copy: "xz" is rows 0:3:2).
+        """
+        model, data, frame, rows = self.model, self.data, self.frame_id, self._rows
+        J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
+        X = pin.updateFramePlacement(model, data, frame).translation[rows].copy()
+        G = pin.computeGeneralizedGravity(model, data, q).copy()
+        return KinematicState(q, v, X, np.dot(J, v), J, G)
 
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²]."""

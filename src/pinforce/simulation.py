@@ -55,16 +55,24 @@ class ClosedLoop:
         self.controller = controller
         self.environment = environment
         self.trajectory = trajectory
+        self._sampled_at = math.nan  # the last sample of the reference, reused at the same t
+        self._sample: Reference | None = None
+
+    def reference(self, t: float) -> Reference:
+        """The trajectory's sample at t; RK4's two mid-step evaluations share one."""
+        if t != self._sampled_at or self._sample is None:
+            self._sample, self._sampled_at = self.trajectory.sample(t), t
+        return self._sample
 
     def evaluate(
         self, t: float, q: np.ndarray, v: np.ndarray, held: ControlOutput | None = None
     ) -> Evaluation:
-        """q̈ of model (1) with U from the controller, or the held command if given."""
+        """q̈ of model (1), q̈ = ABA(q, q̇, U − Jᵀ F), with U from the controller or the held command."""
         state = self.robot.update(q, v)
-        ref = self.trajectory.sample(t)
+        ref = self.reference(t)
         control = self.controller.compute(state, ref) if held is None else held
         F = self.environment.compute_force(state.X, state.Xdot, ref)
-        a = self.robot.forward_dynamics(q, v, control.U - state.J.T @ F)
+        a = self.robot.forward_dynamics(q, v, control.U - np.dot(F, state.J))  # U − Jᵀ F
         return Evaluation(a, state, ref, control, F)
 
 
@@ -78,15 +86,15 @@ def rk4_step(
     held: ControlOutput | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Classical 4th-order Runge-Kutta on (q, q̇); ``first`` is the evaluation at (t, q, q̇)."""
-    a1 = first.a
-    q2, v2 = q + 0.5 * h * v, v + 0.5 * h * a1
-    a2 = loop.evaluate(t + 0.5 * h, q2, v2, held).a
-    q3, v3 = q + 0.5 * h * v2, v + 0.5 * h * a2
-    a3 = loop.evaluate(t + 0.5 * h, q3, v3, held).a
+    a1, half, sixth = first.a, 0.5 * h, h / 6.0
+    q2, v2 = q + half * v, v + half * a1
+    a2 = loop.evaluate(t + half, q2, v2, held).a
+    q3, v3 = q + half * v2, v + half * a2
+    a3 = loop.evaluate(t + half, q3, v3, held).a
     q4, v4 = q + h * v3, v + h * a3
     a4 = loop.evaluate(t + h, q4, v4, held).a
-    q_next = q + (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
-    v_next = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    q_next = q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
+    v_next = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
     return q_next, v_next
 
 
@@ -169,7 +177,15 @@ def _steps_of(duration: float, dt: float, what: str = "duration") -> int:
     return steps
 
 
+def _diverged(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> bool:
+    """Cheap test, in Python floats (numpy reductions cost ~2 us on tiny arrays); NaN fails every bound."""
+    return not (
+        math.isfinite(sum(q.tolist())) and all(-max_joint_speed <= x <= max_joint_speed for x in v.tolist())
+    )
+
+
 def _divergence(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> str:
+    """Why the state counts as diverged, or "" if it does not."""
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
         return "the state became non-finite"
     speed = float(np.abs(v).max())
@@ -233,8 +249,7 @@ def simulate(
             if k == steps:
                 break
             q, v = step(loop, t, q, v, dt, ev, held)
-            reason = _divergence(q, v, max_joint_speed)
-            if reason:
+            if _diverged(q, v, max_joint_speed) and (reason := _divergence(q, v, max_joint_speed)):
                 status, message = DIVERGED, f"simulation diverged at t = {t + dt:.4f} s: {reason}"
                 break
     except KeyboardInterrupt:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from pinforce.controllers.base import Controller, ControlOutput
 from pinforce.errors import InvalidGain
 from pinforce.gains import RobustGains
@@ -31,11 +33,11 @@ class RobustTrackingController(Controller):
             raise InvalidGain(f"gains are {self.gains.p}x{self.gains.p} but the task space has p = {p} axes")
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        g = self.gains
-        e = ref.Xd - state.X
-        e_dot = ref.Xd_dot - state.Xdot
-        sigma = float(g.C @ (e_dot + g.Lambda @ e))
-        JT = state.J.T
-        U_pd = JT @ (g.Kp @ e + g.Kv @ e_dot)
-        U_robust = JT @ (g.K * abs(sigma) * e_dot)
+        """Law (8)-(9) at one state. ``np.dot(f, J)`` is Jᵀ f (cheaper than ``J.T @ f`` on tiny arrays)."""
+        g, J = self.gains, state.J
+        e = ref.Xd - state.X  # (p,) [m]
+        e_dot = ref.Xd_dot - state.Xdot  # (p,) [m/s]
+        sigma = float(np.dot(g.C, e_dot + np.dot(g.Lambda, e)))  # (9)
+        U_pd = np.dot(np.dot(g.Kp, e) + np.dot(g.Kv, e_dot), J)  # Jᵀ [Kp e + Kv ė]
+        U_robust = (g.K * abs(sigma)) * np.dot(e_dot, J)  # Jᵀ ė K σ sign(σ)
         return ControlOutput(U_pd + U_robust + state.G, U_pd, U_robust, state.G, sigma)

@@ -40,6 +40,8 @@ class CircularWall(Environment):
         self.radius = float(radius)
         self.damping = float(damping)
         self._zero = np.zeros(2)
+        self._c = (float(self.center[0]), float(self.center[1]))
+        self._S = tuple(tuple(float(x) for x in row) for row in self.stiffness)
 
     def penetration(self, X: np.ndarray) -> float:
         """δ = |X − c| − R [m]; positive inside the wall."""
@@ -52,11 +54,14 @@ class CircularWall(Environment):
         return float(n @ self.stiffness @ n)
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        d = X - self.center
-        r = math.hypot(d[0], d[1])
+        """F = n max(0, kₙ δ + b δ̇) inside the wall, 0 outside; in plain floats (2-D, hot path)."""
+        dx, dy = float(X[0]) - self._c[0], float(X[1]) - self._c[1]
+        r = math.hypot(dx, dy)
         depth = r - self.radius
         if depth <= 0.0:
             return self._zero
-        n = d / r
-        magnitude = (n @ self.stiffness @ n) * depth + self.damping * (n @ Xdot)
-        return n * magnitude if magnitude > 0.0 else self._zero
+        nx, ny = dx / r, dy / r
+        (s00, s01), (s10, s11) = self._S
+        k_normal = nx * (s00 * nx + s01 * ny) + ny * (s10 * nx + s11 * ny)  # nᵀ(Ke + ΔKe)n
+        magnitude = k_normal * depth + self.damping * (nx * float(Xdot[0]) + ny * float(Xdot[1]))
+        return np.array([nx * magnitude, ny * magnitude]) if magnitude > 0.0 else self._zero
