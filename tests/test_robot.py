@@ -214,3 +214,13 @@ def test_structurally_broken_urdf_is_caught_before_pinocchio(
     with pytest.raises(pinforce.URDFError, match=reason):
         pinforce.Robot.from_urdf(path, "b")
     assert capfd.readouterr().err == ""  # urdfdom never got to print its own errors
+
+
+def test_task_axes_in_any_order_pick_the_same_rows(robot) -> None:
+    """"xz" takes a strided view of the Jacobian, "zx" an index copy: both give the same numbers."""
+    swapped = pinforce.Robot(robot.model, "tip", "zx")
+    q, v = np.array([0.4, -0.7, 0.9]), np.array([0.3, -0.2, 0.5])
+    a, b = robot.update(q, v), swapped.update(q, v)
+    np.testing.assert_array_equal(a.X[::-1], b.X)
+    np.testing.assert_array_equal(a.J[::-1], b.J)
+    np.testing.assert_array_equal(a.Xdot[::-1], b.Xdot)

@@ -103,6 +103,22 @@ def run(args: argparse.Namespace) -> int:
     return exit_status(result)
 
 
+def add_bench_command(commands: argparse._SubParsersAction) -> None:
+    """``pinforce bench``: the stepping-loop benchmark of :mod:`pinforce.bench`."""
+
+    def bench(args: argparse.Namespace) -> int:
+        from pinforce.bench import run_from_arguments
+
+        run_from_arguments(args)
+        return EXIT_OK
+
+    from pinforce.bench import add_arguments
+
+    parser = commands.add_parser("bench", help="benchmark the stepping loop against a bare ABA call")
+    add_arguments(parser)
+    parser.set_defaults(handler=bench)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="pinforce", description="Robust position/force tracking on URDF arms."
@@ -111,10 +127,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_parser = commands.add_parser("run", help="run a scenario file")
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
     add_run_arguments(run_parser, default_out=None)
+    add_bench_command(commands)
     args = parser.parse_args(argv)
     try:
         with guard():
-            return run(args)
+            return args.handler(args) if hasattr(args, "handler") else run(args)
     except Exit as exc:
         return int(exc.code or 0)
 
