@@ -224,3 +224,14 @@ def test_task_axes_in_any_order_pick_the_same_rows(robot) -> None:
     np.testing.assert_array_equal(a.X[::-1], b.X)
     np.testing.assert_array_equal(a.J[::-1], b.J)
     np.testing.assert_array_equal(a.Xdot[::-1], b.Xdot)
+
+
+def test_arrays_of_one_evaluation_survive_the_next(robot) -> None:
+    """The loop keeps X, J, G and q̈ of earlier evaluations (RK4 stages): Pinocchio must not reuse them."""
+    q, v, tau = np.array([0.4, -0.7, 0.9]), np.array([0.3, -0.2, 0.5]), np.array([1.0, -2.0, 0.5])
+    first, a = robot.update(q, v), robot.forward_dynamics(q, v, tau)
+    kept = [x.copy() for x in (first.X, first.Xdot, first.J, first.G, a)]
+    robot.update(-q, 2 * v)
+    robot.forward_dynamics(-q, 2 * v, -tau)
+    for before, now in zip(kept, (first.X, first.Xdot, first.J, first.G, a), strict=True):
+        np.testing.assert_array_equal(before, now)

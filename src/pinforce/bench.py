@@ -91,6 +91,33 @@ def aba_seconds(model: pin.Model, calls: int, repeats: int) -> float:
     return median_time(once, repeats)
 
 
+def pinocchio_floor_seconds(robot: Robot, calls: int, repeats: int) -> float:
+    """Median time [s] of the Pinocchio calls one evaluation of the loop needs, and nothing else:
+    the chain Jacobian with X (2)-(3), the frame placement, G and ABA."""
+    model, data, frame = robot.model, robot.model.createData(), robot.frame_id
+    rng = np.random.default_rng(1)
+    q = pin.neutral(model) + rng.uniform(-0.5, 0.5, model.nv) if model.nq == model.nv else pin.neutral(model)
+    v, tau = rng.uniform(-1.0, 1.0, model.nv), rng.uniform(-1.0, 1.0, model.nv)
+    jacobian, place, gravity, aba = (
+        pin.computeFrameJacobian,
+        pin.updateFramePlacement,
+        pin.computeGeneralizedGravity,
+        pin.aba,
+    )
+    lwa = pin.LOCAL_WORLD_ALIGNED
+
+    def once() -> float:
+        start = time.perf_counter()
+        for _ in range(calls):
+            jacobian(model, data, q, frame, lwa)
+            place(model, data, frame)
+            gravity(model, data, q)
+            aba(model, data, q, v, tau)
+        return (time.perf_counter() - start) / calls
+
+    return median_time(once, repeats)
+
+
 def step_seconds(
     loop: ClosedLoop, q0: np.ndarray, lyapunov: Lyapunov, integrator: str, dt: float, settings: Settings
 ) -> float:
@@ -127,13 +154,15 @@ def arm_loop(name: str) -> tuple[ClosedLoop, np.ndarray, Lyapunov] | None:
 
 
 def _sweep_run(task: tuple[str, float]) -> float:
-    """One sweep run in a worker: build the scenario from its file and simulate; returns its RMS error."""
+    """One sweep run in a worker: build the scenario from its file and simulate; returns its CPU time [s]."""
     from pinforce.runner import run_simulation
 
+    start = time.process_time()
     path, duration = task
     scenario = load_scenario(path)
     scenario.simulation.duration = duration
-    return float(run_simulation(build(scenario)).summary()["rms_error_m"])
+    run_simulation(build(scenario))
+    return time.process_time() - start
 
 
 @contextmanager
@@ -150,11 +179,14 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
                 os.environ[k] = old
 
 
-def sweep_runs_per_second(workers: int, scenario: Path, settings: Settings) -> float:
-    """Runs per second of a sweep in a pool of ``workers`` spawned processes (warmed up first).
+def sweep_runs_per_second(workers: int, scenario: Path, settings: Settings) -> tuple[float, float]:
+    """Runs per second of a sweep in a pool of ``workers`` spawned processes (warmed up first),
+    and the median CPU time of one run in a worker [s].
 
     The workers run single-threaded BLAS (OMP/OPENBLAS/MKL_NUM_THREADS=1) so two
-    of them do not fight over the two cores.
+    of them do not fight over the two cores. If the CPU time per run stays put
+    from 1 to 2 workers while the throughput does not double, the cores were busy
+    with other work (see ``load_average`` in the machine's description).
     """
     task = (str(scenario), settings.sweep_duration)
     with _environment(SINGLE_THREADED):
@@ -162,8 +194,8 @@ def sweep_runs_per_second(workers: int, scenario: Path, settings: Settings) -> f
     with pool:
         list(pool.map(_sweep_run, [task] * (2 * workers)))  # start the workers, import, warm up
         start = time.perf_counter()
-        list(pool.map(_sweep_run, [task] * settings.sweep_runs))
-        return settings.sweep_runs / (time.perf_counter() - start)
+        cpu = list(pool.map(_sweep_run, [task] * settings.sweep_runs))
+        return settings.sweep_runs / (time.perf_counter() - start), statistics.median(cpu)
 
 
 def machine() -> dict[str, Any]:
@@ -181,11 +213,13 @@ def machine() -> dict[str, Any]:
         "python": platform.python_version(),
         "numpy": np.__version__,
         "pinocchio": pin.__version__,
+        "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
     }
 
 
 def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[str, Any]:
     """All measurements of the module docstring, as a JSON-ready dict."""
+    host = machine()  # the load average before the benchmark adds its own
     setup = build(load_scenario(scenario))
     dt = setup.scenario.simulation.dt
     robots: dict[str, dict[str, Any]] = {}
@@ -198,12 +232,15 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
             cases.append((name, *arm))
     for name, loop, q0, lyapunov in cases:
         aba = aba_seconds(loop.robot.model, settings.aba_calls, settings.repeats)
+        floor = pinocchio_floor_seconds(loop.robot, settings.aba_calls // 4, settings.repeats)
         euler = step_seconds(loop, q0, lyapunov, "euler", dt, settings)
         rk4 = step_seconds(loop, q0, lyapunov, "rk4", dt, settings)
         robots[name] = {
             "n": loop.robot.n,
             "p": loop.robot.p,
             "aba_us": 1e6 * aba,
+            "pinocchio_per_eval_us": 1e6 * floor,
+            "pinocchio_per_eval_ratio": floor / aba,
             "euler_step_us": 1e6 * euler,
             "rk4_step_us": 1e6 * rk4,
             "euler_ratio": euler / aba,
@@ -216,8 +253,8 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         return run_simulation(setup).wall_time_s
 
     wall = median_time(paper_wall, settings.paper_repeats)
-    one = sweep_runs_per_second(1, scenario, settings)
-    two = sweep_runs_per_second(2, scenario, settings)
+    one, cpu_one = sweep_runs_per_second(1, scenario, settings)
+    two, cpu_two = sweep_runs_per_second(2, scenario, settings)
     out: dict[str, Any] = dict(robots["planar3"])
     out.update(
         paper_scenario_wall_s=wall,
@@ -226,13 +263,15 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         sweep_runs_per_s_1proc=one,
         sweep_runs_per_s_2proc=two,
         sweep_speedup_2proc=two / one,
+        sweep_cpu_s_per_run_1proc=cpu_one,
+        sweep_cpu_s_per_run_2proc=cpu_two,
         sweep_run_duration_s=settings.sweep_duration,
         sweep_runs=settings.sweep_runs,
         dt_s=dt,
         repeats=settings.repeats,
         quick=settings == Settings.quick(),
         robots=robots,
-        machine=machine(),
+        machine=host,
     )
     return out
 
@@ -243,22 +282,29 @@ def format_table(r: dict[str, Any]) -> str:
         f"pinforce bench: {r['machine']['cpu']}, {r['machine']['cpu_count']} cores, "
         f"Python {r['machine']['python']}, Pinocchio {r['machine']['pinocchio']}, dt = {r['dt_s']:g} s",
         "",
-        f"{'robot':<8} {'n':>2} {'aba [us]':>9} {'euler step [us]':>16} {'euler/aba':>10} "
+        f"{'robot':<8} {'n':>2} {'aba [us]':>9} {'pin/eval':>9} {'euler step [us]':>16} {'euler/aba':>10} "
         f"{'rk4 step [us]':>14} {'rk4/4/aba':>10}",
     ]
     for name, row in r["robots"].items():
         lines.append(
-            f"{name:<8} {row['n']:>2} {row['aba_us']:>9.2f} {row['euler_step_us']:>16.2f} "
-            f"{row['euler_ratio']:>10.2f} {row['rk4_step_us']:>14.2f} {row['rk4_ratio_per_eval']:>10.2f}"
+            f"{name:<8} {row['n']:>2} {row['aba_us']:>9.2f} {row['pinocchio_per_eval_ratio']:>8.2f}x "
+            f"{row['euler_step_us']:>16.2f} {row['euler_ratio']:>10.2f} {row['rk4_step_us']:>14.2f} "
+            f"{row['rk4_ratio_per_eval']:>10.2f}"
         )
+    lines.append(
+        "pin/eval: the Pinocchio calls one evaluation needs (frame Jacobian, placement, G, ABA) over one ABA"
+    )
     lines += [
         "",
         f"paper scenario ({r['paper_scenario_duration_s']:g} s, RK4): "
         f"{r['paper_scenario_wall_s']:.3f} s wall, {r['real_time_factor']:.1f}x real time",
         f"sweep ({r['sweep_runs']} runs of {r['sweep_run_duration_s']:g} s, each built from its file): "
         f"{r['sweep_runs_per_s_1proc']:.2f} runs/s on 1 process, {r['sweep_runs_per_s_2proc']:.2f} on 2 "
-        f"({r['sweep_speedup_2proc']:.2f}x)",
+        f"({r['sweep_speedup_2proc']:.2f}x); CPU per run {r['sweep_cpu_s_per_run_1proc']:.3f} s and "
+        f"{r['sweep_cpu_s_per_run_2proc']:.3f} s",
     ]
+    if r["machine"].get("load_average"):
+        lines.append(f"load average before the run: {r['machine']['load_average'][0]:.2f}")
     return "\n".join(lines)
 
 

@@ -25,7 +25,7 @@ class Lyapunov:
 
     def value(self, kinetic_energy: float, Y: np.ndarray) -> float:
         """V (17) [J] from T = ½ q̇ᵀ M q̇ [J] and Y (p,) [m]."""
-        return kinetic_energy + 0.5 * float(Y @ self.K1 @ Y)
+        return kinetic_energy + 0.5 * float(Y.dot(self.K1).dot(Y))
 
     def rate(self, Y_dot: np.ndarray, sigma: float) -> float:
         """V̇ (24) [W] from Ẏ = Ẋ − Ẋd (p,) [m/s] and σ (9)."""

@@ -24,6 +24,7 @@ import pinocchio as pin
 from pinforce.errors import FrameNotFound, PinforceError, URDFError
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 class KinematicState(NamedTuple):
@@ -152,17 +153,21 @@ class Robot:
 
         The pass runs along the end effector's chain only (``computeFrameJacobian``);
         G takes a second, gravity-only pass. Task rows are picked by a slice when the
-        axes allow it (a view, no copy: "xz" is rows 0:3:2).
+        axes allow it ("xz" is rows 0:3:2), then made contiguous: products with a
+        strided view cost twice as much.
         """
         model, data, frame, rows = self.model, self.data, self.frame_id, self._rows
-        J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[rows]
+        J = np.ascontiguousarray(pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows])
         X = pin.updateFramePlacement(model, data, frame).translation[rows].copy()
-        G = pin.computeGeneralizedGravity(model, data, q).copy()
-        return KinematicState(q, v, X, np.dot(J, v), J, G)
+        G = pin.computeGeneralizedGravity(model, data, q)  # a new array (checked in tests/test_robot.py)
+        return KinematicState(q, v, X, J.dot(v), J, G)
 
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²]."""
-        return pin.aba(self.model, self.data, q, v, tau).copy()
+        """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²].
+
+        The array is new (Pinocchio returns by value; checked in tests/test_robot.py).
+        """
+        return pin.aba(self.model, self.data, q, v, tau)
 
     def position(self, q: np.ndarray) -> np.ndarray:
         """Task position X = h(q) (2), shape (p,) [m]."""

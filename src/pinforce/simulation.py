@@ -72,7 +72,7 @@ class ClosedLoop:
         ref = self.reference(t)
         control = self.controller.compute(state, ref) if held is None else held
         F = self.environment.compute_force(state.X, state.Xdot, ref)
-        a = self.robot.forward_dynamics(q, v, control.U - np.dot(F, state.J))  # U − Jᵀ F
+        a = self.robot.forward_dynamics(q, v, control.U - F.dot(state.J))  # U − Jᵀ F
         return Evaluation(a, state, ref, control, F)
 
 

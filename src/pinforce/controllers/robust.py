@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from pinforce.controllers.base import Controller, ControlOutput
 from pinforce.errors import InvalidGain
 from pinforce.gains import RobustGains
@@ -33,11 +31,15 @@ class RobustTrackingController(Controller):
             raise InvalidGain(f"gains are {self.gains.p}x{self.gains.p} but the task space has p = {p} axes")
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        """Law (8)-(9) at one state. ``np.dot(f, J)`` is Jᵀ f (cheaper than ``J.T @ f`` on tiny arrays)."""
+        """Law (8)-(9) at one state.
+
+        ``f.dot(J)`` is Jᵀ f: on arrays this small the method costs half of ``J.T @ f``
+        or ``np.dot`` (no dispatch, no transposed view); see docs/performance.md.
+        """
         g, J = self.gains, state.J
         e = ref.Xd - state.X  # (p,) [m]
         e_dot = ref.Xd_dot - state.Xdot  # (p,) [m/s]
-        sigma = float(np.dot(g.C, e_dot + np.dot(g.Lambda, e)))  # (9)
-        U_pd = np.dot(np.dot(g.Kp, e) + np.dot(g.Kv, e_dot), J)  # Jᵀ [Kp e + Kv ė]
-        U_robust = (g.K * abs(sigma)) * np.dot(e_dot, J)  # Jᵀ ė K σ sign(σ)
+        sigma = float(g.C.dot(e_dot + g.Lambda.dot(e)))  # (9)
+        U_pd = (g.Kp.dot(e) + g.Kv.dot(e_dot)).dot(J)  # Jᵀ [Kp e + Kv ė]
+        U_robust = (g.K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
         return ControlOutput(U_pd + U_robust + state.G, U_pd, U_robust, state.G, sigma)

@@ -18,4 +18,4 @@ class PaperForceModel(Environment):
     """
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        return np.dot(self.stiffness, ref.Xd - X)
+        return self.stiffness.dot(ref.Xd - X)
