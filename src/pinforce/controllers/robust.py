@@ -25,6 +25,15 @@ class RobustTrackingController(Controller):
     def __init__(self, gains: RobustGains) -> None:
         self.gains = gains
 
+    @property
+    def gains(self) -> RobustGains:
+        return self._gains
+
+    @gains.setter
+    def gains(self, gains: RobustGains) -> None:
+        self._gains = gains
+        self._C_Lambda = gains.C.dot(gains.Lambda)  # (p,): σ = C ė + (C Λ) e, one product fewer
+
     def check_dimension(self, p: int) -> None:
         """Raise :class:`InvalidGain` if the gains are not for a task space of dimension p."""
         if self.gains.p != p:
@@ -36,10 +45,10 @@ class RobustTrackingController(Controller):
         ``f.dot(J)`` is Jᵀ f: on arrays this small the method costs half of ``J.T @ f``
         or ``np.dot`` (no dispatch, no transposed view); see docs/performance.md.
         """
-        g, J = self.gains, state.J
+        g, J = self._gains, state.J
         e = ref.Xd - state.X  # (p,) [m]
         e_dot = ref.Xd_dot - state.Xdot  # (p,) [m/s]
-        sigma = float(g.C.dot(e_dot + g.Lambda.dot(e)))  # (9)
+        sigma = float(g.C.dot(e_dot) + self._C_Lambda.dot(e))  # (9)
         U_pd = (g.Kp.dot(e) + g.Kv.dot(e_dot)).dot(J)  # Jᵀ [Kp e + Kv ė]
         U_robust = (g.K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
         return ControlOutput(U_pd + U_robust + state.G, U_pd, U_robust, state.G, sigma)
