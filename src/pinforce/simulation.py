@@ -130,16 +130,18 @@ class _Recorder:
         self.V = np.full(samples, np.nan)
 
     def record(self, t: float, q: np.ndarray, v: np.ndarray, ev: Evaluation) -> None:
+        """Write sample k (row writes into the preallocated arrays, nothing allocated but V's Y)."""
         k = self.count
+        state, ref, control = ev.state, ev.ref, ev.control
         self.t[k] = t
         self.q[k], self.v[k] = q, v
-        self.X[k], self.Xdot[k] = ev.state.X, ev.state.Xdot
-        self.Xd[k], self.Xd_dot[k] = ev.ref.Xd, ev.ref.Xd_dot
-        self.U[k], self.U_pd[k], self.U_robust[k] = ev.control.U, ev.control.U_pd, ev.control.U_robust
+        self.X[k], self.Xdot[k] = state.X, state.Xdot
+        self.Xd[k], self.Xd_dot[k] = ref.Xd, ref.Xd_dot
+        self.U[k], self.U_pd[k], self.U_robust[k] = control.U, control.U_pd, control.U_robust
         self.F[k] = ev.F
-        self.sigma[k] = ev.control.sigma
-        if self.lyapunov is not None:
-            self.V[k] = self.lyapunov.value(self.robot.kinetic_energy(q, v), ev.state.X - ev.ref.Xd)
+        self.sigma[k] = control.sigma
+        if self.lyapunov is not None:  # V (17), once per step
+            self.V[k] = self.lyapunov.value(self.robot.kinetic_energy(q, v), state.X - ref.Xd)
         self.count = k + 1
 
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
