@@ -54,9 +54,9 @@ SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM
 class Settings:
     """How much to measure: ``quick`` is for the test suite (a few repeats, tiny runs)."""
 
-    repeats: int = 7
-    aba_calls: int = 20000  # bare ABA calls per repeat
-    step_duration: float = 0.25  # simulated seconds per repeat of (b) [s]
+    repeats: int = 15
+    aba_calls: int = 4000  # bare ABA calls per repeat
+    step_duration: float = 0.1  # simulated seconds per repeat of (b) for Euler, half for RK4 [s]
     paper_repeats: int = 3
     sweep_runs: int = 12
     sweep_duration: float = 0.3  # simulated seconds per sweep run [s]
@@ -64,18 +64,31 @@ class Settings:
     @classmethod
     def quick(cls) -> Settings:
         return cls(
-            repeats=3, aba_calls=2000, step_duration=0.02, paper_repeats=1, sweep_runs=4, sweep_duration=0.02
+            repeats=3, aba_calls=1000, step_duration=0.02, paper_repeats=1, sweep_runs=4, sweep_duration=0.02
         )
 
 
-def median_time(fn: Callable[[], float], repeats: int) -> float:
-    """Median over repeats of what ``fn`` returns (a time), after one warm-up call."""
-    fn()
-    return statistics.median(fn() for _ in range(repeats))
+Timer = Callable[[], float]  # one sample of a measurement: the time of one call or one step [s]
 
 
-def aba_seconds(model: pin.Model, calls: int, repeats: int) -> float:
-    """Median time of one bare ``pin.aba`` call [s] at a fixed random state."""
+def interleaved_medians(timers: dict[str, Timer], repeats: int) -> dict[str, float]:
+    """Median of each timer over ``repeats`` rounds, after a warm-up round.
+
+    Every round samples every timer once, one after the other, so that all the
+    measurements see the same load of a shared machine and their ratios hold
+    even when the absolute times drift.
+    """
+    samples: dict[str, list[float]] = {name: [] for name in timers}
+    for round_ in range(repeats + 1):
+        for name, timer in timers.items():
+            value = timer()
+            if round_:
+                samples[name].append(value)
+    return {name: statistics.median(values) for name, values in samples.items()}
+
+
+def aba_timer(model: pin.Model, calls: int) -> Timer:
+    """Time of one bare ``pin.aba`` call [s] at a fixed random state, averaged over ``calls``."""
     data = model.createData()
     rng = np.random.default_rng(0)
     q = pin.randomConfiguration(model) if model.nq != model.nv else rng.uniform(-1.0, 1.0, model.nq)
@@ -88,11 +101,11 @@ def aba_seconds(model: pin.Model, calls: int, repeats: int) -> float:
             aba(model, data, q, v, tau)
         return (time.perf_counter() - start) / calls
 
-    return median_time(once, repeats)
+    return once
 
 
-def pinocchio_floor_seconds(robot: Robot, calls: int, repeats: int) -> float:
-    """Median time [s] of the Pinocchio calls one evaluation of the loop needs, and nothing else:
+def pinocchio_floor_timer(robot: Robot, calls: int) -> Timer:
+    """Time [s] of the Pinocchio calls one evaluation of the loop needs, and nothing else:
     the chain Jacobian with X (2)-(3), the frame placement, G and ABA."""
     model, data, frame = robot.model, robot.model.createData(), robot.frame_id
     rng = np.random.default_rng(1)
@@ -115,23 +128,21 @@ def pinocchio_floor_seconds(robot: Robot, calls: int, repeats: int) -> float:
             aba(model, data, q, v, tau)
         return (time.perf_counter() - start) / calls
 
-    return median_time(once, repeats)
+    return once
 
 
-def step_seconds(
-    loop: ClosedLoop, q0: np.ndarray, lyapunov: Lyapunov, integrator: str, dt: float, settings: Settings
-) -> float:
-    """Median time of one step of :func:`simulate` [s], from the loop's own wall time."""
+def step_timer(
+    loop: ClosedLoop, q0: np.ndarray, lyapunov: Lyapunov, integrator: str, dt: float, duration: float
+) -> Timer:
+    """Time of one step of :func:`simulate` [s], from the loop's own wall time over ``duration``."""
 
     def once() -> float:
-        result = simulate(
-            loop, q0, duration=settings.step_duration, dt=dt, integrator=integrator, lyapunov=lyapunov
-        )
+        result = simulate(loop, q0, duration=duration, dt=dt, integrator=integrator, lyapunov=lyapunov)
         if result.status != "completed":
             raise RuntimeError(f"benchmark run {integrator} on {loop.robot.name}: {result.message}")
         return result.wall_time_s / result.steps
 
-    return median_time(once, settings.repeats)
+    return once
 
 
 def arm_loop(name: str) -> tuple[ClosedLoop, np.ndarray, Lyapunov] | None:
@@ -231,10 +242,14 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         if arm is not None:
             cases.append((name, *arm))
     for name, loop, q0, lyapunov in cases:
-        aba = aba_seconds(loop.robot.model, settings.aba_calls, settings.repeats)
-        floor = pinocchio_floor_seconds(loop.robot, settings.aba_calls // 4, settings.repeats)
-        euler = step_seconds(loop, q0, lyapunov, "euler", dt, settings)
-        rk4 = step_seconds(loop, q0, lyapunov, "rk4", dt, settings)
+        timers = {
+            "aba": aba_timer(loop.robot.model, settings.aba_calls),
+            "floor": pinocchio_floor_timer(loop.robot, settings.aba_calls // 4),
+            "euler": step_timer(loop, q0, lyapunov, "euler", dt, settings.step_duration),
+            "rk4": step_timer(loop, q0, lyapunov, "rk4", dt, settings.step_duration / 2),
+        }
+        medians = interleaved_medians(timers, settings.repeats)
+        aba, floor, euler, rk4 = (medians[k] for k in ("aba", "floor", "euler", "rk4"))
         robots[name] = {
             "n": loop.robot.n,
             "p": loop.robot.p,
@@ -249,10 +264,9 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
 
     from pinforce.runner import run_simulation
 
-    def paper_wall() -> float:
-        return run_simulation(setup).wall_time_s
-
-    wall = median_time(paper_wall, settings.paper_repeats)
+    wall = interleaved_medians({"paper": lambda: run_simulation(setup).wall_time_s}, settings.paper_repeats)[
+        "paper"
+    ]
     one, cpu_one = sweep_runs_per_second(1, scenario, settings)
     two, cpu_two = sweep_runs_per_second(2, scenario, settings)
     out: dict[str, Any] = dict(robots["planar3"])
@@ -312,7 +326,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The benchmark's flags, shared by ``pinforce bench`` and ``benchmarks/bench_step.py``."""
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the results as JSON")
     parser.add_argument("--quick", action="store_true", help="a few repeats of tiny runs (for tests)")
-    parser.add_argument("--repeats", type=int, help="repeats per measurement (default 7, 3 with --quick)")
+    parser.add_argument("--repeats", type=int, help="repeats per measurement (default 15, 3 with --quick)")
     parser.add_argument("--scenario", type=Path, default=PAPER_SCENARIO, help="the planar3 scenario file")
 
 
