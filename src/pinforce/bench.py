@@ -146,7 +146,7 @@ def step_timer(
 
 
 def arm_loop(name: str) -> tuple[ClosedLoop, np.ndarray, Lyapunov] | None:
-    """A 3-D closed loop on an example_robot_data arm: law (8) to a fixed target 5 cm away, model (7)."""
+    """A 3-D closed loop on an example_robot_data arm: law (8) to a fixed target 7 cm away, model (7)."""
     try:
         import example_robot_data
     except ImportError:

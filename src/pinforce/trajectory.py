@@ -29,7 +29,7 @@ class Trajectory(ABC):
 
     @abstractmethod
     def sample(self, t: float) -> Reference:
-        """Xd, Ẋd, Ẍd at time t [s]."""
+        """Xd, Ẋd, Ẍd at time t [s]; a function of t alone (the loop reuses a sample at the same t)."""
 
 
 def paper_time_law(t: float, duration: float, sweep: float) -> tuple[float, float, float]:
