@@ -149,3 +149,12 @@ def test_the_loop_reproduces_the_recorded_reference_runs(label: str) -> None:
             expected, got = ref[f"{label}/{name}"], getattr(result, name)[::stride]
             scale = max(1.0, float(np.abs(expected).max()))
             np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-12 * scale, err_msg=name)
+
+
+def test_the_reference_is_sampled_again_when_time_or_trajectory_changes(robot, paper_gains) -> None:
+    loop = _paper_loop(robot, paper_gains)
+    first = loop.reference(0.5)
+    assert loop.reference(0.5) is first  # RK4's two mid-step evaluations share one sample
+    np.testing.assert_array_equal(loop.reference(0.25).Xd, pinforce.CircleArc().sample(0.25).Xd)
+    loop.trajectory = pinforce.FixedPoint([0.1, 0.2])
+    np.testing.assert_array_equal(loop.reference(0.25).Xd, [0.1, 0.2])

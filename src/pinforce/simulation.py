@@ -56,12 +56,14 @@ class ClosedLoop:
         self.environment = environment
         self.trajectory = trajectory
         self._sampled_at = math.nan  # the last sample of the reference, reused at the same t
+        self._sampled_from: Trajectory | None = None
         self._sample: Reference | None = None
 
     def reference(self, t: float) -> Reference:
         """The trajectory's sample at t; RK4's two mid-step evaluations share one."""
-        if t != self._sampled_at or self._sample is None:
-            self._sample, self._sampled_at = self.trajectory.sample(t), t
+        if self._sample is None or t != self._sampled_at or self._sampled_from is not self.trajectory:
+            self._sample = self.trajectory.sample(t)
+            self._sampled_at, self._sampled_from = t, self.trajectory
         return self._sample
 
     def evaluate(
