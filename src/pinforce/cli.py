@@ -136,6 +136,14 @@ def view(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def bench(args: argparse.Namespace) -> int:
+    """``pinforce bench``: the stepping-loop benchmark of :mod:`pinforce.bench`."""
+    from pinforce.bench import run_from_arguments
+
+    run_from_arguments(args)
+    return EXIT_OK
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="pinforce", description="Robust position/force tracking on URDF arms."
@@ -152,8 +160,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     sweep_parser = commands.add_parser("sweep", help="run a sweep spec: a grid or Monte Carlo of scenarios")
     add_sweep_arguments(sweep_parser)
+    from pinforce.bench import add_arguments as add_bench_arguments
+
+    add_bench_arguments(commands.add_parser("bench", help="benchmark the stepping loop against one ABA call"))
     args = parser.parse_args(argv)
-    handlers = {"run": run, "view": view, "sweep": sweep_command}
+    handlers = {"run": run, "view": view, "sweep": sweep_command, "bench": bench}
     try:
         with guard():
             return handlers[args.command](args)

@@ -244,9 +244,7 @@ def _check_choices(s: Scenario) -> None:
     if s.trajectory.type != "circle":
         raise ScenarioError(f"unknown trajectory type '{s.trajectory.type}'; known: circle")
     if s.controller.type not in CONTROLLERS:
-        raise ScenarioError(
-            f"unknown controller type '{s.controller.type}'; known: {', '.join(CONTROLLERS)}"
-        )
+        raise ScenarioError(f"unknown controller type '{s.controller.type}'; known: {', '.join(CONTROLLERS)}")
     if s.environment.type not in ENVIRONMENTS:
         raise ScenarioError(
             f"unknown environment type '{s.environment.type}'; known: {', '.join(ENVIRONMENTS)}"
