@@ -15,8 +15,8 @@ and forward dynamics of (1), q̈ = M⁻¹ (U − Jᵀ F − H − G), by Pinocch
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -25,10 +25,10 @@ from pinforce.errors import FrameNotFound, PinforceError, URDFError
 from pinforce.sources import RobotSource, find_package_dirs
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-@dataclass(frozen=True)
-class KinematicState:
+class KinematicState(NamedTuple):
     """What one kinematics pass yields at (q, q̇); arrays belong to the caller after return."""
 
     q: np.ndarray  # (n,) [rad]
@@ -84,6 +84,14 @@ def check_urdf(path: Path) -> None:
         raise URDFError(f"URDF {path} has no movable joint; a robot arm needs at least one")
 
 
+def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
+    """The rows ``axes`` of a (6, n) Jacobian as a slice if they are evenly spaced and increasing."""
+    steps = set(np.diff(axes).tolist()) or {1}
+    if len(steps) == 1 and (step := steps.pop()) > 0:
+        return slice(int(axes[0]), int(axes[-1]) + 1, step)
+    return axes
+
+
 class Robot:
     """A URDF arm in Pinocchio with an end-effector frame and task axes.
 
@@ -121,7 +129,7 @@ class Robot:
         self.frame_id = model.getFrameId(end_effector)
         self.task_axes = task_axes
         self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
-        self._J6 = np.zeros((6, model.nv))
+        self._rows = _as_slice(self.axes)
         self.source = source
 
     @classmethod
@@ -162,18 +170,25 @@ class Robot:
         return np.array(self.model.effortLimit, dtype=float)
 
     def update(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
-        """One kinematics pass at (q, q̇): X (2), Ẋ = J q̇ (3), J and G."""
-        model, data = self.model, self.data
-        pin.computeJointJacobians(model, data, q)
-        oMf = pin.updateFramePlacement(model, data, self.frame_id)
-        J = pin.getFrameJacobian(model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[self.axes]
-        X = oMf.translation[self.axes]
-        G = pin.computeGeneralizedGravity(model, data, q)
-        return KinematicState(q=q, v=v, X=X, Xdot=J @ v, J=J, G=G.copy())
+        """One kinematics pass at (q, q̇): X (2), Ẋ = J q̇ (3), J and G.
+
+        The pass runs along the end effector's chain only (``computeFrameJacobian``);
+        G takes a second, gravity-only pass. Task rows are picked by a slice when the
+        axes allow it ("xz" is rows 0:3:2), then made contiguous: products with a
+        strided view cost twice as much.
+        """
+        model, data, frame, rows = self.model, self.data, self.frame_id, self._rows
+        J = np.ascontiguousarray(pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows])
+        X = pin.updateFramePlacement(model, data, frame).translation[rows].copy()
+        G = pin.computeGeneralizedGravity(model, data, q)  # a new array (checked in tests/test_robot.py)
+        return KinematicState(q, v, X, J.dot(v), J, G)
 
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²]."""
-        return pin.aba(self.model, self.data, q, v, tau).copy()
+        """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²].
+
+        The array is new (Pinocchio returns by value; checked in tests/test_robot.py).
+        """
+        return pin.aba(self.model, self.data, q, v, tau)
 
     def position(self, q: np.ndarray) -> np.ndarray:
         """Task position X = h(q) (2), shape (p,) [m]."""
