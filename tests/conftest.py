@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -81,3 +82,13 @@ def scenario_file(tmp_path: Path):
         return path
 
     return write
+
+
+def assert_one_line_error(proc: subprocess.CompletedProcess[str], *fragments: str) -> None:
+    """Exit status 2, one line on stderr holding every fragment, no traceback."""
+    assert proc.returncode == 2, (proc.stdout, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    print(lines)
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    for fragment in fragments:
+        assert fragment in lines[0]

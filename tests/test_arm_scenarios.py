@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from tests.conftest import ROOT, dump_toml
+from tests.conftest import ROOT, assert_one_line_error, dump_toml
 
 import pinforce
 
@@ -225,12 +225,7 @@ def test_bad_arm_input_gets_one_line_and_status_2(tmp_path: Path, case: str) -> 
     proc = _run(
         "-m", "pinforce", "run", _ur5_variant(tmp_path, changes), "--no-viewer", "--out", tmp_path / "o"
     )
-    assert proc.returncode == 2, (proc.stdout, proc.stderr)
-    lines = proc.stderr.strip().splitlines()
-    print(lines)
-    assert len(lines) == 1 and "Traceback" not in proc.stderr
-    for fragment in fragments:
-        assert fragment in lines[0]
+    assert_one_line_error(proc, *fragments)
     assert not (tmp_path / "o").exists()
 
 

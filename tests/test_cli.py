@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.conftest import ROOT
+from tests.conftest import ROOT, assert_one_line_error
 
 CONTRACT_KEYS = {
     "scenario",
@@ -85,15 +85,6 @@ def test_pinforce_run_writes_the_contract_files(tmp_path: Path) -> None:
     _check_outputs(out, "wall", 3000)
 
 
-def _assert_one_line_error(proc: subprocess.CompletedProcess[str], *fragments: str) -> None:
-    assert proc.returncode == 2, (proc.stdout, proc.stderr)
-    lines = proc.stderr.strip().splitlines()
-    print(lines)
-    assert len(lines) == 1 and "Traceback" not in proc.stderr
-    for fragment in fragments:
-        assert fragment in lines[0]
-
-
 BAD_INPUTS = {
     "missing URDF": ({"robot": {"urdf": "no/such/arm.urdf"}}, ["URDF file not found", "arm.urdf"]),
     "unknown frame": ({"robot": {"end_effector": "gripper"}}, ["frame 'gripper' not found", "tip", "link3"]),
@@ -117,7 +108,7 @@ BAD_INPUTS = {
 def test_bad_input_gets_one_line_and_status_2(scenario_file, tmp_path: Path, case: str) -> None:
     changes, fragments = BAD_INPUTS[case]
     proc = _pinforce("run", scenario_file(changes), "--no-viewer", "--out", tmp_path / "out")
-    _assert_one_line_error(proc, *fragments)
+    assert_one_line_error(proc, *fragments)
     assert not (tmp_path / "out").exists()
 
 
@@ -127,14 +118,14 @@ def test_malformed_urdf_through_the_command_line(scenario_file, tmp_path: Path) 
     proc = _pinforce(
         "run", scenario_file({"robot": {"urdf": str(urdf)}}), "--no-viewer", "--out", tmp_path / "o"
     )
-    _assert_one_line_error(proc, "malformed URDF", "broken.urdf", "not well-formed XML")
+    assert_one_line_error(proc, "malformed URDF", "broken.urdf", "not well-formed XML")
 
 
 def test_missing_and_invalid_scenario_files(tmp_path: Path) -> None:
-    _assert_one_line_error(_pinforce("run", tmp_path / "none.toml", "--no-viewer"), "scenario file not found")
+    assert_one_line_error(_pinforce("run", tmp_path / "none.toml", "--no-viewer"), "scenario file not found")
     bad = tmp_path / "bad.toml"
     bad.write_text("[robot\nurdf = 1")
-    _assert_one_line_error(_pinforce("run", bad, "--no-viewer"), "not valid TOML")
+    assert_one_line_error(_pinforce("run", bad, "--no-viewer"), "not valid TOML")
 
 
 def test_allow_unstable_runs_gains_that_break_condition_10(scenario_file, tmp_path: Path) -> None:

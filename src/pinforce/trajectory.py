@@ -50,6 +50,14 @@ def paper_time_law(t: float, duration: float, sweep: float) -> tuple[float, floa
     return s, s_dot, s_ddot
 
 
+def check_circle(radius: float, duration: float) -> None:
+    """Raise :class:`PinforceError` unless radius [m] and duration [s] are positive."""
+    if not radius > 0.0:
+        raise PinforceError(f"circle radius must be positive, got {radius}")
+    if not duration > 0.0:
+        raise PinforceError(f"trajectory duration must be positive, got {duration}")
+
+
 class CircleArc(Trajectory):
     """An arc of a circle in a task plane, traversed with the paper's time law.
 
@@ -75,10 +83,7 @@ class CircleArc(Trajectory):
         center = np.asarray(center, dtype=float)
         if center.shape != (2,):
             raise PinforceError(f"circle centre must have 2 coordinates, got shape {center.shape}")
-        if not radius > 0.0:
-            raise PinforceError(f"circle radius must be positive, got {radius}")
-        if not duration > 0.0:
-            raise PinforceError(f"trajectory duration must be positive, got {duration}")
+        check_circle(radius, duration)
         self.center = center
         self.radius = float(radius)
         self.start_angle = float(start_angle)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from pinforce.errors import PinforceError
-from pinforce.trajectory import Reference, Trajectory, paper_time_law
+from pinforce.trajectory import Reference, Trajectory, check_circle, paper_time_law
 
 
 def plane_basis(normal: np.ndarray | list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -52,10 +52,7 @@ class Circle3D(Trajectory):
         c = np.asarray(center, dtype=float)
         if c.shape != (3,):
             raise PinforceError(f"a 3-D circle's centre must have 3 coordinates, got shape {c.shape}")
-        if not radius > 0.0:
-            raise PinforceError(f"circle radius must be positive, got {radius}")
-        if not duration > 0.0:
-            raise PinforceError(f"trajectory duration must be positive, got {duration}")
+        check_circle(radius, duration)
         self.center = c
         self.u, self.w, self.normal = plane_basis(normal)
         self.radius = float(radius)
