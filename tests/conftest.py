@@ -21,6 +21,28 @@ ROOT = Path(__file__).resolve().parents[1]
 PLANAR3 = ROOT / "robots" / "planar3" / "planar3.urdf"
 PAPER = ROOT / "examples" / "scenarios" / "paper.toml"
 
+# A sweep of six short runs: a 2 x 2 grid and two Monte-Carlo samples.
+TINY_SWEEP = f"""
+name = "tiny"
+scenario = "{PAPER.as_posix()}"
+seed = 11
+[base]
+"simulation.duration" = 0.1
+"simulation.control_period" = 1e-3
+[[part]]
+name = "grid"
+[part.grid]
+"controller.type" = ["robust", "pd"]
+"environment.delta_Ke" = [0.0, 200.0]
+[[part]]
+name = "noise"
+samples = 2
+[part.base]
+"uncertainty.noise_q" = 1e-4
+[part.random]
+"uncertainty.mass_scale" = {{uniform = [0.8, 1.2]}}
+"""
+
 
 @pytest.fixture
 def robot() -> pinforce.Robot:

@@ -11,31 +11,12 @@ from pathlib import Path
 
 import pytest
 from tests.conftest import PAPER, ROOT
+from tests.conftest import TINY_SWEEP as TINY
 
 import pinforce
 from pinforce.report import boundary_agreement
-from pinforce.sweep import CSV_NAME, expand, load_spec, read_table, run_sweep
-
-TINY = f"""
-name = "tiny"
-scenario = "{PAPER.as_posix()}"
-seed = 11
-[base]
-"simulation.duration" = 0.1
-"simulation.control_period" = 1e-3
-[[part]]
-name = "grid"
-[part.grid]
-"controller.type" = ["robust", "pd"]
-"environment.delta_Ke" = [0.0, 200.0]
-[[part]]
-name = "noise"
-samples = 2
-[part.base]
-"uncertainty.noise_q" = 1e-4
-[part.random]
-"uncertainty.mass_scale" = {{uniform = [0.8, 1.2]}}
-"""
+from pinforce.sweep import CSV_NAME, read_table, run_sweep
+from pinforce.sweep_spec import expand, load_spec
 
 
 def _spec(tmp_path: Path, text: str = TINY, name: str = "spec.toml") -> Path:

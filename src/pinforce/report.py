@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from pinforce.sweep import Part, SweepOutcome, SweepSpec
+    from pinforce.sweep import SweepOutcome
+    from pinforce.sweep_spec import Part, SweepSpec
 
 DEFAULT_METRICS = ("rms_error_m", "rms_force_error_n")
 TABLE_METRICS = (
