@@ -37,6 +37,22 @@ def min_eigenvalue(A: np.ndarray) -> float:
     return float(np.linalg.eigvalsh(0.5 * (A + A.T)).min())
 
 
+def check_gain(name: str, A: np.ndarray, p: int, definite: bool, note: str = "") -> None:
+    """Raise :class:`InvalidGain` unless A is a finite symmetric (p, p) matrix, positive
+    definite if ``definite`` else positive semidefinite; ``note`` follows the kind in the message."""
+    if A.shape != (p, p):
+        raise InvalidGain(f"gain {name} has shape {A.shape}; expected ({p}, {p})")
+    if not np.all(np.isfinite(A)):
+        raise InvalidGain(f"gain {name} has non-finite entries: {A.tolist()}")
+    _check_symmetric(name, A)
+    low = min_eigenvalue(A)
+    if low < 0.0 or (definite and low == 0.0):
+        kind = "positive definite" if definite else "positive semidefinite"
+        raise InvalidGain(
+            f"gain {name} must be {kind}{note}; its eigenvalues are {_fmt(np.linalg.eigvalsh(A))}"
+        )
+
+
 @dataclass(frozen=True)
 class RobustGains:
     """Gains of law (8)-(9), validated at construction.
@@ -67,29 +83,11 @@ class RobustGains:
 
     def __post_init__(self) -> None:
         p = self.Kp.shape[0]
-        for name in ("Kp", "Kv", "Lambda"):
-            A = getattr(self, name)
-            if A.shape != (p, p):
-                raise InvalidGain(f"gain {name} has shape {A.shape}; expected ({p}, {p}) like Kp")
-            if not np.all(np.isfinite(A)):
-                raise InvalidGain(f"gain {name} has non-finite entries: {A.tolist()}")
-            _check_symmetric(name, A)
+        check_gain("Kp", self.Kp, p, definite=False)
+        check_gain("Kv", self.Kv, p, definite=True, note=" (condition (10))")
+        check_gain("Lambda", self.Lambda, p, definite=True)
         if self.C.shape != (p,):
             raise InvalidGain(f"gain C has shape {self.C.shape}; expected ({p},), one weight per task axis")
-        if min_eigenvalue(self.Kv) <= 0.0:
-            raise InvalidGain(
-                f"Kv must be positive definite (condition (10)); its eigenvalues are "
-                f"{_fmt(np.linalg.eigvalsh(self.Kv))}"
-            )
-        if min_eigenvalue(self.Lambda) <= 0.0:
-            raise InvalidGain(
-                "Lambda must be positive definite; its eigenvalues are "
-                f"{_fmt(np.linalg.eigvalsh(self.Lambda))}"
-            )
-        if min_eigenvalue(self.Kp) < 0.0:
-            raise InvalidGain(
-                f"Kp must be positive semidefinite; its eigenvalues are {_fmt(np.linalg.eigvalsh(self.Kp))}"
-            )
         if not (np.isfinite(self.K) and self.K >= 0.0):
             raise InvalidGain(f"gain K must be a finite scalar >= 0, got {self.K}")
 
@@ -125,17 +123,3 @@ def condition_10(Kp: np.ndarray, Kv: np.ndarray, Ke: np.ndarray, delta_Ke: np.nd
 
 def _fmt(values: np.ndarray) -> str:
     return "[" + ", ".join(f"{x:.6g}" for x in np.asarray(values)) + "]"
-
-
-def check_gain(name: str, A: np.ndarray, p: int, definite: bool) -> None:
-    """Raise :class:`InvalidGain` unless A is a finite symmetric (p, p) matrix, positive
-    definite if ``definite`` else positive semidefinite."""
-    if A.shape != (p, p):
-        raise InvalidGain(f"gain {name} has shape {A.shape}; expected ({p}, {p})")
-    if not np.all(np.isfinite(A)):
-        raise InvalidGain(f"gain {name} has non-finite entries: {A.tolist()}")
-    _check_symmetric(name, A)
-    low = min_eigenvalue(A)
-    if low < 0.0 or (definite and low == 0.0):
-        kind = "positive definite" if definite else "positive semidefinite"
-        raise InvalidGain(f"gain {name} must be {kind}; its eigenvalues are {_fmt(np.linalg.eigvalsh(A))}")

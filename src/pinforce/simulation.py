@@ -22,7 +22,7 @@ from pinforce.controllers.base import Controller, ControlOutput
 from pinforce.environments.base import Environment
 from pinforce.errors import PinforceError
 from pinforce.lyapunov import Lyapunov
-from pinforce.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+from pinforce.result import ARRAYS, COMPLETED, DIVERGED, INTERRUPTED, Result
 from pinforce.robot import KinematicState, Robot
 from pinforce.trajectory import Reference, Trajectory
 
@@ -147,26 +147,9 @@ class _Recorder:
         self.count = k + 1
 
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
-        k = self.count
+        arrays = {name: getattr(self, name)[: self.count] for name in ARRAYS}
         return Result(
-            t=self.t[:k],
-            q=self.q[:k],
-            v=self.v[:k],
-            X=self.X[:k],
-            Xdot=self.Xdot[:k],
-            Xd=self.Xd[:k],
-            Xd_dot=self.Xd_dot[:k],
-            U=self.U[:k],
-            U_pd=self.U_pd[:k],
-            U_robust=self.U_robust[:k],
-            F=self.F[:k],
-            sigma=self.sigma[:k],
-            V=self.V[:k],
-            dt=dt,
-            integrator=integrator,
-            status=status,
-            message=message,
-            wall_time_s=wall,
+            **arrays, dt=dt, integrator=integrator, status=status, message=message, wall_time_s=wall
         )
 
 
