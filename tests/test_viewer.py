@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import shutil
@@ -9,7 +10,6 @@ import signal
 import socket
 import subprocess
 import sys
-import tempfile
 import urllib.error
 import urllib.request
 from collections.abc import Iterator
@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from browser import find_chromium, screenshot
 from conftest import ROOT
 from pinforce.cli import main
 from pinforce.scene import SceneSpec
@@ -86,55 +87,40 @@ def test_view_refuses_a_folder_that_is_not_a_run(tmp_path: Path, capsys: pytest.
     assert "not a run folder" in capsys.readouterr().err
 
 
-def _chromium() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
-        if shutil.which(name):
-            return shutil.which(name)
-    return None
-
-
-def test_browser_renders_the_arm(port_taken_run: Run) -> None:
-    """Headless Chromium opens animation.html from disk; the screenshot shows the arm's three colours."""
+def _shows_the_arm(png: bytes) -> dict[str, int]:
+    """Pixels of each of planar3's link colours in a screenshot; empty if the screenshot is blank."""
     from PIL import Image
 
-    browser = _chromium()
-    if browser is None:
-        pytest.skip("no Chromium found (apt-get install chromium); the recording was not rendered")
-    page = port_taken_run[1] / "animation.html"
-    shot = port_taken_run[1] / "screenshot.png"
-    with tempfile.TemporaryDirectory() as profile:
-        subprocess.run(
-            [
-                browser,
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--no-first-run",
-                f"--user-data-dir={profile}",
-                f"--screenshot={shot}",
-                "--window-size=800,600",
-                "--virtual-time-budget=5000",
-                page.as_uri(),
-            ],
-            capture_output=True,
-            timeout=TIMEOUT_S,
-            check=False,
-        )
-    print(f"screenshot: {shot}")
-    assert shot.is_file(), "Chromium wrote no screenshot"
-    rgb = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    rgb = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    if rgb.std() <= 10 or len(np.unique(rgb.reshape(-1, 3), axis=0)) <= 100:
+        return {}
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    assert rgb.std() > 10 and len(np.unique(rgb.reshape(-1, 3), axis=0)) > 100, "the screenshot is blank"
-    links = {  # planar3's links: orange 0.95 0.45 0.05, blue 0.10 0.35 0.85, green 0.15 0.70 0.25
+    links = {  # orange 0.95 0.45 0.05, blue 0.10 0.35 0.85, green 0.15 0.70 0.25
         "orange": (r > 180) & (g > 60) & (g < 170) & (b < 90),
         "blue": (b > 150) & (b - r > 80) & (b - g > 40),
         "green": (g > 120) & (g - r > 50) & (g - b > 40),
     }
-    for colour, pixels in links.items():
-        assert pixels.sum() > 150, f"no {colour} link in {shot} ({pixels.sum()} pixels)"
+    return {colour: int(pixels.sum()) for colour, pixels in links.items()}
+
+
+def test_browser_renders_the_arm(port_taken_run: Run) -> None:
+    """Headless Chromium opens animation.html from disk; the screenshot shows the arm's three colours."""
+    browser = find_chromium()
+    if browser is None:
+        pytest.skip("no Chromium found (apt-get install chromium); the recording was not rendered")
+    page = port_taken_run[1] / "animation.html"
+    shot = port_taken_run[1] / "screenshot.png"
+
+    def ready(png: bytes) -> bool:
+        pixels = _shows_the_arm(png)
+        return bool(pixels) and min(pixels.values()) > 150
+
+    shot.write_bytes(screenshot(browser, page.as_uri(), ready, timeout_s=TIMEOUT_S - 30))
+    print(f"screenshot: {shot}")
+    pixels = _shows_the_arm(shot.read_bytes())
+    assert pixels, f"the screenshot {shot} is blank"
+    for colour, count in pixels.items():
+        assert count > 150, f"no {colour} link in {shot} ({count} pixels)"
 
 
 def _get(url: str) -> bytes:
