@@ -5,6 +5,7 @@ Pinocchio's dynamics. Data flow: scenario → Robot + Trajectory + Controller +
 Environment → :func:`simulate` → :class:`Result` → figures, viewer, summary.
 """
 
+from pinforce.assembly import Setup, build
 from pinforce.catalog import known_arms, load_arm, load_visual_model
 from pinforce.cli import exit_status, guard
 from pinforce.controllers import (
@@ -39,7 +40,7 @@ from pinforce.lyapunov import Lyapunov
 from pinforce.result import Result
 from pinforce.robot import KinematicState, Robot
 from pinforce.runner import format_summary, run_simulation, write_outputs
-from pinforce.scenario import Scenario, Setup, build, load_scenario
+from pinforce.scenario import Scenario, load_scenario
 from pinforce.simulation import ClosedLoop, simulate, simulate_adaptive
 from pinforce.sources import RobotSource
 from pinforce.trajectory import CircleArc, FixedPoint, Reference, Trajectory

@@ -1,4 +1,7 @@
-"""From a scenario's [controller] and [uncertainty] tables to a controller with its decorators.
+"""From a validated scenario to the objects of a run: robot, trajectory, environment, controller.
+
+:func:`build` checks condition (10) and solves the start posture; :func:`build_controller`
+turns the [controller] and [uncertainty] tables into a controller with its decorators.
 
 Controller types (``controller.type``), all on the same Kp, Kv of the table:
 
@@ -16,6 +19,9 @@ model error, measurement noise, delay, saturation.
 
 from __future__ import annotations
 
+import dataclasses
+import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -31,16 +37,133 @@ from pinforce.controllers import (
     SlidingModeController,
     SlidingModeGains,
 )
-from pinforce.environments.base import Environment
-from pinforce.errors import ScenarioError
-from pinforce.gains import RobustGains
+from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel, PlaneWall
+from pinforce.errors import PinforceError, ScenarioError, UnstableGains
+from pinforce.gains import Condition10, RobustGains, condition_10
+from pinforce.ik import check_reachable, solve_position_ik
+from pinforce.lyapunov import Lyapunov
 from pinforce.robot import Robot
+from pinforce.simulation import ClosedLoop
+from pinforce.trajectory import Trajectory
 from pinforce.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
 
 if TYPE_CHECKING:
-    from pinforce.scenario import Scenario
+    from pinforce.scenario import EnvironmentSpec, Scenario, TrajectorySpec
 
 CONTROLLERS = ("robust", "pd", "impedance", "sliding-mode", "force-position")
+
+
+@dataclass
+class Setup:
+    """Everything a run needs, built from a scenario."""
+
+    scenario: Scenario
+    robot: Robot
+    loop: ClosedLoop
+    q0: np.ndarray
+    condition: Condition10
+    lyapunov: Lyapunov
+
+    @property
+    def environment(self) -> Environment:
+        return self.loop.environment
+
+
+def load_robot(scenario: Scenario) -> Robot:
+    """The scenario's robot: a URDF file (meshes found through package dirs) or a catalogue arm by name."""
+    from pinforce.catalog import load_arm
+
+    rs = scenario.robot
+    if rs.name:
+        return load_arm(rs.name, rs.end_effector, rs.task_axes)
+    package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
+    return Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
+
+
+def _trajectory(ts: TrajectorySpec, p: int, task_axes: str, offset: np.ndarray) -> Trajectory:
+    """The scenario's trajectory, shifted by ``offset`` (p,) [m] (into a plane wall)."""
+    from pinforce.trajectory import CircleArc
+    from pinforce.trajectory_3d import Circle3D, Segment
+
+    start, sweep = math.radians(ts.start_angle_deg), math.radians(ts.sweep_deg)
+    if ts.type == "segment":
+        for key in ("start", "end"):
+            if len(getattr(ts, key)) != p:
+                raise ScenarioError(
+                    f"trajectory.{key} has {len(getattr(ts, key))} coordinates; the task space "
+                    f"'{task_axes}' has p = {p}"
+                )
+        return Segment(np.array(ts.start) + offset, np.array(ts.end) + offset, ts.duration)
+    need = 2 if ts.type == "circle" else 3
+    if p != need:
+        raise PinforceError(
+            f"a {ts.type} trajectory needs a {need}-axis task space, but task_axes is '{task_axes}'"
+            + ("; use type = 'circle3d'" if p == 3 else "")
+        )
+    if len(ts.center) != p:
+        raise ScenarioError(f"trajectory.center has {len(ts.center)} coordinates; expected {p}")
+    center = np.array(ts.center) + offset
+    if ts.type == "circle":
+        return CircleArc(center, ts.radius, start, sweep, ts.duration)
+    return Circle3D(center, ts.normal, ts.radius, start, sweep, ts.duration)
+
+
+def _environment(es: EnvironmentSpec, ts: TrajectorySpec, p: int) -> tuple[Environment, float, np.ndarray]:
+    """The environment, the extra circle radius (circular wall) and the reference offset (plane)."""
+    if es.type == "paper-model":
+        return PaperForceModel(es.Ke, es.delta_Ke, p), 0.0, np.zeros(p)
+    if es.type == "wall":
+        if p != 2 or ts.type != "circle":
+            raise PinforceError(
+                "environment 'wall' is the circular wall around a 2-D circle; "
+                "use type = 'plane' for a planar wall"
+            )
+        return (
+            CircularWall(ts.center, ts.radius, es.Ke, es.delta_Ke, es.wall.damping),
+            es.wall.depth,
+            np.zeros(p),
+        )
+    if es.type == "plane":
+        ps = es.plane
+        if len(ps.point) != p or len(ps.normal) != p:
+            raise ScenarioError(
+                f"environment.plane.point and normal need {p} coordinates (the task space's), "
+                f"got {len(ps.point)} and {len(ps.normal)}"
+            )
+        wall = PlaneWall(ps.point, ps.normal, es.Ke, es.delta_Ke, ps.damping)
+        return wall, 0.0, -ps.depth * wall.normal
+    return FreeSpace(p), 0.0, np.zeros(p)
+
+
+def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
+    """Load the robot, build trajectory, controller and environment, check (10), solve the start posture.
+
+    Raises :class:`UnstableGains` if condition (10) is broken, unless allowed here
+    or by ``simulation.allow_unstable``; :class:`~pinforce.errors.UnreachableTarget`
+    naming the first point of the trajectory out of reach.
+    """
+    rs, ts, es = scenario.robot, scenario.trajectory, scenario.environment
+    robot = load_robot(scenario)
+    p = robot.p
+    c = scenario.controller
+    gains = RobustGains.from_values(p, c.Kp, c.Kv, c.Lambda, c.K, c.C)
+    environment, extra_radius, offset = _environment(es, ts, p)
+    condition = condition_10(gains.Kp, gains.Kv, environment.Ke, environment.delta_Ke)
+    if not condition.holds and not (allow_unstable or scenario.simulation.allow_unstable):
+        raise UnstableGains(f"{condition.describe()}; raise Kp or pass --allow-unstable to run anyway")
+    if extra_radius:
+        ts = dataclasses.replace(ts, radius=ts.radius + extra_radius)
+    trajectory = _trajectory(ts, p, robot.task_axes, offset)
+    seed = np.array(rs.start_posture) if rs.start_posture else np.zeros(robot.model.nq)
+    if seed.shape != (robot.model.nq,):
+        raise ScenarioError(
+            f"robot.start_posture has {seed.size} entries; the robot has {robot.model.nq} joint coordinates"
+        )
+    q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=rs.ik_max_iterations)
+    check_reachable(robot, trajectory, q0, ts.duration)
+    controller = build_controller(scenario, robot, environment, gains, q0)
+    loop = ClosedLoop(robot, controller, environment, trajectory)
+    return Setup(scenario, robot, loop, q0, condition, Lyapunov(gains, environment))
 
 
 def build_controller(

@@ -35,12 +35,13 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from pinforce.assembly import build
 from pinforce.controllers import RobustTrackingController
 from pinforce.environments import PaperForceModel
 from pinforce.gains import RobustGains
 from pinforce.lyapunov import Lyapunov
 from pinforce.robot import Robot
-from pinforce.scenario import build, load_scenario
+from pinforce.scenario import load_scenario
 from pinforce.simulation import ClosedLoop, simulate
 from pinforce.trajectory import FixedPoint
 

@@ -105,8 +105,9 @@ def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """``pinforce run``: load, build, simulate, write, view."""
+    from pinforce.assembly import build
     from pinforce.runner import format_summary, run_simulation, write_outputs
-    from pinforce.scenario import build, load_scenario
+    from pinforce.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, environment=args.env)
     setup = build(scenario, allow_unstable=args.allow_unstable)

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from pinforce.assembly import Setup
 from pinforce.result import DIVERGED, Result
-from pinforce.scenario import Setup
 from pinforce.uncertainty import saturated_fraction, torque_limits
 
 METRICS = (

@@ -5,11 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from pinforce.assembly import Setup
 from pinforce.drift import joint_drift
 from pinforce.environments import CircularWall, PlaneWall
 from pinforce.plots import plot_error_force, plot_path, plot_path_in_plane, plot_torques
 from pinforce.result import Result
-from pinforce.scenario import Setup
 from pinforce.simulation import simulate, simulate_adaptive
 from pinforce.trajectory_3d import Circle3D
 

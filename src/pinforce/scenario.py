@@ -1,4 +1,4 @@
-"""Scenario files (TOML): load, validate every key, and build the objects of a run.
+"""Scenario files (TOML): load and validate every key (:mod:`pinforce.assembly` builds the run).
 
 A scenario names a robot (a URDF or an example-robot-data name, end-effector
 frame, task axes, start posture), a trajectory, the gains of law (8) (and the
@@ -11,7 +11,6 @@ Relative paths are relative to the scenario file. See
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,15 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from pinforce.assembly import CONTROLLERS, build_controller
-from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel, PlaneWall
-from pinforce.errors import PinforceError, ScenarioError, UnstableGains
-from pinforce.gains import Condition10, RobustGains, condition_10
-from pinforce.ik import check_reachable, solve_position_ik
-from pinforce.lyapunov import Lyapunov
-from pinforce.robot import Robot
-from pinforce.simulation import INTEGRATORS, ClosedLoop
-from pinforce.trajectory import Trajectory
+from pinforce.assembly import CONTROLLERS
+from pinforce.errors import ScenarioError
+from pinforce.simulation import INTEGRATORS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -168,22 +161,6 @@ class Scenario:
         return p if p.is_absolute() else (self.path.parent / p)
 
 
-@dataclass
-class Setup:
-    """Everything a run needs, built from a scenario."""
-
-    scenario: Scenario
-    robot: Robot
-    loop: ClosedLoop
-    q0: np.ndarray
-    condition: Condition10
-    lyapunov: Lyapunov
-
-    @property
-    def environment(self) -> Environment:
-        return self.loop.environment
-
-
 _NUMBER = (int, float)
 
 
@@ -307,103 +284,6 @@ def _check_choices(s: Scenario) -> None:
         raise ScenarioError(f"environment.plane.depth must be >= 0, got {s.environment.plane.depth}")
     if s.environment.type == "plane" and not s.environment.plane.point:
         raise ScenarioError("missing key 'environment.plane.point' (a point of the wall's surface)")
-
-
-def load_robot(scenario: Scenario) -> Robot:
-    """The scenario's robot: a URDF file (meshes found through package dirs) or a catalogue arm by name."""
-    from pinforce.catalog import load_arm
-
-    rs = scenario.robot
-    if rs.name:
-        return load_arm(rs.name, rs.end_effector, rs.task_axes)
-    package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
-    return Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
-
-
-def _trajectory(ts: TrajectorySpec, p: int, task_axes: str, offset: np.ndarray) -> Trajectory:
-    """The scenario's trajectory, shifted by ``offset`` (p,) [m] (into a plane wall)."""
-    from pinforce.trajectory import CircleArc
-    from pinforce.trajectory_3d import Circle3D, Segment
-
-    start, sweep = math.radians(ts.start_angle_deg), math.radians(ts.sweep_deg)
-    if ts.type == "segment":
-        for key in ("start", "end"):
-            if len(getattr(ts, key)) != p:
-                raise ScenarioError(
-                    f"trajectory.{key} has {len(getattr(ts, key))} coordinates; the task space "
-                    f"'{task_axes}' has p = {p}"
-                )
-        return Segment(np.array(ts.start) + offset, np.array(ts.end) + offset, ts.duration)
-    need = 2 if ts.type == "circle" else 3
-    if p != need:
-        raise PinforceError(
-            f"a {ts.type} trajectory needs a {need}-axis task space, but task_axes is '{task_axes}'"
-            + ("; use type = 'circle3d'" if p == 3 else "")
-        )
-    if len(ts.center) != p:
-        raise ScenarioError(f"trajectory.center has {len(ts.center)} coordinates; expected {p}")
-    center = np.array(ts.center) + offset
-    if ts.type == "circle":
-        return CircleArc(center, ts.radius, start, sweep, ts.duration)
-    return Circle3D(center, ts.normal, ts.radius, start, sweep, ts.duration)
-
-
-def _environment(es: EnvironmentSpec, ts: TrajectorySpec, p: int) -> tuple[Environment, float, np.ndarray]:
-    """The environment, the extra circle radius (circular wall) and the reference offset (plane)."""
-    if es.type == "paper-model":
-        return PaperForceModel(es.Ke, es.delta_Ke, p), 0.0, np.zeros(p)
-    if es.type == "wall":
-        if p != 2 or ts.type != "circle":
-            raise PinforceError(
-                "environment 'wall' is the circular wall around a 2-D circle; "
-                "use type = 'plane' for a planar wall"
-            )
-        return (
-            CircularWall(ts.center, ts.radius, es.Ke, es.delta_Ke, es.wall.damping),
-            es.wall.depth,
-            np.zeros(p),
-        )
-    if es.type == "plane":
-        ps = es.plane
-        if len(ps.point) != p or len(ps.normal) != p:
-            raise ScenarioError(
-                f"environment.plane.point and normal need {p} coordinates (the task space's), "
-                f"got {len(ps.point)} and {len(ps.normal)}"
-            )
-        wall = PlaneWall(ps.point, ps.normal, es.Ke, es.delta_Ke, ps.damping)
-        return wall, 0.0, -ps.depth * wall.normal
-    return FreeSpace(p), 0.0, np.zeros(p)
-
-
-def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
-    """Load the robot, build trajectory, controller and environment, check (10), solve the start posture.
-
-    Raises :class:`UnstableGains` if condition (10) is broken, unless allowed here
-    or by ``simulation.allow_unstable``; :class:`~pinforce.errors.UnreachableTarget`
-    naming the first point of the trajectory out of reach.
-    """
-    rs, ts, es = scenario.robot, scenario.trajectory, scenario.environment
-    robot = load_robot(scenario)
-    p = robot.p
-    c = scenario.controller
-    gains = RobustGains.from_values(p, c.Kp, c.Kv, c.Lambda, c.K, c.C)
-    environment, extra_radius, offset = _environment(es, ts, p)
-    condition = condition_10(gains.Kp, gains.Kv, environment.Ke, environment.delta_Ke)
-    if not condition.holds and not (allow_unstable or scenario.simulation.allow_unstable):
-        raise UnstableGains(f"{condition.describe()}; raise Kp or pass --allow-unstable to run anyway")
-    if extra_radius:
-        ts = dataclasses.replace(ts, radius=ts.radius + extra_radius)
-    trajectory = _trajectory(ts, p, robot.task_axes, offset)
-    seed = np.array(rs.start_posture) if rs.start_posture else np.zeros(robot.model.nq)
-    if seed.shape != (robot.model.nq,):
-        raise ScenarioError(
-            f"robot.start_posture has {seed.size} entries; the robot has {robot.model.nq} joint coordinates"
-        )
-    q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=rs.ik_max_iterations)
-    check_reachable(robot, trajectory, q0, ts.duration)
-    controller = build_controller(scenario, robot, environment, gains, q0)
-    loop = ClosedLoop(robot, controller, environment, trajectory)
-    return Setup(scenario, robot, loop, q0, condition, Lyapunov(gains, environment))
 
 
 def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:

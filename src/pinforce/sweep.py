@@ -44,7 +44,8 @@ class SweepOutcome:
 
 def check_builds(spec: SweepSpec, tasks: list[RunTask]) -> None:
     """Build the first run of each part, so a bad robot or gain stops the sweep before it starts."""
-    from pinforce.scenario import build, parse_scenario
+    from pinforce.assembly import build
+    from pinforce.scenario import parse_scenario
 
     seen: set[str] = set()
     for task in tasks:
@@ -69,10 +70,11 @@ def execute(task: RunTask) -> dict[str, Any]:
     invalid) gets status ``error`` and its message, not an exception.
     Raises KeyboardInterrupt if the simulation was interrupted.
     """
+    from pinforce.assembly import build
     from pinforce.metrics import run_metrics
     from pinforce.result import INTERRUPTED
     from pinforce.runner import run_simulation
-    from pinforce.scenario import build, parse_scenario
+    from pinforce.scenario import parse_scenario
 
     start = time.perf_counter()
     try:
