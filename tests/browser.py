@@ -116,8 +116,13 @@ def screenshot(
     size: tuple[int, int] = (800, 600),
     timeout_s: float = 90.0,
     every_s: float = 1.0,
+    settle: bool = True,
 ) -> bytes:
-    """A PNG of `url` once `ready(png)` holds and two shots in a row are equal, or the last one at timeout."""
+    """A PNG of `url` once `ready(png)` holds, or the last one at timeout.
+
+    With ``settle`` the picture must also equal the one before (an animation that has ended);
+    without, the first ready one is taken (a page that keeps moving, such as the live viewer).
+    """
     with tempfile.TemporaryDirectory() as profile:
         pipe = _Pipe(browser, profile, time.monotonic() + timeout_s)
         last = b""
@@ -132,7 +137,7 @@ def screenshot(
                 time.sleep(every_s)
                 data = pipe.call("Page.captureScreenshot", {"format": "png"}, session)["data"]
                 shot = base64.b64decode(data)
-                if shot == last and ready(shot):
+                if (shot == last or not settle) and ready(shot):
                     return shot
                 last = shot
         except TimeoutError:

@@ -103,6 +103,19 @@ def _shows_the_arm(png: bytes) -> dict[str, int]:
     return {colour: int(pixels.sum()) for colour, pixels in links.items()}
 
 
+def _ready(png: bytes) -> bool:
+    pixels = _shows_the_arm(png)
+    return bool(pixels) and min(pixels.values()) > 150
+
+
+def _assert_shows_the_arm(shot: Path) -> None:
+    print(f"screenshot: {shot}")
+    pixels = _shows_the_arm(shot.read_bytes())
+    assert pixels, f"the screenshot {shot} is blank"
+    for colour, count in pixels.items():
+        assert count > 150, f"no {colour} link in {shot} ({count} pixels)"
+
+
 def test_browser_renders_the_arm(port_taken_run: Run) -> None:
     """Headless Chromium opens animation.html from disk; the screenshot shows the arm's three colours."""
     browser = find_chromium()
@@ -110,17 +123,8 @@ def test_browser_renders_the_arm(port_taken_run: Run) -> None:
         pytest.skip("no Chromium found (apt-get install chromium); the recording was not rendered")
     page = port_taken_run[1] / "animation.html"
     shot = port_taken_run[1] / "screenshot.png"
-
-    def ready(png: bytes) -> bool:
-        pixels = _shows_the_arm(png)
-        return bool(pixels) and min(pixels.values()) > 150
-
-    shot.write_bytes(screenshot(browser, page.as_uri(), ready, timeout_s=TIMEOUT_S - 30))
-    print(f"screenshot: {shot}")
-    pixels = _shows_the_arm(shot.read_bytes())
-    assert pixels, f"the screenshot {shot} is blank"
-    for colour, count in pixels.items():
-        assert count > 150, f"no {colour} link in {shot} ({count} pixels)"
+    shot.write_bytes(screenshot(browser, page.as_uri(), _ready, timeout_s=TIMEOUT_S - 30))
+    _assert_shows_the_arm(shot)
 
 
 def _get(url: str) -> bytes:
@@ -153,6 +157,11 @@ def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool
         assert url.startswith("http://127.0.0.1:")
         assert b"meshcat" in _get(url).lower()
         if hold:
+            browser = find_chromium()
+            if browser:  # the run replays until Ctrl-C: the live page, fed over its websocket, shows the arm
+                shot = tmp_path / "live.png"
+                shot.write_bytes(screenshot(browser, url, _ready, timeout_s=TIMEOUT_S - 30, settle=False))
+                _assert_shows_the_arm(shot)
             proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=TIMEOUT_S) == 0
     finally:
