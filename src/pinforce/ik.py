@@ -24,8 +24,10 @@ def solve_position_ik(
 ) -> np.ndarray:
     """q with h(q) = target (2), found from ``seed`` by damped least squares.
 
-    Iterates q ← q ⊕ Jᵀ (J Jᵀ + λ² I)⁻¹ (target − h(q)) with a step capped at
-    0.5 rad; a redundant arm converges to the solution nearest the seed.
+    Iterates q ← clip(q ⊕ Jᵀ (J Jᵀ + λ² I)⁻¹ (target − h(q))) with a step capped at
+    0.5 rad, clipped into the URDF's joint position limits
+    (:attr:`Robot.position_limits`); a redundant arm converges to the solution
+    nearest the seed.
 
     Raises:
         UnreachableTarget: the residual |target − h(q)| [m] stalled above tolerance
@@ -33,7 +35,8 @@ def solve_position_ik(
         IKNotConverged: the residual was still shrinking when ``max_iterations`` ran out.
     """
     target = np.asarray(target, dtype=float)
-    q = np.array(seed, dtype=float)
+    lower, upper = robot.position_limits
+    q = np.clip(np.array(seed, dtype=float), lower, upper)
     eye = np.eye(robot.p)
     history: list[float] = []
     for _ in range(max_iterations):
@@ -45,7 +48,7 @@ def solve_position_ik(
         J = robot.jacobian(q)
         dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * eye, err)
         norm = float(np.linalg.norm(dq))
-        q = pin.integrate(robot.model, q, dq if norm < 0.5 else dq * (0.5 / norm))
+        q = np.clip(pin.integrate(robot.model, q, dq if norm < 0.5 else dq * (0.5 / norm)), lower, upper)
     residual = float(np.linalg.norm(target - robot.position(q)))
     if residual < tolerance:
         return q
@@ -57,7 +60,8 @@ def solve_position_ik(
     if len(history) > STALL and residual > 0.999 * history[-STALL]:
         error = UnreachableTarget(
             f"{where[0]} is out of reach of '{robot.name}': inverse kinematics {where[1]} "
-            f"stops {residual:.4g} m away; move the target closer to the base or give another start posture"
+            f"stops {residual:.4g} m away (within its joint limits); move the target closer to the base "
+            "or give another start posture"
         )
     else:
         error = IKNotConverged(
@@ -81,8 +85,8 @@ def check_reachable(
     """Follow the trajectory by IK from q0 at ``samples`` + 1 instants of [0, duration].
 
     Each solve starts from the previous solution, so a redundant arm keeps its
-    branch. Raises :class:`UnreachableTarget` naming the first point that cannot
-    be reached, its time and its index. Joint limits are not checked.
+    branch, and stays within the joint position limits. Raises :class:`UnreachableTarget`
+    naming the first point that cannot be reached, its time and its index.
     """
     q = np.asarray(q0, dtype=float)
     for k in range(samples + 1):

@@ -169,6 +169,22 @@ class Robot:
         """Joint effort limits from the URDF, shape (n,) [N·m]."""
         return np.array(self.model.effortLimit, dtype=float)
 
+    @property
+    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint position limits from the URDF, (lower, upper), each (nq,) [rad or m].
+
+        Only one-coordinate joints (revolute, prismatic) whose URDF gives lower < upper
+        have limits; every other coordinate gets (−inf, inf).
+        """
+        model = self.model
+        lower, upper = np.full(model.nq, -np.inf), np.full(model.nq, np.inf)
+        for joint in model.joints[1:]:
+            i = joint.idx_q
+            lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+            if joint.nq == 1 and joint.nv == 1 and lo < hi:
+                lower[i], upper[i] = lo, hi
+        return lower, upper
+
     def update(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
         """One kinematics pass at (q, q̇): X (2), Ẋ = J q̇ (3), J and G.
 

@@ -8,6 +8,7 @@ from typing import Any
 from pinforce.assembly import Setup
 from pinforce.drift import joint_drift
 from pinforce.environments import CircularWall, PlaneWall
+from pinforce.limits import limit_excess
 from pinforce.plots import plot_error_force, plot_path, plot_path_in_plane, plot_torques
 from pinforce.result import Result
 from pinforce.simulation import simulate, simulate_adaptive
@@ -77,6 +78,7 @@ def run_simulation(setup: Setup, reference: bool = False) -> Result:
         )
     result.metadata = describe(setup)
     result.metadata.update(joint_drift(setup.robot, result))
+    result.metadata.update(limit_excess(setup.robot, result))
     return result
 
 
@@ -101,11 +103,18 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
 def format_summary(result: Result) -> str:
     """A few lines for the terminal."""
     s = result.summary()
+    limit = s.get("joint_limit_exceeded")
+    warning = (
+        f"\n  warning: joint '{limit['joint']}' left its position limits at t = {limit['t_s']:.3f} s "
+        f"(by up to {limit['excess_rad']:.3g} rad); the simulation does not enforce them"
+        if limit
+        else ""
+    )
     return (
         f"{s['scenario']} on {s['robot']} against {s['environment']}: {s['status']} "
         f"({s['steps']} steps of {s['dt_s']:g} s, {s['wall_time_s']:.2f} s wall, "
         f"{s['real_time_factor']:.1f}x real time)\n"
         f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
         f"final {1e3 * s['final_error_m']:.2f} mm; max |U| {s['max_abs_torque_nm']:.2f} N·m; "
-        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N"
+        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning
     )
