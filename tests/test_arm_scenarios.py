@@ -121,6 +121,26 @@ def test_the_posture_term_stops_the_drift(runs, name: str) -> None:
         assert on["final_posture_change_rad"] < 0.02 < 1.0 < off["final_posture_change_rad"]
 
 
+def test_force_position_holds_its_setpoint_on_the_table_whatever_its_stiffness() -> None:
+    """Measured (UR5, ΔKe_z 0 and 1400 N/m): law (8) ends at 4.29 and 7.35 N; force/position at
+    5.000 N both times, tracking rms 2.13 and 4.35 mm."""
+    final: dict[tuple[str, float], float] = {}
+    for kind in ("robust", "force-position"):
+        for dKe in (0.0, 1400.0):
+            scenario = pinforce.load_scenario(SCENARIOS / "ur5_table.toml")
+            scenario.controller.type = kind
+            scenario.environment.delta_Ke = [200.0, 200.0, dKe]
+            res = pinforce.run_simulation(pinforce.build(scenario))
+            s = res.summary()
+            print(f"{kind}, dKe_z = {dKe:g} N/m: " + _line("ur5_table", s))
+            assert res.status == "completed" and s["rms_error_m"] < 0.005
+            np.testing.assert_allclose(res.F[:, :2], 0.0)
+            final[kind, dKe] = s["final_force_n"]
+    assert final["force-position", 0.0] == pytest.approx(5.0, abs=0.01)
+    assert final["force-position", 1400.0] == pytest.approx(5.0, abs=0.01)
+    assert final["robust", 1400.0] - final["robust", 0.0] > 2.0  # law (8) presses harder on a stiffer table
+
+
 # ---- the command line on arm scenarios -------------------------------------------------
 
 

@@ -35,6 +35,22 @@ def test_settles_at_its_force_setpoint_on_the_wall(robot, delta_Ke: float) -> No
     assert force == pytest.approx(5.0, rel=2e-3)
 
 
+@pytest.mark.parametrize("delta_Ke", [0.0, 400.0])
+def test_settles_at_its_force_setpoint_on_a_plane_wall(robot, delta_Ke: float) -> None:
+    table = pinforce.PlaneWall([0.0, 0.3], [0.0, 1.0], [100, 100], delta_Ke, damping=5.0)  # below z = 0.3
+    target = np.array([0.6, 0.3])  # on the surface
+    ctrl = pinforce.ForcePositionController(_gains(), table, normal=[0.0, -1.0])
+    loop = pinforce.ClosedLoop(robot, ctrl, table, pinforce.FixedPoint(target))
+    q0 = pinforce.solve_position_ik(robot, target + np.array([0.0, 0.015]), SEED)  # 1.5 cm above it
+    res = pinforce.simulate(loop, q0, duration=1.5, dt=5e-4)
+    print(
+        f"dKe = {delta_Ke}: final F = {res.F[-1].round(4).tolist()} N (setpoint 5 along -z), "
+        f"x error {1e3 * abs(res.X[-1, 0] - target[0]):.3f} mm"
+    )
+    assert res.status == "completed"
+    np.testing.assert_allclose(res.F[-1], [0.0, -5.0], atol=1e-2)
+
+
 def test_without_contact_it_pushes_along_the_normal(robot) -> None:
     wall = pinforce.CircularWall([0, 0], 0.9, 100, 0, damping=5.0)
     ctrl = pinforce.ForcePositionController(_gains(), wall, [0.0, 0.0])
@@ -50,3 +66,7 @@ def test_gains_are_validated() -> None:
         _gains(0.0)
     with pytest.raises(pinforce.InvalidGain, match="centre"):
         pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(2), [0, 0, 0])
+    with pytest.raises(pinforce.InvalidGain, match="centre or its normal"):
+        pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(2), [0, 0], normal=[0, 1])
+    with pytest.raises(pinforce.InvalidGain, match="non-zero"):
+        pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(2), normal=[0, 0])

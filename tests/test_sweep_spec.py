@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from tests.conftest import ROOT
 from tests.conftest import TINY_SWEEP as TINY
 
 from pinforce.errors import SweepError
@@ -47,3 +48,11 @@ def test_set_dotted_refuses_unknown_paths() -> None:
     assert table["simulation"]["dt"] == 1e-3
     with pytest.raises(SweepError):
         set_dotted({"simulation": 3}, "simulation.dt", 1e-3)
+
+
+@pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4)])
+def test_shipped_specs_expand_into_valid_runs(name: str, runs: int) -> None:
+    path = ROOT / "examples" / "sweeps" / f"{name}.toml"
+    tasks = expand(load_spec(path))  # each run's scenario is validated on the way
+    assert len(tasks) == runs
+    assert {p.stem for p in path.parent.glob("*.toml")} == {"study", "table", "tiny"}

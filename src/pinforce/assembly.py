@@ -11,7 +11,8 @@ Controller types (``controller.type``), all on the same Kp, Kv of the table:
   damping Kv, inertia ``[controller.impedance] inertia``;
 - ``sliding-mode``: PD plus η sat(s/φ) on s = ė + Λ e (``[controller.sliding_mode]``);
 - ``force-position``: tangential PD (Kp, Kv) and a normal force setpoint
-  (``[controller.force_position]``), about the trajectory's centre.
+  (``[controller.force_position]``), along the plane wall's normal, or else
+  radially about the trajectory's centre (the circular wall).
 
 The uncertainty decorators (:mod:`pinforce.uncertainty`) wrap it, innermost first:
 model error, measurement noise, delay, saturation.
@@ -202,7 +203,10 @@ def build_controller(
         fp_gains = ForcePositionGains.from_values(
             p, gains.Kp, gains.Kv, fp.force_setpoint, fp.force_gain, fp.normal_damping
         )
-        controller = ForcePositionController(fp_gains, environment, scenario.trajectory.center)
+        if isinstance(environment, PlaneWall):
+            controller = ForcePositionController(fp_gains, environment, normal=-environment.normal)
+        else:
+            controller = ForcePositionController(fp_gains, environment, scenario.trajectory.center)
     else:  # pragma: no cover - rejected when the scenario is loaded
         raise ScenarioError(f"unknown controller type '{c.type}'; known: {', '.join(CONTROLLERS)}")
     if model is not robot and c.type != "impedance":

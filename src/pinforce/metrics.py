@@ -5,8 +5,8 @@ All are computed from the recorded :class:`Result` (one sample per step):
 - ``rms_error_m``, ``max_error_m``, ``final_error_m``: of |Xd − X| [m];
 - ``force_target_n``: the force the run should press with [N]: the setpoint Fd
   for ``force-position``; for every other controller the force of the
-  reference pressed ``depth`` into a wall of the *nominal* stiffness,
-  nᵀ Ke n × depth (what a designer who knows only Ke expects). NaN away from a wall;
+  reference pressed ``depth`` into a wall (circular or plane) of the *nominal*
+  stiffness, nᵀ Ke n × depth (what a designer who knows only Ke expects). NaN away from a wall;
 - ``rms_force_error_n``, ``max_force_error_n``, ``final_force_error_n``: of |F| − target [N];
 - ``peak_torque_nm``: max |Uᵢ| [N·m]; ``time_saturated``: share of samples
   where some |Uᵢ| is at its limit [0–1];
@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from pinforce.assembly import Setup
+from pinforce.environments import PlaneWall
 from pinforce.result import DIVERGED, Result
 from pinforce.uncertainty import saturated_fraction, torque_limits
 
@@ -52,13 +53,16 @@ METRICS = (
 def force_target(result: Result, setup: Setup) -> np.ndarray:
     """The force each sample should press with, (N,) [N]; NaN away from a wall (see the module)."""
     s = setup.scenario
-    if s.environment.type != "wall":
+    if s.environment.type not in ("wall", "plane"):
         return np.full(len(result.t), math.nan)
     if s.controller.type == "force-position":
         return np.full(len(result.t), s.controller.force_position.force_setpoint)
+    env = setup.environment
+    Ke = env.Ke
+    if isinstance(env, PlaneWall):
+        return np.full(len(result.t), float(env.normal @ Ke @ env.normal) * s.environment.plane.depth)
     d = result.Xd - np.asarray(s.trajectory.center)
     n = d / np.linalg.norm(d, axis=1, keepdims=True)
-    Ke = setup.environment.Ke
     return np.einsum("ki,ij,kj->k", n, Ke, n) * s.environment.wall.depth
 
 

@@ -42,6 +42,7 @@ UNITS = {
     "final_error_m": ("final tracking error", 1e3, "mm"),
     "rms_force_error_n": ("rms force error", 1.0, "N"),
     "max_force_error_n": ("max force error", 1.0, "N"),
+    "final_force_error_n": ("final force error", 1.0, "N"),
     "rms_force_n": ("rms force", 1.0, "N"),
     "peak_torque_nm": ("peak torque", 1.0, "N·m"),
     "time_saturated": ("time saturated", 100.0, "%"),

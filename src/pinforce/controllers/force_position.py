@@ -1,4 +1,4 @@
-"""A parallel force/position controller: a force setpoint along the wall normal, motion along it."""
+"""A parallel force/position controller: a force setpoint along the wall normal, motion along the wall."""
 
 from __future__ import annotations
 
@@ -65,9 +65,10 @@ class ForcePositionGains:
 
 
 class ForcePositionController(Controller):
-    """Parallel force/position control against a circular wall of known shape, unknown stiffness.
+    """Parallel force/position control against a wall of known shape, unknown stiffness.
 
-    With the outward normal n = (X − c)/|X − c| of the wall about centre c, the
+    With n the direction the tool pushes the wall along (a circular wall about
+    centre c: n = (X − c)/|X − c|; a plane wall: its inward normal, constant), the
     tangential projector S = I − n nᵀ, the measured normal force f = nᵀ F_m and
     e = Xd − X, ė = Ẋd − Ẋ:
 
@@ -81,22 +82,42 @@ class ForcePositionController(Controller):
 
     Args:
         gains: the gains. environment: the sensed environment.
-        center: c, the centre of the wall's circle (2,) [m].
+        center: c (p,) [m], for a circular wall; or
+        normal: n (p,), any length, for a plane wall (into the solid). Give one of the two.
     """
 
-    def __init__(self, gains: ForcePositionGains, environment: Environment, center: object) -> None:
-        c = np.asarray(center, dtype=float)
-        if c.shape != (gains.p,):
-            raise InvalidGain(f"wall centre has shape {c.shape}; expected ({gains.p},) like the gains")
+    def __init__(
+        self,
+        gains: ForcePositionGains,
+        environment: Environment,
+        center: object | None = None,
+        *,
+        normal: object | None = None,
+    ) -> None:
+        if (center is None) == (normal is None):
+            raise InvalidGain("force/position control needs the wall's centre or its normal, not both")
+        which, given = ("centre", center) if center is not None else ("normal", normal)
+        vector = np.asarray(given, dtype=float)
+        if vector.shape != (gains.p,):
+            raise InvalidGain(f"wall {which} has shape {vector.shape}; expected ({gains.p},) like the gains")
+        if normal is not None and not float(np.linalg.norm(vector)) > 1e-12:
+            raise InvalidGain(f"wall normal must be non-zero, got {vector.tolist()}")
         self.gains = gains
         self.environment = environment
-        self.center = c
+        self.center = vector if center is not None else None
+        self.normal = vector / np.linalg.norm(vector) if normal is not None else None
         self._eye = np.eye(gains.p)
+
+    def push_direction(self, X: np.ndarray) -> np.ndarray:
+        """n at X: the unit vector along which the tool presses on the wall."""
+        if self.normal is not None:
+            return self.normal
+        d = X - self.center
+        return d / max(float(np.linalg.norm(d)), 1e-12)
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         g = self.gains
-        d = state.X - self.center
-        n = d / max(float(np.linalg.norm(d)), 1e-12)
+        n = self.push_direction(state.X)
         F_m = np.asarray(self.environment.compute_force(state.X, state.Xdot, ref), dtype=float)
         f = float(n @ F_m)
         e = ref.Xd - state.X
