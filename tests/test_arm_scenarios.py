@@ -141,6 +141,21 @@ def test_force_position_holds_its_setpoint_on_the_table_whatever_its_stiffness()
     assert final["robust", 1400.0] - final["robust", 0.0] > 2.0  # law (8) presses harder on a stiffer table
 
 
+def test_a_rough_table_drags_on_the_tool(runs) -> None:
+    """Measured (UR5, μ = 0.3): |F_t| / f_n = 0.300 in contact, error rms 3.09 mm against 3.01 without."""
+    scenario = pinforce.load_scenario(SCENARIOS / "ur5_table.toml")
+    scenario.environment.plane.friction = 0.3
+    rough = pinforce.run_simulation(pinforce.build(scenario))
+    smooth = runs["ur5_table"][1]
+    normal = rough.F[:, 2]  # the table's normal is z
+    contact = np.abs(normal) > 1.0
+    ratio = np.linalg.norm(rough.F[contact, :2], axis=1) / np.abs(normal[contact])
+    print(_line("ur5_table, mu = 0.3", rough.summary()) + f"; |F_t|/f_n median {np.median(ratio):.4f}")
+    assert rough.status == "completed" and contact.mean() > 0.95
+    assert np.median(ratio) == pytest.approx(0.3, abs=0.003) and ratio.max() <= 0.3 + 1e-9
+    assert smooth.summary()["rms_error_m"] < rough.summary()["rms_error_m"] < 0.004
+
+
 # ---- the command line on arm scenarios -------------------------------------------------
 
 

@@ -120,7 +120,15 @@ def _environment(es: EnvironmentSpec, ts: TrajectorySpec, p: int) -> tuple[Envir
                 "use type = 'plane' for a planar wall"
             )
         return (
-            CircularWall(ts.center, ts.radius, es.Ke, es.delta_Ke, es.wall.damping),
+            CircularWall(
+                ts.center,
+                ts.radius,
+                es.Ke,
+                es.delta_Ke,
+                es.wall.damping,
+                es.wall.friction,
+                es.wall.slip_velocity,
+            ),
             es.wall.depth,
             np.zeros(p),
         )
@@ -131,7 +139,7 @@ def _environment(es: EnvironmentSpec, ts: TrajectorySpec, p: int) -> tuple[Envir
                 f"environment.plane.point and normal need {p} coordinates (the task space's), "
                 f"got {len(ps.point)} and {len(ps.normal)}"
             )
-        wall = PlaneWall(ps.point, ps.normal, es.Ke, es.delta_Ke, ps.damping)
+        wall = PlaneWall(ps.point, ps.normal, es.Ke, es.delta_Ke, ps.damping, ps.friction, ps.slip_velocity)
         return wall, 0.0, -ps.depth * wall.normal
     return FreeSpace(p), 0.0, np.zeros(p)
 

@@ -101,6 +101,8 @@ class ControllerSpec:
 class WallSpec:
     depth: float = 0.05  # [m] the reference lies this far beyond the wall surface
     damping: float = 5.0  # [N·s/m]
+    friction: float = 0.0  # Coulomb coefficient μ [-]; 0: frictionless
+    slip_velocity: float = 0.01  # [m/s] regularisation of friction
 
 
 @dataclass
@@ -109,6 +111,8 @@ class PlaneSpec:
     normal: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])  # out of the solid
     depth: float = 0.005  # [m] the reference lies this far beyond the surface
     damping: float = 5.0  # [N·s/m]
+    friction: float = 0.0  # Coulomb coefficient μ [-]; 0: frictionless
+    slip_velocity: float = 0.01  # [m/s] regularisation of friction
 
 
 @dataclass

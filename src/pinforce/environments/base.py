@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numpy as np
 
+from pinforce.errors import PinforceError
 from pinforce.gains import as_matrix
 from pinforce.trajectory import Reference
 
@@ -41,3 +43,26 @@ class FreeSpace(Environment):
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
         return self._zero
+
+
+def check_friction(friction: float, slip_velocity: float) -> tuple[float, float]:
+    """μ ≥ 0 and v_s > 0 as floats, or a :class:`PinforceError` saying which is wrong."""
+    if not (math.isfinite(friction) and friction >= 0.0):
+        raise PinforceError(f"wall friction coefficient must be >= 0, got {friction}")
+    if not (math.isfinite(slip_velocity) and slip_velocity > 0.0):
+        raise PinforceError(f"wall slip velocity must be > 0 [m/s], got {slip_velocity}")
+    return float(friction), float(slip_velocity)
+
+
+def friction_force(
+    n: np.ndarray, Xdot: np.ndarray, normal_force: float, friction: float, slip_velocity: float
+) -> np.ndarray:
+    """Regularised Coulomb friction that the tool exerts on a wall, along its sliding velocity:
+
+        F_t = μ f_n v_t / √(|v_t|² + v_s²),   v_t = (I − n nᵀ) Ẋ
+
+    with f_n ≥ 0 the normal force [N] and n the wall's unit normal. |F_t| → μ f_n once
+    |v_t| ≫ v_s; the robot feels −F_t, against its motion, so friction only dissipates.
+    """
+    v_t = Xdot - float(n @ Xdot) * n
+    return (friction * normal_force / math.sqrt(float(v_t @ v_t) + slip_velocity**2)) * v_t

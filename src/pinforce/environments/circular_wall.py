@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from pinforce.environments.base import Environment
+from pinforce.environments.base import Environment, check_friction, friction_force
 from pinforce.errors import PinforceError
 from pinforce.trajectory import Reference
 
@@ -20,14 +20,23 @@ class CircularWall(Environment):
         F = n max(0, kₙ δ + b δ̇)   if δ > 0,    F = 0 otherwise,
 
     where kₙ = nᵀ(Ke + ΔKe)n is the normal stiffness [N/m] and b the normal
-    damping [N·s/m]. The wall pushes, never pulls, and has no friction.
+    damping [N·s/m]. The wall pushes, never pulls. With a friction coefficient
+    μ > 0 the tangential force of :func:`friction_force` is added (none by default).
 
     Args:
         center: c (2,) [m]. radius: R [m] > 0. damping: b [N·s/m] ≥ 0.
+        friction: μ ≥ 0. slip_velocity: v_s > 0 [m/s], the regularisation of friction.
     """
 
     def __init__(
-        self, center: object, radius: float, Ke: object, delta_Ke: object, damping: float = 0.0
+        self,
+        center: object,
+        radius: float,
+        Ke: object,
+        delta_Ke: object,
+        damping: float = 0.0,
+        friction: float = 0.0,
+        slip_velocity: float = 0.01,
     ) -> None:
         super().__init__(Ke, delta_Ke, 2)
         self.center = np.asarray(center, dtype=float)
@@ -39,6 +48,7 @@ class CircularWall(Environment):
             raise PinforceError(f"wall damping must be >= 0, got {damping}")
         self.radius = float(radius)
         self.damping = float(damping)
+        self.friction, self.slip_velocity = check_friction(friction, slip_velocity)
         self._zero = np.zeros(2)
         self._c = (float(self.center[0]), float(self.center[1]))
         self._S = tuple(tuple(float(x) for x in row) for row in self.stiffness)
@@ -54,7 +64,7 @@ class CircularWall(Environment):
         return float(n @ self.stiffness @ n)
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        """F = n max(0, kₙ δ + b δ̇) inside the wall, 0 outside; in plain floats (2-D, hot path)."""
+        """F = n max(0, kₙ δ + b δ̇) (+ friction) inside the wall, 0 outside; in plain floats (hot path)."""
         dx, dy = float(X[0]) - self._c[0], float(X[1]) - self._c[1]
         r = math.hypot(dx, dy)
         depth = r - self.radius
@@ -64,4 +74,9 @@ class CircularWall(Environment):
         (s00, s01), (s10, s11) = self._S
         k_normal = nx * (s00 * nx + s01 * ny) + ny * (s10 * nx + s11 * ny)  # nᵀ(Ke + ΔKe)n
         magnitude = k_normal * depth + self.damping * (nx * float(Xdot[0]) + ny * float(Xdot[1]))
-        return np.array([nx * magnitude, ny * magnitude]) if magnitude > 0.0 else self._zero
+        if magnitude <= 0.0:
+            return self._zero
+        F = np.array([nx * magnitude, ny * magnitude])
+        if self.friction:
+            F += friction_force(np.array([nx, ny]), Xdot, magnitude, self.friction, self.slip_velocity)
+        return F

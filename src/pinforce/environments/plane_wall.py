@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pinforce.environments.base import Environment
+from pinforce.environments.base import Environment, check_friction, friction_force
 from pinforce.errors import PinforceError
 from pinforce.trajectory import Reference
 
@@ -19,16 +19,25 @@ class PlaneWall(Environment):
 
     F being the force the tool exerts on the wall (into the solid, along −n); the
     robot feels −F, along +n. kₙ = nᵀ(Ke + ΔKe)n is the normal stiffness [N/m] and
-    b the normal damping [N·s/m]. No friction: the wall only pushes along n.
+    b the normal damping [N·s/m]. With a friction coefficient μ > 0 the tangential
+    force of :func:`friction_force` is added; by default the wall only pushes along n.
 
     Args:
         point: P (p,) [m], any point of the surface. normal: n (p,), any length.
         Ke, delta_Ke: stiffness and its uncertainty, (p, p), per axis, or a scalar [N/m].
         damping: b [N·s/m] ≥ 0.
+        friction: μ ≥ 0. slip_velocity: v_s > 0 [m/s], the regularisation of friction.
     """
 
     def __init__(
-        self, point: object, normal: object, Ke: object, delta_Ke: object, damping: float = 0.0
+        self,
+        point: object,
+        normal: object,
+        Ke: object,
+        delta_Ke: object,
+        damping: float = 0.0,
+        friction: float = 0.0,
+        slip_velocity: float = 0.01,
     ) -> None:
         P, n = np.asarray(point, dtype=float), np.asarray(normal, dtype=float)
         if P.ndim != 1 or P.shape != n.shape:
@@ -43,6 +52,7 @@ class PlaneWall(Environment):
         self.point = P
         self.normal = n / np.linalg.norm(n)
         self.damping = float(damping)
+        self.friction, self.slip_velocity = check_friction(friction, slip_velocity)
         self.normal_stiffness = float(self.normal @ self.stiffness @ self.normal)
         self._zero = np.zeros(P.size)
 
@@ -55,4 +65,9 @@ class PlaneWall(Environment):
         if depth <= 0.0:
             return self._zero
         magnitude = self.normal_stiffness * depth - self.damping * float(self.normal @ Xdot)
-        return (-magnitude) * self.normal if magnitude > 0.0 else self._zero
+        if magnitude <= 0.0:
+            return self._zero
+        F = (-magnitude) * self.normal
+        if self.friction:
+            F += friction_force(self.normal, Xdot, magnitude, self.friction, self.slip_velocity)
+        return F

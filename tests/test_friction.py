@@ -1,0 +1,64 @@
+"""Wall friction: regularised Coulomb, along the sliding velocity, never more than μ f_n, only dissipating."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pinforce
+from pinforce.trajectory import Reference
+
+MU = 0.3
+REF = Reference(np.zeros(3), np.zeros(3), np.zeros(3))
+
+
+def _walls(mu: float) -> dict[str, tuple[pinforce.Environment, np.ndarray, np.ndarray]]:
+    """Each wall, a point 4 mm inside it, and its unit normal there (out of the solid)."""
+    plane = pinforce.PlaneWall([0, 0, 0.1], [0, 0, 2.0], 1000.0, 200.0, damping=5.0, friction=mu)
+    circle = pinforce.CircularWall([0, 0], 0.76, [100, 100], [20, 50], damping=5.0, friction=mu)
+    n_circle = np.array([np.cos(1.1), np.sin(1.1)])
+    return {
+        "plane": (plane, np.array([0.4, 0.1, 0.096]), np.array([0.0, 0.0, 1.0])),
+        "circle": (circle, 0.764 * n_circle, -n_circle),  # the solid is outside: its normal points in
+    }
+
+
+@pytest.mark.parametrize("name", ["plane", "circle"])
+def test_sliding_adds_mu_times_the_normal_force_along_the_motion(name: str) -> None:
+    (wall, X, n), (smooth, _, _) = _walls(MU)[name], _walls(0.0)[name]
+    tangent = np.cross(n, [0.0, 1.0, 0.0]) if n.size == 3 else np.array([-n[1], n[0]])
+    tangent /= np.linalg.norm(tangent)
+    Xdot = 0.5 * tangent  # fast sliding: |v_t| = 50 v_s
+    F, F0 = wall.compute_force(X, Xdot, REF), smooth.compute_force(X, Xdot, REF)
+    normal_force = float(np.linalg.norm(F0))
+    assert normal_force > 0.3
+    np.testing.assert_allclose(F - F0, MU * normal_force * tangent, rtol=3e-4)  # 1/√(1 + (v_s/v)²)
+    np.testing.assert_allclose(wall.compute_force(X, 0.0 * Xdot, REF), F0)  # no sliding, no friction
+
+
+@pytest.mark.parametrize("name", ["plane", "circle"])
+def test_friction_never_exceeds_mu_and_only_dissipates(name: str) -> None:
+    (wall, X, n), (smooth, _, _) = _walls(MU)[name], _walls(0.0)[name]
+    rng = np.random.default_rng(3)
+    for Xdot in rng.normal(scale=0.05, size=(200, X.size)):
+        F, F0 = wall.compute_force(X, Xdot, REF), smooth.compute_force(X, Xdot, REF)
+        friction = F - F0
+        assert abs(friction @ n) < 1e-12  # tangential
+        assert np.linalg.norm(friction) <= MU * np.linalg.norm(F0) + 1e-12
+        assert -F @ Xdot <= float(-F0 @ Xdot) + 1e-12  # the robot loses power to friction
+
+
+def test_no_friction_without_contact() -> None:
+    wall, X, n = _walls(MU)["plane"]
+    np.testing.assert_array_equal(wall.compute_force(X + 0.01 * n, np.array([0.5, 0, 0]), REF), 0.0)
+
+
+@pytest.mark.parametrize(
+    ("friction", "slip", "pattern"),
+    [(-0.1, 0.01, "friction coefficient must be >= 0"), (0.3, 0.0, "slip velocity must be > 0")],
+)
+def test_bad_friction_is_refused(friction: float, slip: float, pattern: str) -> None:
+    with pytest.raises(pinforce.PinforceError, match=pattern):
+        pinforce.PlaneWall([0, 0, 0], [0, 0, 1], 1.0, 0.0, friction=friction, slip_velocity=slip)
+    with pytest.raises(pinforce.PinforceError, match=pattern):
+        pinforce.CircularWall([0, 0], 0.76, 1.0, 0.0, friction=friction, slip_velocity=slip)
