@@ -48,17 +48,13 @@ def test_missing_key_is_named(scenario_file) -> None:
         ({"robot": {"start_posture": [0.1, "a"]}}, "robot.start_posture must be a list of numbers"),
         ({"simulation": {"allow_unstable": 1}}, "must be true or false"),
         ({"environment": {"wall": {"friction": "rough"}}}, "environment.wall.friction must be a number"),
+        ({"environment": {"plane": {"friction": -0.2}}}, "environment.plane.friction must be >= 0"),
+        ({"environment": {"wall": {"slip_velocity": 0.0}}}, "environment.wall.slip_velocity must be > 0"),
     ],
 )
 def test_bad_scenarios_are_refused(scenario_file, changes: dict, pattern: str) -> None:
     with pytest.raises(pinforce.ScenarioError, match=pattern):
         pinforce.load_scenario(scenario_file(changes))
-
-
-def test_negative_friction_is_refused_when_built(scenario_file) -> None:
-    scenario = pinforce.load_scenario(scenario_file({"environment": {"wall": {"friction": -0.2}}}))
-    with pytest.raises(pinforce.PinforceError, match=r"friction coefficient must be >= 0, got -0\.2"):
-        pinforce.build(scenario)
 
 
 def test_start_posture_of_the_wrong_size(scenario_file) -> None:

@@ -286,6 +286,13 @@ def _check_choices(s: Scenario) -> None:
         raise ScenarioError(f"environment.wall.depth must be >= 0, got {s.environment.wall.depth}")
     if s.environment.plane.depth < 0.0:
         raise ScenarioError(f"environment.plane.depth must be >= 0, got {s.environment.plane.depth}")
+    for name, surface in (("wall", s.environment.wall), ("plane", s.environment.plane)):
+        if not surface.friction >= 0.0:
+            raise ScenarioError(f"environment.{name}.friction must be >= 0 (0: none), got {surface.friction}")
+        if not surface.slip_velocity > 0.0:
+            raise ScenarioError(
+                f"environment.{name}.slip_velocity must be > 0 [m/s], got {surface.slip_velocity}"
+            )
     if s.environment.type == "plane" and not s.environment.plane.point:
         raise ScenarioError("missing key 'environment.plane.point' (a point of the wall's surface)")
 
