@@ -10,6 +10,8 @@ All are computed from the recorded :class:`Result` (one sample per step):
 - ``rms_force_error_n``, ``max_force_error_n``, ``final_force_error_n``: of |F| − target [N];
 - ``peak_torque_nm``: max |Uᵢ| [N·m]; ``time_saturated``: share of samples
   where some |Uᵢ| is at its limit [0–1];
+- ``joint_limit_excess_rad``: how far the joints went beyond the URDF's position
+  limits (:func:`pinforce.limits.limit_excess`; 0 if they never did);
 - ``chattering_nm_per_s``: total variation of U per second, Σₖ Σᵢ |Uᵢ(tₖ₊₁) − Uᵢ(tₖ)| / T [N·m/s];
 - ``diverged``: the simulation blew up (non-finite state or a joint faster than
   ``max_joint_speed``) or the tracking error passed ``divergence_error_m``;
@@ -25,6 +27,7 @@ import numpy as np
 
 from pinforce.assembly import Setup
 from pinforce.environments import PlaneWall
+from pinforce.limits import limit_excess
 from pinforce.result import DIVERGED, Result
 from pinforce.uncertainty import saturated_fraction, torque_limits
 
@@ -43,6 +46,7 @@ METRICS = (
     "final_force_error_n",
     "peak_torque_nm",
     "time_saturated",
+    "joint_limit_excess_rad",
     "chattering_nm_per_s",
     "condition_10_holds",
     "condition_10_margin",
@@ -98,6 +102,7 @@ def run_metrics(result: Result, setup: Setup, divergence_error_m: float = 0.2) -
         "final_force_error_n": float(force_err[-1]) if has_force else math.nan,
         "peak_torque_nm": float(np.abs(result.U).max()),
         "time_saturated": saturated_fraction(result.U, torque_limits(setup.loop.controller)),
+        "joint_limit_excess_rad": limit_excess(setup.robot, result).get("joint_limit_excess_rad", 0.0),
         "chattering_nm_per_s": tv,
         "condition_10_holds": bool(setup.condition.holds),
         "condition_10_margin": float(setup.condition.margin),

@@ -1,0 +1,63 @@
+"""The figures of merit of a run, each against a direct computation from the recorded arrays."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import pinforce
+from conftest import ROOT
+from pinforce.metrics import METRICS, force_target, run_metrics
+from pinforce.runner import run_simulation
+
+
+def _run(scenario_file, changes: dict) -> tuple[pinforce.Setup, pinforce.Result]:
+    base = {"simulation": {"duration": 0.2, **changes.pop("simulation", {})}}
+    setup = pinforce.build(pinforce.load_scenario(scenario_file({**base, **changes})))
+    return setup, run_simulation(setup)
+
+
+def test_tracking_force_and_torque_figures(scenario_file) -> None:
+    setup, res = _run(scenario_file, {})
+    m = run_metrics(res, setup)
+    assert list(m) == list(METRICS)
+    err = np.linalg.norm(res.Xd - res.X, axis=1)
+    assert m["rms_error_m"] == pytest.approx(np.sqrt(np.mean(err**2)), rel=1e-12)
+    assert m["max_error_m"] == pytest.approx(err.max()) and m["final_error_m"] == pytest.approx(err[-1])
+    force = np.linalg.norm(res.F, axis=1)
+    assert m["force_target_n"] == pytest.approx(100.0 * 0.05)  # nᵀKe n × depth, Ke = 100 N/m, 5 cm
+    assert m["max_force_error_n"] == pytest.approx(np.abs(force - 5.0).max())
+    assert m["final_force_error_n"] == pytest.approx(force[-1] - 5.0)
+    assert m["peak_torque_nm"] == pytest.approx(np.abs(res.U).max())
+    T = res.t[-1] - res.t[0]
+    assert m["chattering_nm_per_s"] == pytest.approx(np.abs(np.diff(res.U, axis=0)).sum() / T)
+    assert m["time_saturated"] == 0.0 and m["joint_limit_excess_rad"] == 0.0
+    assert not m["diverged"] and math.isnan(m["divergence_time_s"])
+    assert m["condition_10_holds"] and m["condition_10_margin"] == pytest.approx(180.0)
+
+
+def test_a_torque_limit_is_timed(scenario_file) -> None:
+    setup, res = _run(scenario_file, {"uncertainty": {"torque_limit": 15.0}})
+    share = run_metrics(res, setup)["time_saturated"]
+    direct = np.mean((np.abs(res.U) >= 15.0 * (1 - 1e-9)).any(axis=1))
+    print(f"saturated {100 * share:.1f} % of the time at 15 N·m")
+    assert 0.0 < share == pytest.approx(direct)
+
+
+def test_divergence_is_the_first_sample_beyond_the_error_bound(scenario_file) -> None:
+    setup, res = _run(scenario_file, {})
+    err = np.linalg.norm(res.Xd - res.X, axis=1)
+    bound = float(np.quantile(err, 0.5))
+    m = run_metrics(res, setup, divergence_error_m=bound)
+    assert m["diverged"] and m["divergence_time_s"] == pytest.approx(res.t[np.argmax(err > bound)])
+
+
+def test_force_targets_away_from_a_wall_on_a_table_and_for_force_control(scenario_file) -> None:
+    setup, res = _run(scenario_file, {"environment": {"type": "paper-model"}})
+    assert np.isnan(force_target(res, setup)).all() and math.isnan(run_metrics(res, setup)["force_target_n"])
+    setup, res = _run(scenario_file, {"controller": {"type": "force-position"}})
+    np.testing.assert_allclose(force_target(res, setup), 5.0)  # the setpoint
+    table = pinforce.build(pinforce.load_scenario(ROOT / "examples" / "scenarios" / "ur5_table.toml"))
+    np.testing.assert_allclose(force_target(res, table), 1000.0 * 0.006)  # nᵀKe n × depth of the table
