@@ -95,7 +95,7 @@ class ForcePositionController(Controller):
         normal: object | None = None,
     ) -> None:
         if (center is None) == (normal is None):
-            raise InvalidGain("force/position control needs the wall's centre or its normal, not both")
+            raise InvalidGain("force/position control needs the wall's centre or its normal (one of the two)")
         which, given = ("centre", center) if center is not None else ("normal", normal)
         vector = np.asarray(given, dtype=float)
         if vector.shape != (gains.p,):
