@@ -17,7 +17,8 @@ import signal
 import subprocess
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 FLAGS = (
@@ -109,6 +110,39 @@ class _Pipe:
             os.close(self._read)
 
 
+@contextmanager
+def _page(browser: str, url: str, size: tuple[int, int], timeout_s: float) -> Iterator[tuple[_Pipe, str]]:
+    """A browser with one page open at `url`: the pipe and the page's session id."""
+    with tempfile.TemporaryDirectory() as profile:
+        pipe = _Pipe(browser, profile, time.monotonic() + timeout_s)
+        try:
+            target = pipe.call("Target.createTarget", {"url": "about:blank"})["targetId"]
+            session = pipe.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+            width, height = size
+            metrics = {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False}
+            pipe.call("Emulation.setDeviceMetricsOverride", metrics, session)
+            pipe.call("Page.navigate", {"url": url}, session)
+            yield pipe, session
+        finally:
+            pipe.close()
+
+
+def _shot(pipe: _Pipe, session: str, ready: Callable[[bytes], bool], every_s: float, settle: bool) -> bytes:
+    """Screenshots every `every_s` until one is ready (and equals the one before, with `settle`)."""
+    last = b""
+    try:
+        while True:
+            time.sleep(every_s)
+            shot = base64.b64decode(pipe.call("Page.captureScreenshot", {"format": "png"}, session)["data"])
+            if (shot == last or not settle) and ready(shot):
+                return shot
+            last = shot
+    except TimeoutError:
+        if last:
+            return last
+        raise
+
+
 def screenshot(
     browser: str,
     url: str,
@@ -123,26 +157,23 @@ def screenshot(
     With ``settle`` the picture must also equal the one before (an animation that has ended);
     without, the first ready one is taken (a page that keeps moving, such as the live viewer).
     """
-    with tempfile.TemporaryDirectory() as profile:
-        pipe = _Pipe(browser, profile, time.monotonic() + timeout_s)
-        last = b""
-        try:
-            target = pipe.call("Target.createTarget", {"url": "about:blank"})["targetId"]
-            session = pipe.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
-            width, height = size
-            metrics = {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False}
-            pipe.call("Emulation.setDeviceMetricsOverride", metrics, session)
-            pipe.call("Page.navigate", {"url": url}, session)
-            while True:
-                time.sleep(every_s)
-                data = pipe.call("Page.captureScreenshot", {"format": "png"}, session)["data"]
-                shot = base64.b64decode(data)
-                if (shot == last or not settle) and ready(shot):
-                    return shot
-                last = shot
-        except TimeoutError:
-            if last:
-                return last
-            raise
-        finally:
-            pipe.close()
+    with _page(browser, url, size, timeout_s) as (pipe, session):
+        return _shot(pipe, session, ready, every_s, settle)
+
+
+def screenshots_around(
+    browser: str,
+    url: str,
+    script: str,
+    ready: Callable[[bytes], bool],
+    size: tuple[int, int] = (800, 600),
+    timeout_s: float = 90.0,
+    every_s: float = 1.0,
+) -> tuple[bytes, bytes]:
+    """Settled PNGs of `url` before and after running the JavaScript `script` in the page."""
+    with _page(browser, url, size, timeout_s) as (pipe, session):
+        before = _shot(pipe, session, ready, every_s, settle=True)
+        reply = pipe.call("Runtime.evaluate", {"expression": script}, session)
+        if "exceptionDetails" in reply:
+            raise RuntimeError(f"the page's script failed: {reply['exceptionDetails']}")
+        return before, _shot(pipe, session, lambda _: True, every_s, settle=True)

@@ -17,9 +17,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import pinforce
-from browser import find_chromium, screenshot
+from browser import find_chromium, screenshot, screenshots_around
 from conftest import ROOT
 from pinforce.cli import main
 from pinforce.scene import SceneSpec
@@ -87,12 +88,18 @@ def test_view_refuses_a_folder_that_is_not_a_run(tmp_path: Path, capsys: pytest.
     assert "not a run folder" in capsys.readouterr().err
 
 
+def _rgb(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+
+
+def _blank(rgb: np.ndarray) -> bool:
+    return bool(rgb.std() <= 10 or len(np.unique(rgb.reshape(-1, 3), axis=0)) <= 100)
+
+
 def _shows_the_arm(png: bytes) -> dict[str, int]:
     """Pixels of each of planar3's link colours in a screenshot; empty if the screenshot is blank."""
-    from PIL import Image
-
-    rgb = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
-    if rgb.std() <= 10 or len(np.unique(rgb.reshape(-1, 3), axis=0)) <= 100:
+    rgb = _rgb(png)
+    if _blank(rgb):
         return {}
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     links = {  # orange 0.95 0.45 0.05, blue 0.10 0.35 0.85, green 0.15 0.70 0.25
@@ -125,6 +132,36 @@ def test_browser_renders_the_arm(port_taken_run: Run) -> None:
     shot = port_taken_run[1] / "screenshot.png"
     shot.write_bytes(screenshot(browser, page.as_uri(), _ready, timeout_s=TIMEOUT_S - 30))
     _assert_shows_the_arm(shot)
+
+
+HIDE_ARM = (
+    'viewer.handle_command({type: "set_property", path: "/meshcat/arm", property: "visible", value: false})'
+)
+
+
+def test_browser_renders_the_ur5s_meshes(tmp_path: Path) -> None:
+    """The UR5 table run's recording, in headless Chromium: hiding the arm's meshes changes the picture.
+
+    Measured: 7.6 % of the pixels change by more than 20 levels (the arm covers about a tenth of the view).
+    """
+    browser = find_chromium()
+    if browser is None:
+        pytest.skip("no Chromium found (apt-get install chromium); the recording was not rendered")
+    scenario = ROOT / "examples" / "scenarios" / "ur5_table.toml"
+    run = ["run", str(scenario), "--no-viewer", "--out", str(tmp_path)]
+    for args in (run, ["view", str(tmp_path), "--html"]):
+        proc = subprocess.run(
+            [sys.executable, "-m", "pinforce", *args], capture_output=True, text=True, timeout=TIMEOUT_S
+        )
+        assert proc.returncode == 0, proc.stderr
+    page = (tmp_path / "animation.html").as_uri()
+    before, after = screenshots_around(browser, page, HIDE_ARM, lambda png: not _blank(_rgb(png)))
+    shot = tmp_path / "ur5_table.png"
+    shot.write_bytes(before)
+    changed = float((np.abs(_rgb(before) - _rgb(after)).max(axis=2) > 20).mean())
+    print(f"screenshot: {shot}; hiding the arm changes {100 * changed:.1f} % of the pixels")
+    assert not _blank(_rgb(before)), f"the screenshot {shot} is blank"
+    assert changed > 0.03, f"the UR5's meshes do not show in {shot}"
 
 
 def _get(url: str) -> bytes:
