@@ -235,3 +235,24 @@ def test_arrays_of_one_evaluation_survive_the_next(robot) -> None:
     robot.forward_dynamics(-q, 2 * v, -tau)
     for before, now in zip(kept, (first.X, first.Xdot, first.J, first.G, a), strict=True):
         np.testing.assert_array_equal(before, now)
+
+
+def test_a_continuous_joint_is_one_angle(tmp_path: Path, robot: pinforce.Robot) -> None:
+    """planar3 with a continuous wrist: q keeps three angles, the dynamics and limits are the same."""
+    urdf = tmp_path / "planar3_continuous.urdf"
+    text = PLANAR3.read_text()
+    urdf.write_text(text.replace('name="wrist" type="revolute"', 'name="wrist" type="continuous"'))
+    assert pin.buildModelFromUrdf(str(urdf)).nq == 4  # Pinocchio's own: (cos, sin) for the wrist
+    wrist = pinforce.Robot.from_urdf(urdf, "tip", "xz")
+    assert (wrist.model.nq, wrist.model.nv) == (3, 3)
+    np.testing.assert_array_equal(wrist.effort_limit, robot.effort_limit)
+    lower, upper = wrist.position_limits
+    assert np.isneginf(lower[2]) and np.isposinf(upper[2])
+    np.testing.assert_array_equal(lower[:2], robot.position_limits[0][:2])
+    for q, v in zip(random_configurations(5, 3), random_configurations(5, 3, seed=1), strict=True):
+        s, s_ref = wrist.update(q, v), robot.update(q, v)
+        np.testing.assert_allclose(s.X, s_ref.X, atol=1e-14)
+        np.testing.assert_allclose(s.J, s_ref.J, atol=1e-14)
+        tau = np.array([1.0, -2.0, 0.5])
+        a, a_ref = wrist.forward_dynamics(q, v, tau), robot.forward_dynamics(q, v, tau)
+        np.testing.assert_allclose(a, a_ref, atol=1e-10)

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import PinforceError, UnknownRobot, URDFError
-from pinforce.robot import Robot
+from pinforce.robot import Robot, model_from_urdf
 from pinforce.sources import AddedFrame, RobotSource
 
 
@@ -85,10 +85,7 @@ def _example_robot_data_urdf(name: str) -> tuple[Path, tuple[str, ...]]:
 
 def build_model(source: RobotSource) -> pin.Model:
     """The Pinocchio model of a source: URDF, then added frames, then locked joints."""
-    try:
-        model = pin.buildModelFromUrdf(source.urdf)
-    except Exception as exc:
-        raise URDFError(f"Pinocchio cannot load URDF {source.urdf}: {exc}") from exc
+    model = model_from_urdf(source.urdf)
     for frame in source.added_frames:
         if not model.existFrame(frame.parent):
             raise URDFError(f"cannot add frame '{frame.name}': no frame '{frame.parent}' in {source.urdf}")
@@ -147,7 +144,7 @@ def load_visual_model(robot: Robot) -> pin.GeometryModel:
 
 def visual_geometry(source: RobotSource) -> pin.GeometryModel:
     """The visual meshes of a source, for the model :func:`build_model` gives (same locked joints)."""
-    full = pin.buildModelFromUrdf(source.urdf)
+    full = model_from_urdf(source.urdf)
     try:
         geometry = pin.buildGeomFromUrdf(
             full, source.urdf, pin.GeometryType.VISUAL, package_dirs=list(source.package_dirs)

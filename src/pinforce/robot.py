@@ -39,6 +39,39 @@ class KinematicState(NamedTuple):
     G: np.ndarray  # (n,) [N·m]
 
 
+def model_from_urdf(path: str | Path) -> pin.Model:
+    """Pinocchio's model of a URDF file, each continuous joint made a revolute joint without limits.
+
+    Pinocchio gives a continuous joint two coordinates (cos θ, sin θ); as a revolute
+    joint it has one, θ, so that q has one coordinate per joint (nq = nv), as the
+    integrators, start postures and figures expect. Its effort and velocity limits
+    are kept; it has no position limits (:attr:`Robot.position_limits`).
+    Raises :class:`URDFError` if Pinocchio cannot load the file.
+    """
+    import xml.etree.ElementTree as ET
+
+    try:
+        model = pin.buildModelFromUrdf(str(path))
+        if model.nq == model.nv:
+            return model
+        root = ET.parse(path).getroot()
+        continuous = [j for j in root.iter("joint") if j.get("type") == "continuous"]
+        for joint in continuous:
+            joint.set("type", "revolute")
+            if joint.find("limit") is None:
+                ET.SubElement(joint, "limit")
+        revolute = pin.buildModelFromXML(ET.tostring(root, encoding="unicode"))
+    except Exception as exc:
+        raise URDFError(f"Pinocchio cannot load URDF {path}: {exc}") from exc
+    for joint in continuous:
+        i, k = model.getJointId(joint.get("name")), revolute.getJointId(joint.get("name"))
+        iv, kv = model.joints[i].idx_v, revolute.joints[k].idx_v
+        revolute.effortLimit[kv], revolute.velocityLimit[kv] = model.effortLimit[iv], model.velocityLimit[iv]
+        kq = revolute.joints[k].idx_q
+        revolute.lowerPositionLimit[kq], revolute.upperPositionLimit[kq] = 0.0, 0.0  # none
+    return revolute
+
+
 def check_urdf(path: Path) -> None:
     """Raise :class:`URDFError` naming the file and the problem if it cannot describe an arm.
 
@@ -147,10 +180,7 @@ class Robot:
         """
         path = Path(path)
         check_urdf(path)
-        try:
-            model = pin.buildModelFromUrdf(str(path))
-        except Exception as exc:
-            raise URDFError(f"Pinocchio cannot load URDF {path}: {exc}") from exc
+        model = model_from_urdf(path)
         source = RobotSource(str(path.resolve()), find_package_dirs(path, package_dirs))
         return cls(model, end_effector, task_axes, name=model.name, source=source)
 
