@@ -5,6 +5,7 @@ drawing a circle on a table).
 
     python examples/circle_track.py [--scenario FILE] [--no-viewer] [--out DIR]
                                     [--env wall|plane|paper-model|none] [--hold] [--speed X]
+                                    [--set KEY=VALUE ...]
 
 Writes summary.json, trajectory.npz, the figures and animation.html into --out
 (default runs/circle_track/), and plays the run in the Meshcat viewer (its URL
@@ -24,7 +25,7 @@ args = parser.parse_args()
 
 with pinforce.guard():  # bad input: one line on stderr and exit status 2, no traceback
     # Scenario file -> robot (URDF in Pinocchio), trajectory, law (8), environment.
-    scenario = pinforce.load_scenario(args.scenario, environment=args.env)
+    scenario = pinforce.load_scenario(args.scenario, args.env, overrides=pinforce.cli.overrides(args))
     setup = pinforce.build(scenario, allow_unstable=args.allow_unstable)
     print(setup.condition.describe())
 

@@ -128,6 +128,23 @@ def test_missing_and_invalid_scenario_files(tmp_path: Path) -> None:
     assert_one_line_error(_pinforce("run", bad, "--no-viewer"), "not valid TOML")
 
 
+def test_set_overrides_scenario_keys_and_is_recorded(scenario_file, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    sets = ["controller.type=impedance", "simulation.duration=0.2", "environment.delta_Ke=[40, 80]"]
+    proc = _pinforce("run", scenario_file(), "--no-viewer", "--out", out, *(f"--set={s}" for s in sets))
+    assert proc.returncode == 0, proc.stderr
+    summary = _check_outputs(out, "wall", 400)
+    assert summary["controller"] == "impedance" and summary["delta_Ke"] == [[40.0, 0.0], [0.0, 80.0]]
+    assert summary["overrides"] == {
+        "controller.type": "impedance",
+        "simulation.duration": 0.2,
+        "environment.delta_Ke": [40, 80],
+    }
+    bad = _pinforce("run", scenario_file(), "--no-viewer", "--set", "controller.Kd=3", "--out", out)
+    assert_one_line_error(bad, "unknown key 'controller.Kd'")
+    assert_one_line_error(_pinforce("run", scenario_file(), "--no-viewer", "--set", "Kp"), "is not KEY=VALUE")
+
+
 def test_allow_unstable_runs_gains_that_break_condition_10(scenario_file, tmp_path: Path) -> None:
     path = scenario_file({"controller": {"Kp": [100.0, 500.0]}, "simulation": {"duration": 0.2}})
     out = tmp_path / "out"

@@ -8,8 +8,9 @@ import pytest
 from tests.conftest import ROOT
 from tests.conftest import TINY_SWEEP as TINY
 
-from pinforce.errors import SweepError
-from pinforce.sweep_spec import expand, load_spec, run_seed, set_dotted
+import pinforce
+from pinforce.scenario import set_dotted
+from pinforce.sweep_spec import expand, load_spec, run_seed
 
 
 def _tasks(tmp_path: Path, text: str = TINY):
@@ -46,7 +47,7 @@ def test_set_dotted_refuses_unknown_paths() -> None:
     table = {"simulation": {"dt": 5e-4}}
     set_dotted(table, "simulation.dt", 1e-3)
     assert table["simulation"]["dt"] == 1e-3
-    with pytest.raises(SweepError):
+    with pytest.raises(pinforce.ScenarioError, match="'simulation' is a value, not a table"):
         set_dotted({"simulation": 3}, "simulation.dt", 1e-3)
 
 

@@ -14,6 +14,7 @@ import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from pinforce.errors import PinforceError
 from pinforce.result import COMPLETED, DIVERGED, INTERRUPTED, Result
@@ -78,6 +79,13 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
         else "output folder (default: runs/<scenario name>)",
     )
     parser.add_argument("--env", choices=ENVIRONMENTS, help="override the scenario's environment")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key, e.g. --set controller.type=impedance --set 'controller.Kp=[400, 600]'",
+    )
     add_viewer_arguments(parser)
     parser.add_argument(
         "--allow-unstable", action="store_true", help="run even if the gains break condition (10)"
@@ -87,6 +95,13 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
         action="store_true",
         help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
     )
+
+
+def overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``--set KEY=VALUE`` flags as dotted keys and values (:func:`pinforce.scenario.parse_override`)."""
+    from pinforce.scenario import parse_override
+
+    return dict(parse_override(text) for text in args.set)
 
 
 def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
@@ -109,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
     from pinforce.runner import format_summary, run_simulation, write_outputs
     from pinforce.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, environment=args.env)
+    scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
     setup = build(scenario, allow_unstable=args.allow_unstable)
     print(setup.condition.describe())
     result = run_simulation(setup, reference=args.reference)

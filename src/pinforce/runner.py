@@ -36,6 +36,8 @@ def describe(setup: Setup) -> dict[str, Any]:
     return {
         "scenario": s.name,
         "scenario_file": s.path.name,
+        "overrides": s.overrides,
+        "controller": s.controller.type,
         "robot": robot.name,
         "urdf": robot.source.urdf if robot.source is not None else str(s.resolve(s.robot.urdf).resolve()),
         "end_effector": robot.end_effector,

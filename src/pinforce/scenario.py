@@ -147,7 +147,7 @@ class UncertaintySpec:
 
 @dataclass
 class Scenario:
-    """A validated scenario; ``path`` is the file it came from."""
+    """A validated scenario; ``path`` is the file it came from, ``overrides`` what was set on top of it."""
 
     name: str
     robot: RobotSpec
@@ -158,6 +158,7 @@ class Scenario:
     uncertainty: UncertaintySpec = field(default_factory=UncertaintySpec)
     description: str = ""
     path: Path = Path(".")
+    overrides: dict[str, Any] = field(default_factory=dict)
 
     def resolve(self, relative: str) -> Path:
         """A path from the file, relative to the scenario's folder."""
@@ -215,7 +216,7 @@ def _parse(cls: Any, table: dict[str, Any], where: str) -> Any:
     import typing
 
     hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.name != "path"}
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in ("path", "overrides")}
     prefix = f"{where}." if where else ""
     place = f"in [{where}]" if where else "at the top level"
     for key in table:
@@ -232,8 +233,38 @@ def _parse(cls: Any, table: dict[str, Any], where: str) -> Any:
     return cls(**values)
 
 
-def load_scenario(path: str | Path, environment: str | None = None) -> Scenario:
-    """Read and validate a scenario file; ``environment`` overrides ``[environment] type``."""
+def set_dotted(table: dict[str, Any], key: str, value: Any) -> None:
+    """table["a"]["b"]["c"] = value for key "a.b.c", creating missing tables."""
+    *heads, last = key.split(".")
+    node = table
+    for i, head in enumerate(heads):
+        child = node.setdefault(head, {})
+        if not isinstance(child, dict):
+            raise ScenarioError(f"cannot set '{key}': '{'.'.join(heads[: i + 1])}' is a value, not a table")
+        node = child
+    node[last] = value
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` into (KEY, VALUE): the value read as TOML (``2.5``, ``[20, 50]``, ``true``),
+    else taken as a string (``controller.type=impedance``)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise ScenarioError(f"override '{text}' is not KEY=VALUE, e.g. controller.type=impedance")
+    try:
+        return key.strip(), tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        return key.strip(), value.strip()
+
+
+def load_scenario(
+    path: str | Path, environment: str | None = None, overrides: dict[str, Any] | None = None
+) -> Scenario:
+    """Read and validate a scenario file.
+
+    ``environment`` overrides ``[environment] type``; ``overrides`` set dotted keys
+    (``{"controller.Kp": [400, 600]}``) before validation, so an unknown key is refused.
+    """
     path = Path(path)
     if not path.is_file():
         raise ScenarioError(f"scenario file not found: {path}")
@@ -243,10 +274,13 @@ def load_scenario(path: str | Path, environment: str | None = None) -> Scenario:
         raise ScenarioError(f"scenario {path} is not valid TOML: {exc}") from None
     table.setdefault("name", path.stem)
     try:
+        for key, value in (overrides or {}).items():
+            set_dotted(table, key, value)
         scenario: Scenario = _parse(Scenario, table, "")
     except ScenarioError as exc:
         raise ScenarioError(f"scenario {path}: {exc}") from None
     scenario.path = path
+    scenario.overrides = dict(overrides or {})
     if environment is not None:
         scenario.environment.type = environment
     _check_choices(scenario)

@@ -25,7 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from pinforce.errors import PinforceError, SweepError
+from pinforce.errors import PinforceError, ScenarioError, SweepError
+from pinforce.scenario import set_dotted
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -195,18 +196,6 @@ def load_spec(path: str | Path) -> SweepSpec:
     )
 
 
-def set_dotted(table: dict[str, Any], key: str, value: Any) -> None:
-    """table["a"]["b"]["c"] = value for key "a.b.c", creating missing tables."""
-    *heads, last = key.split(".")
-    node = table
-    for i, head in enumerate(heads):
-        child = node.setdefault(head, {})
-        if not isinstance(child, dict):
-            raise SweepError(f"cannot set '{key}': '{'.'.join(heads[: i + 1])}' is a value, not a table")
-        node = child
-    node[last] = value
-
-
 def _draw(rng: np.random.Generator, kind: str, args: list[Any]) -> Any:
     if kind == "uniform":
         return float(rng.uniform(args[0], args[1]))
@@ -240,7 +229,7 @@ def expand(spec: SweepSpec) -> list[RunTask]:
                 for key, value in (*spec.base.items(), *part.base.items(), *params.items()):
                     try:
                         set_dotted(table, key, value)
-                    except SweepError as exc:
+                    except ScenarioError as exc:
                         raise spec_error(spec.path, f"part '{part.name}': {exc}") from None
                 try:
                     parse_scenario(table, spec.scenario)
