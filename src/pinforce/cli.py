@@ -152,16 +152,25 @@ def robots(args: argparse.Namespace) -> int:
 
 def view(args: argparse.Namespace) -> int:
     """``pinforce view RUN_DIR``: replay a finished run, live, or only write its animation.html."""
+    from pinforce.compare import load_run
     from pinforce.viewer import build_scene, show, write_recording
 
     run_dir: Path = args.run_dir
-    if not (run_dir / "summary.json").is_file() or not (run_dir / "trajectory.npz").is_file():
-        raise PinforceError(f"{run_dir} is not a run folder: it needs summary.json and trajectory.npz")
-    result = Result.load(run_dir)
+    result = load_run(run_dir)
     if args.html:
         print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
     else:
         show(result, run_dir, hold=args.hold, speed=args.speed, port=args.viewer_port)
+    return EXIT_OK
+
+
+def compare_runs(args: argparse.Namespace) -> int:
+    """``pinforce compare RUN_DIR RUN_DIR ...``: overlay finished runs, tabulate their figures."""
+    from pinforce.compare import compare, format_table
+
+    rows = compare(args.run_dirs, args.out)
+    print(format_table(rows))
+    print(f"compare.png and compare.csv in {args.out}")
     return EXIT_OK
 
 
@@ -186,6 +195,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     view_parser.add_argument("run_dir", type=Path, help="a run's output folder")
     view_parser.add_argument("--html", action="store_true", help="only write animation.html, no live viewer")
     add_viewer_arguments(view_parser)
+    compare_parser = commands.add_parser("compare", help="overlay finished runs and tabulate their figures")
+    compare_parser.add_argument("run_dirs", type=Path, nargs="+", help="run output folders")
+    compare_parser.add_argument(
+        "--out", type=Path, default=Path("runs/compare"), help="output folder (default: %(default)s)"
+    )
     from pinforce.sweep import add_sweep_arguments, sweep_command
 
     sweep_parser = commands.add_parser("sweep", help="run a sweep spec: a grid or Monte Carlo of scenarios")
@@ -194,7 +208,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     add_bench_arguments(commands.add_parser("bench", help="benchmark the stepping loop against one ABA call"))
     args = parser.parse_args(argv)
-    handlers = {"run": run, "view": view, "sweep": sweep_command, "bench": bench, "robots": robots}
+    handlers = {
+        "run": run,
+        "view": view,
+        "compare": compare_runs,
+        "sweep": sweep_command,
+        "bench": bench,
+        "robots": robots,
+    }
     try:
         with guard():
             return handlers[args.command](args)

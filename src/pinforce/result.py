@@ -14,7 +14,7 @@ COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
 # Metadata keys read back by Result.load: the labels, and what the viewer's scene needs.
 METADATA = (
     *("scenario", "robot", "environment", "urdf", "end_effector", "task_axes", "wall", "plane"),
-    *("robot_package_dirs", "robot_locked_joints", "robot_added_frames"),
+    *("robot_package_dirs", "robot_locked_joints", "robot_added_frames", "controller"),
 )
 
 ARRAYS = ("t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "U_pd", "U_robust", "F", "sigma", "V")

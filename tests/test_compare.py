@@ -1,0 +1,57 @@
+"""Comparing finished runs: the table holds each run's own figures; bad folders are refused."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+import pinforce
+from conftest import PAPER
+from pinforce.cli import main
+from pinforce.compare import COLUMNS, labels_of
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    """The paper's first 0.2 s under law (8) and under impedance control, written as run folders."""
+    folders = []
+    for kind in ("robust", "impedance"):
+        changes = {"controller.type": kind, "simulation.duration": 0.2}
+        scenario = pinforce.load_scenario(PAPER, overrides=changes)
+        setup = pinforce.build(scenario)
+        out = tmp_path_factory.mktemp(kind)
+        pinforce.write_outputs(pinforce.run_simulation(setup), setup, out)
+        folders.append(out)
+    return folders
+
+
+def test_the_table_is_each_runs_summary(two_runs: list[Path], tmp_path: Path, capsys) -> None:
+    assert main(["compare", *map(str, two_runs), "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    print(printed)
+    with (tmp_path / "compare.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert [r["controller"] for r in rows] == ["robust", "impedance"]
+    for row, folder in zip(rows, two_runs, strict=True):
+        summary = json.loads((folder / "summary.json").read_text())
+        assert row["status"] == "completed" and row["scenario"] == "paper"
+        for key, *_ in COLUMNS:
+            assert float(row[key]) == pytest.approx(summary[key], rel=1e-12), key
+    assert (tmp_path / "compare.png").stat().st_size > 10_000
+    assert all(folder.name in printed for folder in two_runs)
+
+
+def test_alike_folder_names_get_their_parents() -> None:
+    assert labels_of([Path("a/run"), Path("b/run")]) == ["a/run", "b/run"]
+    assert labels_of([Path("a/x"), Path("b/y")]) == ["x", "y"]
+
+
+def test_bad_folders_are_refused(two_runs: list[Path], tmp_path: Path, capsys) -> None:
+    assert main(["compare", str(two_runs[0]), str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    assert "is not a run folder" in capsys.readouterr().err
+    assert main(["compare", str(two_runs[0]), "--out", str(tmp_path / "o")]) == 2
+    assert "at least two run folders" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
