@@ -7,7 +7,6 @@ import pytest
 from tests.conftest import PAPER
 
 import pinforce
-from pinforce.scenario import parse_override
 
 
 def test_paper_scenario_has_the_papers_values() -> None:
@@ -89,20 +88,6 @@ def test_unknown_controller_and_keys_of_the_new_tables_are_refused(scenario_file
         pinforce.load_scenario(scenario_file({"uncertainty": {"noise": 0.1}}))
     with pytest.raises(pinforce.ScenarioError, match="delay_steps must be a whole number"):
         pinforce.load_scenario(scenario_file({"uncertainty": {"delay_steps": 1.5}}))
-
-
-@pytest.mark.parametrize(
-    ("text", "expected"),
-    [
-        ("controller.type=impedance", ("controller.type", "impedance")),
-        ("simulation.dt = 1e-3", ("simulation.dt", 1e-3)),
-        ("controller.Kp=[400, 600]", ("controller.Kp", [400, 600])),
-        ("simulation.allow_unstable=true", ("simulation.allow_unstable", True)),
-        ('name="a b"', ("name", "a b")),
-    ],
-)
-def test_overrides_are_read_as_toml_values(text: str, expected: tuple) -> None:
-    assert parse_override(text) == expected
 
 
 def test_overrides_change_the_scenario_and_are_checked(scenario_file) -> None:

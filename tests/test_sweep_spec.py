@@ -8,8 +8,6 @@ import pytest
 from tests.conftest import ROOT
 from tests.conftest import TINY_SWEEP as TINY
 
-import pinforce
-from pinforce.scenario import set_dotted
 from pinforce.sweep_spec import expand, load_spec, run_seed
 
 
@@ -41,14 +39,6 @@ def test_draws_follow_the_seed(tmp_path: Path) -> None:
     assert draws == [t.params for t in _tasks(tmp_path)[4:]]
     other = [t.params for t in _tasks(tmp_path, TINY.replace("seed = 11", "seed = 12"))[4:]]
     assert other != draws
-
-
-def test_set_dotted_refuses_unknown_paths() -> None:
-    table = {"simulation": {"dt": 5e-4}}
-    set_dotted(table, "simulation.dt", 1e-3)
-    assert table["simulation"]["dt"] == 1e-3
-    with pytest.raises(pinforce.ScenarioError, match="'simulation' is a value, not a table"):
-        set_dotted({"simulation": 3}, "simulation.dt", 1e-3)
 
 
 @pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4)])

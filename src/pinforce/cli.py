@@ -98,8 +98,8 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) 
 
 
 def overrides(args: argparse.Namespace) -> dict[str, Any]:
-    """The ``--set KEY=VALUE`` flags as dotted keys and values (:func:`pinforce.scenario.parse_override`)."""
-    from pinforce.scenario import parse_override
+    """The ``--set KEY=VALUE`` flags as dotted keys and values (:func:`pinforce.overrides.parse_override`)."""
+    from pinforce.overrides import parse_override
 
     return dict(parse_override(text) for text in args.set)
 

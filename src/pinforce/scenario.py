@@ -20,6 +20,7 @@ import numpy as np
 
 from pinforce.assembly import CONTROLLERS
 from pinforce.errors import ScenarioError
+from pinforce.overrides import set_dotted
 from pinforce.simulation import INTEGRATORS
 
 if sys.version_info >= (3, 11):
@@ -231,30 +232,6 @@ def _parse(cls: Any, table: dict[str, Any], where: str) -> Any:
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise ScenarioError(f"missing key '{prefix}{name}'")
     return cls(**values)
-
-
-def set_dotted(table: dict[str, Any], key: str, value: Any) -> None:
-    """table["a"]["b"]["c"] = value for key "a.b.c", creating missing tables."""
-    *heads, last = key.split(".")
-    node = table
-    for i, head in enumerate(heads):
-        child = node.setdefault(head, {})
-        if not isinstance(child, dict):
-            raise ScenarioError(f"cannot set '{key}': '{'.'.join(heads[: i + 1])}' is a value, not a table")
-        node = child
-    node[last] = value
-
-
-def parse_override(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` into (KEY, VALUE): the value read as TOML (``2.5``, ``[20, 50]``, ``true``),
-    else taken as a string (``controller.type=impedance``)."""
-    key, sep, value = text.partition("=")
-    if not sep or not key.strip():
-        raise ScenarioError(f"override '{text}' is not KEY=VALUE, e.g. controller.type=impedance")
-    try:
-        return key.strip(), tomllib.loads(f"v = {value.strip()}")["v"]
-    except tomllib.TOMLDecodeError:
-        return key.strip(), value.strip()
 
 
 def load_scenario(

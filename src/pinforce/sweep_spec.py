@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from pinforce.errors import PinforceError, ScenarioError, SweepError
-from pinforce.scenario import set_dotted
+from pinforce.overrides import set_dotted
 
 if sys.version_info >= (3, 11):
     import tomllib
