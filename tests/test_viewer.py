@@ -123,14 +123,20 @@ def _assert_shows_the_arm(shot: Path) -> None:
         assert count > 150, f"no {colour} link in {shot} ({count} pixels)"
 
 
-def test_browser_renders_the_arm(port_taken_run: Run) -> None:
-    """Headless Chromium opens animation.html from disk; the screenshot shows the arm's three colours."""
+@pytest.fixture
+def chromium() -> str:
+    """The browser of the rendering tests; they skip, saying so, where none is installed."""
     browser = find_chromium()
     if browser is None:
         pytest.skip("no Chromium found (apt-get install chromium); the recording was not rendered")
+    return browser
+
+
+def test_browser_renders_the_arm(port_taken_run: Run, chromium: str) -> None:
+    """Headless Chromium opens animation.html from disk; the screenshot shows the arm's three colours."""
     page = port_taken_run[1] / "animation.html"
     shot = port_taken_run[1] / "screenshot.png"
-    shot.write_bytes(screenshot(browser, page.as_uri(), _ready, timeout_s=TIMEOUT_S - 30))
+    shot.write_bytes(screenshot(chromium, page.as_uri(), _ready, timeout_s=TIMEOUT_S - 30))
     _assert_shows_the_arm(shot)
 
 
@@ -139,14 +145,11 @@ HIDE_ARM = (
 )
 
 
-def test_browser_renders_the_ur5s_meshes(tmp_path: Path) -> None:
+def test_browser_renders_the_ur5s_meshes(tmp_path: Path, chromium: str) -> None:
     """The UR5 table run's recording, in headless Chromium: hiding the arm's meshes changes the picture.
 
-    Measured: 7.6 % of the pixels change by more than 20 levels (the arm covers about a tenth of the view).
+    Measured: 7.5 % of the pixels change by more than 20 levels (the arm covers about a tenth of the view).
     """
-    browser = find_chromium()
-    if browser is None:
-        pytest.skip("no Chromium found (apt-get install chromium); the recording was not rendered")
     scenario = ROOT / "examples" / "scenarios" / "ur5_table.toml"
     run = ["run", str(scenario), "--no-viewer", "--out", str(tmp_path)]
     for args in (run, ["view", str(tmp_path), "--html"]):
@@ -155,7 +158,7 @@ def test_browser_renders_the_ur5s_meshes(tmp_path: Path) -> None:
         )
         assert proc.returncode == 0, proc.stderr
     page = (tmp_path / "animation.html").as_uri()
-    before, after = screenshots_around(browser, page, HIDE_ARM, lambda png: not _blank(_rgb(png)))
+    before, after = screenshots_around(chromium, page, HIDE_ARM, lambda png: not _blank(_rgb(png)))
     shot = tmp_path / "ur5_table.png"
     shot.write_bytes(before)
     changed = float((np.abs(_rgb(before) - _rgb(after)).max(axis=2) > 20).mean())
