@@ -45,13 +45,16 @@ class FreeSpace(Environment):
         return self._zero
 
 
-def check_friction(friction: float, slip_velocity: float) -> tuple[float, float]:
-    """μ ≥ 0 and v_s > 0 as floats, or a :class:`PinforceError` saying which is wrong."""
+def check_surface(damping: float, friction: float, slip_velocity: float) -> tuple[float, float, float]:
+    """A wall's damping b ≥ 0, friction μ ≥ 0 and slip velocity v_s > 0 as floats,
+    or a :class:`PinforceError` saying which is wrong."""
+    if not damping >= 0.0:
+        raise PinforceError(f"wall damping must be >= 0, got {damping}")
     if not (math.isfinite(friction) and friction >= 0.0):
         raise PinforceError(f"wall friction coefficient must be >= 0, got {friction}")
     if not (math.isfinite(slip_velocity) and slip_velocity > 0.0):
         raise PinforceError(f"wall slip velocity must be > 0 [m/s], got {slip_velocity}")
-    return float(friction), float(slip_velocity)
+    return float(damping), float(friction), float(slip_velocity)
 
 
 def friction_force(

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from pinforce.environments.base import Environment, check_friction, friction_force
+from pinforce.environments.base import Environment, check_surface, friction_force
 from pinforce.errors import PinforceError
 from pinforce.trajectory import Reference
 
@@ -44,11 +44,8 @@ class CircularWall(Environment):
             raise PinforceError(f"wall centre must have 2 coordinates, got shape {self.center.shape}")
         if not radius > 0.0:
             raise PinforceError(f"wall radius must be positive, got {radius}")
-        if not damping >= 0.0:
-            raise PinforceError(f"wall damping must be >= 0, got {damping}")
         self.radius = float(radius)
-        self.damping = float(damping)
-        self.friction, self.slip_velocity = check_friction(friction, slip_velocity)
+        self.damping, self.friction, self.slip_velocity = check_surface(damping, friction, slip_velocity)
         self._zero = np.zeros(2)
         self._c = (float(self.center[0]), float(self.center[1]))
         self._S = tuple(tuple(float(x) for x in row) for row in self.stiffness)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pinforce.environments.base import Environment, check_friction, friction_force
+from pinforce.environments.base import Environment, check_surface, friction_force
 from pinforce.errors import PinforceError
 from pinforce.trajectory import Reference
 
@@ -46,13 +46,10 @@ class PlaneWall(Environment):
             )
         if not float(np.linalg.norm(n)) > 1e-12:
             raise PinforceError(f"wall normal must be non-zero, got {n.tolist()}")
-        if not damping >= 0.0:
-            raise PinforceError(f"wall damping must be >= 0, got {damping}")
+        self.damping, self.friction, self.slip_velocity = check_surface(damping, friction, slip_velocity)
         super().__init__(Ke, delta_Ke, P.size)
         self.point = P
         self.normal = n / np.linalg.norm(n)
-        self.damping = float(damping)
-        self.friction, self.slip_velocity = check_friction(friction, slip_velocity)
         self.normal_stiffness = float(self.normal @ self.stiffness @ self.normal)
         self._zero = np.zeros(P.size)
 
