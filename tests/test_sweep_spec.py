@@ -5,9 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.conftest import ROOT
+from tests.conftest import PAPER, ROOT
 from tests.conftest import TINY_SWEEP as TINY
 
+from pinforce.errors import SweepError
 from pinforce.sweep_spec import expand, load_spec, run_seed
 
 
@@ -47,3 +48,12 @@ def test_shipped_specs_expand_into_valid_runs(name: str, runs: int) -> None:
     tasks = expand(load_spec(path))  # each run's scenario is validated on the way
     assert len(tasks) == runs
     assert {p.stem for p in path.parent.glob("*.toml")} == {"study", "table", "tiny"}
+
+
+def test_a_base_scenario_that_is_not_toml_is_named(tmp_path: Path) -> None:
+    base = tmp_path / "broken.toml"
+    base.write_text("[robot\n")
+    text = TINY.replace(f'scenario = "{PAPER.as_posix()}"', f'scenario = "{base.as_posix()}"')
+    assert text != TINY
+    with pytest.raises(SweepError, match=r"base scenario .*broken\.toml is not valid TOML"):
+        _tasks(tmp_path, text)

@@ -1,20 +1,33 @@
-"""Dotted-key overrides of a TOML table: ``controller.Kp=[400, 600]`` sets table["controller"]["Kp"].
+"""TOML tables of scenarios and sweep specs: read from a file, and overridden by dotted key.
 
-The sweep (:mod:`pinforce.sweep_spec`) and ``--set KEY=VALUE`` use them on scenario tables,
+``controller.Kp=[400, 600]`` sets table["controller"]["Kp"]. The sweep
+(:mod:`pinforce.sweep_spec`) and ``--set KEY=VALUE`` use overrides on scenario tables,
 before the scenario is validated, so a key that does not exist is still refused.
 """
 
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 from typing import Any
 
-from pinforce.errors import ScenarioError
+from pinforce.errors import PinforceError, ScenarioError
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
+
+
+def read_toml(path: Path, what: str, error: type[PinforceError]) -> dict[str, Any]:
+    """The table in a TOML file; ``error`` (one line, naming ``what`` and the file) if it is
+    missing or not valid TOML."""
+    if not path.is_file():
+        raise error(f"{what} not found: {path}")
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise error(f"{what} {path} is not valid TOML: {exc}") from None
 
 
 def set_dotted(table: dict[str, Any], key: str, value: Any) -> None:

@@ -11,7 +11,6 @@ Relative paths are relative to the scenario file. See
 from __future__ import annotations
 
 import dataclasses
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,13 +19,8 @@ import numpy as np
 
 from pinforce.assembly import CONTROLLERS
 from pinforce.errors import ScenarioError
-from pinforce.overrides import set_dotted
+from pinforce.overrides import read_toml, set_dotted
 from pinforce.simulation import INTEGRATORS
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 ENVIRONMENTS = ("wall", "plane", "paper-model", "none")
 TRAJECTORIES = ("circle", "circle3d", "segment")
@@ -243,12 +237,7 @@ def load_scenario(
     (``{"controller.Kp": [400, 600]}``) before validation, so an unknown key is refused.
     """
     path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"scenario file not found: {path}")
-    try:
-        table = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"scenario {path} is not valid TOML: {exc}") from None
+    table = read_toml(path, "scenario file", ScenarioError)
     table.setdefault("name", path.stem)
     try:
         for key, value in (overrides or {}).items():

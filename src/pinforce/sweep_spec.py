@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import copy
 import itertools
-import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,12 +25,7 @@ from typing import Any
 import numpy as np
 
 from pinforce.errors import PinforceError, ScenarioError, SweepError
-from pinforce.overrides import set_dotted
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from pinforce.overrides import read_toml, set_dotted
 
 SPEC_KEYS = ("name", "description", "scenario", "seed", "divergence_error_m", "base", "part")
 PART_KEYS = ("name", "title", "base", "grid", "random", "samples", "report")
@@ -130,12 +124,7 @@ def _overrides(path: Path, value: Any, where: str) -> dict[str, Any]:
 def load_spec(path: str | Path) -> SweepSpec:
     """Read and check a sweep spec; every problem is a :class:`SweepError` of one line."""
     path = Path(path)
-    if not path.is_file():
-        raise SweepError(f"sweep spec not found: {path}")
-    try:
-        table = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise spec_error(path, f"not valid TOML: {exc}") from None
+    table = read_toml(path, "sweep spec", SweepError)
     _check_keys(path, table, SPEC_KEYS, "at the top level")
     if "scenario" not in table or not isinstance(table["scenario"], str):
         raise spec_error(path, "missing key 'scenario' (the path of the base scenario file)")
@@ -213,7 +202,7 @@ def expand(spec: SweepSpec) -> list[RunTask]:
     """Every run of the spec, validated (a bad override raises :class:`SweepError` naming it)."""
     from pinforce.scenario import parse_scenario
 
-    base_table = tomllib.loads(spec.scenario.read_text())
+    base_table = read_toml(spec.scenario, f"sweep {spec.path}: base scenario", SweepError)
     tasks: list[RunTask] = []
     for p_index, part in enumerate(spec.parts):
         rng = np.random.default_rng(np.random.SeedSequence([spec.seed, 1000 + p_index]))
