@@ -31,6 +31,8 @@ FLAGS = (
     "--no-first-run",
     "--remote-debugging-pipe",
 )
+SIZE = (800, 600)  # the page's viewport [px]
+EVERY_S = 1.0  # between screenshots [s]
 
 
 def find_chromium() -> str | None:
@@ -111,14 +113,14 @@ class _Pipe:
 
 
 @contextmanager
-def _page(browser: str, url: str, size: tuple[int, int], timeout_s: float) -> Iterator[tuple[_Pipe, str]]:
+def _page(browser: str, url: str, timeout_s: float) -> Iterator[tuple[_Pipe, str]]:
     """A browser with one page open at `url`: the pipe and the page's session id."""
     with tempfile.TemporaryDirectory() as profile:
         pipe = _Pipe(browser, profile, time.monotonic() + timeout_s)
         try:
             target = pipe.call("Target.createTarget", {"url": "about:blank"})["targetId"]
             session = pipe.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
-            width, height = size
+            width, height = SIZE
             metrics = {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False}
             pipe.call("Emulation.setDeviceMetricsOverride", metrics, session)
             pipe.call("Page.navigate", {"url": url}, session)
@@ -127,12 +129,12 @@ def _page(browser: str, url: str, size: tuple[int, int], timeout_s: float) -> It
             pipe.close()
 
 
-def _shot(pipe: _Pipe, session: str, ready: Callable[[bytes], bool], every_s: float, settle: bool) -> bytes:
-    """Screenshots every `every_s` until one is ready (and equals the one before, with `settle`)."""
+def _shot(pipe: _Pipe, session: str, ready: Callable[[bytes], bool], settle: bool) -> bytes:
+    """Screenshots every EVERY_S until one is ready (and equals the one before, with `settle`)."""
     last = b""
     try:
         while True:
-            time.sleep(every_s)
+            time.sleep(EVERY_S)
             shot = base64.b64decode(pipe.call("Page.captureScreenshot", {"format": "png"}, session)["data"])
             if (shot == last or not settle) and ready(shot):
                 return shot
@@ -147,9 +149,7 @@ def screenshot(
     browser: str,
     url: str,
     ready: Callable[[bytes], bool],
-    size: tuple[int, int] = (800, 600),
     timeout_s: float = 90.0,
-    every_s: float = 1.0,
     settle: bool = True,
 ) -> bytes:
     """A PNG of `url` once `ready(png)` holds, or the last one at timeout.
@@ -157,8 +157,8 @@ def screenshot(
     With ``settle`` the picture must also equal the one before (an animation that has ended);
     without, the first ready one is taken (a page that keeps moving, such as the live viewer).
     """
-    with _page(browser, url, size, timeout_s) as (pipe, session):
-        return _shot(pipe, session, ready, every_s, settle)
+    with _page(browser, url, timeout_s) as (pipe, session):
+        return _shot(pipe, session, ready, settle)
 
 
 def screenshots_around(
@@ -166,14 +166,12 @@ def screenshots_around(
     url: str,
     script: str,
     ready: Callable[[bytes], bool],
-    size: tuple[int, int] = (800, 600),
     timeout_s: float = 90.0,
-    every_s: float = 1.0,
 ) -> tuple[bytes, bytes]:
     """Settled PNGs of `url` before and after running the JavaScript `script` in the page."""
-    with _page(browser, url, size, timeout_s) as (pipe, session):
-        before = _shot(pipe, session, ready, every_s, settle=True)
+    with _page(browser, url, timeout_s) as (pipe, session):
+        before = _shot(pipe, session, ready, settle=True)
         reply = pipe.call("Runtime.evaluate", {"expression": script}, session)
         if "exceptionDetails" in reply:
             raise RuntimeError(f"the page's script failed: {reply['exceptionDetails']}")
-        return before, _shot(pipe, session, lambda _: True, every_s, settle=True)
+        return before, _shot(pipe, session, lambda _: True, settle=True)
