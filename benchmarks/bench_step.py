@@ -1,13 +1,359 @@
-"""The stepping loop against Pinocchio's own cost.
+"""Benchmark of the stepping loop against Pinocchio's own cost (issue 6).
 
-Usage: ``python benchmarks/bench_step.py [--json FILE] [--quick]``.
+Measured in one process and one run, after a warm-up, as medians over repeats:
 
-A thin script over :mod:`pinforce.bench`; ``pinforce bench`` runs the same.
+(a) one bare ``pinocchio.aba`` call, the floor a Python loop cannot beat;
+(b) one full closed-loop step of :func:`pinforce.simulate` (controller, environment,
+    dynamics, integration and recording) for semi-implicit Euler and RK4, on
+    planar3 (the paper scenario) and on UR5 and Panda (a fixed target in 3-D
+    under force model (7)) when ``example_robot_data`` has them;
+(c) the paper scenario's wall time and real-time factor;
+(d) sweep throughput: short copies of the paper scenario, each built and run
+    from its file, in a pool of 1 and of 2 worker processes.
+
+Only ratios within one run mean much on a shared machine; the absolute times
+move with the load. Usage: ``python benchmarks/bench_step.py [--json FILE] [--quick]``.
 """
 
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import platform
+import statistics
 import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
-from pinforce.bench import main
+import numpy as np
+import pinocchio as pin
 
-if __name__ == "__main__":
+from pinforce import (
+    ClosedLoop,
+    FixedPoint,
+    Lyapunov,
+    PaperForceModel,
+    Robot,
+    RobustGains,
+    RobustTrackingController,
+    build,
+    load_scenario,
+    simulate,
+)
+
+PAPER_SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "paper.toml"
+# example_robot_data name -> end-effector frame; task axes "xyz" (p = 3)
+ARMS = {"ur5": "tool0", "panda": "panda_hand"}
+SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How much to measure: ``quick`` is for the test suite (a few repeats, tiny runs)."""
+
+    repeats: int = 15
+    aba_calls: int = 4000  # bare ABA calls per repeat
+    step_duration: float = 0.1  # simulated seconds per repeat of (b) for Euler, half for RK4 [s]
+    paper_repeats: int = 3
+    sweep_runs: int = 12
+    sweep_duration: float = 0.3  # simulated seconds per sweep run [s]
+
+    @classmethod
+    def quick(cls) -> Settings:
+        return cls(
+            repeats=3, aba_calls=1000, step_duration=0.02, paper_repeats=1, sweep_runs=4, sweep_duration=0.02
+        )
+
+
+Timer = Callable[[], float]  # one sample of a measurement: the time of one call or one step [s]
+
+
+def interleaved_medians(timers: dict[str, Timer], repeats: int) -> dict[str, float]:
+    """Median of each timer over ``repeats`` rounds, after a warm-up round.
+
+    Every round samples every timer once, one after the other, so that all the
+    measurements see the same load of a shared machine and their ratios hold
+    even when the absolute times drift.
+    """
+    samples: dict[str, list[float]] = {name: [] for name in timers}
+    for round_ in range(repeats + 1):
+        for name, timer in timers.items():
+            value = timer()
+            if round_:
+                samples[name].append(value)
+    return {name: statistics.median(values) for name, values in samples.items()}
+
+
+def aba_timer(model: pin.Model, calls: int) -> Timer:
+    """Time of one bare ``pin.aba`` call [s] at a fixed random state, averaged over ``calls``."""
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    q = pin.randomConfiguration(model) if model.nq != model.nv else rng.uniform(-1.0, 1.0, model.nq)
+    v, tau = rng.uniform(-1.0, 1.0, model.nv), rng.uniform(-1.0, 1.0, model.nv)
+    aba = pin.aba
+
+    def once() -> float:
+        start = time.perf_counter()
+        for _ in range(calls):
+            aba(model, data, q, v, tau)
+        return (time.perf_counter() - start) / calls
+
+    return once
+
+
+def pinocchio_floor_timer(robot: Robot, calls: int) -> Timer:
+    """Time [s] of the Pinocchio calls one evaluation of the loop needs, and nothing else:
+    the chain Jacobian with X (2)-(3), the frame placement, G and ABA."""
+    model, data, frame = robot.model, robot.model.createData(), robot.frame_id
+    rng = np.random.default_rng(1)
+    q = pin.neutral(model) + rng.uniform(-0.5, 0.5, model.nv) if model.nq == model.nv else pin.neutral(model)
+    v, tau = rng.uniform(-1.0, 1.0, model.nv), rng.uniform(-1.0, 1.0, model.nv)
+    jacobian, place, gravity, aba = (
+        pin.computeFrameJacobian,
+        pin.updateFramePlacement,
+        pin.computeGeneralizedGravity,
+        pin.aba,
+    )
+    lwa = pin.LOCAL_WORLD_ALIGNED
+
+    def once() -> float:
+        start = time.perf_counter()
+        for _ in range(calls):
+            jacobian(model, data, q, frame, lwa)
+            place(model, data, frame)
+            gravity(model, data, q)
+            aba(model, data, q, v, tau)
+        return (time.perf_counter() - start) / calls
+
+    return once
+
+
+def step_timer(
+    loop: ClosedLoop, q0: np.ndarray, lyapunov: Lyapunov, integrator: str, dt: float, duration: float
+) -> Timer:
+    """Time of one step of :func:`simulate` [s], from the loop's own wall time over ``duration``."""
+
+    def once() -> float:
+        result = simulate(loop, q0, duration=duration, dt=dt, integrator=integrator, lyapunov=lyapunov)
+        if result.status != "completed":
+            raise RuntimeError(f"benchmark run {integrator} on {loop.robot.name}: {result.message}")
+        return result.wall_time_s / result.steps
+
+    return once
+
+
+def arm_loop(name: str) -> tuple[ClosedLoop, np.ndarray, Lyapunov] | None:
+    """A 3-D closed loop on an example_robot_data arm: law (8) to a fixed target 7 cm away, model (7)."""
+    try:
+        import example_robot_data
+    except ImportError:
+        return None
+    try:
+        wrapper = example_robot_data.load(name)
+    except Exception:
+        return None
+    robot = Robot(wrapper.model, end_effector=ARMS[name], task_axes="xyz", name=name)
+    q0 = np.array(wrapper.q0, dtype=float)
+    target = robot.position(q0) + np.array([0.05, -0.03, 0.04])
+    gains = RobustGains.from_values(3, [300, 400, 500], [200, 250, 350], 10, 30, 1)
+    environment = PaperForceModel([100, 100, 100], [20, 30, 50], 3)
+    loop = ClosedLoop(robot, RobustTrackingController(gains), environment, FixedPoint(target))
+    return loop, q0, Lyapunov(gains.Kp, gains.Kv, gains.K, environment)
+
+
+def _sweep_run(task: tuple[str, float]) -> float:
+    """One sweep run in a worker: build the scenario from its file and simulate; returns its CPU time [s]."""
+    from pinforce import run_simulation
+
+    start = time.process_time()
+    path, duration = task
+    scenario = load_scenario(path)
+    scenario.simulation.duration = duration
+    run_simulation(build(scenario))
+    return time.process_time() - start
+
+
+@contextmanager
+def _environment(values: dict[str, str]) -> Iterator[None]:
+    saved = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, old in saved.items():
+            if old is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = old
+
+
+def sweep_runs_per_second(workers: int, scenario: Path, settings: Settings) -> tuple[float, float]:
+    """Runs per second of a sweep in a pool of ``workers`` spawned processes (warmed up first),
+    and the median CPU time of one run in a worker [s].
+
+    The workers run single-threaded BLAS (OMP/OPENBLAS/MKL_NUM_THREADS=1) so two
+    of them do not fight over the two cores. If the CPU time per run stays put
+    from 1 to 2 workers while the throughput does not double, the cores were busy
+    with other work (see ``load_average`` in the machine's description).
+    """
+    task = (str(scenario), settings.sweep_duration)
+    with _environment(SINGLE_THREADED):
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+    with pool:
+        list(pool.map(_sweep_run, [task] * (2 * workers)))  # start the workers, import, warm up
+        start = time.perf_counter()
+        cpu = list(pool.map(_sweep_run, [task] * settings.sweep_runs))
+        return settings.sweep_runs / (time.perf_counter() - start), statistics.median(cpu)
+
+
+def machine() -> dict[str, Any]:
+    """What the numbers were measured on (no host name, no paths)."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cpu_count": os.cpu_count(),
+        "system": platform.platform(terse=True),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "pinocchio": pin.__version__,
+        "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+    }
+
+
+def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[str, Any]:
+    """All measurements of the module docstring, as a JSON-ready dict."""
+    host = machine()  # the load average before the benchmark adds its own
+    setup = build(load_scenario(scenario))
+    dt = setup.scenario.simulation.dt
+    robots: dict[str, dict[str, Any]] = {}
+    cases: list[tuple[str, ClosedLoop, np.ndarray, Lyapunov]] = [
+        ("planar3", setup.loop, setup.q0, setup.lyapunov)
+    ]
+    for name in ARMS:
+        arm = arm_loop(name)
+        if arm is not None:
+            cases.append((name, *arm))
+    for name, loop, q0, lyapunov in cases:
+        timers = {
+            "aba": aba_timer(loop.robot.model, settings.aba_calls),
+            "floor": pinocchio_floor_timer(loop.robot, settings.aba_calls // 4),
+            "euler": step_timer(loop, q0, lyapunov, "euler", dt, settings.step_duration),
+            "rk4": step_timer(loop, q0, lyapunov, "rk4", dt, settings.step_duration / 2),
+        }
+        medians = interleaved_medians(timers, settings.repeats)
+        aba, floor, euler, rk4 = (medians[k] for k in ("aba", "floor", "euler", "rk4"))
+        robots[name] = {
+            "n": loop.robot.n,
+            "p": loop.robot.p,
+            "aba_us": 1e6 * aba,
+            "pinocchio_per_eval_us": 1e6 * floor,
+            "pinocchio_per_eval_ratio": floor / aba,
+            "euler_step_us": 1e6 * euler,
+            "rk4_step_us": 1e6 * rk4,
+            "euler_ratio": euler / aba,
+            "rk4_ratio_per_eval": rk4 / 4.0 / aba,
+        }
+
+    from pinforce import run_simulation
+
+    wall = interleaved_medians({"paper": lambda: run_simulation(setup).wall_time_s}, settings.paper_repeats)[
+        "paper"
+    ]
+    one, cpu_one = sweep_runs_per_second(1, scenario, settings)
+    two, cpu_two = sweep_runs_per_second(2, scenario, settings)
+    out: dict[str, Any] = dict(robots["planar3"])
+    out.update(
+        paper_scenario_wall_s=wall,
+        paper_scenario_duration_s=setup.scenario.simulation.duration,
+        real_time_factor=setup.scenario.simulation.duration / wall,
+        sweep_runs_per_s_1proc=one,
+        sweep_runs_per_s_2proc=two,
+        sweep_speedup_2proc=two / one,
+        sweep_cpu_s_per_run_1proc=cpu_one,
+        sweep_cpu_s_per_run_2proc=cpu_two,
+        sweep_run_duration_s=settings.sweep_duration,
+        sweep_runs=settings.sweep_runs,
+        dt_s=dt,
+        repeats=settings.repeats,
+        quick=settings == Settings.quick(),
+        robots=robots,
+        machine=host,
+    )
+    return out
+
+
+def format_table(r: dict[str, Any]) -> str:
+    """The benchmark as a plain-text table (ratios against each robot's own bare ABA call)."""
+    lines = [
+        f"pinforce bench: {r['machine']['cpu']}, {r['machine']['cpu_count']} cores, "
+        f"Python {r['machine']['python']}, Pinocchio {r['machine']['pinocchio']}, dt = {r['dt_s']:g} s",
+        "",
+        f"{'robot':<8} {'n':>2} {'aba [us]':>9} {'pin/eval':>9} {'euler step [us]':>16} {'euler/aba':>10} "
+        f"{'rk4 step [us]':>14} {'rk4/4/aba':>10}",
+    ]
+    for name, row in r["robots"].items():
+        lines.append(
+            f"{name:<8} {row['n']:>2} {row['aba_us']:>9.2f} {row['pinocchio_per_eval_ratio']:>8.2f}x "
+            f"{row['euler_step_us']:>16.2f} {row['euler_ratio']:>10.2f} {row['rk4_step_us']:>14.2f} "
+            f"{row['rk4_ratio_per_eval']:>10.2f}"
+        )
+    lines.append(
+        "pin/eval: the Pinocchio calls one evaluation needs (frame Jacobian, placement, G, ABA) over one ABA"
+    )
+    lines += [
+        "",
+        f"paper scenario ({r['paper_scenario_duration_s']:g} s, RK4): "
+        f"{r['paper_scenario_wall_s']:.3f} s wall, {r['real_time_factor']:.1f}x real time",
+        f"sweep ({r['sweep_runs']} runs of {r['sweep_run_duration_s']:g} s, each built from its file): "
+        f"{r['sweep_runs_per_s_1proc']:.2f} runs/s on 1 process, {r['sweep_runs_per_s_2proc']:.2f} on 2 "
+        f"({r['sweep_speedup_2proc']:.2f}x); CPU per run {r['sweep_cpu_s_per_run_1proc']:.3f} s and "
+        f"{r['sweep_cpu_s_per_run_2proc']:.3f} s",
+    ]
+    if r["machine"].get("load_average"):
+        lines.append(f"load average before the run: {r['machine']['load_average'][0]:.2f}")
+    return "\n".join(lines)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The benchmark's flags, shared by ``pinforce bench`` and ``benchmarks/bench_step.py``."""
+    parser.add_argument("--json", type=Path, metavar="FILE", help="also write the results as JSON")
+    parser.add_argument("--quick", action="store_true", help="a few repeats of tiny runs (for tests)")
+    parser.add_argument("--repeats", type=int, help="repeats per measurement (default 15, 3 with --quick)")
+    parser.add_argument("--scenario", type=Path, default=PAPER_SCENARIO, help="the planar3 scenario file")
+
+
+def run_from_arguments(args: argparse.Namespace) -> dict[str, Any]:
+    """Measure, print the table, write the JSON if asked; returns the results."""
+    settings = Settings.quick() if args.quick else Settings()
+    if args.repeats is not None:
+        settings = Settings(**{**settings.__dict__, "repeats": max(1, args.repeats)})
+    results = run_benchmark(settings, args.scenario)
+    print(format_table(results))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(results, indent=2) + "\n")
+        print(f"results in {args.json}")
+    return results
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="bench_step", description=__doc__.split("\n", 1)[0])
+    add_arguments(parser)
+    run_from_arguments(parser.parse_args(argv))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

@@ -1,27 +1,38 @@
 """pinforce: robust position/force tracking control of URDF arms, on Pinocchio.
 
 The paper's law (8) against an environment of unknown stiffness, simulated with
-Pinocchio's dynamics. Data flow: scenario → Robot + Trajectory + Controller +
-Environment → :func:`simulate` → :class:`Result` → figures, viewer, summary.
+Pinocchio's dynamics. Data flow, one subpackage per stage:
+
+    scenario (TOML, checked) → robot + world (trajectory, environment) + control
+    → simulation (closed loop, integrators) → Result → viewing (figures, viewer) / study (sweeps)
+
+Controllers, environments and trajectories are registered types
+(:data:`CONTROLLERS`, :data:`ENVIRONMENTS`, :data:`TRAJECTORIES`); a scenario may
+also name a class of its own as ``"module:Class"``. Importing pinforce has no side effects.
 """
 
-from pinforce.assembly import Setup, build
-from pinforce.catalog import known_arms, load_arm, load_visual_model
 from pinforce.cli import exit_status, guard
-from pinforce.controllers import (
+from pinforce.context import ControllerContext, EnvironmentContext, TrajectoryContext
+from pinforce.control import (
+    CONTROLLERS,
     Controller,
+    ControllerDecorator,
     ControlOutput,
     ForcePositionController,
     ForcePositionGains,
     ImpedanceController,
     ImpedanceGains,
+    Lyapunov,
     NullSpacePosture,
+    PDController,
+    Precondition,
+    RobustGains,
     RobustTrackingController,
     SlidingModeController,
     SlidingModeGains,
+    Term,
+    condition_10,
 )
-from pinforce.drift import joint_drift
-from pinforce.environments import CircularWall, Environment, FreeSpace, PaperForceModel, PlaneWall
 from pinforce.errors import (
     FrameNotFound,
     IKNotConverged,
@@ -34,30 +45,64 @@ from pinforce.errors import (
     URDFError,
     ViewerError,
 )
-from pinforce.gains import Condition10, RobustGains, condition_10
-from pinforce.ik import check_reachable, solve_position_ik
-from pinforce.lyapunov import Lyapunov
-from pinforce.result import Result
-from pinforce.robot import KinematicState, Robot
-from pinforce.runner import format_summary, run_simulation, write_outputs
-from pinforce.scenario import Scenario, load_scenario
-from pinforce.simulation import ClosedLoop, simulate, simulate_adaptive
-from pinforce.sources import RobotSource
-from pinforce.trajectory import CircleArc, FixedPoint, Reference, Trajectory
-from pinforce.trajectory_3d import Circle3D, Segment, plane_basis
-from pinforce.viewer import show
+from pinforce.registry import PluginWarning, Registry
+from pinforce.robot import (
+    KinematicState,
+    Robot,
+    RobotSource,
+    check_reachable,
+    known_arms,
+    load_arm,
+    load_visual_model,
+    solve_position_ik,
+)
+from pinforce.scenario.build import Setup, build
+from pinforce.scenario.load import Scenario, load_scenario
+from pinforce.scenario.run import format_summary, run_simulation, write_outputs
+from pinforce.schema import Key, Params
+from pinforce.simulation import ClosedLoop, Result, simulate, simulate_adaptive
+from pinforce.simulation.drift import joint_drift
+from pinforce.viewing.viewer import show
+from pinforce.world.environments import (
+    ENVIRONMENTS,
+    CircularWall,
+    Environment,
+    FreeSpace,
+    PaperForceModel,
+    PlaneWall,
+    Surface,
+)
+from pinforce.world.trajectories import (
+    TRAJECTORIES,
+    Circle3D,
+    CircleArc,
+    FixedPoint,
+    Plane,
+    RadialOffset,
+    Reference,
+    Segment,
+    Shifted,
+    Trajectory,
+    plane_basis,
+)
 
 __version__ = "0.1.0"
 
+
 __all__ = [
+    "CONTROLLERS",
+    "ENVIRONMENTS",
+    "TRAJECTORIES",
     "Circle3D",
     "CircleArc",
     "CircularWall",
     "ClosedLoop",
-    "Condition10",
     "ControlOutput",
     "Controller",
+    "ControllerContext",
+    "ControllerDecorator",
     "Environment",
+    "EnvironmentContext",
     "FixedPoint",
     "ForcePositionController",
     "ForcePositionGains",
@@ -67,13 +112,21 @@ __all__ = [
     "ImpedanceController",
     "ImpedanceGains",
     "InvalidGain",
+    "Key",
     "KinematicState",
     "Lyapunov",
     "NullSpacePosture",
+    "PDController",
     "PaperForceModel",
+    "Params",
     "PinforceError",
+    "Plane",
     "PlaneWall",
+    "PluginWarning",
+    "Precondition",
+    "RadialOffset",
     "Reference",
+    "Registry",
     "Result",
     "Robot",
     "RobotSource",
@@ -83,9 +136,13 @@ __all__ = [
     "ScenarioError",
     "Segment",
     "Setup",
+    "Shifted",
     "SlidingModeController",
     "SlidingModeGains",
+    "Surface",
+    "Term",
     "Trajectory",
+    "TrajectoryContext",
     "URDFError",
     "UnknownRobot",
     "UnreachableTarget",

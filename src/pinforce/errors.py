@@ -41,7 +41,7 @@ class UnreachableTarget(PinforceError):
 
 
 class UnknownRobot(PinforceError):
-    """A robot name is not in the catalogue of arms (:mod:`pinforce.catalog`)."""
+    """A robot name is not in the catalogue of arms (:mod:`pinforce.robot.catalog`)."""
 
     def __init__(self, name: str, known: list[str]) -> None:
         super().__init__(

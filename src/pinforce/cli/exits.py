@@ -1,0 +1,74 @@
+"""Exit statuses, and the guard that turns errors into one line each.
+
+Exit status: 0 success; 1 the simulation diverged (partial results written);
+2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
+Ctrl-C (results so far written).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from pinforce.errors import PinforceError
+from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+
+EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+class Exit(SystemExit):
+    """Raised inside :func:`guard` to stop with a status and a one-line message."""
+
+
+def fail(message: str, status: int) -> None:
+    """Print ``pinforce: <message>`` as one line on stderr and exit with ``status``."""
+    print("pinforce: " + " ".join(message.split()), file=sys.stderr)
+    raise Exit(status)
+
+
+@contextmanager
+def guard() -> Iterator[None]:
+    """Turn pinforce errors and Ctrl-C into one-line messages and exit codes, never tracebacks.
+
+    Warnings (a plug-in that does not load, say) are printed as one line each.
+    Set PINFORCE_DEBUG=1 to see the traceback of an internal error.
+    """
+    previous = warnings.showwarning
+    warnings.showwarning = _one_line_warning
+    try:
+        yield
+    except PinforceError as exc:
+        fail(f"error: {exc}", EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        fail("interrupted (Ctrl-C); results computed so far were written", EXIT_INTERRUPTED)
+    except Exception as exc:
+        if os.environ.get("PINFORCE_DEBUG"):
+            raise
+        fail(
+            f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)",
+            EXIT_INTERNAL,
+        )
+    finally:
+        warnings.showwarning = previous
+
+
+def _one_line_warning(
+    message: Warning | str, category: type[Warning], *args: object, **kwargs: object
+) -> None:
+    text = " ".join(str(message).removeprefix("pinforce: ").split())
+    print(f"pinforce: warning: {text}", file=sys.stderr)
+
+
+def exit_status(result: Result) -> int:
+    """The exit status a finished run earns; prints why on stderr if it is not 0."""
+    if result.status == DIVERGED:
+        print(f"pinforce: {result.message}; results up to then were written", file=sys.stderr)
+        return EXIT_DIVERGED
+    if result.status == INTERRUPTED:
+        print(f"pinforce: {result.message} (Ctrl-C); results up to then were written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    assert result.status == COMPLETED
+    return EXIT_OK

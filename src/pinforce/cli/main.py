@@ -1,0 +1,225 @@
+"""The command line: ``pinforce run``, ``types``, ``robots``, ``view``, ``compare``, ``sweep``.
+
+Exit statuses are those of :mod:`pinforce.cli.exits`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from importlib.metadata import version
+from pathlib import Path
+from typing import Any
+
+from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
+from pinforce.errors import PinforceError, SweepError
+
+
+def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) -> None:
+    """The flags of the run contract: --no-viewer, --out, --env, --hold, and a few more."""
+    parser.add_argument("--no-viewer", action="store_true", help="do not start the Meshcat viewer")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=default_out,
+        help="output folder (default: %(default)s)"
+        if default_out
+        else "output folder (default: runs/<scenario name>)",
+    )
+    parser.add_argument(
+        "--env",
+        metavar="TYPE",
+        help="override the scenario's environment type (see `pinforce types environment`)",
+    )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key, e.g. --set controller.type=impedance --set 'controller.Kp=[400, 600]'",
+    )
+    add_viewer_arguments(parser)
+    parser.add_argument(
+        "--allow-unstable",
+        action="store_true",
+        help="run even if the law's stability preconditions are broken",
+    )
+    parser.add_argument(
+        "--reference",
+        action="store_true",
+        help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
+    )
+
+
+def overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``--set KEY=VALUE`` flags as dotted keys and values (see :mod:`pinforce.scenario.toml`)."""
+    from pinforce.scenario.toml import parse_override
+
+    return dict(parse_override(text) for text in args.set)
+
+
+def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
+    """The live viewer's flags: --hold, --speed, --viewer-port."""
+    parser.add_argument("--hold", action="store_true", help="keep serving the viewer until Ctrl-C")
+    parser.add_argument(
+        "--speed", type=float, default=1.0, help="live playback speed, 1 for real time (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--viewer-port",
+        type=int,
+        default=None,
+        help="HTTP port of the live viewer (default: the first free one from 7000)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """``pinforce run``: load, build, simulate, write, view."""
+    from pinforce.scenario.build import build
+    from pinforce.scenario.load import load_scenario
+    from pinforce.scenario.run import format_summary, run_simulation, write_outputs
+
+    scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
+    setup = build(scenario, allow_unstable=args.allow_unstable)
+    for condition in setup.preconditions:
+        print(condition.describe())
+    result = run_simulation(setup, reference=args.reference)
+    out = write_outputs(result, setup, args.out or Path("runs") / scenario.name)
+    print(format_summary(result))
+    print(f"results in {out}")
+    if not args.no_viewer:
+        from pinforce.viewing.viewer import show
+
+        show(result, out, hold=args.hold, speed=args.speed, port=args.viewer_port)
+    return exit_status(result)
+
+
+def types(args: argparse.Namespace) -> int:
+    """``pinforce types [KIND ...]``: the registered types and the keys of their tables."""
+    from pinforce.scenario.listing import known_kinds, list_types
+
+    unknown = [k for k in args.kinds if k not in known_kinds()]
+    if unknown:
+        raise PinforceError(f"unknown kind '{unknown[0]}'; the kinds are: {', '.join(known_kinds())}")
+    print(list_types(args.kinds))
+    return EXIT_OK
+
+
+def robots(args: argparse.Namespace) -> int:
+    """``pinforce robots``: the arms known by name, with their degrees of freedom and end-effector frame."""
+    from pinforce.robot.catalog import describe_arms
+
+    rows = describe_arms()
+    print(f"{'name':<16} {'dof':>3}  {'end effector':<16} {'task axes':<9}  note")
+    for r in rows:
+        print(f"{r['name']:<16} {r['dof']:>3}  {r['end_effector']:<16} {r['task_axes']:<9}  {r['note']}")
+    print("use one with [robot] name = ...; any other arm with [robot] urdf = PATH")
+    return EXIT_OK
+
+
+def view(args: argparse.Namespace) -> int:
+    """``pinforce view RUN_DIR``: replay a finished run, live, or only write its animation.html."""
+    from pinforce.viewing.compare import load_run
+    from pinforce.viewing.viewer import build_scene, show, write_recording
+
+    run_dir: Path = args.run_dir
+    result = load_run(run_dir)
+    if args.html:
+        print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
+    else:
+        show(result, run_dir, hold=args.hold, speed=args.speed, port=args.viewer_port)
+    return EXIT_OK
+
+
+def compare_runs(args: argparse.Namespace) -> int:
+    """``pinforce compare RUN_DIR RUN_DIR ...``: overlay finished runs, tabulate their figures."""
+    from pinforce.viewing.compare import compare, format_table
+
+    rows = compare(args.run_dirs, args.out)
+    print(format_table(rows))
+    print(f"compare.png and compare.csv in {args.out}")
+    return EXIT_OK
+
+
+def sweep(args: argparse.Namespace) -> int:
+    """``pinforce sweep``: expand, run, write the table and the report."""
+    from pinforce.study.spec import load_spec
+    from pinforce.study.sweep import run_sweep
+    from pinforce.study.table import CSV_NAME
+
+    if args.workers is not None and args.workers < 1:
+        raise SweepError(f"--workers must be >= 1, got {args.workers}")
+    spec = load_spec(args.spec)
+    out = args.out or Path("runs") / "sweeps" / spec.name
+    outcome = run_sweep(
+        spec,
+        out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        serial=args.serial,
+        progress=not args.no_progress,
+    )
+    diverged = sum(1 for r in outcome.rows if r.get("diverged") is True)
+    print(
+        f"{spec.name}: {len(outcome.rows)} runs ({diverged} diverged) in {outcome.wall_time_s:.1f} s "
+        f"on {outcome.executor}" + (f" x{outcome.workers}" if outcome.executor == "processes" else "")
+    )
+    print(f"table in {out / CSV_NAME}, report in {out / 'report.html'}")
+    return EXIT_OK
+
+
+def parser() -> argparse.ArgumentParser:
+    """The ``pinforce`` command's parser, each subcommand with its handler as ``handler``."""
+    top = argparse.ArgumentParser(prog="pinforce", description="Robust position/force tracking on URDF arms.")
+    top.add_argument("--version", action="version", version=f"pinforce {version('pinforce')}")
+    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def command(name: str, handler: Any, description: str) -> argparse.ArgumentParser:
+        sub = commands.add_parser(name, help=description, description=description)
+        sub.set_defaults(handler=handler)
+        return sub
+
+    run_parser = command("run", run, "run a scenario file: simulate, write the run folder, show it")
+    run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
+    add_run_arguments(run_parser, default_out=None)
+    types_parser = command(
+        "types", types, "list the controller, environment and trajectory types and their keys"
+    )
+    types_parser.add_argument(
+        "kinds", nargs="*", help="controller, environment, trajectory, robot, ... (default: all)"
+    )
+    command("robots", robots, "list the arms known by name (example-robot-data)")
+    view_parser = command("view", view, "replay a finished run in the viewer")
+    view_parser.add_argument("run_dir", type=Path, help="a run's output folder")
+    view_parser.add_argument("--html", action="store_true", help="only write animation.html, no live viewer")
+    add_viewer_arguments(view_parser)
+    compare_parser = command("compare", compare_runs, "overlay finished runs and tabulate their figures")
+    compare_parser.add_argument("run_dirs", type=Path, nargs="+", help="run output folders")
+    compare_parser.add_argument(
+        "--out", type=Path, default=Path("runs/compare"), help="output folder (default: %(default)s)"
+    )
+    sweep_parser = command("sweep", sweep, "run a sweep spec: a grid or Monte Carlo of scenarios")
+    sweep_parser.add_argument("spec", type=Path, help="sweep spec TOML file")
+    sweep_parser.add_argument("--out", type=Path, help="output folder (default: runs/sweeps/<spec name>)")
+    sweep_parser.add_argument(
+        "--workers", type=int, help="local worker processes (default: the number of CPUs)"
+    )
+    sweep_parser.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    sweep_parser.add_argument(
+        "--serial", action="store_true", help="run in this process, one run after another"
+    )
+    sweep_parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return top
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        with guard():
+            return int(args.handler(args))
+    except Exit as exc:
+        return int(exc.code or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

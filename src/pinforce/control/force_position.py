@@ -1,0 +1,166 @@
+"""A parallel force/position controller: a force setpoint along the wall normal, motion along the wall."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pinforce.context import ControllerContext
+from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Term
+from pinforce.control.gains import KP, KV
+from pinforce.errors import InvalidGain, PinforceError
+from pinforce.matrices import as_matrix, check_gain
+from pinforce.robot.model import KinematicState
+from pinforce.schema import Key, Params
+from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Reference
+
+
+@dataclass(frozen=True)
+class ForcePositionGains:
+    """Gains of the force/position law, validated at construction.
+
+    Kp: (p, p) symmetric positive semidefinite tangential stiffness [N/m];
+    Kv: (p, p) symmetric positive definite tangential damping [N·s/m];
+    force_setpoint: Fd > 0, the normal force to press with [N];
+    force_gain: kf ≥ 0, proportional force feedback [-];
+    normal_damping: Dn > 0 along the normal [N·s/m].
+    """
+
+    Kp: np.ndarray
+    Kv: np.ndarray
+    force_setpoint: float
+    force_gain: float
+    normal_damping: float
+
+    @classmethod
+    def from_values(
+        cls, p: int, Kp: object, Kv: object, force_setpoint: float, force_gain: float, normal_damping: float
+    ) -> ForcePositionGains:
+        """Build from per-axis lists, scalars or matrices for a task space of dimension p."""
+        return cls(
+            as_matrix("Kp", Kp, p),
+            as_matrix("Kv", Kv, p),
+            float(force_setpoint),
+            float(force_gain),
+            float(normal_damping),
+        )
+
+    def __post_init__(self) -> None:
+        p = self.Kp.shape[0]
+        check_gain("Kp", self.Kp, p, definite=False)
+        check_gain("Kv", self.Kv, p, definite=True)
+        for name, low, strict in (
+            ("force_setpoint", 0.0, True),
+            ("force_gain", 0.0, False),
+            ("normal_damping", 0.0, True),
+        ):
+            value = getattr(self, name)
+            if not math.isfinite(value) or value < low or (strict and value == low):
+                relation = ">" if strict else ">="
+                raise InvalidGain(f"gain {name} must be a finite number {relation} {low:g}, got {value}")
+
+    @property
+    def p(self) -> int:
+        return int(self.Kp.shape[0])
+
+
+@CONTROLLERS.register("force-position")
+class ForcePositionController(Controller):
+    """Parallel force/position control against a wall of known shape, unknown stiffness.
+
+    With n the direction the tool pushes the wall along (minus the surface's normal
+    out of the solid, :meth:`Environment.normal`: radial for a circular wall, constant
+    for a plane), the tangential projector S = I − n nᵀ, the measured normal force
+    f = nᵀ F_m and e = Xd − X, ė = Ẋd − Ẋ:
+
+        f_cmd = Fd + kf (Fd − f) − Dn nᵀẊ
+        U     = Jᵀ [S (Kp e + Kv ė) + n f_cmd] + G
+
+    At rest in contact the normal balance f = f_cmd gives (1 + kf)(Fd − f) = 0:
+    the wall force settles at Fd whatever its stiffness; the normal part of the
+    reference is ignored. The force/torque sensor is modelled as
+    F_m = environment.compute_force(X, Ẋ, ref) at the *measured* state. It declares
+    no stability precondition (no proof of it is known to pinforce here).
+
+    Args:
+        gains: the gains. environment: the sensed environment; it must have a surface normal.
+    """
+
+    title = "force/position control"
+    KEYS = (
+        KP,
+        KV,
+        Key(
+            "force_setpoint", "number", 5.0, "N", "normal force Fd to press with", minimum=0.0, exclusive=True
+        ),
+        Key("force_gain", "number", 9.0, "", "proportional force feedback kf", minimum=0.0),
+        Key(
+            "normal_damping",
+            "number",
+            100.0,
+            "N·s/m",
+            "damping Dn along the normal",
+            minimum=0.0,
+            exclusive=True,
+        ),
+    )
+    TERMS = (
+        Term("U_motion", "N·m", "Jᵀ S (Kp e + Kv ė), motion along the surface"),
+        Term("U_force", "N·m", "Jᵀ n f_cmd, the force command along the normal"),
+        Term("force_error", "N", "f − Fd, the measured normal force minus its setpoint", "1"),
+    )
+
+    def __init__(self, gains: ForcePositionGains, environment: Environment) -> None:
+        if environment.p != gains.p:
+            raise InvalidGain(
+                f"the environment is {environment.p}-dimensional but the gains are for p = {gains.p}"
+            )
+        self.gains = gains
+        self.environment = environment
+        self._eye = np.eye(gains.p)
+
+    @classmethod
+    def from_params(cls, params: Params, context: ControllerContext) -> ForcePositionController:
+        gains = ForcePositionGains.from_values(
+            context.robot.p,
+            params.Kp,
+            params.Kv,
+            params.force_setpoint,
+            params.force_gain,
+            params.normal_damping,
+        )
+        environment = context.environment
+        if environment.normal(context.trajectory.sample(0.0).Xd) is None:
+            raise PinforceError(
+                f"force/position control needs a surface to press on, and the environment "
+                f"'{environment.title}' has none; use a wall"
+            )
+        return cls(gains, environment)
+
+    def force_target(self) -> float:
+        return self.gains.force_setpoint
+
+    def push_direction(self, X: np.ndarray) -> np.ndarray:
+        """n at X: the unit vector along which the tool presses on the wall."""
+        return -self.environment.normal(X)  # type: ignore[operator]
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        g = self.gains
+        n = self.push_direction(state.X)
+        F_m = np.asarray(self.environment.compute_force(state.X, state.Xdot, ref), dtype=float)
+        f = float(n @ F_m)
+        e = ref.Xd - state.X
+        e_dot = ref.Xd_dot - state.Xdot
+        S = self._eye - np.outer(n, n)
+        f_cmd = (
+            g.force_setpoint
+            + g.force_gain * (g.force_setpoint - f)
+            - g.normal_damping * float(n @ state.Xdot)
+        )
+        JT = state.J.T
+        U_motion = JT @ (S @ (g.Kp @ e + g.Kv @ e_dot))
+        U_force = JT @ (n * f_cmd)
+        return ControlOutput(U_motion + U_force + state.G, (U_motion, U_force, f - g.force_setpoint))

@@ -1,0 +1,82 @@
+"""Gains of law (8)-(9) as a validated value object, and condition (10)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pinforce.control.base import Precondition
+from pinforce.errors import InvalidGain
+from pinforce.matrices import as_matrix, check_gain, fmt, min_eigenvalue
+from pinforce.schema import Key
+
+
+@dataclass(frozen=True)
+class RobustGains:
+    """Gains of law (8)-(9), validated at construction.
+
+    Kp, Kv, Lambda: (p, p) symmetric [N/m], [N·s/m], [1/s]; Kv and Lambda positive
+    definite, Kp positive semidefinite. K: scalar ≥ 0 [N·s²/m²] (K = 0 removes the
+    robust term and leaves the PD law). C: (p,) weights of sigma (9).
+    """
+
+    Kp: np.ndarray
+    Kv: np.ndarray
+    Lambda: np.ndarray
+    K: float
+    C: np.ndarray
+
+    @classmethod
+    def from_values(cls, p: int, Kp: object, Kv: object, Lambda: object, K: object, C: object) -> RobustGains:
+        """Build from per-axis lists, scalars or matrices, for a task space of dimension p."""
+        c = np.asarray(C, dtype=float)
+        if c.ndim == 0:
+            c = np.full(p, float(c))
+        k = np.asarray(K, dtype=float)
+        if k.ndim != 0:
+            raise InvalidGain(f"gain K must be a scalar, got shape {k.shape}")
+        return cls(
+            as_matrix("Kp", Kp, p), as_matrix("Kv", Kv, p), as_matrix("Lambda", Lambda, p), float(k), c
+        )
+
+    def __post_init__(self) -> None:
+        p = self.Kp.shape[0]
+        check_gain("Kp", self.Kp, p, definite=False)
+        check_gain("Kv", self.Kv, p, definite=True, note=" (condition (10))")
+        check_gain("Lambda", self.Lambda, p, definite=True)
+        if self.C.shape != (p,):
+            raise InvalidGain(f"gain C has shape {self.C.shape}; expected ({p},), one weight per task axis")
+        if not (np.isfinite(self.K) and self.K >= 0.0):
+            raise InvalidGain(f"gain K must be a finite scalar >= 0, got {self.K}")
+
+    @property
+    def p(self) -> int:
+        return int(self.Kp.shape[0])
+
+
+def condition_10(Kp: np.ndarray, Kv: np.ndarray, Ke: np.ndarray, delta_Ke: np.ndarray) -> Precondition:
+    """Condition (10): ΔKe − Kp + Ke < 0 (i.e. K1 = Kp − Ke − ΔKe positive definite) and Kv > 0.
+
+    The margin is the smallest eigenvalue of K1 [N/m].
+    """
+    K1 = Kp - Ke - delta_Ke
+    eig = np.linalg.eigvalsh(0.5 * (K1 + K1.T))
+    kv_min = min_eigenvalue(Kv)
+    return Precondition(
+        key="condition_10",
+        title="condition (10)",
+        holds=bool(eig.min() > 0.0 and kv_min > 0.0),
+        margin=float(eig.min()),
+        eigenvalues=eig,
+        detail=(
+            f"eigenvalues of Kp - Ke - dKe = {fmt(eig)} (margin {float(eig.min()):.6g} N/m), "
+            f"smallest eigenvalue of Kv = {kv_min:.6g}"
+        ),
+        hint="raise Kp",
+    )
+
+
+KP = Key("Kp", "gain", unit="N/m", doc="task-space stiffness", minimum=0.0)
+KV = Key("Kv", "gain", unit="N·s/m", doc="task-space damping", minimum=0.0, exclusive=True)
+LAMBDA = Key("Lambda", "gain", unit="1/s", doc="Λ of the sliding variable (9)", minimum=0.0, exclusive=True)

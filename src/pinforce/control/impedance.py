@@ -1,0 +1,146 @@
+"""Task-space impedance control with inertia shaping (operational-space style)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.context import ControllerContext
+from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
+from pinforce.control.gains import KP, KV
+from pinforce.errors import InvalidGain
+from pinforce.matrices import as_matrix, check_gain, fmt
+from pinforce.robot.model import KinematicState, Robot
+from pinforce.schema import Key, Params
+from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Reference
+
+
+@dataclass(frozen=True)
+class ImpedanceGains:
+    """The target impedance Md ë + Dd ė + Kd e = F, validated at construction.
+
+    Kd: (p, p) symmetric positive semidefinite stiffness [N/m]; Dd: (p, p)
+    symmetric positive definite damping [N·s/m]; Md: (p, p) symmetric positive
+    definite apparent inertia [kg].
+    """
+
+    Kd: np.ndarray
+    Dd: np.ndarray
+    Md: np.ndarray
+
+    @classmethod
+    def from_values(cls, p: int, stiffness: object, damping: object, inertia: object) -> ImpedanceGains:
+        """Build from per-axis lists, scalars or matrices for a task space of dimension p."""
+        return cls(as_matrix("Kd", stiffness, p), as_matrix("Dd", damping, p), as_matrix("Md", inertia, p))
+
+    def __post_init__(self) -> None:
+        p = self.Kd.shape[0]
+        check_gain("Kd", self.Kd, p, definite=False)
+        check_gain("Dd", self.Dd, p, definite=True)
+        check_gain("Md", self.Md, p, definite=True)
+
+    @property
+    def p(self) -> int:
+        return int(self.Kd.shape[0])
+
+
+def task_bias_acceleration(robot: Robot, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """J̇ q̇ of (4): the task acceleration at q̈ = 0, shape (p,) [m/s²]."""
+    model, data = robot.model, robot.data
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    acc = pin.getFrameClassicalAcceleration(model, data, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
+    return np.asarray(acc.linear)[robot.axes].copy()
+
+
+@CONTROLLERS.register("impedance")
+class ImpedanceController(Controller):
+    """Impedance control with inertia shaping, from the controller's model M, H, G and J̇q̇.
+
+    With e = Xd − X, ė = Ẋd − Ẋ, the task-space inertia Λx = (J M⁻¹ Jᵀ)⁻¹ and
+    the measured contact force F_m (zero without force feedback):
+
+        a  = Ẍd + Md⁻¹ (Kd e + Dd ė − F_m)
+        U  = Jᵀ [Λx (a − J̇q̇) + F_m] + H + G
+
+    With an exact model, (1) and (4) give Ẍ = a, i.e. the closed loop is the
+    target impedance Md ë + Dd ė + Kd e = F: at rest against a wall, F = Kd e.
+    Without force feedback the arm's own Λx replaces Md in contact.
+
+    Precondition: against a passive environment (a wall) the target impedance is
+    passive and needs nothing beyond Kd ≥ 0, Dd > 0, Md > 0. Under force model (7),
+    F = (Ke + ΔKe) e and the closed loop becomes Md ë + Dd ė + (Kd − Ke − ΔKe) e = 0,
+    stable if and only if Kd − Ke − ΔKe is positive definite: the matrix of
+    condition (10), with this law's own reason.
+
+    Args:
+        gains: the target impedance.
+        model: the controller's model of the robot (its own Pinocchio data; with
+            model error, scaled masses). Kinematics J, X come from the state.
+        environment: if given, the force/torque sensor model: F_m =
+            environment.compute_force(X, Ẋ, ref) at the *measured* state.
+    """
+
+    title = "impedance control"
+    KEYS = (
+        KP,
+        KV,
+        Key("inertia", "gain", 1.0, "kg", "target apparent inertia Md", minimum=0.0, exclusive=True),
+        Key("force_feedback", "bool", True, doc="measure F (sensor model) to shape the inertia in contact"),
+    )
+    TERMS = (
+        Term("U_task", "N·m", "Jᵀ[Λx (a − J̇q̇) + F_m], the task-space command"),
+        Term("H", "N·m", "H(q, q̇), the Coriolis and centrifugal compensation"),
+    )
+
+    def __init__(self, gains: ImpedanceGains, model: Robot, environment: Environment | None = None) -> None:
+        if gains.p != model.p:
+            raise InvalidGain(f"impedance gains are {gains.p}x{gains.p} but the task space has p = {model.p}")
+        self.gains = gains
+        self.model = model
+        self.environment = environment
+        self._Md_inv = np.linalg.inv(gains.Md)
+
+    @classmethod
+    def from_params(cls, params: Params, context: ControllerContext) -> ImpedanceController:
+        gains = ImpedanceGains.from_values(context.robot.p, params.Kp, params.Kv, params.inertia)
+        return cls(gains, context.model, context.environment if params.force_feedback else None)
+
+    def preconditions(self, environment: Environment) -> list[Precondition]:
+        """None against a passive environment; Kd − Ke − ΔKe > 0 against one that is not (model (7))."""
+        if environment.passive:
+            return []
+        K = self.gains.Kd - environment.Ke - environment.delta_Ke
+        eig = np.linalg.eigvalsh(0.5 * (K + K.T))
+        return [
+            Precondition(
+                key="impedance_stiffness",
+                title="the impedance condition Kd - Ke - dKe > 0",
+                holds=bool(eig.min() > 0.0),
+                margin=float(eig.min()),
+                eigenvalues=eig,
+                detail=f"eigenvalues of Kd - Ke - dKe = {fmt(eig)} (margin {float(eig.min()):.6g} N/m)",
+                hint="raise Kp (the target stiffness Kd)",
+            )
+        ]
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        g, model = self.gains, self.model
+        q, v, J = state.q, state.v, state.J
+        e = ref.Xd - state.X
+        e_dot = ref.Xd_dot - state.Xdot
+        F_m = (
+            np.zeros(model.p)
+            if self.environment is None
+            else np.asarray(self.environment.compute_force(state.X, state.Xdot, ref), dtype=float)
+        )
+        M = model.mass_matrix(q)
+        Lambda_x = np.linalg.inv(J @ np.linalg.solve(M, J.T))
+        a = ref.Xd_ddot + self._Md_inv @ (g.Kd @ e + g.Dd @ e_dot - F_m)
+        Fx = Lambda_x @ (a - task_bias_acceleration(model, q, v)) + F_m
+        G = model.gravity(q)
+        H = model.nonlinear_effects(q, v) - G
+        U_task = J.T @ Fx
+        return ControlOutput(U_task + H + G, (U_task, H))

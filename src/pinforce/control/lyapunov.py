@@ -1,0 +1,35 @@
+"""The Lyapunov function (17) of the paper and its derivative (24)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pinforce.world.environments.base import Environment
+
+
+class Lyapunov:
+    """V (17) and V̇ (24) for law (8) under force model (7).
+
+        V = ½ q̇ᵀ M q̇ + ½ Yᵀ K1 Y,    Y = X − Xd,   K1 = Kp − Ke − ΔKe      (17)
+        V̇ = −Ẏᵀ Kv Ẏ − K |σ| ẎᵀẎ                                        (24)
+
+    (24) holds exactly for a fixed target (Ẋd = 0) under model (7); in tracking,
+    or against a wall, V is still recorded but is no Lyapunov function.
+
+    Args:
+        Kp, Kv: (p, p) gains of law (8) [N/m], [N·s/m]. K: its robust gain (0 for PD).
+        environment: gives Ke and ΔKe.
+    """
+
+    def __init__(self, Kp: np.ndarray, Kv: np.ndarray, K: float, environment: Environment) -> None:
+        self.K1 = Kp - environment.Ke - environment.delta_Ke
+        self.Kv = Kv
+        self.K = K
+
+    def value(self, kinetic_energy: float, Y: np.ndarray) -> float:
+        """V (17) [J] from T = ½ q̇ᵀ M q̇ [J] and Y (p,) [m]."""
+        return kinetic_energy + 0.5 * float(Y.dot(self.K1).dot(Y))
+
+    def rate(self, Y_dot: np.ndarray, sigma: float) -> float:
+        """V̇ (24) [W] from Ẏ = Ẋ − Ẋd (p,) [m/s] and σ (9)."""
+        return -float(Y_dot @ self.Kv @ Y_dot) - self.K * abs(sigma) * float(Y_dot @ Y_dot)

@@ -1,0 +1,88 @@
+"""The paper's robust tracking law (8)-(9)."""
+
+from __future__ import annotations
+
+from pinforce.context import ControllerContext
+from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
+from pinforce.control.gains import KP, KV, LAMBDA, RobustGains, condition_10
+from pinforce.control.lyapunov import Lyapunov
+from pinforce.errors import InvalidGain
+from pinforce.robot.model import KinematicState
+from pinforce.schema import Key, Params
+from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Reference
+
+
+@CONTROLLERS.register("robust")
+class RobustTrackingController(Controller):
+    """Law (8) with sliding variable (9).
+
+    With e = Xd − X and ė = Ẋd − Ẋ:
+
+        σ = C (ė + Λ e)                                         (9)
+        U = Jᵀ [Kp e + Kv ė] + Jᵀ ė K σ sign(σ) + G             (8)
+
+    σ is a scalar, so σ sign(σ) = |σ| and the robust term is the nonlinear
+    task-space damping K |σ| Jᵀ ė: continuous in the state, no chattering.
+    The law uses neither Ke nor ΔKe: the environment's stiffness is unknown to it.
+    Its precondition is condition (10); V (17) is recorded along the run.
+    """
+
+    title = "law (8)"
+    KEYS = (
+        KP,
+        KV,
+        LAMBDA,
+        Key("K", "number", 0.0, "N·s²/m²", "gain of the robust term K|σ|Jᵀė", minimum=0.0),
+        Key("C", "gain", 1.0, "", "weights of σ (9), one per task axis"),
+    )
+    TERMS = (
+        Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė], the PD part of (8)"),
+        Term("U_robust", "N·m", "K|σ|Jᵀė, the robust term of (8)"),
+        Term("sigma", "m/s", "σ (9)", "1"),
+    )
+
+    def __init__(self, gains: RobustGains) -> None:
+        self.gains = gains
+
+    @classmethod
+    def from_params(cls, params: Params, context: ControllerContext) -> RobustTrackingController:
+        return cls(
+            RobustGains.from_values(context.robot.p, params.Kp, params.Kv, params.Lambda, params.K, params.C)
+        )
+
+    @property
+    def gains(self) -> RobustGains:
+        return self._gains
+
+    @gains.setter
+    def gains(self, gains: RobustGains) -> None:
+        self._gains = gains
+        self._C_Lambda = gains.C.dot(gains.Lambda)  # (p,): σ = C ė + (C Λ) e, one product fewer
+
+    def check_dimension(self, p: int) -> None:
+        """Raise :class:`InvalidGain` if the gains are not for a task space of dimension p."""
+        if self.gains.p != p:
+            raise InvalidGain(f"gains are {self.gains.p}x{self.gains.p} but the task space has p = {p} axes")
+
+    def preconditions(self, environment: Environment) -> list[Precondition]:
+        """Condition (10), the precondition of the paper's theorem."""
+        g = self.gains
+        return [condition_10(g.Kp, g.Kv, environment.Ke, environment.delta_Ke)]
+
+    def lyapunov(self, environment: Environment) -> Lyapunov:
+        return Lyapunov(self.gains.Kp, self.gains.Kv, self.gains.K, environment)
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        """Law (8)-(9) at one state.
+
+        ``f.dot(J)`` is Jᵀ f: on arrays this small the method costs half of ``J.T @ f``
+        or ``np.dot`` (no dispatch, no transposed view); see docs/performance.md.
+        """
+        g, J = self._gains, state.J
+        e = ref.Xd - state.X  # (p,) [m]
+        e_dot = ref.Xd_dot - state.Xdot  # (p,) [m/s]
+        sigma = float(g.C.dot(e_dot) + self._C_Lambda.dot(e))  # (9)
+        U_pd = (g.Kp.dot(e) + g.Kv.dot(e_dot)).dot(J)  # Jᵀ [Kp e + Kv ė]
+        U_robust = (g.K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
+        return ControlOutput(U_pd + U_robust + state.G, (U_pd, U_robust, sigma))

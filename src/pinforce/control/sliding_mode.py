@@ -1,0 +1,109 @@
+"""A first-order sliding-mode controller: the discontinuous law that (8) is built to avoid."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pinforce.context import ControllerContext
+from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Term
+from pinforce.control.gains import KP, KV, LAMBDA
+from pinforce.errors import InvalidGain
+from pinforce.matrices import as_matrix, check_gain
+from pinforce.robot.model import KinematicState
+from pinforce.schema import Key, Params
+from pinforce.world.trajectories.base import Reference
+
+
+@dataclass(frozen=True)
+class SlidingModeGains:
+    """Gains of the sliding-mode law, validated at construction.
+
+    Kp: (p, p) symmetric positive semidefinite [N/m]; Kv, Lambda: (p, p)
+    symmetric positive definite [N·s/m], [1/s]; eta: (p, p) symmetric positive
+    semidefinite switching amplitude [N]; boundary_layer: φ ≥ 0 [m/s]
+    (0: the pure sign function).
+    """
+
+    Kp: np.ndarray
+    Kv: np.ndarray
+    Lambda: np.ndarray
+    eta: np.ndarray
+    boundary_layer: float
+
+    @classmethod
+    def from_values(
+        cls, p: int, Kp: object, Kv: object, Lambda: object, eta: object, boundary_layer: float
+    ) -> SlidingModeGains:
+        """Build from per-axis lists, scalars or matrices for a task space of dimension p."""
+        return cls(
+            as_matrix("Kp", Kp, p),
+            as_matrix("Kv", Kv, p),
+            as_matrix("Lambda", Lambda, p),
+            as_matrix("eta", eta, p),
+            float(boundary_layer),
+        )
+
+    def __post_init__(self) -> None:
+        p = self.Kp.shape[0]
+        check_gain("Kp", self.Kp, p, definite=False)
+        check_gain("Kv", self.Kv, p, definite=True)
+        check_gain("Lambda", self.Lambda, p, definite=True)
+        check_gain("eta", self.eta, p, definite=False)
+        if not (np.isfinite(self.boundary_layer) and self.boundary_layer >= 0.0):
+            raise InvalidGain(f"boundary layer must be a finite number >= 0 m/s, got {self.boundary_layer}")
+
+    @property
+    def p(self) -> int:
+        return int(self.Kp.shape[0])
+
+
+@CONTROLLERS.register("sliding-mode")
+class SlidingModeController(Controller):
+    """PD plus a switching term on the per-axis sliding surface s = ė + Λ e.
+
+        U = Jᵀ [Kp e + Kv ė + η sat(s / φ)] + G,
+
+    sat = sign for φ = 0 (first-order sliding mode: the command jumps by 2η
+    every time s changes sign, so it chatters at the control rate), and the
+    saturation clip(s/φ, −1, 1) within a boundary layer of width φ > 0. Compare
+    law (8), whose robust term K |σ| Jᵀ ė is continuous. It declares no stability
+    precondition: pinforce knows no proof of it against an environment of unknown
+    stiffness (the study measures it).
+    """
+
+    title = "sliding-mode control"
+    KEYS = (
+        KP,
+        KV,
+        LAMBDA,
+        Key("eta", "gain", 10.0, "N", "switching amplitude η", minimum=0.0),
+        Key("boundary_layer", "number", 0.0, "m/s", "φ of sat(s/φ); 0 for sign(s)", minimum=0.0),
+    )
+    TERMS = (
+        Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė]"),
+        Term("U_switch", "N·m", "Jᵀ η sat(s/φ), the switching term"),
+        Term("s", "m/s", "the sliding surface s = ė + Λ e, per axis", "p"),
+    )
+
+    def __init__(self, gains: SlidingModeGains) -> None:
+        self.gains = gains
+
+    @classmethod
+    def from_params(cls, params: Params, context: ControllerContext) -> SlidingModeController:
+        gains = SlidingModeGains.from_values(
+            context.robot.p, params.Kp, params.Kv, params.Lambda, params.eta, params.boundary_layer
+        )
+        return cls(gains)
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        g = self.gains
+        e = ref.Xd - state.X
+        e_dot = ref.Xd_dot - state.Xdot
+        s = e_dot + g.Lambda @ e
+        switch = np.sign(s) if g.boundary_layer == 0.0 else np.clip(s / g.boundary_layer, -1.0, 1.0)
+        JT = state.J.T
+        U_pd = JT @ (g.Kp @ e + g.Kv @ e_dot)
+        U_switch = JT @ (g.eta @ switch)
+        return ControlOutput(U_pd + U_switch + state.G, (U_pd, U_switch, s))

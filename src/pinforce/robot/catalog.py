@@ -1,0 +1,178 @@
+"""Arms by name: a catalogue of fixed-base arms of example-robot-data, with their
+end-effector frame, default task axes, and what pinforce adjusts in each model.
+
+``load_arm("ur5")`` returns a :class:`~pinforce.robot.Robot` built from the
+example-robot-data URDF (dynamics only: meshes are not loaded); its ``source``
+records the URDF and the package dirs so a viewer can load the meshes with
+:func:`load_visual_model`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.errors import PinforceError, UnknownRobot, URDFError
+from pinforce.robot.model import Robot
+from pinforce.robot.sources import AddedFrame, RobotSource
+from pinforce.robot.urdf import model_from_urdf
+
+
+@dataclass(frozen=True)
+class Arm:
+    """A catalogue entry: an example-robot-data robot used as an arm.
+
+    Attributes:
+        name: the example-robot-data name.
+        end_effector: default end-effector frame.
+        task_axes: default task axes.
+        locked_joints: joints fixed at a value [rad or m] (grippers), removed from the model.
+        added_frames: frames pinforce adds (a tip where the URDF has none).
+        note: one line for ``pinforce robots``.
+    """
+
+    name: str
+    end_effector: str
+    task_axes: str = "xyz"
+    locked_joints: tuple[tuple[str, float], ...] = ()
+    added_frames: tuple[AddedFrame, ...] = ()
+    note: str = ""
+
+
+ARMS: dict[str, Arm] = {
+    arm.name: arm
+    for arm in (
+        Arm("ur3", "tool0", note="Universal Robots UR3"),
+        Arm("ur5", "tool0", note="Universal Robots UR5"),
+        Arm("ur10", "tool0", note="Universal Robots UR10"),
+        Arm(
+            "panda",
+            "panda_hand_tcp",
+            locked_joints=(("panda_finger_joint1", 0.0), ("panda_finger_joint2", 0.0)),
+            note="Franka Emika Panda, fingers locked closed",
+        ),
+        Arm("xarm7", "link_eef", note="UFACTORY xArm 7"),
+        Arm(
+            "double_pendulum",
+            "tip",
+            task_axes="yz",
+            added_frames=(AddedFrame("tip", "link2", (0.0, 0.0, 0.2)),),
+            note="two links in the y-z plane; 'tip' added 0.2 m along link2",
+        ),
+    )
+}
+
+
+def known_arms() -> list[str]:
+    """The names :func:`load_arm` accepts."""
+    return sorted(ARMS)
+
+
+def _example_robot_data_urdf(name: str) -> tuple[Path, tuple[str, ...]]:
+    """The URDF path of an example-robot-data robot and its package dirs, without loading meshes."""
+    from os.path import join
+
+    from example_robot_data import robots_loader
+
+    loader = robots_loader.ROBOTS[name]
+    relative = join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    model_dir = Path(robots_loader.getModelPath(relative))
+    return (model_dir / relative).resolve(), (str((model_dir / ".." / "..").resolve()),)
+
+
+def build_model(source: RobotSource) -> pin.Model:
+    """The Pinocchio model of a source: URDF, then added frames, then locked joints."""
+    model = model_from_urdf(source.urdf)
+    for frame in source.added_frames:
+        if not model.existFrame(frame.parent):
+            raise URDFError(f"cannot add frame '{frame.name}': no frame '{frame.parent}' in {source.urdf}")
+        parent = model.frames[model.getFrameId(frame.parent)]
+        placement = parent.placement * pin.SE3(np.eye(3), np.array(frame.offset, dtype=float))
+        model.addFrame(pin.Frame(frame.name, parent.parentJoint, placement, pin.FrameType.OP_FRAME))
+    if source.locked_joints:
+        model = pin.buildReducedModel(model, _lock_ids(model, source), _locked_posture(model, source))
+    return model
+
+
+def _lock_ids(model: pin.Model, source: RobotSource) -> list[int]:
+    ids = []
+    for name, _value in source.locked_joints:
+        if not model.existJointName(name):
+            raise URDFError(f"cannot lock joint '{name}': it is not in {source.urdf}")
+        ids.append(model.getJointId(name))
+    return ids
+
+
+def _locked_posture(model: pin.Model, source: RobotSource) -> np.ndarray:
+    q = pin.neutral(model)
+    for name, value in source.locked_joints:
+        q[model.joints[model.getJointId(name)].idx_q] = value
+    return q
+
+
+def load_arm(name: str, end_effector: str = "", task_axes: str = "") -> Robot:
+    """A catalogue arm by name; ``end_effector`` and ``task_axes`` default to the entry's.
+
+    Raises :class:`UnknownRobot` listing the known names.
+    """
+    if name not in ARMS:
+        raise UnknownRobot(name, known_arms())
+    arm = ARMS[name]
+    try:
+        urdf, package_dirs = _example_robot_data_urdf(name)
+    except Exception as exc:  # example-robot-data raises IOError and friends when files are missing
+        raise PinforceError(f"example-robot-data cannot find the files of '{name}': {exc}") from None
+    source = RobotSource(str(urdf), package_dirs, name, arm.locked_joints, arm.added_frames)
+    model = build_model(source)
+    return Robot(
+        model, end_effector or arm.end_effector, task_axes or arm.task_axes, name=name, source=source
+    )
+
+
+def load_visual_model(robot: Robot) -> pin.GeometryModel:
+    """The robot's visual meshes, with ``package://`` URIs resolved against its package dirs.
+
+    Raises :class:`URDFError` if the robot has no source or a mesh cannot be found.
+    """
+    if robot.source is None:
+        raise URDFError(f"robot '{robot.name}' was not built from a URDF file; it has no meshes to load")
+    return visual_geometry(robot.source)
+
+
+def visual_geometry(source: RobotSource) -> pin.GeometryModel:
+    """The visual meshes of a source, for the model :func:`build_model` gives (same locked joints)."""
+    full = model_from_urdf(source.urdf)
+    try:
+        geometry = pin.buildGeomFromUrdf(
+            full, source.urdf, pin.GeometryType.VISUAL, package_dirs=list(source.package_dirs)
+        )
+    except Exception as exc:
+        raise URDFError(
+            f"cannot load the meshes of {source.urdf} with package dirs {list(source.package_dirs)}: {exc}"
+        ) from None
+    if source.locked_joints:
+        _model, geometry = pin.buildReducedModel(
+            full, geometry, _lock_ids(full, source), _locked_posture(full, source)
+        )
+    return geometry
+
+
+def describe_arms() -> list[dict[str, Any]]:
+    """One row per catalogue arm: name, degrees of freedom n, end-effector frame, task axes, note."""
+    rows = []
+    for name in known_arms():
+        robot = load_arm(name)
+        rows.append(
+            {
+                "name": name,
+                "dof": robot.n,
+                "end_effector": robot.end_effector,
+                "task_axes": robot.task_axes,
+                "note": ARMS[name].note,
+            }
+        )
+    return rows

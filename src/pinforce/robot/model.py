@@ -1,0 +1,191 @@
+"""Robot model: a thin wrapper over a Pinocchio model and data.
+
+The wrapper loads a URDF, picks an end-effector frame and the task axes, and
+answers the questions of model (1) and kinematics (2)-(3) from one kinematics
+pass per evaluation (:meth:`Robot.update`):
+
+    X = h(q)          (2)   task position,  shape (p,)   [m]
+    Ẋ = J(q) q̇        (3)   task velocity,  shape (p,)   [m/s]
+    J                       task Jacobian,  shape (p, n) [m/rad]
+    G(q)                    gravity torque, shape (n,)   [N·m]
+
+and forward dynamics of (1), q̈ = M⁻¹ (U − Jᵀ F − H − G), by Pinocchio's ABA.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.errors import FrameNotFound, PinforceError
+from pinforce.robot.sources import RobotSource, find_package_dirs
+from pinforce.robot.urdf import check_urdf, model_from_urdf
+
+AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class KinematicState(NamedTuple):
+    """What one kinematics pass yields at (q, q̇); arrays belong to the caller after return."""
+
+    q: np.ndarray  # (n,) [rad]
+    v: np.ndarray  # (n,) [rad/s]
+    X: np.ndarray  # (p,) [m]
+    Xdot: np.ndarray  # (p,) [m/s]
+    J: np.ndarray  # (p, n) [m/rad]
+    G: np.ndarray  # (n,) [N·m]
+
+
+def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
+    """The rows ``axes`` of a (6, n) Jacobian as a slice if they are evenly spaced and increasing."""
+    steps = set(np.diff(axes).tolist()) or {1}
+    if len(steps) == 1 and (step := steps.pop()) > 0:
+        return slice(int(axes[0]), int(axes[-1]) + 1, step)
+    return axes
+
+
+class Robot:
+    """A URDF arm in Pinocchio with an end-effector frame and task axes.
+
+    Args:
+        model: Pinocchio model (kept, never modified).
+        end_effector: name of the frame whose position is the task X.
+        task_axes: world axes spanned by the task space, e.g. ``"xz"`` for a
+            planar arm in the x-z plane (p = 2) or ``"xyz"`` (p = 3).
+        name: a label for summaries.
+        source: the files the model was built from (URDF, mesh package dirs), if known.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        end_effector: str,
+        task_axes: str = "xyz",
+        name: str = "",
+        source: RobotSource | None = None,
+    ) -> None:
+        if not model.existFrame(end_effector):
+            raise FrameNotFound(end_effector, [f.name for f in model.frames])
+        if (
+            not task_axes
+            or any(a not in AXIS_INDEX for a in task_axes)
+            or len(set(task_axes)) != len(task_axes)
+        ):
+            raise PinforceError(
+                f"task axes '{task_axes}' are not valid; use distinct letters among x, y, z, e.g. 'xz'"
+            )
+        self.model = model
+        self.data = model.createData()
+        self.name = name or model.name
+        self.end_effector = end_effector
+        self.frame_id = model.getFrameId(end_effector)
+        self.task_axes = task_axes
+        self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
+        self._rows = _as_slice(self.axes)
+        self.source = source
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        end_effector: str,
+        task_axes: str = "xyz",
+        package_dirs: tuple[str, ...] | list[str] = (),
+    ) -> Robot:
+        """Load a URDF file, checking it first so a bad file gets a clear error.
+
+        ``package_dirs`` are searched first for ``package://`` meshes; the folders
+        above the URDF are searched next (:func:`pinforce.sources.find_package_dirs`).
+        """
+        path = Path(path)
+        check_urdf(path)
+        model = model_from_urdf(path)
+        source = RobotSource(str(path.resolve()), find_package_dirs(path, package_dirs))
+        return cls(model, end_effector, task_axes, name=model.name, source=source)
+
+    @property
+    def n(self) -> int:
+        """Number of joint velocities n."""
+        return int(self.model.nv)
+
+    @property
+    def p(self) -> int:
+        """Task-space dimension p."""
+        return len(self.axes)
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Joint effort limits from the URDF, shape (n,) [N·m]."""
+        return np.array(self.model.effortLimit, dtype=float)
+
+    @property
+    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint position limits from the URDF, (lower, upper), each (nq,) [rad or m].
+
+        Only one-coordinate joints (revolute, prismatic) whose URDF gives lower < upper
+        have limits; every other coordinate gets (−inf, inf).
+        """
+        model = self.model
+        lower, upper = np.full(model.nq, -np.inf), np.full(model.nq, np.inf)
+        for joint in model.joints[1:]:
+            i = joint.idx_q
+            lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+            if joint.nq == 1 and joint.nv == 1 and lo < hi:
+                lower[i], upper[i] = lo, hi
+        return lower, upper
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
+        """One kinematics pass at (q, q̇): X (2), Ẋ = J q̇ (3), J and G.
+
+        The pass runs along the end effector's chain only (``computeFrameJacobian``);
+        G takes a second, gravity-only pass. Task rows are picked by a slice when the
+        axes allow it ("xz" is rows 0:3:2), then made contiguous: products with a
+        strided view cost twice as much.
+        """
+        model, data, frame, rows = self.model, self.data, self.frame_id, self._rows
+        J = np.ascontiguousarray(pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows])
+        X = pin.updateFramePlacement(model, data, frame).translation[rows].copy()
+        G = pin.computeGeneralizedGravity(model, data, q)  # a new array (checked in tests/test_robot.py)
+        return KinematicState(q, v, X, J.dot(v), J, G)
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²].
+
+        The array is new (Pinocchio returns by value; checked in tests/test_robot.py).
+        """
+        return pin.aba(self.model, self.data, q, v, tau)
+
+    def position(self, q: np.ndarray) -> np.ndarray:
+        """Task position X = h(q) (2), shape (p,) [m]."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id).translation[self.axes].copy()
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Task Jacobian J(q), shape (p, n) [m/rad]."""
+        return pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[
+            self.axes
+        ].copy()
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Joint-space inertia M(q) by CRBA, symmetric, shape (n, n) [kg·m²]."""
+        M = pin.crba(self.model, self.data, q)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def nonlinear_effects(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """H(q, q̇) + G(q) of model (1) by RNEA with q̈ = 0, shape (n,) [N·m]."""
+        return pin.nonLinearEffects(self.model, self.data, q, v).copy()
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """G(q), shape (n,) [N·m]."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """T = ½ q̇ᵀ M q̇ [J]."""
+        return float(pin.computeKineticEnergy(self.model, self.data, q, v))
+
+    def potential_energy(self, q: np.ndarray) -> float:
+        """Gravitational potential energy [J], zero at the world origin height."""
+        return float(pin.computePotentialEnergy(self.model, self.data, q))

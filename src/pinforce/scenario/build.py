@@ -1,0 +1,125 @@
+"""From a checked scenario to the objects of a run, in the order of the data flow.
+
+robot → trajectory → environment (which may take its geometry from the trajectory,
+and presses the reference into itself) → start posture by inverse kinematics →
+controller (from its own type's ``from_params``) → its preconditions → the
+decorators of [controller.nullspace] and [uncertainty], innermost first: model
+error, the posture term, noise, delay, saturation. Nothing here knows a type.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pinforce.context import ControllerContext, EnvironmentContext, TrajectoryContext
+from pinforce.control.base import Controller, Precondition
+from pinforce.control.lyapunov import Lyapunov
+from pinforce.control.nullspace import NullSpacePosture
+from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
+from pinforce.errors import ScenarioError, UnstableGains
+from pinforce.robot.ik import check_reachable, solve_position_ik
+from pinforce.robot.model import Robot
+from pinforce.scenario.load import Scenario
+from pinforce.simulation.loop import ClosedLoop
+from pinforce.world.environments.base import Environment
+
+
+@dataclass
+class Setup:
+    """Everything a run needs, built from a scenario."""
+
+    scenario: Scenario
+    robot: Robot
+    loop: ClosedLoop
+    q0: np.ndarray
+    preconditions: list[Precondition]
+    lyapunov: Lyapunov | None
+
+    @property
+    def environment(self) -> Environment:
+        return self.loop.environment
+
+    @property
+    def controller(self) -> Controller:
+        return self.loop.controller
+
+
+def load_robot(scenario: Scenario) -> Robot:
+    """The scenario's robot: a URDF file (meshes found through package dirs) or a catalogue arm by name."""
+    from pinforce.robot.catalog import load_arm
+
+    rs = scenario.robot
+    if rs.name:
+        return load_arm(rs.name, rs.end_effector, rs.task_axes)
+    package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
+    return Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
+
+
+def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
+    """Build the run; refuse it if the chosen law declares itself unstable here.
+
+    Raises :class:`UnstableGains` if a precondition of the law (condition (10) for
+    law (8)) is broken, unless allowed here or by ``simulation.allow_unstable``;
+    :class:`~pinforce.errors.UnreachableTarget` naming the first point of the
+    trajectory out of reach.
+    """
+    s = scenario
+    robot = load_robot(s)
+    given = s.trajectory.cls.from_params(s.trajectory.params, TrajectoryContext(robot, s.folder))
+    environment = s.environment.cls.from_params(
+        s.environment.params, EnvironmentContext(robot, s.folder, given)
+    )
+    trajectory = environment.press(given)
+    seed = np.array(s.robot.start_posture) if s.robot.start_posture else np.zeros(robot.model.nq)
+    if seed.shape != (robot.model.nq,):
+        raise ScenarioError(
+            f"robot.start_posture has {seed.size} entries; the robot has {robot.model.nq} joint coordinates"
+        )
+    q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=s.robot.ik_max_iterations)
+    check_reachable(robot, trajectory, q0, trajectory.duration)
+    model = scaled_model(robot, s.uncertainty.mass_scale)
+    context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
+    law: Controller = s.controller.cls.from_params(s.controller.params, context)
+    preconditions = law.preconditions(environment)
+    broken = [c for c in preconditions if not c.holds]
+    if broken and not (allow_unstable or s.simulation.allow_unstable):
+        c = broken[0]
+        raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
+    controller = decorate(law, s, robot, model, q0)
+    loop = ClosedLoop(robot, controller, environment, trajectory)
+    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment))
+
+
+def decorate(law: Controller, scenario: Scenario, robot: Robot, model: Robot, q0: np.ndarray) -> Controller:
+    """The law wrapped in what [controller.nullspace] and [uncertainty] ask for, innermost first.
+
+    ``model`` is the controller's model of the robot (its masses scaled under model error);
+    the posture term's posture defaults to the start configuration ``q0``.
+    """
+    u, ns = scenario.uncertainty, scenario.nullspace
+    controller = law
+    if u.mass_scale != 1.0:
+        controller = ModelGravity(controller, model)
+    if ns.enabled:
+        posture = np.array(ns.posture) if ns.posture else q0
+        controller = NullSpacePosture(controller, model, posture, ns.Kp, ns.Kv)
+    if u.noise_q > 0.0 or u.noise_v > 0.0:
+        controller = NoisyMeasurement(controller, model, u.noise_q, u.noise_v, u.seed)
+    if u.delay_steps > 0:
+        controller = Delayed(controller, u.delay_steps)
+    limits = torque_limits(scenario, robot)
+    if limits is not None:
+        controller = Saturated(controller, limits)
+    return controller
+
+
+def torque_limits(scenario: Scenario, robot: Robot) -> np.ndarray | None:
+    """The actuator limits (n,) [N·m] the scenario asks for, or None."""
+    u = scenario.uncertainty
+    if u.use_effort_limits:
+        return robot.effort_limit
+    if u.torque_limit > 0.0:
+        return np.full(robot.n, u.torque_limit)
+    return None

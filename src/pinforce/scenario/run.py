@@ -1,0 +1,126 @@
+"""A run from a built scenario: simulate, then write the contract files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pinforce.scenario.build import Setup
+from pinforce.simulation.drift import joint_drift
+from pinforce.simulation.limits import limit_excess
+from pinforce.simulation.result import Result
+from pinforce.simulation.simulate import simulate, simulate_adaptive
+
+FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png")
+
+
+def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
+    """What the summary says of the set-up: scenario, robot, controller and its terms,
+    environment and its parameters, the law's preconditions, the start.
+
+    It also keeps what the viewer needs to rebuild the scene from the run folder
+    alone: the absolute ``urdf`` path, ``end_effector``, ``task_axes`` (task
+    coordinate i is world axis ``task_axes[i]``), ``surface`` (the environment's
+    surface around the path ``Xd`` (N, p), task coordinates, or None) and the
+    ``robot_*`` keys of :meth:`RobotSource.describe` (package dirs, locked joints,
+    added frames).
+    """
+    s, robot, env, controller = setup.scenario, setup.robot, setup.environment, setup.controller
+    surface = env.surface(Xd)
+    out: dict[str, Any] = {
+        "scenario": s.name,
+        "scenario_file": s.path.name,
+        "overrides": s.overrides,
+        "controller": s.controller.name,
+        "controller_title": controller.label,
+        "terms": [term._asdict() for term in controller.terms],
+        "robot": robot.name,
+        "urdf": robot.source.urdf if robot.source is not None else str(s.resolve(s.robot.urdf).resolve()),
+        "end_effector": robot.end_effector,
+        "task_axes": robot.task_axes,
+        "environment": s.environment.name,
+        "environment_title": env.title,
+        "environment_params": env.to_params(),
+        "surface": surface.to_json() if surface is not None else None,
+        "Ke": env.Ke.tolist(),
+        "delta_Ke": env.delta_Ke.tolist(),
+        "preconditions": {c.key: c.summary() for c in setup.preconditions},
+        **{c.key: c.summary() for c in setup.preconditions},
+        "q0_rad": setup.q0.tolist(),
+        "effort_limit_nm": robot.effort_limit.tolist(),
+        "dof": robot.n,
+        "trajectory": s.trajectory.name,
+        "nullspace_posture_term": bool(s.nullspace.enabled),
+        **(robot.source.describe() if robot.source is not None else {}),
+    }
+    if setup.lyapunov is not None:
+        out["K1"] = setup.lyapunov.K1.tolist()
+    return out
+
+
+def run_simulation(setup: Setup, reference: bool = False) -> Result:
+    """Simulate the scenario (fixed step, or the adaptive reference if asked); never raises on divergence."""
+    sim = setup.scenario.simulation
+    common: dict[str, Any] = dict(
+        duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
+    )
+    if reference:
+        result = simulate_adaptive(setup.loop, setup.q0, **common)
+    else:
+        result = simulate(
+            setup.loop,
+            setup.q0,
+            integrator=sim.integrator,
+            control_period=sim.control_period or None,
+            **common,
+        )
+    Xd = result.Xd if len(result.t) else setup.loop.trajectory.sample(0.0).Xd[None]
+    result.metadata = describe(setup, Xd)
+    result.metadata.update(joint_drift(setup.robot, result))
+    result.metadata.update(limit_excess(setup.robot, result))
+    return result
+
+
+def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
+    """Write summary.json, trajectory.npz and the figures into out_dir; returns it."""
+    from pinforce.viewing.plots import plot_error_force, plot_path, plot_path_in_plane, plot_torques
+
+    out = Path(out_dir)
+    result.save(out)
+    if len(result.t) >= 2:
+        model = setup.robot.model
+        joint_names = [model.names[i] for i in range(1, model.njoints)]
+        title = setup.controller.label
+        terms = setup.controller.terms
+        if setup.robot.p == 3:
+            plot_path_in_plane(
+                result, setup.loop.trajectory.plane(), setup.environment, out / FIGURES[0], title
+            )
+        else:
+            plot_path(result, setup.robot.task_axes, setup.environment, out / FIGURES[0], title)
+        plot_torques(result, joint_names, terms, out / FIGURES[1], title)
+        plot_error_force(result, terms, out / FIGURES[2], title)
+    return out
+
+
+def format_summary(result: Result) -> str:
+    """A few lines for the terminal."""
+    s = result.summary()
+    limit = s.get("joint_limit_exceeded")
+    warning = (
+        f"\n  warning: joint '{limit['joint']}' left its position limits at t = {limit['t_s']:.3f} s "
+        f"(by up to {limit['excess_rad']:.3g} rad); the simulation does not enforce them"
+        if limit
+        else ""
+    )
+    return (
+        f"{s['scenario']}: {s.get('controller_title', s.get('controller'))} on {s['robot']} against "
+        f"{s.get('environment_title', s['environment'])}: {s['status']} "
+        f"({s['steps']} steps of {s['dt_s']:g} s, {s['wall_time_s']:.2f} s wall, "
+        f"{s['real_time_factor']:.1f}x real time)\n"
+        f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
+        f"final {1e3 * s['final_error_m']:.2f} mm; max |U| {s['max_abs_torque_nm']:.2f} N·m; "
+        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning
+    )

@@ -1,0 +1,43 @@
+"""How much a redundant arm's joints drift in the null space of J during a run.
+
+Law (8) acts through Jᵀ only, so for n > p the self-motion q̇_N = (I − J⁺J) q̇
+(J⁺ the Moore-Penrose pseudo-inverse) is neither driven nor damped. These figures
+go into every run's summary.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.robot.model import Robot
+from pinforce.simulation.result import Result
+
+
+def joint_drift(robot: Robot, result: Result) -> dict[str, float]:
+    """Self-motion figures of a run.
+
+    Returns:
+        max_joint_speed_rad_s: max over time and joints of |q̇ᵢ|.
+        joint_excursion_rad: max over time and joints of |qᵢ(t) − qᵢ(0)|.
+        final_posture_change_rad: |q(T) − q(0)| (Euclidean); for a closed path
+            (a full circle) the task returns to its start, so this is pure drift.
+        self_motion_rad: ∫ |(I − J⁺J) q̇| dt, the joint-space path length of the self-motion.
+        max_self_motion_speed_rad_s: max over time of |(I − J⁺J) q̇|.
+    """
+    if len(result.t) < 2:
+        return {}
+    model = robot.model
+    speeds = np.empty(len(result.t))
+    eye = np.eye(robot.n)
+    for k, (q, v) in enumerate(zip(result.q, result.v, strict=True)):
+        J = robot.jacobian(q)
+        speeds[k] = float(np.linalg.norm((eye - np.linalg.pinv(J) @ J) @ v))
+    excursion = np.array([pin.difference(model, result.q[0], q) for q in result.q])
+    return {
+        "max_joint_speed_rad_s": float(np.abs(result.v).max()),
+        "joint_excursion_rad": float(np.abs(excursion).max()),
+        "final_posture_change_rad": float(np.linalg.norm(excursion[-1])),
+        "self_motion_rad": float(np.sum(0.5 * (speeds[1:] + speeds[:-1]) * np.diff(result.t))),
+        "max_self_motion_speed_rad_s": float(speeds.max()),
+    }

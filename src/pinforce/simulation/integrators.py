@@ -1,0 +1,48 @@
+"""Fixed-step integrators of the closed loop on (q, q̇): classical RK4 and semi-implicit Euler."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pinforce.control.base import ControlOutput
+from pinforce.simulation.loop import ClosedLoop, Evaluation
+
+
+def rk4_step(
+    loop: ClosedLoop,
+    t: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    h: float,
+    first: Evaluation,
+    held: ControlOutput | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Classical 4th-order Runge-Kutta on (q, q̇); ``first`` is the evaluation at (t, q, q̇)."""
+    a1, half, sixth = first.a, 0.5 * h, h / 6.0
+    q2, v2 = q + half * v, v + half * a1
+    a2 = loop.evaluate(t + half, q2, v2, held).a
+    q3, v3 = q + half * v2, v + half * a2
+    a3 = loop.evaluate(t + half, q3, v3, held).a
+    q4, v4 = q + h * v3, v + h * a3
+    a4 = loop.evaluate(t + h, q4, v4, held).a
+    q_next = q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
+    v_next = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    return q_next, v_next
+
+
+def euler_step(
+    loop: ClosedLoop,
+    t: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    h: float,
+    first: Evaluation,
+    held: ControlOutput | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Semi-implicit (symplectic) Euler: q̇⁺ = q̇ + h q̈, q⁺ = q + h q̇⁺."""
+    v_next = v + h * first.a
+    return q + h * v_next, v_next
+
+
+STEPPERS = {"rk4": rk4_step, "euler": euler_step}
+INTEGRATORS = tuple(STEPPERS)

@@ -1,0 +1,68 @@
+"""The closed loop: model (1) closed by a controller, against an environment, as an ODE right-hand side.
+
+The closed-loop ODE is x = (q, q̇), ẋ = (q̇, q̈) with
+
+    q̈ = ABA(q, q̇, U − Jᵀ F),   U from the controller,   F from the environment.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from pinforce.control.base import Controller, ControlOutput
+from pinforce.errors import PinforceError
+from pinforce.robot.model import KinematicState, Robot
+from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Reference, Trajectory
+
+
+class Evaluation(NamedTuple):
+    """One evaluation of the closed loop at (t, q, q̇)."""
+
+    a: np.ndarray  # q̈ (n,) [rad/s²]
+    state: KinematicState
+    ref: Reference
+    control: ControlOutput
+    F: np.ndarray  # (p,) [N]
+
+
+class ClosedLoop:
+    """Robot (1) + controller + environment + reference, evaluated as an ODE right-hand side."""
+
+    def __init__(
+        self, robot: Robot, controller: Controller, environment: Environment, trajectory: Trajectory
+    ) -> None:
+        for what, p in (("environment", environment.p), ("trajectory", trajectory.p)):
+            if p != robot.p:
+                raise PinforceError(
+                    f"the {what} is {p}-dimensional but the robot's task axes "
+                    f"'{robot.task_axes}' give p = {robot.p}"
+                )
+        self.robot = robot
+        self.controller = controller
+        self.environment = environment
+        self.trajectory = trajectory
+        self._sampled_at = math.nan  # the last sample of the reference, reused at the same t
+        self._sampled_from: Trajectory | None = None
+        self._sample: Reference | None = None
+
+    def reference(self, t: float) -> Reference:
+        """The trajectory's sample at t; RK4's two mid-step evaluations share one."""
+        if self._sample is None or t != self._sampled_at or self._sampled_from is not self.trajectory:
+            self._sample = self.trajectory.sample(t)
+            self._sampled_at, self._sampled_from = t, self.trajectory
+        return self._sample
+
+    def evaluate(
+        self, t: float, q: np.ndarray, v: np.ndarray, held: ControlOutput | None = None
+    ) -> Evaluation:
+        """q̈ of model (1), q̈ = ABA(q, q̇, U − Jᵀ F), with U from the controller or the held command."""
+        state = self.robot.update(q, v)
+        ref = self.reference(t)
+        control = self.controller.compute(state, ref) if held is None else held
+        F = self.environment.compute_force(state.X, state.Xdot, ref)
+        a = self.robot.forward_dynamics(q, v, control.U - F.dot(state.J))  # U − Jᵀ F
+        return Evaluation(a, state, ref, control, F)

@@ -1,0 +1,152 @@
+"""The recorded result of a run, its summary figures and its files."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
+
+# The arrays every run records; the controller's named terms and V (17) come beside them.
+ARRAYS = ("t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "F")
+
+# Metadata keys read back by Result.load: the labels, the controller's terms, and what the scene needs.
+METADATA = (
+    *("scenario", "robot", "environment", "controller", "controller_title", "terms", "surface"),
+    *("urdf", "end_effector", "task_axes", "robot_package_dirs", "robot_locked_joints", "robot_added_frames"),
+)
+
+
+@dataclass
+class Result:
+    """Samples of a run, time along the first axis; sample k is the state at t[k]
+    and what the controller and environment computed from it.
+
+    Shapes: t (N,) [s]; q, v (N, n) [rad], [rad/s]; X, Xdot, Xd, Xd_dot (N, p) [m], [m/s];
+    U (N, n) [N·m]; F (N, p) [N]. ``terms``: the controller's named terms by name,
+    (N, n), (N, p) or (N,) in the units its ``terms`` metadata gives; V (N,) [J] is
+    the Lyapunov function (17) for the laws that have it, else None.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    X: np.ndarray
+    Xdot: np.ndarray
+    Xd: np.ndarray
+    Xd_dot: np.ndarray
+    U: np.ndarray
+    F: np.ndarray
+    dt: float
+    integrator: str
+    terms: dict[str, np.ndarray] = field(default_factory=dict)
+    V: np.ndarray | None = None
+    status: str = COMPLETED
+    message: str = ""
+    wall_time_s: float = 0.0
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def steps(self) -> int:
+        """Integration steps taken (samples − 1)."""
+        return max(len(self.t) - 1, 0)
+
+    @property
+    def error(self) -> np.ndarray:
+        """Euclidean tracking error |Xd − X| per sample, shape (N,) [m]."""
+        return np.linalg.norm(self.Xd - self.X, axis=1)
+
+    @property
+    def force_magnitude(self) -> np.ndarray:
+        """|F| per sample, shape (N,) [N]."""
+        return np.linalg.norm(self.F, axis=1)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every recorded array by name: :data:`ARRAYS`, the terms, and V if recorded."""
+        out = {name: getattr(self, name) for name in ARRAYS}
+        out.update(self.terms)
+        if self.V is not None:
+            out["V"] = self.V
+        return out
+
+    def summary(self) -> dict[str, Any]:
+        """The figures of the summary.json contract (plus status and metadata)."""
+        err, force = self.error, self.force_magnitude
+        duration = float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
+        out: dict[str, Any] = dict(self.metadata)
+        out.update(
+            status=self.status,
+            message=self.message,
+            integrator=self.integrator,
+            duration_s=duration,
+            steps=self.steps,
+            dt_s=self.dt,
+            rms_error_m=_rms(err),
+            max_error_m=_max(err),
+            final_error_m=float(err[-1]) if len(err) else float("nan"),
+            max_abs_torque_nm=_max(np.abs(self.U)),
+            max_abs_torque_per_joint_nm=np.abs(self.U).max(axis=0).tolist() if len(self.U) else [],
+            max_force_n=_max(force),
+            rms_force_n=_rms(force),
+            final_force_n=float(force[-1]) if len(force) else float("nan"),
+            wall_time_s=self.wall_time_s,
+            real_time_factor=duration / self.wall_time_s if self.wall_time_s > 0 else float("inf"),
+        )
+        return out
+
+    def save(self, out_dir: Path) -> None:
+        """Write ``trajectory.npz`` and ``summary.json`` into out_dir (created if needed)."""
+        out_dir.mkdir(parents=True, exist_ok=True)
+        arrays: dict[str, Any] = self.arrays()
+        np.savez_compressed(out_dir / "trajectory.npz", **arrays)
+        (out_dir / "summary.json").write_text(json.dumps(jsonable(self.summary()), indent=2) + "\n")
+
+    @classmethod
+    def load(cls, out_dir: Path) -> Result:
+        """Read back what :meth:`save` wrote."""
+        summary = json.loads((out_dir / "summary.json").read_text())
+        names = [term["name"] for term in summary.get("terms") or ()]
+        with np.load(out_dir / "trajectory.npz") as npz:
+            arrays = {name: npz[name] for name in ARRAYS}
+            terms = {name: npz[name] for name in names if name in npz}
+            V = npz["V"] if "V" in npz else None
+        return cls(
+            **arrays,
+            dt=summary["dt_s"],
+            integrator=summary["integrator"],
+            terms=terms,
+            V=V,
+            status=summary["status"],
+            message=summary["message"],
+            wall_time_s=summary["wall_time_s"],
+            metadata={k: summary[k] for k in METADATA if k in summary},
+        )
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(x**2))) if len(x) else float("nan")
+
+
+def _max(x: np.ndarray) -> float:
+    return float(np.max(x)) if x.size else float("nan")
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` with numpy arrays and numbers made JSON types; non-finite floats become null."""
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        return float(value) if np.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value

@@ -1,0 +1,172 @@
+"""Running the closed loop: fixed-step integration, and an adaptive reference solution.
+
+The loop (:class:`~pinforce.simulation.loop.ClosedLoop`) is integrated with a fixed
+step by RK4 (default) or semi-implicit Euler, or by ``scipy.integrate.solve_ivp`` at
+tight tolerances for verification. The controller is evaluated at every evaluation
+of the dynamics (a continuous-time law, as in the paper) or, with a control period,
+sampled and held (zero-order hold).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from pinforce.control.base import ControlOutput
+from pinforce.control.lyapunov import Lyapunov
+from pinforce.errors import PinforceError
+from pinforce.simulation.integrators import INTEGRATORS, STEPPERS
+from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.recorder import Recorder
+from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+
+
+def steps_of(duration: float, dt: float, what: str = "duration") -> int:
+    """The number of steps of dt [s] in duration [s]; a :class:`PinforceError` unless both are
+    positive and duration is a whole number of steps."""
+    if not (dt > 0.0 and math.isfinite(dt)):
+        raise PinforceError(f"time step dt must be a positive number, got {dt}")
+    if not (duration > 0.0 and math.isfinite(duration)):
+        raise PinforceError(f"{what} must be a positive number of seconds, got {duration}")
+    steps = round(duration / dt)
+    if steps < 1 or abs(steps * dt - duration) > 1e-9 * max(duration, 1.0):
+        raise PinforceError(f"{what} {duration} s is not a whole number of steps of dt = {dt} s")
+    return steps
+
+
+def _diverged(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> bool:
+    """Cheap test, in Python floats (numpy reductions cost ~2 us on tiny arrays); NaN fails every bound."""
+    return not (
+        math.isfinite(sum(q.tolist())) and all(-max_joint_speed <= x <= max_joint_speed for x in v.tolist())
+    )
+
+
+def _divergence(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> str:
+    """Why the state counts as diverged, or "" if it does not."""
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        return "the state became non-finite"
+    speed = float(np.abs(v).max())
+    if speed > max_joint_speed:
+        return f"a joint speed reached {speed:.3g} rad/s, beyond the bound {max_joint_speed:g} rad/s"
+    return ""
+
+
+def simulate(
+    loop: ClosedLoop,
+    q0: np.ndarray,
+    v0: np.ndarray | None = None,
+    *,
+    duration: float,
+    dt: float = 1e-3,
+    integrator: str = "rk4",
+    control_period: float | None = None,
+    max_joint_speed: float = 100.0,
+    lyapunov: Lyapunov | None = None,
+) -> Result:
+    """Integrate the closed loop from (q0, v0) with a fixed step; record every step.
+
+    Args:
+        duration: simulated time [s], a whole number of steps.
+        dt: integration step [s].
+        integrator: ``"rk4"`` or ``"euler"`` (semi-implicit).
+        control_period: None for a continuous-time law (evaluated at every
+            dynamics evaluation), or a multiple of dt [s] for a sampled law held
+            between samples (zero-order hold).
+        max_joint_speed: a joint speed beyond this [rad/s] counts as divergence.
+        lyapunov: if given, V (17) is recorded.
+
+    The run stops early, keeping what it recorded, when the state diverges
+    (status ``"diverged"``) or on Ctrl-C (status ``"interrupted"``).
+    """
+    if integrator not in STEPPERS:
+        raise PinforceError(f"unknown integrator '{integrator}'; choose one of {', '.join(INTEGRATORS)}")
+    step = STEPPERS[integrator]
+    steps = steps_of(duration, dt)
+    hold_every = 0 if control_period is None else steps_of(control_period, dt, "control period")
+    robot = loop.robot
+    q = np.array(q0, dtype=float)
+    v = np.zeros(robot.n) if v0 is None else np.array(v0, dtype=float)
+    if q.shape != (robot.model.nq,) or v.shape != (robot.n,):
+        raise PinforceError(
+            f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
+        )
+    rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov)
+    status, message = COMPLETED, ""
+    held: ControlOutput | None = None
+    start = time.perf_counter()
+    try:
+        for k in range(steps + 1):
+            t = k * dt
+            if hold_every and k % hold_every == 0:
+                held = None
+            ev = loop.evaluate(t, q, v, held)
+            if hold_every and held is None:
+                held = ev.control
+            rec.record(t, q, v, ev)
+            if k == steps:
+                break
+            q, v = step(loop, t, q, v, dt, ev, held)
+            if _diverged(q, v, max_joint_speed) and (reason := _divergence(q, v, max_joint_speed)):
+                status, message = DIVERGED, f"simulation diverged at t = {t + dt:.4f} s: {reason}"
+                break
+    except KeyboardInterrupt:
+        status, message = INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"
+    return rec.result(dt, integrator, status, message, time.perf_counter() - start)
+
+
+def simulate_adaptive(
+    loop: ClosedLoop,
+    q0: np.ndarray,
+    v0: np.ndarray | None = None,
+    *,
+    duration: float,
+    dt: float = 1e-3,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    method: str = "DOP853",
+    max_joint_speed: float = 100.0,
+    lyapunov: Lyapunov | None = None,
+) -> Result:
+    """Reference solution of the continuous closed loop by ``scipy.integrate.solve_ivp``.
+
+    Samples are recorded on the same grid as :func:`simulate` (every dt), so the
+    two can be compared sample by sample.
+    """
+    from scipy.integrate import solve_ivp
+
+    steps = steps_of(duration, dt)
+    robot = loop.robot
+    n = robot.n
+    q = np.array(q0, dtype=float)
+    v = np.zeros(n) if v0 is None else np.array(v0, dtype=float)
+
+    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+        return np.concatenate((x[n:], loop.evaluate(t, x[:n], x[n:]).a))
+
+    def too_fast(t: float, x: np.ndarray) -> float:
+        return max_joint_speed - float(np.abs(x[n:]).max())
+
+    too_fast.terminal = True  # type: ignore[attr-defined]
+    grid = np.arange(steps + 1) * dt
+    start = time.perf_counter()
+    sol = solve_ivp(
+        rhs,
+        (0.0, grid[-1]),
+        np.concatenate((q, v)),
+        method=method,
+        t_eval=grid,
+        rtol=rtol,
+        atol=atol,
+        events=too_fast,
+    )
+    wall = time.perf_counter() - start
+    status, message = COMPLETED, ""
+    if sol.status == 1 or not sol.success:
+        status = DIVERGED
+        message = f"simulation diverged at t = {sol.t[-1]:.4f} s: {sol.message}"
+    rec = Recorder(len(sol.t), robot, loop.controller.terms, lyapunov)
+    for t, x in zip(sol.t, sol.y.T, strict=True):
+        rec.record(float(t), x[:n], x[n:], loop.evaluate(float(t), x[:n], x[n:]))
+    return rec.result(dt, f"solve_ivp:{method}", status, message, wall)

@@ -1,0 +1,1 @@
+"""Studies: sweep specs expanded into runs, executed serially, on processes or on Dask, and reported."""

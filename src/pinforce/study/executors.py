@@ -1,0 +1,88 @@
+"""Executing a sweep's runs: one run, and the executors that run many (serial, local processes, Dask).
+
+Each executor yields ``(task, row)`` as runs finish; closing the generator stops it
+and its workers.
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from collections.abc import Generator
+from typing import Any
+
+from pinforce.errors import PinforceError
+from pinforce.scenario.build import build
+from pinforce.scenario.load import parse_scenario
+from pinforce.scenario.run import run_simulation
+from pinforce.simulation.metrics import run_metrics
+from pinforce.simulation.result import INTERRUPTED
+from pinforce.study.spec import RunTask
+
+Runs = Generator[tuple[RunTask, dict[str, Any]], None, None]
+
+
+def execute(task: RunTask) -> dict[str, Any]:
+    """Build, simulate and measure one run; the row of the table (without the parameters).
+
+    A run refused while it is built or simulated (for example gains that a grid value
+    makes invalid) gets status ``error`` and its message, not an exception.
+    Raises KeyboardInterrupt if the simulation was interrupted.
+    """
+    start = time.perf_counter()
+    try:
+        setup = build(parse_scenario(task.table, task.scenario_path))
+        result = run_simulation(setup)
+    except PinforceError as exc:
+        return {"status": "error", "message": str(exc), "_wall_time_s": time.perf_counter() - start}
+    if result.status == INTERRUPTED:
+        raise KeyboardInterrupt
+    row = run_metrics(result, setup, task.divergence_error_m)
+    row["message"] = result.message
+    row["_wall_time_s"] = time.perf_counter() - start
+    return row
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def serial(tasks: list[RunTask]) -> Runs:
+    for task in tasks:
+        yield task, execute(task)
+
+
+def local_processes(tasks: list[RunTask], workers: int) -> Runs:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    try:
+        futures = {pool.submit(execute, task): task for task in tasks}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()  # the workers we started, on Ctrl-C or an error
+
+
+def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
+    try:
+        from distributed import Client, as_completed
+    except ImportError as exc:  # pragma: no cover
+        raise PinforceError(
+            "the Dask executor needs dask[distributed]: pip install 'dask[distributed]'"
+        ) from exc
+    try:
+        client = Client(address, timeout=10)
+    except OSError as exc:
+        raise PinforceError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    futures = []
+    try:
+        futures = client.map(execute, tasks, pure=False)
+        by_key = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+        for future in as_completed(futures):
+            yield by_key[future.key], future.result()
+    finally:
+        client.cancel(futures)
+        client.close()

@@ -1,0 +1,239 @@
+"""Sweep specs (TOML): strict parsing and expansion into runs.
+
+A spec names a base scenario and one or more ``[[part]]`` tables; each run is
+the base scenario with overrides by dotted key (``"environment.delta_Ke"``,
+``"controller.type"``). A part's ``grid`` is a product of value lists; its
+``random`` table draws ``samples`` values per grid point from distributions.
+See ``examples/sweeps/study.toml`` for every key.
+
+Reproducible: Monte-Carlo draws come from ``SeedSequence([seed, part])`` and each
+run's noise seed from ``SeedSequence([seed, run])``, so the same spec gives the
+same runs, whatever the executor. Runs may break condition (10)
+(``simulation.allow_unstable`` is true unless the spec says otherwise): measuring
+what happens then is what sweeps are for.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pinforce.errors import PinforceError, ScenarioError, SweepError
+from pinforce.scenario.load import parse_scenario
+from pinforce.scenario.toml import read_toml, set_dotted
+
+SPEC_KEYS = ("name", "description", "scenario", "seed", "divergence_error_m", "base", "part")
+PART_KEYS = ("name", "title", "base", "grid", "random", "samples", "report")
+REPORT_KEYS = ("kind", "x", "y", "series", "metrics", "logx")
+DISTRIBUTIONS = ("uniform", "normal", "choice")
+
+
+@dataclass(frozen=True)
+class Part:
+    """One block of runs: overrides in ``base``, a grid, random draws, and how to plot it."""
+
+    name: str
+    title: str
+    base: dict[str, Any]
+    grid: dict[str, list[Any]]
+    random: dict[str, tuple[str, list[Any]]]
+    samples: int
+    report: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    name: str
+    path: Path
+    scenario: Path
+    seed: int
+    divergence_error_m: float
+    base: dict[str, Any]
+    parts: list[Part]
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """What a worker needs for one run: a full scenario table and where it came from."""
+
+    index: int
+    part: str
+    params: dict[str, Any]
+    table: dict[str, Any]
+    scenario_path: str
+    divergence_error_m: float
+
+
+def spec_error(path: Path, message: str) -> SweepError:
+    return SweepError(f"sweep {path}: {message}")
+
+
+def _check_keys(path: Path, table: dict[str, Any], allowed: tuple[str, ...], where: str) -> None:
+    for key in table:
+        if key not in allowed:
+            raise spec_error(path, f"unknown key '{key}' {where}; the keys allowed are: {', '.join(allowed)}")
+
+
+def _values(path: Path, where: str, key: str, value: Any) -> list[Any]:
+    """A grid axis: a non-empty list, or {start, stop, num} for num evenly spaced values."""
+    if isinstance(value, list):
+        if not value:
+            raise spec_error(path, f"{where} '{key}' has an empty range; give at least one value")
+        return value
+    if isinstance(value, dict):
+        _check_keys(path, value, ("start", "stop", "num"), f"in the range of {where} '{key}'")
+        try:
+            start, stop, num = float(value["start"]), float(value["stop"]), value["num"]
+        except (KeyError, TypeError, ValueError):
+            message = f"{where} '{key}' range needs numbers start, stop and a whole num"
+            raise spec_error(path, message) from None
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise spec_error(path, f"{where} '{key}' has an empty range (num = {num!r}); num must be >= 1")
+        return [float(x) for x in np.linspace(start, stop, num)]
+    raise spec_error(path, f"{where} '{key}' must be a list of values or {{start, stop, num}}, got {value!r}")
+
+
+def _distribution(path: Path, where: str, key: str, value: Any) -> tuple[str, list[Any]]:
+    if not isinstance(value, dict) or len(value) != 1 or next(iter(value)) not in DISTRIBUTIONS:
+        raise spec_error(
+            path,
+            f"{where} '{key}' must be one of {{uniform = [low, high]}}, {{normal = [mean, std]}}, "
+            f"{{choice = [values]}}, got {value!r}",
+        )
+    kind, args = next(iter(value.items()))
+    if not isinstance(args, list) or not args or (kind != "choice" and len(args) != 2):
+        needs = "values" if kind == "choice" else "two numbers"
+        raise spec_error(path, f"{where} '{key}' {kind} needs {needs}")
+    if kind == "uniform" and not args[0] <= args[1]:
+        raise spec_error(path, f"{where} '{key}' has an empty range: uniform low {args[0]} > high {args[1]}")
+    return kind, args
+
+
+def _overrides(path: Path, value: Any, where: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise spec_error(path, f"{where} must be a table of dotted keys, got {value!r}")
+    return dict(value)
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and check a sweep spec; every problem is a :class:`SweepError` of one line."""
+    path = Path(path)
+    table = read_toml(path, "sweep spec", SweepError)
+    _check_keys(path, table, SPEC_KEYS, "at the top level")
+    if "scenario" not in table or not isinstance(table["scenario"], str):
+        raise spec_error(path, "missing key 'scenario' (the path of the base scenario file)")
+    scenario = Path(table["scenario"]).expanduser()
+    scenario = scenario if scenario.is_absolute() else path.parent / scenario
+    if not scenario.is_file():
+        raise spec_error(path, f"base scenario not found: {scenario}")
+    seed = table.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise spec_error(path, f"seed must be a whole number >= 0, got {seed!r}")
+    div = table.get("divergence_error_m", 0.2)
+    if isinstance(div, bool) or not isinstance(div, (int, float)) or not div > 0:
+        raise spec_error(path, f"divergence_error_m must be a positive number, got {div!r}")
+    raw_parts = table.get("part", [{}])
+    if not isinstance(raw_parts, list) or not raw_parts:
+        raise spec_error(path, "give at least one [[part]] table")
+    parts, names = [], set()
+    for i, raw in enumerate(raw_parts):
+        name = raw.get("name", f"part{i + 1}")
+        where = f"in [[part]] '{name}'"
+        _check_keys(path, raw, PART_KEYS, where)
+        if name in names:
+            raise spec_error(path, f"two parts are named '{name}'; give each [[part]] its own name")
+        names.add(name)
+        grid = {
+            k: _values(path, f"{where}: grid key", k, v)
+            for k, v in _overrides(path, raw.get("grid", {}), "grid").items()
+        }
+        rand = {
+            k: _distribution(path, f"{where}: random key", k, v)
+            for k, v in _overrides(path, raw.get("random", {}), "random").items()
+        }
+        samples = raw.get("samples", 1)
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise spec_error(path, f"{where}: samples must be a whole number >= 1, got {samples!r}")
+        report = raw.get("report", {})
+        _check_keys(path, _overrides(path, report, "report"), REPORT_KEYS, f"in the report of part '{name}'")
+        parts.append(
+            Part(
+                name,
+                raw.get("title", name),
+                _overrides(path, raw.get("base", {}), "base"),
+                grid,
+                rand,
+                samples,
+                report,
+            )
+        )
+    return SweepSpec(
+        name=table.get("name", path.stem),
+        path=path,
+        scenario=scenario,
+        seed=seed,
+        divergence_error_m=float(div),
+        base=_overrides(path, table.get("base", {}), "base"),
+        parts=parts,
+        description=table.get("description", ""),
+    )
+
+
+def _draw(rng: np.random.Generator, kind: str, args: list[Any]) -> Any:
+    if kind == "uniform":
+        return float(rng.uniform(args[0], args[1]))
+    if kind == "normal":
+        return float(rng.normal(args[0], args[1]))
+    return args[int(rng.integers(len(args)))]
+
+
+def run_seed(seed: int, index: int) -> int:
+    """The seed of run ``index``'s measurement noise, from the spec's seed."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def expand(spec: SweepSpec) -> list[RunTask]:
+    """Every run of the spec, validated (a bad override raises :class:`SweepError` naming it)."""
+    base_table = read_toml(spec.scenario, f"sweep {spec.path}: base scenario", SweepError)
+    tasks: list[RunTask] = []
+    for p_index, part in enumerate(spec.parts):
+        rng = np.random.default_rng(np.random.SeedSequence([spec.seed, 1000 + p_index]))
+        axes = list(part.grid)
+        for point in _product([part.grid[k] for k in axes]):
+            for _ in range(part.samples):
+                params = dict(zip(axes, point, strict=True))
+                params.update({k: _draw(rng, kind, args) for k, (kind, args) in part.random.items()})
+                index = len(tasks)
+                table = copy.deepcopy(base_table)
+                set_dotted(table, "uncertainty.seed", run_seed(spec.seed, index))
+                set_dotted(table, "simulation.allow_unstable", True)  # a sweep measures beyond (10)
+                for key, value in (*spec.base.items(), *part.base.items(), *params.items()):
+                    try:
+                        set_dotted(table, key, value)
+                    except ScenarioError as exc:
+                        raise spec_error(spec.path, f"part '{part.name}': {exc}") from None
+                try:
+                    parse_scenario(table, spec.scenario)
+                except PinforceError as exc:
+                    raise spec_error(
+                        spec.path, f"part '{part.name}', run {index} ({describe_params(params)}): {exc}"
+                    ) from None
+                tasks.append(
+                    RunTask(index, part.name, params, table, str(spec.scenario), spec.divergence_error_m)
+                )
+    return tasks
+
+
+def _product(lists: list[list[Any]]) -> Iterator[tuple[Any, ...]]:
+    return itertools.product(*lists)
+
+
+def describe_params(params: dict[str, Any]) -> str:
+    return ", ".join(f"{k} = {v!r}" for k, v in params.items()) or "base"

@@ -1,0 +1,70 @@
+"""The sweep's table, ``runs.csv``: its columns, its cells, written atomically and read back."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+from pinforce.simulation.metrics import METRICS
+from pinforce.study.spec import RunTask
+
+CSV_NAME = "runs.csv"
+
+
+def columns_of(tasks: list[RunTask]) -> list[str]:
+    """run, part, seed, every swept key (sorted), the metrics, message."""
+    keys = sorted({k for t in tasks for k in t.params})
+    return ["run", "part", "seed", *keys, *METRICS, "message"]
+
+
+def row_of(task: RunTask, metrics: dict[str, Any]) -> dict[str, Any]:
+    """A run's row: its index, part, noise seed and swept values, then its metrics."""
+    row: dict[str, Any] = {"run": task.index, "part": task.part, "seed": task.table["uncertainty"]["seed"]}
+    row.update(task.params)
+    row.update({k: v for k, v in metrics.items() if not k.startswith("_")})
+    return row
+
+
+def format_value(value: Any) -> str:
+    """A CSV cell: floats by repr (exact, deterministic), bools as true/false, lists as JSON."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else repr(value)
+    if isinstance(value, (list, tuple, dict)):
+        return json.dumps(value)
+    return str(value)
+
+
+def write_table(path: Path, columns: list[str], rows: Iterable[dict[str, Any]]) -> None:
+    """Write the rows as CSV, atomically (a temporary file renamed over ``path``)."""
+    tmp = path.with_suffix(".csv.tmp")
+    with tmp.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: format_value(row.get(k)) for k in columns})
+    tmp.replace(path)
+
+
+def read_table(path: str | Path) -> list[dict[str, Any]]:
+    """Rows of a runs.csv, numbers as floats, true/false as bools, JSON lists decoded."""
+    with Path(path).open(newline="") as fh:
+        return [{k: parse_value(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def parse_value(text: str) -> Any:
+    if text in ("true", "false"):
+        return text == "true"
+    if text.startswith("["):
+        return json.loads(text)
+    try:
+        return float(text)
+    except ValueError:
+        return text

@@ -1,0 +1,105 @@
+"""Finished runs side by side: their error, force and torque overlaid, and their figures in one table.
+
+``pinforce compare RUN_DIR RUN_DIR ... [--out DIR]`` reads each run folder (its
+``summary.json`` and ``trajectory.npz``), writes ``compare.png`` and ``compare.csv``
+into DIR and prints the table. The figures are those of :meth:`Result.summary`,
+recomputed from the recorded arrays.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pinforce.errors import PinforceError
+from pinforce.simulation.result import Result
+
+COLUMNS = (  # summary key, heading, scale, unit
+    ("rms_error_m", "rms error", 1e3, "mm"),
+    ("max_error_m", "max error", 1e3, "mm"),
+    ("final_error_m", "final error", 1e3, "mm"),
+    ("max_abs_torque_nm", "max |U|", 1.0, "N·m"),
+    ("rms_force_n", "rms |F|", 1.0, "N"),
+    ("final_force_n", "final |F|", 1.0, "N"),
+)
+
+
+def load_run(run_dir: Path) -> Result:
+    """The run recorded in a folder, or a :class:`PinforceError` if it is not a run folder."""
+    if not (run_dir / "summary.json").is_file() or not (run_dir / "trajectory.npz").is_file():
+        raise PinforceError(f"{run_dir} is not a run folder: it needs summary.json and trajectory.npz")
+    return Result.load(run_dir)
+
+
+def labels_of(run_dirs: list[Path]) -> list[str]:
+    """Short distinct names: the folder names, with their parents where two are alike."""
+    names = [d.resolve().name for d in run_dirs]
+    if len(set(names)) == len(names):
+        return names
+    return [f"{d.resolve().parent.name}/{d.resolve().name}" for d in run_dirs]
+
+
+def comparison_rows(labels: list[str], results: list[Result]) -> list[dict[str, Any]]:
+    """One row per run: its label, what it ran, its status and the :data:`COLUMNS` figures (SI)."""
+    rows = []
+    for label, result in zip(labels, results, strict=True):
+        s = result.summary()
+        row = {"run": label, **{k: s.get(k, "") for k in ("scenario", "controller", "environment", "status")}}
+        row.update({key: s[key] for key, *_ in COLUMNS})
+        rows.append(row)
+    return rows
+
+
+def format_table(rows: list[dict[str, Any]]) -> str:
+    """The rows as an aligned text table, in the units of :data:`COLUMNS`."""
+    head = ["run", "controller", "status"] + [f"{name} [{unit}]" for _, name, _, unit in COLUMNS]
+    body = [
+        [str(r["run"]), str(r["controller"]), str(r["status"])]
+        + [f"{scale * r[key]:.2f}" for key, _, scale, _ in COLUMNS]
+        for r in rows
+    ]
+    lines = [head, *body]
+    widths = [max(len(line[i]) for line in lines) for i in range(len(head))]
+    text = ("  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in lines)
+    return "\n".join(text)
+
+
+def plot_comparison(labels: list[str], results: list[Result], path: Path) -> None:
+    """Tracking error, contact force and the largest joint torque against time, one line per run."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 6.4))
+    axs = fig.subplots(3, 1, sharex=True)
+    for label, r in zip(labels, results, strict=True):
+        axs[0].plot(r.t, 1e3 * r.error, label=label)
+        axs[1].plot(r.t, r.force_magnitude, label=label)
+        axs[2].plot(r.t, np.abs(r.U).max(axis=1) if len(r.U) else r.t * 0.0, label=label)
+    axs[0].set_ylabel("|Xd − X| [mm]")
+    axs[0].set_title("Runs compared")
+    axs[1].set_ylabel("|F| [N]")
+    axs[2].set_ylabel("max |Uᵢ| [N·m]")
+    axs[2].set_xlabel("t [s]")
+    axs[0].legend(fontsize=8)
+    for ax in axs:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def compare(run_dirs: list[Path], out_dir: Path) -> list[dict[str, Any]]:
+    """Write ``compare.png`` and ``compare.csv`` of the runs into out_dir; returns the table's rows."""
+    if len(run_dirs) < 2:
+        raise PinforceError(f"give at least two run folders to compare, got {len(run_dirs)}")
+    results = [load_run(d) for d in run_dirs]
+    labels = labels_of(run_dirs)
+    rows = comparison_rows(labels, results)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with (out_dir / "compare.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    plot_comparison(labels, results, out_dir / "compare.png")
+    return rows

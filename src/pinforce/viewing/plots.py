@@ -1,0 +1,159 @@
+"""Figures of a run: the paper's Fig. 1 (path) and Fig. 2 (torques), and error/force with the law's terms.
+
+Figures are made with matplotlib's object interface (``Figure``), so no backend is
+chosen and importing pinforce has no side effect. They ask the environment what to
+draw (its penetration depth) and the controller which terms it computed; each is
+titled with the controller actually run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from pinforce.control.base import Term
+from pinforce.simulation.result import Result
+from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Plane
+from pinforce.world.trajectories.circle3d import plane_basis
+
+GRID = 400  # samples per side of the grid on which a 2-D wall's solid side is shaded
+
+
+def plot_path(result: Result, axes_names: str, environment: Environment, path: Path, title: str) -> None:
+    """Fig. 1: the end-effector path against the desired one, over the environment's solid side."""
+    fig = Figure(figsize=(6.4, 4.2))
+    ax = fig.subplots()
+    pad = 0.08
+    lo = np.minimum(result.X.min(0), result.Xd.min(0)) - pad
+    hi = np.maximum(result.X.max(0), result.Xd.max(0)) + pad
+    _shade_solid(ax, environment, lo, hi)
+    ax.plot(result.Xd[:, 0], result.Xd[:, 1], "k--", lw=1.2, label="desired $X_d$")
+    ax.plot(result.X[:, 0], result.X[:, 1], "C3", lw=1.6, label="end effector $X$")
+    ax.plot(*result.X[0], "o", color="C2", label="start")
+    ax.plot(*result.X[-1], "s", color="C0", label="end")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"{axes_names[0]} [m]")
+    ax.set_ylabel(f"{axes_names[1]} [m]")
+    ax.set_title(f"End-effector path under {title} (Fig. 1)", fontsize=10)
+    ax.legend(loc="lower center", fontsize=8, ncol=3)
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def _shade_solid(ax: Axes, environment: Environment, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Shade where the environment's penetration depth is positive, over the box [lo, hi]."""
+    xs, ys = np.linspace(lo[0], hi[0], GRID), np.linspace(lo[1], hi[1], GRID)
+    xx, yy = np.meshgrid(xs, ys)
+    depth = environment.penetration(np.stack([xx.ravel(), yy.ravel()], axis=1))
+    if depth is None or not np.any(depth > 0.0):
+        return
+    ax.contourf(xx, yy, (depth > 0.0).reshape(xx.shape).astype(float), levels=[0.5, 1.5], colors=["0.85"])
+    ax.fill([], [], color="0.85", label=environment.title)
+
+
+def plot_torques(
+    result: Result, joint_names: list[str], terms: Sequence[Term], path: Path, title: str
+) -> None:
+    """Fig. 2: the joint torques U against time, with the law's per-joint terms."""
+    n = result.U.shape[1]
+    joint_terms = [t for t in terms if t.size == "n" and t.name in result.terms]
+    fig = Figure(figsize=(6.4, 1.6 + 1.3 * n))
+    axs = fig.subplots(n, 1, sharex=True, squeeze=False)
+    for i, ax in enumerate(axs[:, 0]):
+        ax.plot(result.t, result.U[:, i], "C0", lw=1.4, label="U")
+        for k, term in enumerate(joint_terms):
+            ax.plot(result.t, result.terms[term.name][:, i], f"C{k + 1}", lw=0.9, label=term.name)
+        ax.set_ylabel(f"{joint_names[i]}\n[N·m]")
+        ax.grid(alpha=0.3)
+    axs[0, 0].legend(fontsize=8, loc="upper right", ncol=1 + len(joint_terms))
+    axs[0, 0].set_title(f"Joint torques of {title} (Fig. 2)", fontsize=10)
+    axs[-1, 0].set_xlabel("t [s]")
+    _save(fig, path)
+
+
+def plot_error_force(result: Result, terms: Sequence[Term], path: Path, title: str) -> None:
+    """Tracking error |Xd − X|, contact force |F|, and each scalar or per-axis term of the law."""
+    shown = [t for t in terms if t.size in ("1", "p") and t.name in result.terms]
+    fig = Figure(figsize=(6.4, 4.0 + 2.0 * len(shown)))
+    axs = fig.subplots(2 + len(shown), 1, sharex=True)
+    axs[0].plot(result.t, 1e3 * result.error, "C3")
+    axs[0].set_ylabel("|Xd − X| [mm]")
+    axs[0].set_title(f"Tracking error, contact force and the terms of {title}", fontsize=10)
+    axs[1].plot(result.t, result.force_magnitude, "C0")
+    axs[1].set_ylabel("|F| [N]")
+    for ax, term in zip(axs[2:], shown, strict=True):
+        values = result.terms[term.name]
+        ax.plot(result.t, values, "C2", lw=1.0)
+        ax.set_ylabel(f"{term.name} [{term.unit}]" if term.unit else term.name)
+        ax.text(0.01, 0.95, term.doc, transform=ax.transAxes, fontsize=7, va="top")
+    axs[-1].set_xlabel("t [s]")
+    for ax in axs:
+        ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def plot_path_in_plane(
+    result: Result, plane: Plane | None, environment: Environment, path: Path, title: str
+) -> None:
+    """Fig. 1 for a 3-D task: the path in its plane, and its height above the environment's surface.
+
+    Left: X and Xd projected onto the plane's axes (u, w): the trajectory's plane, or
+    else the horizontal plane through the start. Right: the signed distance of X and
+    Xd to the surface against time, with the solid shaded; or, for an environment
+    without a surface, the coordinate across the plane.
+    """
+    if plane is None:
+        u, w, n = plane_basis([0.0, 0.0, 1.0])
+        plane = Plane(result.Xd[0], u, w, n)
+    center, u, w, n = plane
+    fig = Figure(figsize=(10.0, 4.4))
+    ax, side = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.0, 1.3]})
+    rel, rel_d = result.X - center, result.Xd - center
+    ax.plot(rel_d @ u, rel_d @ w, "k--", lw=1.2, label="desired $X_d$")
+    ax.plot(rel @ u, rel @ w, "C3", lw=1.4, label="end effector $X$")
+    ax.plot(rel[0] @ u, rel[0] @ w, "o", color="C2", label="start")
+    ax.plot(rel[-1] @ u, rel[-1] @ w, "s", color="C0", label="end")
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"u = {_vec(u)} [m]")
+    ax.set_ylabel(f"w = {_vec(w)} [m]")
+    ax.set_title(f"Path in its plane under {title} (Fig. 1)", fontsize=9)
+    ax.legend(loc="upper right", fontsize=7)
+    ax.grid(alpha=0.3)
+    depth, depth_d = environment.penetration(result.X), environment.penetration(result.Xd)
+    if depth is not None and depth_d is not None:
+        height, height_d = -depth, -depth_d
+        label = f"height above the {environment.title} [mm]"
+    else:
+        height, height_d = rel @ n, rel_d @ n
+        label = f"along n = {_vec(n)} [mm]"
+    side.plot(result.t, 1e3 * height_d, "k--", lw=1.2, label="desired $X_d$")
+    side.plot(result.t, 1e3 * height, "C3", lw=1.4, label="end effector $X$")
+    lo = 1e3 * min(float(np.min(height)), float(np.min(height_d)))
+    hi = 1e3 * max(float(np.max(height)), float(np.max(height_d)))
+    pad = 0.25 * max(hi - lo, 1.0)
+    if depth is not None:
+        side.axhspan(lo - pad, 0.0, color="0.85", label=f"{environment.title} (solid)", zorder=0)
+        side.axhline(0.0, color="0.4", lw=1.0)
+    side.set_ylim(lo - pad, max(hi, 0.0) + pad)
+    side.set_xlabel("t [s]")
+    side.set_ylabel(label)
+    side.set_title("Across the plane: pressing into the surface", fontsize=9)
+    side.legend(loc="lower right", fontsize=7)
+    side.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def _save(fig: Figure, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def _vec(v: np.ndarray) -> str:
+    return "(" + ", ".join(f"{x:.2g}" for x in np.where(np.abs(v) < 1e-12, 0.0, v)) + ")"

@@ -1,0 +1,301 @@
+"""The Meshcat viewer of a recorded run: live in the browser, and as a standalone recording.
+
+Simulation and display are separate: :func:`show` replays a :class:`Result`
+(fresh, or read back with ``Result.load(run_dir)``). It writes ``animation.html``,
+a Meshcat animation of the whole run as one static page that opens offline,
+and, if asked, serves the scene live on loopback and plays the run in real time
+(times a speed factor). A viewer that cannot start (meshcat missing, port taken)
+costs one line on stderr, never the run. meshcat is imported only here, and only
+when a viewer is asked for.
+"""
+
+from __future__ import annotations
+
+import atexit
+import base64
+import os
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from pinforce.errors import ViewerError
+from pinforce.simulation.result import Result
+
+RECORDING = "animation.html"
+START_TIMEOUT_S = 15.0  # [s] for the server to report its URLs
+REPLY_TIMEOUT_MS = 5000  # [ms] for the server to answer one command
+
+# The server: meshcat's own bridge, in a child process bound to loopback. argv: web port or "",
+# the parent's pid. On Linux the child dies with its parent, even if the parent is killed.
+_SERVER = """
+import ctypes, os, signal, sys
+try:
+    ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+except Exception:
+    pass
+if os.getppid() != int(sys.argv[2]):
+    sys.exit(0)
+from meshcat.servers.zmqserver import ZMQWebSocketBridge
+bridge = ZMQWebSocketBridge(host="127.0.0.1", port=int(sys.argv[1]) if sys.argv[1] else None)
+print("zmq_url=" + bridge.zmq_url, flush=True)
+print("web_url=" + bridge.web_url, flush=True)
+try:
+    bridge.run()
+except KeyboardInterrupt:
+    pass
+"""
+
+_PAGE = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title></head>
+<body>
+<div id="meshcat-pane"></div>
+<script>
+{js}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+{commands}
+</script>
+<style>
+body {{margin: 0;}}
+#meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}
+</style>
+</body>
+</html>
+"""
+
+
+def _meshcat() -> Any:
+    """Import meshcat, or say how to install it."""
+    try:
+        import meshcat
+    except ImportError:
+        raise ViewerError("meshcat is not installed; pip install meshcat (or pip install pinforce)") from None
+    return meshcat
+
+
+def build_scene(result: Result) -> Any:
+    """The :class:`pinforce.viewing.scene.Scene` of a run, from its arrays and metadata."""
+    _meshcat()
+    from pinforce.viewing.scene import Scene, SceneSpec
+
+    return Scene(result, SceneSpec.from_metadata(result.metadata))
+
+
+def _packed(command: Any) -> bytes:
+    import umsgpack
+
+    return bytes(umsgpack.packb(command.lower()))
+
+
+def recording_html(scene: Any, title: str = "pinforce") -> str:
+    """A standalone page: the scene's commands and its animation, as meshcat's static_html() builds it."""
+    meshcat = _meshcat()
+    from meshcat.animation import Animation, AnimationFrameVisualizer, js_position, js_quaternion
+    from meshcat.commands import SetAnimation
+
+    animation = Animation(default_framerate=scene.fps)
+    for k, updates in enumerate(scene.frames):
+        for u in updates:
+            frame = AnimationFrameVisualizer(animation, scene_path(u.path), k)
+            if u.visible is not None:
+                frame.set_property("visible", "boolean", u.visible)
+            if u.matrix is not None:
+                scale = [float(x) for x in (u.matrix[:3, :3] ** 2).sum(axis=0) ** 0.5]
+                rotation = u.matrix.copy()
+                rotation[:3, :3] /= scale
+                frame.set_property("position", "vector3", js_position(u.matrix))
+                frame.set_property("quaternion", "quaternion", js_quaternion(rotation))
+                frame.set_property("scale", "vector3", scale)
+    commands = [*scene.commands, SetAnimation(animation, play=True, repetitions=1)]
+    fetches = "".join(
+        'fetch("data:application/octet-binary;base64,{}")\n'
+        "    .then(res => res.arrayBuffer())\n"
+        "    .then(buffer => viewer.handle_command_bytearray(new Uint8Array(buffer)));\n".format(
+            base64.b64encode(_packed(c)).decode("ascii")
+        )
+        for c in commands
+    )
+    js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+    return _PAGE.format(title=title, js=js, commands=fetches)
+
+
+def scene_path(name: str) -> Any:
+    from meshcat.path import Path as MeshcatPath
+
+    return MeshcatPath(tuple(name.strip("/").split("/")))
+
+
+class LiveViewer:
+    """A Meshcat server on loopback in a child process, and a client that sends it commands.
+
+    Use as a context manager: the server is killed on exit, and at interpreter exit
+    if it was not closed. ``port`` is the web (HTTP) port; None takes the first free
+    one from 7000 up.
+    """
+
+    def __init__(self, port: int | None = None) -> None:
+        _meshcat()
+        import zmq
+
+        self._stderr = tempfile.TemporaryFile()
+        self.process = subprocess.Popen(
+            [sys.executable, "-u", "-c", _SERVER, "" if port is None else str(port), str(os.getpid())],
+            stdout=subprocess.PIPE,
+            stderr=self._stderr,
+            stdin=subprocess.DEVNULL,
+            bufsize=0,  # unbuffered, so that select() sees every line not yet read
+        )
+        atexit.register(self.close)
+        try:
+            urls = self._read_urls()
+        except ViewerError:
+            self.close()
+            raise
+        self.url: str = urls["web_url"]
+        self._context = zmq.Context()
+        self._socket = self._context.socket(zmq.REQ)
+        self._socket.setsockopt(zmq.LINGER, 0)
+        self._socket.setsockopt(zmq.RCVTIMEO, REPLY_TIMEOUT_MS)
+        self._socket.connect(urls["zmq_url"])
+
+    def _read_urls(self) -> dict[str, str]:
+        assert self.process.stdout is not None
+        urls: dict[str, str] = {}
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while len(urls) < 2:
+            ready, _, _ = select.select([self.process.stdout], [], [], max(deadline - time.monotonic(), 0.0))
+            line = self.process.stdout.readline().decode() if ready else ""
+            if "=" in line:
+                key, value = line.strip().split("=", 1)
+                urls[key] = value
+            elif not ready or self.process.poll() is not None:
+                raise ViewerError(f"the Meshcat server did not start: {self._last_error()}")
+        return urls
+
+    def _last_error(self) -> str:
+        if self.process.poll() is None:
+            return f"no answer within {START_TIMEOUT_S:g} s"
+        self._stderr.seek(0)
+        lines = [ln for ln in self._stderr.read().decode(errors="replace").splitlines() if ln.strip()]
+        return lines[-1].strip() if lines else f"it exited with status {self.process.returncode}"
+
+    def send(self, command: Any) -> None:
+        """Send one meshcat command and wait for the server's acknowledgement."""
+        import zmq
+
+        data = command.lower()
+        try:
+            self._socket.send_multipart([data["type"].encode(), data["path"].encode(), _packed(command)])
+            self._socket.recv()
+        except zmq.Again:
+            raise ViewerError("the Meshcat server stopped answering") from None
+
+    def play(self, scene: Any, speed: float = 1.0) -> None:
+        """Show the scene and play the run, frame k at wall time t_k / speed."""
+        from meshcat.commands import SetProperty, SetTransform
+
+        for command in scene.commands:
+            self.send(command)
+        start = time.perf_counter()
+        for t, updates in zip(scene.times, scene.frames, strict=True):
+            delay = t / speed - (time.perf_counter() - start)
+            if delay > 0:
+                time.sleep(delay)
+            for u in updates:
+                if u.matrix is not None:
+                    self.send(SetTransform(u.matrix, scene_path(u.path)))
+                if u.visible is not None:
+                    self.send(SetProperty("visible", u.visible, scene_path(u.path)))
+
+    def close(self) -> None:
+        """Kill the server and wait for it; safe to call twice."""
+        atexit.unregister(self.close)
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.wait()
+        if hasattr(self, "_context"):
+            self._socket.close(linger=0)
+            self._context.term()
+        self._stderr.close()
+        if self.process.stdout is not None:
+            self.process.stdout.close()
+
+    def __enter__(self) -> LiveViewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def write_recording(result: Result, out_dir: str | Path, scene: Any = None) -> Path:
+    """Write ``animation.html`` of the run into out_dir (its scene built if not given); returns its path."""
+    path = Path(out_dir) / RECORDING
+    title = f"pinforce: {result.metadata.get('scenario', 'run')}"
+    path.write_text(recording_html(scene if scene is not None else build_scene(result), title=title))
+    return path
+
+
+def show(
+    result: Result,
+    out_dir: str | Path | None = None,
+    *,
+    live: bool = True,
+    hold: bool = False,
+    speed: float = 1.0,
+    port: int | None = None,
+) -> Path | None:
+    """Write the recording into out_dir (if given), then play the run live (if ``live``).
+
+    With ``hold`` the live viewer replays the run until Ctrl-C. Never raises for
+    a viewer that cannot start: it prints one line on stderr and returns.
+    Returns the recording's path, or None if none was written.
+    """
+    if not speed > 0:
+        raise ViewerError(f"the playback speed must be positive, got {speed}")
+    recording = None
+    try:
+        scene = build_scene(result)
+        if out_dir is not None:
+            recording = write_recording(result, out_dir, scene)
+            print(f"recording in {recording}")
+        if live:
+            with LiveViewer(port) as viewer, _interruptible():
+                print(f"viewer at {viewer.url}" + ("  (Ctrl-C to stop)" if hold else ""), flush=True)
+                viewer.play(scene, speed)
+                while hold:
+                    time.sleep(1.0)
+                    viewer.play(scene, speed)
+    except ViewerError as exc:
+        print(f"pinforce: viewer unavailable: {exc}; the other outputs are written", file=sys.stderr)
+    except KeyboardInterrupt:
+        if not hold:
+            raise
+    return recording
+
+
+@contextmanager
+def _interruptible() -> Iterator[None]:
+    """Ctrl-C and SIGTERM raise KeyboardInterrupt meanwhile, even where the shell ignores SIGINT
+    (a background job), so that the server is always killed on the way out."""
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread: leave the handlers alone
+        previous = {}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)

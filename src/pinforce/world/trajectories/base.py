@@ -1,0 +1,120 @@
+"""The trajectory interface: ``sample(t) -> Reference(Xd, Ẋd, Ẍd)``, and its registry.
+
+A trajectory type declares the keys of its ``[trajectory]`` table (``KEYS``), a
+``title``, and ``from_params(params, context)``; it registers itself with
+``@TRAJECTORIES.register("name")``. Walls and figures ask it what it lies on
+(:meth:`Trajectory.circle`, :meth:`Trajectory.plane`), never which type it is.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
+
+import numpy as np
+
+from pinforce.errors import PinforceError
+from pinforce.registry import Registry
+from pinforce.schema import Key, Params
+
+if TYPE_CHECKING:
+    from pinforce.context import TrajectoryContext
+
+
+class Reference(NamedTuple):
+    """One sample of the desired motion."""
+
+    Xd: np.ndarray  # (p,) [m]
+    Xd_dot: np.ndarray  # (p,) [m/s]
+    Xd_ddot: np.ndarray  # (p,) [m/s²]
+
+
+class Plane(NamedTuple):
+    """A plane of R³: a point of it and a right-handed orthonormal frame (u, w, n), n its normal."""
+
+    origin: np.ndarray  # (3,) [m]
+    u: np.ndarray  # (3,)
+    w: np.ndarray  # (3,)
+    n: np.ndarray  # (3,)
+
+
+class Trajectory(ABC):
+    """A desired task-space motion Xd(t) with its first two derivatives.
+
+    ``duration`` [s] is the time of the motion; after it the reference is held.
+    """
+
+    KEYS: ClassVar[tuple[Key, ...]] = ()
+    title: ClassVar[str] = "trajectory"
+    type_name: ClassVar[str] = ""  # set by the registry
+    duration: float = 0.0
+
+    @classmethod
+    def from_params(cls, params: Params, context: TrajectoryContext) -> Trajectory:
+        """Build from the checked table; every registered type defines it."""
+        raise NotImplementedError(f"{cls.__name__} does not define from_params")
+
+    @classmethod
+    def check_params(cls, params: Params) -> None:
+        """Checks across keys of the table, at load time (raise ScenarioError); none by default."""
+
+    @property
+    @abstractmethod
+    def p(self) -> int:
+        """Task-space dimension."""
+
+    @abstractmethod
+    def sample(self, t: float) -> Reference:
+        """Xd, Ẋd, Ẍd at time t [s]; a function of t alone (the loop reuses a sample at the same t)."""
+
+    def circle(self) -> tuple[np.ndarray, float] | None:
+        """The circle the path lies on, (centre (p,) [m], radius [m]), if it lies on one."""
+        return None
+
+    def plane(self) -> Plane | None:
+        """The plane of R³ the path lies in, if it lies in one (p = 3)."""
+        return None
+
+
+TRAJECTORIES: Registry[Trajectory] = Registry("trajectory", Trajectory, "pinforce.trajectories")
+
+DURATION = Key(
+    "duration", "number", 1.0, "s", "time of the motion, rest to rest", minimum=0.0, exclusive=True
+)
+START_ANGLE = Key("start_angle_deg", "number", 0.0, "deg", "angle of the first point on the circle")
+SWEEP = Key("sweep_deg", "number", 180.0, "deg", "angle swept (180: the paper's half circle)")
+
+
+def check_dimension(kind: str, need: int, context: TrajectoryContext, hint: str = "") -> None:
+    """Raise :class:`PinforceError` unless the robot's task space has ``need`` axes."""
+    robot = context.robot
+    if robot.p != need:
+        raise PinforceError(
+            f"a {kind} trajectory needs a {need}-axis task space, but task_axes is '{robot.task_axes}'{hint}"
+        )
+
+
+def paper_time_law(t: float, duration: float, sweep: float) -> tuple[float, float, float]:
+    """The paper's time law, scaled: s(t) = sweep (3τ² − 2τ³), τ = t / duration.
+
+    With sweep = π and duration = 1 s this is Section 4's s(t) = 3πt² − 2πt³;
+    rest to rest (ṡ(0) = ṡ(T) = 0); held at s = sweep for t > T and at 0 for t < 0.
+    Returns (s, ṡ, s̈) in [rad], [rad/s], [rad/s²].
+    """
+    if t <= 0.0:
+        return 0.0, 0.0, 0.0
+    if t >= duration:
+        return sweep, 0.0, 0.0
+    tau = t / duration
+    s = sweep * (3.0 * tau**2 - 2.0 * tau**3)
+    s_dot = sweep * (6.0 * tau - 6.0 * tau**2) / duration
+    s_ddot = sweep * (6.0 - 12.0 * tau) / duration**2
+    return s, s_dot, s_ddot
+
+
+def check_circle(radius: float, duration: float) -> None:
+    """Raise :class:`PinforceError` unless radius [m] and duration [s] are positive."""
+    if not radius > 0.0:
+        raise PinforceError(f"circle radius must be positive, got {radius}")
+    if not duration > 0.0:
+        raise PinforceError(f"trajectory duration must be positive, got {duration}")

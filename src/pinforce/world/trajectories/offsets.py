@@ -1,0 +1,90 @@
+"""A trajectory displaced into a surface: how a wall presses the reference ``depth`` beyond itself.
+
+A wall whose reference lies ``depth`` inside it is pushed on with about Ke × depth
+(the force a designer expects). Each wall presses the given trajectory in the way
+its shape asks: a plane shifts it along its normal, a round wall offsets it radially.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pinforce.world.trajectories.base import Plane, Reference, Trajectory
+
+
+class Shifted(Trajectory):
+    """The trajectory moved by a constant offset: Xd + o, with Ẋd and Ẍd unchanged.
+
+    Args:
+        inner: the trajectory. offset: o (p,) [m].
+    """
+
+    title = "shifted trajectory"
+
+    def __init__(self, inner: Trajectory, offset: np.ndarray) -> None:
+        self.inner = inner
+        self.offset = np.asarray(offset, dtype=float).copy()
+        self.duration = inner.duration
+
+    @property
+    def p(self) -> int:
+        return self.inner.p
+
+    def sample(self, t: float) -> Reference:
+        ref = self.inner.sample(t)
+        return Reference(ref.Xd + self.offset, ref.Xd_dot, ref.Xd_ddot)
+
+    def circle(self) -> tuple[np.ndarray, float] | None:
+        circle = self.inner.circle()
+        return None if circle is None else (circle[0] + self.offset, circle[1])
+
+    def plane(self) -> Plane | None:
+        plane = self.inner.plane()
+        return None if plane is None else plane._replace(origin=plane.origin + self.offset)
+
+
+class RadialOffset(Trajectory):
+    """The trajectory moved ``depth`` away from a centre c: Xd' = Xd + δ n, n = (Xd − c)/|Xd − c|.
+
+    With d = Xd − c, ρ = |d|, ρ̇ = nᵀḋ and ρ̈ = ṅᵀḋ + nᵀd̈:
+
+        ṅ = (ḋ − n ρ̇)/ρ,    n̈ = (d̈ − n ρ̈ − 2 ṅ ρ̇)/ρ,
+        Ẋd' = Ẋd + δ ṅ,      Ẍd' = Ẍd + δ n̈.
+
+    A circle about c of radius r becomes the circle of radius r + δ.
+
+    Args:
+        inner: the trajectory, never through c. center: c (p,) [m]. depth: δ [m].
+    """
+
+    title = "radially offset trajectory"
+
+    def __init__(self, inner: Trajectory, center: np.ndarray, depth: float) -> None:
+        self.inner = inner
+        self.center = np.asarray(center, dtype=float).copy()
+        self.depth = float(depth)
+        self.duration = inner.duration
+
+    @property
+    def p(self) -> int:
+        return self.inner.p
+
+    def sample(self, t: float) -> Reference:
+        ref = self.inner.sample(t)
+        d, d_dot, d_ddot = ref.Xd - self.center, ref.Xd_dot, ref.Xd_ddot
+        rho = math.sqrt(float(d @ d))
+        n = d / rho
+        rho_dot = float(n @ d_dot)
+        n_dot = (d_dot - n * rho_dot) / rho
+        rho_ddot = float(n_dot @ d_dot + n @ d_ddot)
+        n_ddot = (d_ddot - n * rho_ddot - 2.0 * rho_dot * n_dot) / rho
+        delta = self.depth
+        return Reference(ref.Xd + delta * n, d_dot + delta * n_dot, d_ddot + delta * n_ddot)
+
+    def circle(self) -> tuple[np.ndarray, float] | None:
+        circle = self.inner.circle()
+        if circle is None or not np.allclose(circle[0], self.center, rtol=0.0, atol=1e-12):
+            return None
+        return circle[0], circle[1] + self.depth
