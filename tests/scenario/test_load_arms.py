@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.conftest import PLANAR3, ROOT
+from helpers import PLANAR3, ROOT
 
 import pinforce
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from tests.conftest import ROOT
+from helpers import ROOT
 
 
 def _run(*args: str) -> str:

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import pinforce
-from conftest import PAPER
+from helpers import PAPER
 from pinforce.cli import main
 from pinforce.compare import COLUMNS, labels_of
 

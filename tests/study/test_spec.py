@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.conftest import PAPER, ROOT
-from tests.conftest import TINY_SWEEP as TINY
+from helpers import PAPER, ROOT
+from helpers import TINY_SWEEP as TINY
 
 from pinforce.errors import SweepError
 from pinforce.sweep_spec import expand, load_spec, run_seed

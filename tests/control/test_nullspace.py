@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from tests.conftest import PLANAR3
+from helpers import PLANAR3
 
 import pinforce
 from pinforce.trajectory_3d import Circle3D

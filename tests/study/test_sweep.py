@@ -10,8 +10,8 @@ import time
 from pathlib import Path
 
 import pytest
-from tests.conftest import PAPER, ROOT
-from tests.conftest import TINY_SWEEP as TINY
+from helpers import PAPER, ROOT
+from helpers import TINY_SWEEP as TINY
 
 import pinforce
 from pinforce.report import boundary_agreement

@@ -10,7 +10,7 @@ from contextlib import redirect_stdout
 from pathlib import Path
 
 import pytest
-from tests.conftest import ROOT
+from helpers import ROOT
 
 from pinforce.cli import main
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from conftest import ROOT
+from helpers import ROOT
 from pinforce.metrics import METRICS, force_target, run_metrics
 from pinforce.runner import run_simulation
 

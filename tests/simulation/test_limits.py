@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from conftest import PAPER
+from helpers import PAPER
 from pinforce.catalog import load_arm
 from pinforce.limits import limit_excess
 from pinforce.runner import format_summary, run_simulation

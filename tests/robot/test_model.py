@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from tests.conftest import PLANAR3, random_configurations
+from helpers import PLANAR3, random_configurations
 
 import pinforce
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from tests.conftest import ROOT, assert_one_line_error, dump_toml
+from helpers import ROOT, assert_one_line_error, dump_toml
 
 import pinforce
 

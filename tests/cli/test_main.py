@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.conftest import ROOT, assert_one_line_error
+from helpers import ROOT, assert_one_line_error
 
 CONTRACT_KEYS = {
     "scenario",

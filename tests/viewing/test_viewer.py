@@ -21,7 +21,7 @@ from PIL import Image
 
 import pinforce
 from browser import find_chromium, screenshot, screenshots_around
-from conftest import ROOT
+from helpers import ROOT
 from pinforce.cli import main
 from pinforce.scene import SceneSpec
 
