@@ -7,7 +7,7 @@ the entry-point groups ``pinforce.controllers``, ``pinforce.environments`` and
 ``pinforce.trajectories`` of its ``pyproject.toml``::
 
     [project.entry-points."pinforce.controllers"]
-    joint-pd = "my_package.joint_pd:JointPD"
+    my-law = "my_package.my_law:MyLaw"
 
 Entry points are loaded on the first lookup; one that fails to import costs a
 :class:`PluginWarning` naming it, never a run that does not use it.

@@ -41,7 +41,7 @@ def plot_path(result: Result, axes_names: str, environment: Environment, path: P
     ax.set_aspect("equal")
     ax.set_xlabel(f"{axes_names[0]} [m]")
     ax.set_ylabel(f"{axes_names[1]} [m]")
-    ax.set_title(f"End-effector path under {title} (Fig. 1)", fontsize=10)
+    ax.set_title(f"End-effector path (Fig. 1)\nunder {title}", fontsize=10)
     ax.legend(loc="lower center", fontsize=8, ncol=3)
     ax.grid(alpha=0.3)
     _save(fig, path)
@@ -54,7 +54,7 @@ def _shade_solid(ax: Axes, environment: Environment, lo: np.ndarray, hi: np.ndar
     depth = environment.penetration(np.stack([xx.ravel(), yy.ravel()], axis=1))
     if depth is None or not np.any(depth > 0.0):
         return
-    ax.contourf(xx, yy, (depth > 0.0).reshape(xx.shape).astype(float), levels=[0.5, 1.5], colors=["0.85"])
+    ax.contourf(xx, yy, depth.reshape(xx.shape), levels=[0.0, float(depth.max())], colors=["0.85"])
     ax.fill([], [], color="0.85", label=environment.title)
 
 
@@ -73,7 +73,7 @@ def plot_torques(
         ax.set_ylabel(f"{joint_names[i]}\n[N·m]")
         ax.grid(alpha=0.3)
     axs[0, 0].legend(fontsize=8, loc="upper right", ncol=1 + len(joint_terms))
-    axs[0, 0].set_title(f"Joint torques of {title} (Fig. 2)", fontsize=10)
+    axs[0, 0].set_title(f"Joint torques (Fig. 2)\nof {title}", fontsize=10)
     axs[-1, 0].set_xlabel("t [s]")
     _save(fig, path)
 
@@ -85,7 +85,7 @@ def plot_error_force(result: Result, terms: Sequence[Term], path: Path, title: s
     axs = fig.subplots(2 + len(shown), 1, sharex=True)
     axs[0].plot(result.t, 1e3 * result.error, "C3")
     axs[0].set_ylabel("|Xd − X| [mm]")
-    axs[0].set_title(f"Tracking error, contact force and the terms of {title}", fontsize=10)
+    axs[0].set_title(f"Tracking error, contact force and the terms\nof {title}", fontsize=10)
     axs[1].plot(result.t, result.force_magnitude, "C0")
     axs[1].set_ylabel("|F| [N]")
     for ax, term in zip(axs[2:], shown, strict=True):
@@ -123,7 +123,7 @@ def plot_path_in_plane(
     ax.set_aspect("equal")
     ax.set_xlabel(f"u = {_vec(u)} [m]")
     ax.set_ylabel(f"w = {_vec(w)} [m]")
-    ax.set_title(f"Path in its plane under {title} (Fig. 1)", fontsize=9)
+    ax.set_title(f"Path in its plane (Fig. 1)\nunder {title}", fontsize=9)
     ax.legend(loc="upper right", fontsize=7)
     ax.grid(alpha=0.3)
     depth, depth_d = environment.penetration(result.X), environment.penetration(result.Xd)

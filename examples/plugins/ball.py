@@ -1,0 +1,64 @@
+"""An environment pinforce does not have: a solid ball (a disc when p = 2) the tool presses on.
+
+With d = X − c, the normal n = d/|d| out of the ball and the penetration δ = R − |d|:
+
+    F = −n max(0, kₙ δ − b nᵀẊ)  if δ > 0,  else 0,     kₙ = nᵀ(Ke + ΔKe)n
+
+Name it in a scenario as ``type = "ball:Ball"`` (this file beside the scenario).
+"""
+
+import numpy as np
+
+from pinforce import Environment, Key, RadialOffset, Surface
+from pinforce.world.environments.base import DELTA_KE, KE
+
+
+class Ball(Environment):
+    title = "ball"
+    KEYS = (
+        KE,
+        DELTA_KE,
+        Key("center", "vector", unit="m", doc="centre c, in task coordinates"),
+        Key("radius", "number", unit="m", doc="radius R", minimum=0.0, exclusive=True),
+        Key("depth", "number", 0.01, "m", "the reference lies this far inside", minimum=0.0),
+        Key("damping", "number", 5.0, "N·s/m", "normal damping b", minimum=0.0),
+    )
+
+    def __init__(self, center, radius, Ke, delta_Ke, depth, damping) -> None:
+        self.center = np.asarray(center, dtype=float)
+        super().__init__(Ke, delta_Ke, self.center.size)
+        self.radius, self.depth, self.damping = radius, depth, damping
+
+    @classmethod
+    def from_params(cls, params, context):
+        return cls(params.center, params.radius, params.Ke, params.delta_Ke, params.depth, params.damping)
+
+    def to_params(self):
+        return {**super().to_params(), "center": self.center.tolist(), "radius": self.radius,
+                "depth": self.depth, "damping": self.damping}
+
+    def compute_force(self, X, Xdot, ref):
+        n = self.normal(X)
+        depth = self.radius - float(np.linalg.norm(X - self.center))
+        magnitude = float(n @ self.stiffness @ n) * depth - self.damping * float(n @ Xdot)
+        return -max(magnitude, 0.0) * n if depth > 0.0 else np.zeros(self.p)
+
+    def normal(self, X):
+        d = np.asarray(X) - self.center
+        return d / max(float(np.linalg.norm(d)), 1e-12)
+
+    def penetration(self, X):
+        return self.radius - np.linalg.norm(np.atleast_2d(X) - self.center, axis=1)
+
+    def press(self, trajectory):
+        return RadialOffset(trajectory, self.center, -self.depth)
+
+    def expected_force(self, Xd):
+        n = np.atleast_2d(Xd) - self.center
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        return np.einsum("ki,ij,kj->k", n, self.Ke, n) * self.depth
+
+    def surface(self, near):
+        phi = np.linspace(0.0, 2.0 * np.pi, 97)
+        ring = self.center[:2] + self.radius * np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        return Surface(ring, np.array([[i, i + 1] for i in range(96)])) if self.p == 2 else None
