@@ -4,7 +4,7 @@ Any other scenario with --scenario, e.g. examples/scenarios/ur5_table.toml (a UR
 drawing a circle on a table).
 
     python examples/circle_track.py [--scenario FILE] [--no-viewer] [--out DIR]
-                                    [--env wall|plane|paper-model|none] [--hold] [--speed X]
+                                    [--env TYPE] [--hold] [--speed X]
                                     [--set KEY=VALUE ...]
 
 Writes summary.json, trajectory.npz, the figures and animation.html into --out
@@ -24,10 +24,11 @@ pinforce.cli.add_run_arguments(parser, default_out="runs/circle_track")
 args = parser.parse_args()
 
 with pinforce.guard():  # bad input: one line on stderr and exit status 2, no traceback
-    # Scenario file -> robot (URDF in Pinocchio), trajectory, law (8), environment.
+    # Scenario file -> robot (URDF in Pinocchio), trajectory, environment, the law (8 by default).
     scenario = pinforce.load_scenario(args.scenario, args.env, overrides=pinforce.cli.overrides(args))
     setup = pinforce.build(scenario, allow_unstable=args.allow_unstable)
-    print(setup.condition.describe())
+    for condition in setup.preconditions:  # the law's own stability conditions, e.g. (10) for law (8)
+        print(condition.describe())
 
     # The stepping loop; a diverging run or Ctrl-C still returns what it recorded.
     result = pinforce.run_simulation(setup, reference=args.reference)

@@ -13,19 +13,17 @@ import numpy as np
 
 import pinforce
 
-scenario = pinforce.load_scenario(Path(__file__).parent / "scenarios" / "paper.toml", environment="wall")
+PAPER = Path(__file__).parent / "scenarios" / "paper.toml"
 print(
     "| depth [cm] | smallest penetration [mm] | in contact | final force [N] "
     "| max force [N] | rms error [mm] |"
 )
 print("|---|---|---|---|---|---|")
 for depth in (0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08):
-    scenario.environment.wall.depth = depth
+    scenario = pinforce.load_scenario(PAPER, environment="wall", overrides={"environment.depth": depth})
     setup = pinforce.build(scenario)
     result = pinforce.run_simulation(setup)
-    wall = setup.environment
-    assert isinstance(wall, pinforce.CircularWall)
-    penetration = np.array([wall.penetration(x) for x in result.X])
+    penetration = setup.environment.penetration(result.X)
     s = result.summary()
     print(
         f"| {100 * depth:g} | {1e3 * penetration.min():.1f} | {100 * np.mean(penetration > 0):.0f} % "
