@@ -9,15 +9,15 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from helpers import ROOT
 
 import pinforce
+from helpers import ROOT
 
 PLUGINS = ROOT / "examples" / "plugins"
 SCENARIO = PLUGINS / "joint_pd_on_ball.toml"
 
 
-def test_the_plugin_scenario_runs_a_controller_and_an_environment_pinforce_does_not_have(tmp_path: Path) -> None:
+def test_the_plugin_scenario_runs_a_law_and_an_environment_pinforce_does_not_have(tmp_path: Path) -> None:
     out = tmp_path / "run"
     proc = subprocess.run(
         [sys.executable, "-m", "pinforce", "run", str(SCENARIO), "--no-viewer", "--out", str(out)],

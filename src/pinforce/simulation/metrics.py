@@ -1,6 +1,7 @@
 """The figures of merit of one run, for comparing controllers in a sweep.
 
-All are computed from the recorded :class:`Result` (one sample per step):
+All are computed from the recorded :class:`Result` (one sample per step), beside
+``controller_title``, the law that ran (with what wraps it):
 
 - ``rms_error_m``, ``max_error_m``, ``final_error_m``: of |Xd − X| [m];
 - ``force_target_n``: the force the run should press with [N]: the controller's
@@ -36,6 +37,7 @@ if TYPE_CHECKING:
     from pinforce.scenario.build import Setup
 
 METRICS = (
+    "controller_title",
     "status",
     "diverged",
     "divergence_time_s",
@@ -87,6 +89,7 @@ def run_metrics(result: Result, setup: Setup, divergence_error_m: float = 0.2) -
     has_force = not np.all(np.isnan(target))
     condition_10 = next((c for c in setup.preconditions if c.key == "condition_10"), None)
     out: dict[str, Any] = {
+        "controller_title": setup.controller.label,
         "status": result.status,
         "diverged": bool(diverged),
         "divergence_time_s": t_div,

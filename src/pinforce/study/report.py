@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 
 DEFAULT_METRICS = ("rms_error_m", "rms_force_error_n")
 TABLE_METRICS = (
+    "controller_title",
     "diverged",
     "rms_error_m",
     "max_error_m",
@@ -168,6 +169,8 @@ def _table(part: Part, rows: list[dict[str, Any]]) -> str:
     heads = [*keys, *metrics]
 
     def title(k: str) -> str:
+        if k == "controller_title":
+            return "law"
         return f"{UNITS[k][0]} [{UNITS[k][2]}]" if k in UNITS else k
 
     out = ["<table><tr>" + "".join(f"<th>{html.escape(title(k))}</th>" for k in ["run", *heads]) + "</tr>"]
