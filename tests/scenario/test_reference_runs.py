@@ -3,14 +3,11 @@ decorator, reproduces its recorded run (tests/data/record_reference.py) to 1e-12
 
 from __future__ import annotations
 
-import sys
-
 import numpy as np
 import pytest
-from helpers import ROOT
+import record_reference
 
-sys.path.insert(0, str(ROOT / "tests" / "data"))
-import record_reference  # noqa: E402
+from helpers import ROOT
 
 SHIPPED = sorted(p.name for p in (ROOT / "examples" / "scenarios").glob("*.toml"))
 
