@@ -44,6 +44,8 @@ class Key:
         minimum: smallest value allowed (numbers, integers, every entry of a
             vector; for a gain, its smallest eigenvalue), or None.
         exclusive: the minimum itself is not allowed.
+        maximum: largest value allowed, the same way (for a gain, its largest
+            eigenvalue): the bound past which no real arm, wall or run lies; or None.
         choices: the values a string may take, or None for any.
         length: the number of entries a vector must have, or None.
     """
@@ -55,6 +57,7 @@ class Key:
     doc: str = ""
     minimum: float | None = None
     exclusive: bool = False
+    maximum: float | None = None
     choices: tuple[str, ...] | None = None
     length: int | None = None
 
@@ -73,6 +76,8 @@ class Key:
         limits = []
         if self.minimum is not None:
             limits.append(f"{'>' if self.exclusive else '>='} {self.minimum:g}")
+        if self.maximum is not None:
+            limits.append(f"<= {self.maximum:g}")
         if self.choices is not None:
             limits.append("one of " + ", ".join(self.choices))
         bounds = f"; {'; '.join(limits)}" if limits else ""
@@ -111,39 +116,49 @@ class Key:
                 raise ScenarioError(f"{where} needs {self.length} numbers, got {len(value)}")
         else:
             value = _gain(value, where)
-        self._check_minimum(value, where)
+        self._check_range(value, where)
         return value
 
-    def _check_minimum(self, value: Any, where: str) -> None:
-        if self.minimum is None:
-            return
-        relation = ">" if self.exclusive else ">="
+    def _check_range(self, value: Any, where: str) -> None:
         if self.kind in ("number", "integer"):
-            low, what = float(value), "got"
-        elif self.kind == "vector":
-            if not value:
-                return
-            low, what = min(value), "its smallest entry is"
+            low = high = float(value)
+            what = ("got", "got")
+        elif self.kind == "vector" and value:
+            low, high = min(value), max(value)
+            what = ("its smallest entry is", "its largest entry is")
         elif self.kind == "gain":
-            low, what = _smallest_eigenvalue(value), "its smallest eigenvalue is"
+            low, high = _eigenvalue_range(value)
+            what = ("its smallest eigenvalue is", "its largest eigenvalue is")
         else:
             return
-        if low < self.minimum or (self.exclusive and low == self.minimum):
-            unit = f" {self.unit}" if self.unit else ""
-            raise ScenarioError(f"{where} must be {relation} {self.minimum:g}{unit}, {what} {low:g}")
+        unit = f" {self.unit}" if self.unit else ""
+        if self.minimum is not None and (low < self.minimum or (self.exclusive and low == self.minimum)):
+            relation = ">" if self.exclusive else ">="
+            raise ScenarioError(f"{where} must be {relation} {self.minimum:g}{unit}, {what[0]} {low:g}")
+        if self.maximum is not None and high > self.maximum:
+            raise ScenarioError(f"{where} must be <= {self.maximum:g}{unit}, {what[1]} {high:g}")
 
 
 def _wrong(where: str, kind: str, value: Any) -> ScenarioError:
     return ScenarioError(f"{where} must be {_KIND_TEXT[kind]}, got {value!r}")
 
 
+def _numbers_only(value: Any) -> bool:
+    """True for a number or nested lists of numbers (no strings, no booleans)."""
+    if isinstance(value, list):
+        return all(_numbers_only(x) for x in value)
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 def _gain(value: Any, where: str) -> Any:
     """A scalar, a vector (a diagonal) or a square symmetric matrix of finite numbers, as floats."""
+    if not _numbers_only(value):
+        raise _wrong(where, "gain", value)
     try:
         a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError):  # ragged lists
         raise _wrong(where, "gain", value) from None
-    if isinstance(value, bool) or a.ndim > 2 or not np.all(np.isfinite(a)):
+    if a.ndim > 2 or not np.all(np.isfinite(a)):
         raise _wrong(where, "gain", value)
     if a.ndim == 2:
         if a.shape[0] != a.shape[1]:
@@ -153,11 +168,11 @@ def _gain(value: Any, where: str) -> Any:
     return a.tolist()
 
 
-def _smallest_eigenvalue(value: Any) -> float:
+def _eigenvalue_range(value: Any) -> tuple[float, float]:
+    """The smallest and largest eigenvalue of a gain (its entries, for a scalar or a diagonal)."""
     a = np.asarray(value, dtype=float)
-    if a.ndim < 2:
-        return float(a.min(initial=math.inf))
-    return float(np.linalg.eigvalsh(a).min(initial=math.inf))
+    eig = a.ravel() if a.ndim < 2 else np.linalg.eigvalsh(a)
+    return float(eig.min(initial=math.inf)), float(eig.max(initial=-math.inf))
 
 
 def _show(value: Any) -> str:

@@ -67,10 +67,21 @@ def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--viewer-port",
-        type=int,
+        type=port_number,
         default=None,
         help="HTTP port of the live viewer (default: the first free one from 7000)",
     )
+
+
+def port_number(text: str) -> int:
+    """A TCP port, 1 to 65535 (argparse refuses anything else with exit status 2)."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a port number") from None
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"port {port} is out of range; give 1 to 65535")
+    return port
 
 
 def run(args: argparse.Namespace) -> int:

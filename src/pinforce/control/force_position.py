@@ -94,9 +94,16 @@ class ForcePositionController(Controller):
         KP,
         KV,
         Key(
-            "force_setpoint", "number", 5.0, "N", "normal force Fd to press with", minimum=0.0, exclusive=True
+            "force_setpoint",
+            "number",
+            5.0,
+            "N",
+            "normal force Fd to press with",
+            minimum=0.0,
+            exclusive=True,
+            maximum=1e5,
         ),
-        Key("force_gain", "number", 9.0, "", "proportional force feedback kf", minimum=0.0),
+        Key("force_gain", "number", 9.0, "", "proportional force feedback kf", minimum=0.0, maximum=1e3),
         Key(
             "normal_damping",
             "number",
@@ -105,6 +112,7 @@ class ForcePositionController(Controller):
             "damping Dn along the normal",
             minimum=0.0,
             exclusive=True,
+            maximum=1e7,
         ),
     )
     TERMS = (

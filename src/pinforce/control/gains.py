@@ -77,6 +77,19 @@ def condition_10(Kp: np.ndarray, Kv: np.ndarray, Ke: np.ndarray, delta_Ke: np.nd
     )
 
 
-KP = Key("Kp", "gain", unit="N/m", doc="task-space stiffness", minimum=0.0)
-KV = Key("Kv", "gain", unit="N·s/m", doc="task-space damping", minimum=0.0, exclusive=True)
-LAMBDA = Key("Lambda", "gain", unit="1/s", doc="Λ of the sliding variable (9)", minimum=0.0, exclusive=True)
+STIFFNESS_MAX = 1e9  # [N/m], beyond any arm's task stiffness or any contact's
+DAMPING_MAX = 1e7  # [N·s/m]
+
+KP = Key("Kp", "gain", unit="N/m", doc="task-space stiffness", minimum=0.0, maximum=STIFFNESS_MAX)
+KV = Key(
+    "Kv", "gain", unit="N·s/m", doc="task-space damping", minimum=0.0, exclusive=True, maximum=DAMPING_MAX
+)
+LAMBDA = Key(
+    "Lambda",
+    "gain",
+    unit="1/s",
+    doc="Λ of the sliding variable (9)",
+    minimum=0.0,
+    exclusive=True,
+    maximum=1e6,
+)

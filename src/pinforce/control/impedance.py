@@ -87,7 +87,16 @@ class ImpedanceController(Controller):
     KEYS = (
         KP,
         KV,
-        Key("inertia", "gain", 1.0, "kg", "target apparent inertia Md", minimum=0.0, exclusive=True),
+        Key(
+            "inertia",
+            "gain",
+            1.0,
+            "kg",
+            "target apparent inertia Md",
+            minimum=0.0,
+            exclusive=True,
+            maximum=1e6,
+        ),
         Key("force_feedback", "bool", True, doc="measure F (sensor model) to shape the inertia in contact"),
     )
     TERMS = (

@@ -28,8 +28,24 @@ from pinforce.world.trajectories.base import Reference
 KEYS = (  # the [controller.nullspace] table
     Key("enabled", "bool", False, doc="add the null-space posture term"),
     Key("posture", "vector", [], "rad", "q_posture; the start configuration if empty"),
-    Key("Kp", "gain", 0.0, "N·m/rad", "joint stiffness Kp_null: scalar, per joint or n x n", minimum=0.0),
-    Key("Kv", "gain", 0.0, "N·m·s/rad", "joint damping Kv_null: scalar, per joint or n x n", minimum=0.0),
+    Key(
+        "Kp",
+        "gain",
+        0.0,
+        "N·m/rad",
+        "joint stiffness Kp_null: scalar, per joint or n x n",
+        minimum=0.0,
+        maximum=1e7,
+    ),
+    Key(
+        "Kv",
+        "gain",
+        0.0,
+        "N·m·s/rad",
+        "joint damping Kv_null: scalar, per joint or n x n",
+        minimum=0.0,
+        maximum=1e6,
+    ),
 )
 TERM = Term("U_null", "N·m", "τ_null, the null-space posture term")
 

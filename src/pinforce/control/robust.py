@@ -33,8 +33,8 @@ class RobustTrackingController(Controller):
         KP,
         KV,
         LAMBDA,
-        Key("K", "number", 0.0, "N·s²/m²", "gain of the robust term K|σ|Jᵀė", minimum=0.0),
-        Key("C", "gain", 1.0, "", "weights of σ (9), one per task axis"),
+        Key("K", "number", 0.0, "N·s²/m²", "gain of the robust term K|σ|Jᵀė", minimum=0.0, maximum=1e9),
+        Key("C", "gain", 1.0, "", "weights of σ (9), one per task axis", minimum=-1e6, maximum=1e6),
     )
     TERMS = (
         Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė], the PD part of (8)"),

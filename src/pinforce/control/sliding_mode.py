@@ -78,8 +78,8 @@ class SlidingModeController(Controller):
         KP,
         KV,
         LAMBDA,
-        Key("eta", "gain", 10.0, "N", "switching amplitude η", minimum=0.0),
-        Key("boundary_layer", "number", 0.0, "m/s", "φ of sat(s/φ); 0 for sign(s)", minimum=0.0),
+        Key("eta", "gain", 10.0, "N", "switching amplitude η", minimum=0.0, maximum=1e6),
+        Key("boundary_layer", "number", 0.0, "m/s", "φ of sat(s/φ); 0 for sign(s)", minimum=0.0, maximum=1e3),
     )
     TERMS = (
         Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė]"),

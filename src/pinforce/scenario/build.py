@@ -88,6 +88,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
         c = broken[0]
         raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
     controller = decorate(law, s, robot, model, q0)
+    check_memory(s, robot, controller)
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment))
 
@@ -113,6 +114,27 @@ def decorate(law: Controller, scenario: Scenario, robot: Robot, model: Robot, q0
     if limits is not None:
         controller = Saturated(controller, limits)
     return controller
+
+
+def check_memory(scenario: Scenario, robot: Robot, controller: Controller) -> None:
+    """Refuse a run whose recorded arrays would pass ``simulation.memory_budget_gib``.
+
+    Every step is recorded (no decimation: the figures of merit, the viewer and the
+    reference comparisons need every sample), so the estimate is exact up to V:
+    samples x (t, V, 3n for q, q̇, U, 5p for X, Ẋ, Xd, Ẋd, F, and the law's terms) x 8 bytes.
+    """
+    sim = scenario.simulation
+    n, p = robot.n, robot.p
+    sizes = {"n": n, "p": p, "1": 1}
+    per_sample = 2 + 3 * n + 5 * p + sum(sizes[t.size] for t in controller.terms)
+    samples = round(sim.duration / sim.dt) + 1
+    gib = samples * per_sample * 8 / 2**30
+    if gib > sim.memory_budget_gib:
+        raise ScenarioError(
+            f"the run would record about {gib:.3g} GiB ({samples} samples x {per_sample} values), beyond "
+            f"simulation.memory_budget_gib = {sim.memory_budget_gib:g}; shorten simulation.duration, "
+            "raise simulation.dt or raise the budget"
+        )
 
 
 def torque_limits(scenario: Scenario, robot: Robot) -> np.ndarray | None:

@@ -182,6 +182,11 @@ def _check_across(s: Scenario) -> None:
         )
     try:
         steps_of(sim.duration, sim.dt, "simulation.duration")
+        if sim.control_period > sim.duration:
+            raise ScenarioError(
+                f"simulation.control_period {sim.control_period:g} s is longer than the run "
+                f"({sim.duration:g} s): the law would be sampled once"
+            )
         if sim.control_period > 0.0:
             steps_of(sim.control_period, sim.dt, "simulation.control_period")
     except PinforceError as exc:

@@ -15,14 +15,38 @@ ROBOT = (
     Key("name", "string", "", doc="an arm of example-robot-data (see `pinforce robots`)"),
     Key("end_effector", "string", "", doc="the frame whose position is X; required with urdf"),
     Key("task_axes", "string", "", doc='world axes of the task space, e.g. "xz"; "xyz" by default with urdf'),
-    Key("start_posture", "vector", [], "rad", "seed of the inverse kinematics of the start; zeros if empty"),
+    Key(
+        "start_posture",
+        "vector",
+        [],
+        "rad",
+        "seed of the inverse kinematics of the start; zeros if empty",
+        minimum=-1e4,
+        maximum=1e4,
+    ),
     Key("package_dirs", "strings", [], doc="extra folders for package:// meshes"),
-    Key("ik_max_iterations", "integer", 500, doc="iteration budget of the inverse kinematics", minimum=1),
+    Key(
+        "ik_max_iterations",
+        "integer",
+        500,
+        doc="iteration budget of the inverse kinematics",
+        minimum=1,
+        maximum=1000000,
+    ),
 )
 
 SIMULATION = (
-    Key("duration", "number", 1.5, "s", "simulated time, whole steps of dt", minimum=0.0, exclusive=True),
-    Key("dt", "number", 5e-4, "s", "integration step", minimum=0.0, exclusive=True),
+    Key(
+        "duration",
+        "number",
+        1.5,
+        "s",
+        "simulated time, whole steps of dt",
+        minimum=0.0,
+        exclusive=True,
+        maximum=1e5,
+    ),
+    Key("dt", "number", 5e-4, "s", "integration step", minimum=1e-7, maximum=0.1),
     Key("integrator", "string", "rk4", doc="fixed-step integrator", choices=INTEGRATORS),
     Key(
         "control_period",
@@ -31,6 +55,7 @@ SIMULATION = (
         "s",
         "zero-order hold of the law, a multiple of dt; 0: continuous",
         minimum=0.0,
+        maximum=1.0,
     ),
     Key(
         "max_joint_speed",
@@ -40,6 +65,17 @@ SIMULATION = (
         "a joint faster than this counts as divergence",
         minimum=0.0,
         exclusive=True,
+        maximum=1e4,
+    ),
+    Key(
+        "memory_budget_gib",
+        "number",
+        2.0,
+        "GiB",
+        "largest memory the recorded arrays may take; a longer run is refused up front",
+        minimum=0.0,
+        exclusive=True,
+        maximum=1024.0,
     ),
     Key("allow_unstable", "bool", False, doc="run even if the law's stability preconditions are broken"),
 )

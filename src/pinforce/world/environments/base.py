@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from pinforce.errors import PinforceError
 from pinforce.matrices import as_matrix
 from pinforce.registry import Registry
 from pinforce.schema import Key, Params
@@ -24,8 +25,16 @@ from pinforce.world.trajectories.base import Reference, Trajectory
 if TYPE_CHECKING:
     from pinforce.context import EnvironmentContext
 
-KE = Key("Ke", "gain", 0.0, "N/m", "nominal stiffness, known to the designer", minimum=0.0)
-DELTA_KE = Key("delta_Ke", "gain", 0.0, "N/m", "stiffness uncertainty ΔKe, known only to the simulation")
+KE = Key("Ke", "gain", 0.0, "N/m", "nominal stiffness, known to the designer", minimum=0.0, maximum=1e9)
+DELTA_KE = Key(
+    "delta_Ke",
+    "gain",
+    0.0,
+    "N/m",
+    "stiffness uncertainty ΔKe, known only to the simulation",
+    minimum=-1e9,
+    maximum=1e9,
+)
 
 
 class Surface(NamedTuple):
@@ -64,6 +73,11 @@ class Environment(ABC):
         self.Ke = as_matrix("Ke", Ke, p)
         self.delta_Ke = as_matrix("delta_Ke", delta_Ke, p)
         self.stiffness = self.Ke + self.delta_Ke
+        if float(np.linalg.eigvalsh(0.5 * (self.stiffness + self.stiffness.T)).min()) < 0.0:
+            raise PinforceError(
+                f"Ke + delta_Ke must be a stiffness (positive semidefinite), got {self.stiffness.tolist()} "
+                "N/m; a negative delta_Ke may not exceed Ke"
+            )
 
     @classmethod
     def from_params(cls, params: Params, context: EnvironmentContext) -> Environment:

@@ -42,7 +42,16 @@ class CircularWall(Environment):
     KEYS = (
         KE,
         DELTA_KE,
-        Key("center", "vector", None, "m", "centre of the circle; default: the trajectory's", length=2),
+        Key(
+            "center",
+            "vector",
+            None,
+            "m",
+            "centre of the circle; default: the trajectory's",
+            length=2,
+            minimum=-100.0,
+            maximum=100.0,
+        ),
         Key(
             "radius",
             "number",
@@ -51,6 +60,7 @@ class CircularWall(Environment):
             "radius of the surface; default: the trajectory's",
             minimum=0.0,
             exclusive=True,
+            maximum=100.0,
         ),
         *surface_keys(depth=0.05),
     )

@@ -13,11 +13,28 @@ from pinforce.schema import Key
 def surface_keys(depth: float) -> tuple[Key, ...]:
     """The keys of a spring-damper wall's surface, the reference ``depth`` [m] inside it by default."""
     return (
-        Key("depth", "number", depth, "m", "the reference lies this far beyond the surface", minimum=0.0),
-        Key("damping", "number", 5.0, "N·s/m", "normal damping b", minimum=0.0),
-        Key("friction", "number", 0.0, "", "Coulomb coefficient μ; 0: frictionless", minimum=0.0),
         Key(
-            "slip_velocity", "number", 0.01, "m/s", "regularisation of friction", minimum=0.0, exclusive=True
+            "depth",
+            "number",
+            depth,
+            "m",
+            "the reference lies this far beyond the surface",
+            minimum=0.0,
+            maximum=10.0,
+        ),
+        Key("damping", "number", 5.0, "N·s/m", "normal damping b", minimum=0.0, maximum=1e7),
+        Key(
+            "friction", "number", 0.0, "", "Coulomb coefficient μ; 0: frictionless", minimum=0.0, maximum=10.0
+        ),
+        Key(
+            "slip_velocity",
+            "number",
+            0.01,
+            "m/s",
+            "regularisation of friction",
+            minimum=0.0,
+            exclusive=True,
+            maximum=100.0,
         ),
     )
 

@@ -45,8 +45,22 @@ class PlaneWall(Environment):
     KEYS = (
         KE,
         DELTA_KE,
-        Key("point", "vector", unit="m", doc="a point of the surface, in task coordinates"),
-        Key("normal", "vector", [0.0, 0.0, 1.0], doc="normal out of the solid, any length"),
+        Key(
+            "point",
+            "vector",
+            unit="m",
+            doc="a point of the surface, in task coordinates",
+            minimum=-100.0,
+            maximum=100.0,
+        ),
+        Key(
+            "normal",
+            "vector",
+            [0.0, 0.0, 1.0],
+            doc="normal out of the solid, any length",
+            minimum=-1e6,
+            maximum=1e6,
+        ),
         *surface_keys(depth=0.005),
     )
 

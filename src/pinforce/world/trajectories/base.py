@@ -79,10 +79,33 @@ class Trajectory(ABC):
 TRAJECTORIES: Registry[Trajectory] = Registry("trajectory", Trajectory, "pinforce.trajectories")
 
 DURATION = Key(
-    "duration", "number", 1.0, "s", "time of the motion, rest to rest", minimum=0.0, exclusive=True
+    "duration",
+    "number",
+    1.0,
+    "s",
+    "time of the motion, rest to rest",
+    minimum=0.0,
+    exclusive=True,
+    maximum=1e5,
 )
-START_ANGLE = Key("start_angle_deg", "number", 0.0, "deg", "angle of the first point on the circle")
-SWEEP = Key("sweep_deg", "number", 180.0, "deg", "angle swept (180: the paper's half circle)")
+START_ANGLE = Key(
+    "start_angle_deg",
+    "number",
+    0.0,
+    "deg",
+    "angle of the first point on the circle",
+    minimum=-3600.0,
+    maximum=3600.0,
+)
+SWEEP = Key(
+    "sweep_deg",
+    "number",
+    180.0,
+    "deg",
+    "angle swept (180: the paper's half circle)",
+    minimum=-36000.0,
+    maximum=36000.0,
+)
 
 
 def check_dimension(kind: str, need: int, context: TrajectoryContext, hint: str = "") -> None:

@@ -39,8 +39,19 @@ class CircleArc(Trajectory):
 
     title = "circle"
     KEYS = (
-        Key("center", "vector", [0.0, 0.0], "m", "centre of the circle, in task coordinates", length=2),
-        Key("radius", "number", 0.76, "m", "radius of the circle", minimum=0.0, exclusive=True),
+        Key(
+            "center",
+            "vector",
+            [0.0, 0.0],
+            "m",
+            "centre of the circle, in task coordinates",
+            length=2,
+            minimum=-100.0,
+            maximum=100.0,
+        ),
+        Key(
+            "radius", "number", 0.76, "m", "radius of the circle", minimum=0.0, exclusive=True, maximum=100.0
+        ),
         START_ANGLE,
         SWEEP,
         DURATION,

@@ -55,9 +55,33 @@ class Circle3D(Trajectory):
 
     title = "circle in 3-D"
     KEYS = (
-        Key("center", "vector", unit="m", doc="centre of the circle, in task coordinates", length=3),
-        Key("normal", "vector", [0.0, 0.0, 1.0], doc="normal of the circle's plane, any length", length=3),
-        Key("radius", "number", unit="m", doc="radius of the circle", minimum=0.0, exclusive=True),
+        Key(
+            "center",
+            "vector",
+            unit="m",
+            doc="centre of the circle, in task coordinates",
+            length=3,
+            minimum=-100.0,
+            maximum=100.0,
+        ),
+        Key(
+            "normal",
+            "vector",
+            [0.0, 0.0, 1.0],
+            doc="normal of the circle's plane, any length",
+            length=3,
+            minimum=-1e6,
+            maximum=1e6,
+        ),
+        Key(
+            "radius",
+            "number",
+            unit="m",
+            doc="radius of the circle",
+            minimum=0.0,
+            exclusive=True,
+            maximum=100.0,
+        ),
         START_ANGLE,
         SWEEP,
         DURATION,

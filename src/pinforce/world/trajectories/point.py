@@ -15,7 +15,16 @@ class FixedPoint(Trajectory):
     """A constant target Xd (regulation), Ẋd = Ẍd = 0: the setting of the proof (17)-(24)."""
 
     title = "fixed point"
-    KEYS = (Key("position", "vector", doc="the target Xd, in task coordinates", unit="m"),)
+    KEYS = (
+        Key(
+            "position",
+            "vector",
+            doc="the target Xd, in task coordinates",
+            unit="m",
+            minimum=-100.0,
+            maximum=100.0,
+        ),
+    )
 
     def __init__(self, Xd: np.ndarray | list[float]) -> None:
         self.Xd = np.asarray(Xd, dtype=float).copy()

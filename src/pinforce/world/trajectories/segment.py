@@ -20,8 +20,10 @@ class Segment(Trajectory):
 
     title = "segment"
     KEYS = (
-        Key("start", "vector", unit="m", doc="first point, in task coordinates"),
-        Key("end", "vector", unit="m", doc="last point, in task coordinates"),
+        Key(
+            "start", "vector", unit="m", doc="first point, in task coordinates", minimum=-100.0, maximum=100.0
+        ),
+        Key("end", "vector", unit="m", doc="last point, in task coordinates", minimum=-100.0, maximum=100.0),
         DURATION,
     )
 
