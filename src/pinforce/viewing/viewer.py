@@ -34,6 +34,7 @@ REPLY_TIMEOUT_MS = 5000  # [ms] for the server to answer one command
 
 # The server: meshcat's own bridge, in a child process bound to loopback. argv: web port or "",
 # the parent's pid. On Linux the child dies with its parent, even if the parent is killed.
+# meshcat's host argument binds only its ZMQ socket; the web server is bound here.
 _SERVER = """
 import ctypes, os, signal, sys
 try:
@@ -43,7 +44,15 @@ except Exception:
 if os.getppid() != int(sys.argv[2]):
     sys.exit(0)
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
-bridge = ZMQWebSocketBridge(host="127.0.0.1", port=int(sys.argv[1]) if sys.argv[1] else None)
+
+class LoopbackBridge(ZMQWebSocketBridge):
+    def make_app(self):
+        app = super().make_app()
+        listen = app.listen
+        app.listen = lambda port, **kw: listen(port, address="127.0.0.1", **kw)
+        return app
+
+bridge = LoopbackBridge(host="127.0.0.1", port=int(sys.argv[1]) if sys.argv[1] else None)
 print("zmq_url=" + bridge.zmq_url, flush=True)
 print("web_url=" + bridge.web_url, flush=True)
 try:
