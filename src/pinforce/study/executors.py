@@ -20,6 +20,7 @@ from pinforce.simulation.result import INTERRUPTED
 from pinforce.study.spec import RunTask
 
 Runs = Generator[tuple[RunTask, dict[str, Any]], None, None]
+SCHEDULER_TIMEOUT_S = 10.0  # [s] for a Dask scheduler to answer
 
 
 def execute(task: RunTask) -> dict[str, Any]:
@@ -66,7 +67,41 @@ def local_processes(tasks: list[RunTask], workers: int) -> Runs:
             process.terminate()  # the workers we started, on Ctrl-C or an error
 
 
+def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
+    """Raise :class:`PinforceError` within ``timeout`` seconds unless a Dask scheduler answers at ``address``.
+
+    ``distributed.Client`` waits forever on a peer that accepts the connection but never
+    answers the handshake (any server that is not Dask's), whatever its own timeout.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def identity() -> object:
+        comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout)
+        try:
+            await asyncio.wait_for(comm.write({"op": "identity", "reply": True}), timeout)
+            return await asyncio.wait_for(comm.read(), timeout)
+        finally:
+            comm.abort()
+
+    try:
+        reply = asyncio.run(identity())
+    except ValueError as exc:  # a malformed address or an unknown scheme
+        raise PinforceError(
+            f"'{address}' is not a Dask scheduler address ({exc}); give e.g. tcp://HOST:8786"
+        ) from None
+    except (OSError, asyncio.TimeoutError) as exc:
+        reason = str(exc) or f"no answer within {timeout:g} s"
+        raise PinforceError(f"no Dask scheduler answers at {address}: {reason}") from None
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        raise PinforceError(
+            f"the server at {address} is not a Dask scheduler (it answered {str(reply)[:80]!r})"
+        )
+
+
 def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
+    """The runs on the Dask scheduler at ``address`` (check it first with :func:`check_scheduler`)."""
     try:
         from distributed import Client, as_completed
     except ImportError as exc:  # pragma: no cover
@@ -74,8 +109,8 @@ def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
             "the Dask executor needs dask[distributed]: pip install 'dask[distributed]'"
         ) from exc
     try:
-        client = Client(address, timeout=10)
-    except OSError as exc:
+        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, TimeoutError) as exc:
         raise PinforceError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     futures = []
     try:

@@ -62,6 +62,8 @@ def run_sweep(
     """
     tasks = expand(spec)
     check_builds(spec, tasks)
+    if scheduler:
+        executors.check_scheduler(scheduler)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     columns = columns_of(tasks)
