@@ -190,7 +190,10 @@ class Params(Mapping[str, Any]):
     """
 
     def __init__(self, values: Mapping[str, Any]) -> None:
-        self._values = dict(values)
+        object.__setattr__(self, "_values", dict(values))
+
+    def __setattr__(self, key: str, value: Any) -> None:
+        raise AttributeError(f"checked values are read-only; set '{key}' through an override before loading")
 
     def __getitem__(self, key: str) -> Any:
         return self._values[key]

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import pinforce
-from pinforce.trajectory import Reference
+from pinforce.schema import check_table
+from pinforce.world.trajectories.base import Reference
 
 SEED = np.array([0.5, -1.0, -0.5])
 
@@ -19,7 +22,7 @@ def _gains(Fd: float = 5.0) -> pinforce.ForcePositionGains:
 def test_settles_at_its_force_setpoint_on_the_wall(robot, delta_Ke: float) -> None:
     wall = pinforce.CircularWall([0, 0], 0.76, [100, 100], delta_Ke, damping=5.0)
     target = np.array([0.76 * np.cos(1.2), 0.76 * np.sin(1.2)])  # on the surface
-    ctrl = pinforce.ForcePositionController(_gains(), wall, [0.0, 0.0])
+    ctrl = pinforce.ForcePositionController(_gains(), wall)
     loop = pinforce.ClosedLoop(robot, ctrl, wall, pinforce.FixedPoint(target))
     q0 = pinforce.solve_position_ik(robot, 0.98 * target, SEED)  # 1.5 cm off the wall
     res = pinforce.simulate(loop, q0, duration=1.5, dt=5e-4)
@@ -39,7 +42,7 @@ def test_settles_at_its_force_setpoint_on_the_wall(robot, delta_Ke: float) -> No
 def test_settles_at_its_force_setpoint_on_a_plane_wall(robot, delta_Ke: float) -> None:
     table = pinforce.PlaneWall([0.0, 0.3], [0.0, 1.0], [100, 100], delta_Ke, damping=5.0)  # below z = 0.3
     target = np.array([0.6, 0.3])  # on the surface
-    ctrl = pinforce.ForcePositionController(_gains(), table, normal=[0.0, -1.0])
+    ctrl = pinforce.ForcePositionController(_gains(), table)  # pushes along -z
     loop = pinforce.ClosedLoop(robot, ctrl, table, pinforce.FixedPoint(target))
     q0 = pinforce.solve_position_ik(robot, target + np.array([0.0, 0.015]), SEED)  # 1.5 cm above it
     res = pinforce.simulate(loop, q0, duration=1.5, dt=5e-4)
@@ -51,22 +54,45 @@ def test_settles_at_its_force_setpoint_on_a_plane_wall(robot, delta_Ke: float) -
     np.testing.assert_allclose(res.F[-1], [0.0, -5.0], atol=1e-2)
 
 
+def _terms(ctrl: pinforce.Controller, out: pinforce.ControlOutput) -> dict:
+    return dict(zip([t.name for t in ctrl.terms], out.terms, strict=True))
+
+
 def test_without_contact_it_pushes_along_the_normal(robot) -> None:
     wall = pinforce.CircularWall([0, 0], 0.9, 100, 0, damping=5.0)
-    ctrl = pinforce.ForcePositionController(_gains(), wall, [0.0, 0.0])
+    ctrl = pinforce.ForcePositionController(_gains(), wall)
     s = robot.update(np.array([0.8, -1.1, -0.6]), np.zeros(3))
     out = ctrl.compute(s, Reference(s.X.copy(), np.zeros(2), np.zeros(2)))
+    terms = _terms(ctrl, out)
     n = s.X / np.linalg.norm(s.X)
-    np.testing.assert_allclose(out.U_robust, s.J.T @ (n * 5.0 * 10.0), atol=1e-12)  # Fd (1 + kf)
-    assert not out.U_pd.any()
+    np.testing.assert_allclose(ctrl.push_direction(s.X), n, atol=1e-15)  # radially out, into the solid
+    np.testing.assert_allclose(terms["U_force"], s.J.T @ (n * 5.0 * 10.0), atol=1e-12)  # Fd (1 + kf)
+    assert not terms["U_motion"].any()
+    assert terms["force_error"] == -5.0  # no contact: f = 0
+    np.testing.assert_allclose(out.U, terms["U_motion"] + terms["U_force"] + s.G, atol=1e-12)
+    assert ctrl.force_target() == 5.0
 
 
-def test_gains_are_validated() -> None:
+def test_a_plane_wall_is_pushed_along_minus_its_normal() -> None:
+    table = pinforce.PlaneWall([0.0, 0.3], [0.0, 2.0], 100.0, 0.0)
+    ctrl = pinforce.ForcePositionController(_gains(), table)
+    for X in ([0.6, 0.3], [-0.2, 0.5], [0.1, 0.1]):
+        np.testing.assert_array_equal(ctrl.push_direction(np.array(X)), [0.0, -1.0])
+
+
+def _context(robot, environment: pinforce.Environment) -> pinforce.ControllerContext:
+    trajectory = pinforce.FixedPoint([0.6, 0.3])
+    return pinforce.ControllerContext(robot, Path("."), trajectory, environment, robot, np.zeros(3))
+
+
+def test_gains_are_validated(robot) -> None:
     with pytest.raises(pinforce.InvalidGain, match="force_setpoint"):
         _gains(0.0)
-    with pytest.raises(pinforce.InvalidGain, match="centre"):
-        pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(2), [0, 0, 0])
-    with pytest.raises(pinforce.InvalidGain, match="centre or its normal"):
-        pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(2), [0, 0], normal=[0, 1])
-    with pytest.raises(pinforce.InvalidGain, match="non-zero"):
-        pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(2), normal=[0, 0])
+    with pytest.raises(pinforce.InvalidGain, match="3-dimensional but the gains are for p = 2"):
+        pinforce.ForcePositionController(_gains(), pinforce.FreeSpace(3))
+    params = check_table(pinforce.ForcePositionController.KEYS, {"Kp": 300, "Kv": 200}, "controller")
+    with pytest.raises(pinforce.PinforceError, match=r"needs a surface to press on.*'free space' has none"):
+        pinforce.ForcePositionController.from_params(params, _context(robot, pinforce.FreeSpace(2)))
+    table = pinforce.PlaneWall([0.0, 0.3], [0.0, 1.0], 100.0, 0.0)
+    built = pinforce.ForcePositionController.from_params(params, _context(robot, table))
+    assert built.environment is table and built.gains.force_setpoint == 5.0

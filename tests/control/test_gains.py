@@ -13,13 +13,24 @@ def test_paper_gains_satisfy_condition_10(paper_gains: pinforce.RobustGains) -> 
     assert c.holds
     assert c.margin == pytest.approx(180.0)  # min(300 − 120, 500 − 150)
     np.testing.assert_allclose(c.eigenvalues, [180.0, 350.0])
-    assert c.kv_min == pytest.approx(200.0)
+    assert "smallest eigenvalue of Kv = 200" in c.detail
+    assert (c.key, c.title, c.hint) == ("condition_10", "condition (10)", "raise Kp")
+    assert c.summary() == {"holds": True, "margin": 180.0, "eigenvalues": [180.0, 350.0]}
+
+
+def test_condition_10_needs_kv_positive_definite(paper_gains: pinforce.RobustGains) -> None:
+    c = pinforce.condition_10(
+        paper_gains.Kp, np.diag([200.0, -1.0]), np.diag([100.0, 100.0]), np.zeros((2, 2))
+    )
+    assert not c.holds and c.margin == pytest.approx(200.0)  # K1 > 0, but Kv is not
+    assert "smallest eigenvalue of Kv = -1" in c.detail
 
 
 def test_condition_10_breaks_when_stiffness_uncertainty_exceeds_kp(paper_gains: pinforce.RobustGains) -> None:
     c = pinforce.condition_10(paper_gains.Kp, paper_gains.Kv, np.diag([100.0, 100.0]), np.diag([250.0, 50.0]))
     assert not c.holds and c.margin == pytest.approx(-50.0)
     assert "is broken" in c.describe() and "-50" in c.describe()
+    np.testing.assert_allclose(c.eigenvalues, [-50.0, 350.0])
 
 
 def test_per_axis_scalar_and_matrix_forms_agree() -> None:

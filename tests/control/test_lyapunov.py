@@ -4,6 +4,7 @@ its rate is (24), and gains that break (10) let the error grow."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scipy.integrate import cumulative_trapezoid
 
 import pinforce
@@ -16,8 +17,10 @@ def _regulate(robot, Kp, duration: float, dt: float = 2.5e-4) -> tuple[pinforce.
     gains = pinforce.RobustGains.from_values(2, Kp, [200, 350], [10, 10], 30, [1, 1])
     env = pinforce.PaperForceModel([100, 100], [20, 50], 2)
     target = pinforce.FixedPoint(robot.position(Q0) + OFFSET)
-    lyap = pinforce.Lyapunov(gains, env)
-    loop = pinforce.ClosedLoop(robot, pinforce.RobustTrackingController(gains), env, target)
+    lyap = pinforce.Lyapunov(gains.Kp, gains.Kv, gains.K, env)
+    law = pinforce.RobustTrackingController(gains)
+    np.testing.assert_array_equal(law.lyapunov(env).K1, lyap.K1)  # the law's own Lyapunov function is (17)
+    loop = pinforce.ClosedLoop(robot, law, env, target)
     return pinforce.simulate(loop, Q0, duration=duration, dt=dt, lyapunov=lyap), lyap
 
 
@@ -35,7 +38,7 @@ def test_v_rate_matches_equation_24(robot) -> None:
     dt = res.dt
     numerical = (res.V[2:] - res.V[:-2]) / (2 * dt)
     Y_dot = res.Xdot - res.Xd_dot
-    predicted = np.array([lyap.rate(Y_dot[k], res.sigma[k]) for k in range(1, len(res.t) - 1)])
+    predicted = np.array([lyap.rate(Y_dot[k], res.terms["sigma"][k]) for k in range(1, len(res.t) - 1)])
     scale = np.abs(predicted).max()
     gap = np.abs(numerical - predicted) / scale
     # The central difference errs by dt^2/6 d3V/dt3, largest in the first steps after rest.
@@ -47,7 +50,7 @@ def test_v_rate_matches_equation_24(robot) -> None:
     assert gap[settled].max() < 5e-5
     assert gap.max() < 1e-3
     # Integrated form: V(t) − V(0) = ∫ (24) dt, free of the difference quotient's error.
-    rate = np.array([lyap.rate(Y_dot[k], res.sigma[k]) for k in range(len(res.t))])
+    rate = np.array([lyap.rate(Y_dot[k], res.terms["sigma"][k]) for k in range(len(res.t))])
     integral = cumulative_trapezoid(rate, res.t, initial=0.0)
     assert np.abs(res.V - res.V[0] - integral).max() < 1e-5 * res.V[0]
     assert predicted.max() <= 0.0
@@ -65,3 +68,15 @@ def test_gains_breaking_condition_10_let_the_error_grow(robot) -> None:
     half = len(res.t) // 2
     assert np.all(np.diff(res.error[half:]) > 0)
     assert stable.error[-1] < 0.2 * stable.error[0]
+
+
+def test_v_is_17_and_its_rate_is_24_with_the_robust_term() -> None:
+    env = pinforce.PaperForceModel([100, 100], [20, 50], 2)
+    Kp, Kv = np.diag([300.0, 500.0]), np.diag([200.0, 350.0])
+    lyap = pinforce.Lyapunov(Kp, Kv, 30.0, env)
+    np.testing.assert_array_equal(lyap.K1, np.diag([180.0, 350.0]))  # K1 = Kp − Ke − ΔKe
+    Y, Y_dot = np.array([0.01, -0.02]), np.array([0.3, 0.1])
+    assert lyap.value(1.5, Y) == pytest.approx(1.5 + 0.5 * (180.0 * 0.01**2 + 350.0 * 0.02**2), rel=1e-15)
+    plain = -(200.0 * 0.3**2 + 350.0 * 0.1**2)
+    assert lyap.rate(Y_dot, -0.4) == pytest.approx(plain - 30.0 * 0.4 * (0.3**2 + 0.1**2), rel=1e-15)
+    assert pinforce.Lyapunov(Kp, Kv, 0.0, env).rate(Y_dot, -0.4) == pytest.approx(plain, rel=1e-15)

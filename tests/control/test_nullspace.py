@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from helpers import PLANAR3
 
 import pinforce
-from pinforce.trajectory_3d import Circle3D
+from helpers import PLANAR3
+from pinforce.world.trajectories import Circle3D
 
 
 def _loops(robot: pinforce.Robot, q_posture: np.ndarray):
@@ -77,3 +77,18 @@ def test_null_space_gains_of_the_wrong_size_are_refused() -> None:
         pinforce.NullSpacePosture(law, robot, np.zeros(6), [1.0, 2.0], 1.0)
     with pytest.raises(pinforce.InvalidGain, match="posture has 3 entries"):
         pinforce.NullSpacePosture(law, robot, np.zeros(3), 1.0, 1.0)
+
+
+def test_the_posture_term_is_recorded_as_u_null(robot: pinforce.Robot) -> None:
+    law = pinforce.RobustTrackingController(
+        pinforce.RobustGains.from_values(2, 300.0, 200.0, 10.0, 30.0, 1.0)
+    )
+    term = pinforce.NullSpacePosture(law, robot, np.array([0.3, -0.8, 0.2]), 30.0, 5.0)
+    assert [t.name for t in term.terms] == ["U_pd", "U_robust", "sigma", "U_null"]
+    assert term.label == "law (8) with the null-space posture term"
+    state = robot.update(np.array([0.8, -1.1, -0.6]), np.array([0.2, 0.1, -0.3]))
+    ref = pinforce.Reference(state.X + 0.01, np.zeros(2), np.zeros(2))
+    out, inner = term.compute(state, ref), law.compute(state, ref)
+    np.testing.assert_array_equal(out.terms[-1], term.null_torque(state))
+    np.testing.assert_allclose(out.U, inner.U + term.null_torque(state), atol=1e-12)
+    assert np.linalg.norm(out.terms[-1]) > 1e-6

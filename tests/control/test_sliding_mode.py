@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from pinforce.trajectory import Reference
+from pinforce.world.trajectories.base import Reference
 
 Q0 = np.array([0.8284, -1.1076, -0.6312])
 
@@ -54,9 +54,22 @@ def test_switching_term_is_a_sign_or_a_saturation(robot) -> None:
         ctrl = pinforce.SlidingModeController(_gains(phi))
         ref = Reference(s.X + np.array([0.001, -0.002]), s.Xdot + np.array([0.01, 0.0]), np.zeros(2))
         out = ctrl.compute(s, ref)
+        terms = dict(zip([t.name for t in ctrl.terms], out.terms, strict=True))
         sv = (ref.Xd_dot - s.Xdot) + 10 * (ref.Xd - s.X)
-        np.testing.assert_allclose(out.U_robust, JT @ (10.0 * expected(sv / (phi or 1.0))), atol=1e-12)
-        np.testing.assert_allclose(out.U, out.U_pd + out.U_robust + s.G, atol=1e-12)
+        np.testing.assert_allclose(terms["s"], sv, atol=1e-15)
+        np.testing.assert_allclose(terms["U_switch"], JT @ (10.0 * expected(sv / (phi or 1.0))), atol=1e-12)
+        e, e_dot = ref.Xd - s.X, ref.Xd_dot - s.Xdot
+        np.testing.assert_allclose(
+            terms["U_pd"], JT @ (np.diag([300, 500]) @ e + np.diag([200, 350]) @ e_dot)
+        )
+        np.testing.assert_allclose(out.U, terms["U_pd"] + terms["U_switch"] + s.G, atol=1e-12)
+
+
+def test_it_declares_no_precondition_and_no_lyapunov_function() -> None:
+    ctrl = pinforce.SlidingModeController(_gains(0.0))
+    assert ctrl.preconditions(pinforce.PaperForceModel([100, 100], [20, 50], 2)) == []
+    assert ctrl.lyapunov(pinforce.PaperForceModel([100, 100], [20, 50], 2)) is None
+    assert [(t.name, t.size) for t in ctrl.terms] == [("U_pd", "n"), ("U_switch", "n"), ("s", "p")]
 
 
 def test_gains_are_validated() -> None:

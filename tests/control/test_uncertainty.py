@@ -6,15 +6,13 @@ import numpy as np
 import pytest
 
 import pinforce
-from pinforce.uncertainty import (
+from pinforce.control.uncertainty import (
     Delayed,
     ModelGravity,
     NoisyMeasurement,
     Saturated,
-    innermost,
     saturated_fraction,
     scaled_model,
-    torque_limits,
 )
 
 Q0 = np.array([0.8284, -1.1076, -0.6312])
@@ -47,6 +45,30 @@ def test_model_gravity_swaps_the_plants_g_for_the_models(robot, paper_gains) -> 
     np.testing.assert_allclose(wrapped.U - plain.U, -0.2 * robot.gravity(Q0), atol=1e-12)
 
 
+def test_model_gravity_acts_before_every_law_that_takes_g_from_the_state(robot, paper_gains) -> None:
+    s = robot.update(Q0, np.array([0.1, -0.2, 0.3]))
+    model = scaled_model(robot, 0.8)
+    laws = [
+        pinforce.PDController([300, 500], [200, 350], 2),
+        pinforce.SlidingModeController(
+            pinforce.SlidingModeGains.from_values(2, [300, 500], [200, 350], 10, 10.0, 0.05)
+        ),
+        pinforce.ForcePositionController(
+            pinforce.ForcePositionGains.from_values(2, 300, 200, 5.0, 9.0, 100.0),
+            pinforce.CircularWall([0, 0], 0.76, 100, 0),
+        ),
+    ]
+    for law in laws:
+        plain, wrapped = law.compute(s, _ref(s)), ModelGravity(law, model).compute(s, _ref(s))
+        np.testing.assert_allclose(wrapped.U - plain.U, -0.2 * robot.gravity(Q0), atol=1e-12)
+    # The impedance law computes G (and M, H) from its own model: the state's G does not matter to it.
+    gains = pinforce.ImpedanceGains.from_values(2, [300, 500], [40, 60], 1.0)
+    impedance = pinforce.ImpedanceController(gains, model)
+    np.testing.assert_array_equal(
+        ModelGravity(impedance, model).compute(s, _ref(s)).U, impedance.compute(s, _ref(s)).U
+    )
+
+
 def test_saturation_clips_and_its_time_is_measured(robot, paper_gains) -> None:
     s = robot.update(Q0, np.zeros(3))
     limits = np.array([5.0, 5.0, 0.5])
@@ -55,6 +77,8 @@ def test_saturation_clips_and_its_time_is_measured(robot, paper_gains) -> None:
     U = np.array([[1.0, 0.0, 0.0], [5.0, 0.0, 0.0], [0.0, -0.5, -0.5], [0.0, 0.0, 0.1]])
     assert saturated_fraction(U, limits) == 0.5
     assert saturated_fraction(U, None) == 0.0
+    np.testing.assert_array_equal(Saturated(_law(paper_gains), limits).torque_limits(), limits)
+    assert _law(paper_gains).torque_limits() is None
 
 
 def test_noise_is_reproducible_and_changes_the_command(robot, paper_gains) -> None:
@@ -90,9 +114,14 @@ def test_scenario_builds_the_stack_innermost_first(scenario_file) -> None:
         ctrl = ctrl.inner
         chain.append(type(ctrl))
     assert chain == [Saturated, Delayed, NoisyMeasurement, ModelGravity, pinforce.RobustTrackingController]
-    top = pinforce.build(pinforce.load_scenario(path)).loop.controller
-    np.testing.assert_array_equal(torque_limits(top), [30.0, 30.0, 30.0])
-    assert isinstance(innermost(top), pinforce.RobustTrackingController)
+    setup = pinforce.build(pinforce.load_scenario(path))
+    top = setup.loop.controller
+    np.testing.assert_array_equal(top.torque_limits(), [30.0, 30.0, 30.0])  # asked through every layer
+    # The decorators answer for the law inside: its terms, preconditions, Lyapunov function.
+    assert top.terms == pinforce.RobustTrackingController.TERMS
+    assert [c.key for c in top.preconditions(setup.environment)] == ["condition_10"]
+    assert top.lyapunov(setup.environment) is not None and setup.lyapunov is not None
+    assert top.label == "law (8), saturated"
 
 
 def test_noise_without_a_control_period_is_refused(scenario_file) -> None:
@@ -108,7 +137,7 @@ def test_saturation_degrades_tracking_and_is_recorded(scenario_file) -> None:
     free = pinforce.run_simulation(
         pinforce.build(pinforce.load_scenario(scenario_file({"simulation": {"duration": 1.0}})))
     )
-    share = saturated_fraction(res.U, torque_limits(setup.loop.controller))
+    share = saturated_fraction(res.U, setup.loop.controller.torque_limits())
     print(
         f"limit 30 N·m: saturated {100 * share:.1f} % of the time, "
         f"max error {res.summary()['max_error_m']:.4f} m"

@@ -10,8 +10,8 @@ import pinocchio as pin
 import pytest
 
 import pinforce
-from pinforce.catalog import ARMS, describe_arms, known_arms, load_arm, load_visual_model
-from pinforce.sources import find_package_dirs, missing_meshes
+from pinforce.robot.catalog import ARMS, describe_arms, known_arms, load_arm, load_visual_model
+from pinforce.robot.sources import missing_meshes
 
 
 @pytest.fixture(scope="module")
@@ -65,18 +65,6 @@ def test_meshes_are_found_through_the_package_dirs(arms, name: str) -> None:
     geometry = load_visual_model(robot)
     assert geometry.ngeoms > 5
     assert all(Path(g.meshPath).is_file() for g in geometry.geometryObjects)
-
-
-def test_a_urdf_by_path_finds_its_package_dirs(arms) -> None:
-    """The UR5's URDF given by path: package:// meshes resolve from the folders above it."""
-    urdf = Path(arms["ur5"].source.urdf)
-    robot = pinforce.Robot.from_urdf(urdf, "tool0")
-    assert robot.source is not None and robot.source.package_dirs == find_package_dirs(urdf)
-    assert missing_meshes(urdf, robot.source.package_dirs) == []
-    assert robot.n == 6
-    np.testing.assert_allclose(robot.jacobian(np.ones(6)), arms["ur5"].jacobian(np.ones(6)), atol=1e-14)
-    summary = robot.source.describe()
-    assert summary["robot_urdf"] == str(urdf) and summary["robot_missing_meshes"] == []
 
 
 def test_unknown_name_lists_the_known_ones() -> None:

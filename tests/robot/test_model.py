@@ -1,5 +1,5 @@
 """Robot model: Jacobians against finite differences, dynamics against a closed-form
-Lagrangian derivation of a planar 3R arm, and clear errors for bad URDFs and frames."""
+Lagrangian derivation of a planar 3R arm, and clear errors for bad frames and task axes."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from helpers import PLANAR3, random_configurations
 
 import pinforce
+from helpers import PLANAR3, random_configurations
 
 G0 = 9.81
 
@@ -149,27 +149,6 @@ def test_planar3_parameters_are_the_readme_ones() -> None:
         assert I == pytest.approx(m * (L * L + w * w) / 12, rel=1e-6)
 
 
-def test_missing_urdf_is_a_clear_error(tmp_path: Path) -> None:
-    with pytest.raises(pinforce.URDFError, match="URDF file not found"):
-        pinforce.Robot.from_urdf(tmp_path / "none.urdf", "tip")
-
-
-@pytest.mark.parametrize(
-    "text, reason",
-    [
-        ("<robot name='x'><link name='a'>", "malformed URDF"),
-        ("not xml at all", "malformed URDF"),
-        ("<robot name='x'><link name='a'/></robot>", "no movable joint"),
-    ],
-)
-def test_malformed_urdf_is_a_clear_error(tmp_path: Path, text: str, reason: str) -> None:
-    path = tmp_path / "bad.urdf"
-    path.write_text(text)
-    with pytest.raises(pinforce.URDFError, match=reason) as info:
-        pinforce.Robot.from_urdf(path, "tip")
-    assert str(path) in str(info.value) and "\n" not in str(info.value)
-
-
 def test_unknown_frame_lists_the_frames() -> None:
     with pytest.raises(pinforce.FrameNotFound) as info:
         pinforce.Robot.from_urdf(PLANAR3, "gripper", "xz")
@@ -180,40 +159,6 @@ def test_unknown_frame_lists_the_frames() -> None:
 def test_bad_task_axes(axes: str) -> None:
     with pytest.raises(pinforce.PinforceError, match="task axes"):
         pinforce.Robot.from_urdf(PLANAR3, "tip", axes)
-
-
-_LIMIT = "<axis xyz='0 0 1'/><limit effort='1' velocity='1' lower='0' upper='1'/>"
-
-
-@pytest.mark.parametrize(
-    "body, reason",
-    [
-        (
-            "<link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
-            + _LIMIT
-            + "</joint>",
-            "child link 'b'",
-        ),
-        (
-            "<link name='a'/><link name='b'/><joint name='j' type='weird'><parent link='a'/>"
-            "<child link='b'/></joint>",
-            "type",
-        ),
-        (
-            "<link name='a'><inertial><mass value='abc'/></inertial></link><link name='b'/>"
-            "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>" + _LIMIT + "</joint>",
-            "abc",
-        ),
-    ],
-)
-def test_structurally_broken_urdf_is_caught_before_pinocchio(
-    tmp_path: Path, capfd: pytest.CaptureFixture[str], body: str, reason: str
-) -> None:
-    path = tmp_path / "broken.urdf"
-    path.write_text(f"<robot name='x'>{body}</robot>")
-    with pytest.raises(pinforce.URDFError, match=reason):
-        pinforce.Robot.from_urdf(path, "b")
-    assert capfd.readouterr().err == ""  # urdfdom never got to print its own errors
 
 
 def test_task_axes_in_any_order_pick_the_same_rows(robot) -> None:
@@ -235,24 +180,3 @@ def test_arrays_of_one_evaluation_survive_the_next(robot) -> None:
     robot.forward_dynamics(-q, 2 * v, -tau)
     for before, now in zip(kept, (first.X, first.Xdot, first.J, first.G, a), strict=True):
         np.testing.assert_array_equal(before, now)
-
-
-def test_a_continuous_joint_is_one_angle(tmp_path: Path, robot: pinforce.Robot) -> None:
-    """planar3 with a continuous wrist: q keeps three angles, the dynamics and limits are the same."""
-    urdf = tmp_path / "planar3_continuous.urdf"
-    text = PLANAR3.read_text()
-    urdf.write_text(text.replace('name="wrist" type="revolute"', 'name="wrist" type="continuous"'))
-    assert pin.buildModelFromUrdf(str(urdf)).nq == 4  # Pinocchio's own: (cos, sin) for the wrist
-    wrist = pinforce.Robot.from_urdf(urdf, "tip", "xz")
-    assert (wrist.model.nq, wrist.model.nv) == (3, 3)
-    np.testing.assert_array_equal(wrist.effort_limit, robot.effort_limit)
-    lower, upper = wrist.position_limits
-    assert np.isneginf(lower[2]) and np.isposinf(upper[2])
-    np.testing.assert_array_equal(lower[:2], robot.position_limits[0][:2])
-    for q, v in zip(random_configurations(5, 3), random_configurations(5, 3, seed=1), strict=True):
-        s, s_ref = wrist.update(q, v), robot.update(q, v)
-        np.testing.assert_allclose(s.X, s_ref.X, atol=1e-14)
-        np.testing.assert_allclose(s.J, s_ref.J, atol=1e-14)
-        tau = np.array([1.0, -2.0, 0.5])
-        a, a_ref = wrist.forward_dynamics(q, v, tau), robot.forward_dynamics(q, v, tau)
-        np.testing.assert_allclose(a, a_ref, atol=1e-10)

@@ -126,6 +126,11 @@ class ForcePositionController(Controller):
             raise InvalidGain(
                 f"the environment is {environment.p}-dimensional but the gains are for p = {gains.p}"
             )
+        if environment.normal(np.zeros(gains.p)) is None:
+            raise PinforceError(
+                f"force/position control needs a surface to press on, and the environment "
+                f"'{environment.title}' has none; use a wall"
+            )
         self.gains = gains
         self.environment = environment
         self._eye = np.eye(gains.p)
@@ -140,13 +145,7 @@ class ForcePositionController(Controller):
             params.force_gain,
             params.normal_damping,
         )
-        environment = context.environment
-        if environment.normal(context.trajectory.sample(0.0).Xd) is None:
-            raise PinforceError(
-                f"force/position control needs a surface to press on, and the environment "
-                f"'{environment.title}' has none; use a wall"
-            )
-        return cls(gains, environment)
+        return cls(gains, context.environment)
 
     def force_target(self) -> float:
         return self.gains.force_setpoint

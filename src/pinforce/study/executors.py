@@ -21,6 +21,7 @@ from pinforce.study.spec import RunTask
 
 Runs = Generator[tuple[RunTask, dict[str, Any]], None, None]
 SCHEDULER_TIMEOUT_S = 10.0  # [s] for a Dask scheduler to answer
+WORKER_STOP_S = 1.0  # [s] a worker has to stop once terminated, before it is killed
 
 
 def execute(task: RunTask) -> dict[str, Any]:
@@ -62,9 +63,17 @@ def local_processes(tasks: list[RunTask], workers: int) -> Runs:
         for future in as_completed(futures):
             yield futures[future], future.result()
     finally:
+        # shutdown() forgets the worker processes, so take them first; then stop them ourselves:
+        # on Ctrl-C or an error the pool would otherwise finish the queued runs before exiting.
+        processes = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
-        for process in list((getattr(pool, "_processes", None) or {}).values()):
-            process.terminate()  # the workers we started, on Ctrl-C or an error
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(WORKER_STOP_S)
+            if process.is_alive():
+                process.kill()
+                process.join()
 
 
 def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:

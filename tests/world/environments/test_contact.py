@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import pinforce
-from pinforce.trajectory import Reference
+from pinforce.world.environments.contact import check_surface, friction_force, surface_keys
+from pinforce.world.trajectories.base import Reference
 
 MU = 0.3
 REF = Reference(np.zeros(3), np.zeros(3), np.zeros(3))
@@ -62,3 +63,27 @@ def test_bad_friction_is_refused(friction: float, slip: float, pattern: str) -> 
         pinforce.PlaneWall([0, 0, 0], [0, 0, 1], 1.0, 0.0, friction=friction, slip_velocity=slip)
     with pytest.raises(pinforce.PinforceError, match=pattern):
         pinforce.CircularWall([0, 0], 0.76, 1.0, 0.0, friction=friction, slip_velocity=slip)
+
+
+def test_friction_force_is_regularised_coulomb() -> None:
+    n = np.array([0.0, 0.6, 0.8])
+    rng = np.random.default_rng(12)
+    for Xdot in rng.normal(scale=0.1, size=(50, 3)):
+        F = friction_force(n, Xdot, 4.0, MU, 0.01)
+        v_t = Xdot - (n @ Xdot) * n
+        np.testing.assert_allclose(F, MU * 4.0 * v_t / np.sqrt(v_t @ v_t + 0.01**2), rtol=1e-14, atol=1e-16)
+        assert abs(F @ n) < 1e-15
+    fast = friction_force(n, np.array([100.0, 0.0, 0.0]), 4.0, MU, 0.01)
+    assert np.linalg.norm(fast) == pytest.approx(MU * 4.0, rel=1e-8)  # |v_t| ≫ v_s: μ f_n
+    assert not friction_force(n, 0.5 * n, 4.0, MU, 0.01).any()  # moving along the normal: no friction
+
+
+def test_surface_keys_and_checks() -> None:
+    keys = {k.name: k for k in surface_keys(depth=0.02)}
+    assert list(keys) == ["depth", "damping", "friction", "slip_velocity"]
+    assert keys["depth"].default == 0.02 and keys["slip_velocity"].exclusive
+    assert check_surface(5, 0, 0.01) == (5.0, 0.0, 0.01)
+    with pytest.raises(pinforce.PinforceError, match="damping must be >= 0, got -1"):
+        check_surface(-1.0, 0.0, 0.01)
+    with pytest.raises(pinforce.PinforceError, match="friction coefficient must be >= 0, got nan"):
+        check_surface(0.0, float("nan"), 0.01)

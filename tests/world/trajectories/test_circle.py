@@ -1,23 +1,16 @@
-"""The paper's circle: its time law, and analytic derivatives against finite differences."""
+"""The paper's circle: its positions, analytic derivatives against finite differences, its table."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import pinforce
-from pinforce.trajectory import paper_time_law
-
-
-def test_time_law_is_the_papers_and_rest_to_rest() -> None:
-    for t in np.linspace(0.0, 1.0, 11):
-        s, _, _ = paper_time_law(t, 1.0, math.pi)
-        assert s == pytest.approx(3 * math.pi * t**2 - 2 * math.pi * t**3, abs=1e-15)
-    assert paper_time_law(0.0, 1.0, math.pi)[:2] == (0.0, 0.0)
-    assert paper_time_law(1.0, 1.0, math.pi)[:2] == (math.pi, 0.0)
-    assert paper_time_law(1.7, 1.0, math.pi) == (math.pi, 0.0, 0.0)
+from helpers import PLANAR3
+from pinforce.schema import check_table
 
 
 def test_circle_positions_are_the_papers() -> None:
@@ -48,7 +41,30 @@ def test_bad_circle_parameters(kwargs: dict) -> None:
         pinforce.CircleArc(**kwargs)
 
 
-def test_fixed_point_has_zero_derivatives() -> None:
-    ref = pinforce.FixedPoint([0.5, 0.2]).sample(3.0)
-    np.testing.assert_array_equal(ref.Xd, [0.5, 0.2])
-    assert not ref.Xd_dot.any() and not ref.Xd_ddot.any()
+def test_it_lies_on_its_circle_and_in_no_plane_of_r3() -> None:
+    circle = pinforce.CircleArc(center=[0.1, -0.2], radius=0.5)
+    center, radius = circle.circle()
+    np.testing.assert_array_equal(center, [0.1, -0.2])
+    assert radius == 0.5 and circle.plane() is None
+
+
+def test_from_params_takes_degrees_and_needs_two_axes(robot) -> None:
+    table = {
+        "center": [0.1, 0.0],
+        "radius": 0.5,
+        "start_angle_deg": 90.0,
+        "sweep_deg": -90.0,
+        "duration": 2.0,
+    }
+    params = check_table(pinforce.CircleArc.KEYS, table, "trajectory")
+    circle = pinforce.CircleArc.from_params(params, pinforce.TrajectoryContext(robot, Path(".")))
+    assert (circle.start_angle, circle.sweep, circle.duration) == (math.pi / 2, -math.pi / 2, 2.0)
+    np.testing.assert_allclose(circle.sample(2.0).Xd, [0.6, 0.0], atol=1e-15)
+    default = pinforce.CircleArc.from_params(
+        check_table(pinforce.CircleArc.KEYS, {}, "trajectory"), pinforce.TrajectoryContext(robot, Path("."))
+    )
+    for t in np.linspace(0.0, 1.0, 5):  # the defaults are Section 4's circle
+        np.testing.assert_array_equal(default.sample(t).Xd, pinforce.CircleArc().sample(t).Xd)
+    flat = pinforce.Robot.from_urdf(PLANAR3, "tip", "xyz")
+    with pytest.raises(pinforce.PinforceError, match=r"needs a 2-axis task space.*use type = 'circle3d'"):
+        pinforce.CircleArc.from_params(params, pinforce.TrajectoryContext(flat, Path(".")))

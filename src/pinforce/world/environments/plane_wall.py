@@ -87,6 +87,7 @@ class PlaneWall(Environment):
         self.damping, self.friction, self.slip_velocity = check_surface(damping, friction, slip_velocity)
         super().__init__(Ke, delta_Ke, P.size)
         self.point = P
+        self.given_normal = n
         self.unit_normal = n / np.linalg.norm(n)
         self.depth = float(depth)
         self.normal_stiffness = float(self.unit_normal @ self.stiffness @ self.unit_normal)
@@ -115,7 +116,7 @@ class PlaneWall(Environment):
         return {
             **super().to_params(),
             "point": self.point.tolist(),
-            "normal": self.unit_normal.tolist(),
+            "normal": self.given_normal.tolist(),
             "depth": self.depth,
             "damping": self.damping,
             "friction": self.friction,

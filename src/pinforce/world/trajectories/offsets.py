@@ -88,3 +88,10 @@ class RadialOffset(Trajectory):
         if circle is None or not np.allclose(circle[0], self.center, rtol=0.0, atol=1e-12):
             return None
         return circle[0], circle[1] + self.depth
+
+    def plane(self) -> Plane | None:
+        """The inner path's plane, if the centre lies in it (the offset then stays in it)."""
+        plane = self.inner.plane()
+        if plane is None or abs(float((self.center - plane.origin) @ plane.n)) > 1e-12:
+            return None
+        return plane
