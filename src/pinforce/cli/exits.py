@@ -2,7 +2,7 @@
 
 Exit status: 0 success; 1 the simulation diverged (partial results written);
 2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
-Ctrl-C (results so far written).
+Ctrl-C and 143 by SIGTERM (results so far written; :mod:`pinforce.cli.signals`).
 """
 
 from __future__ import annotations
@@ -12,9 +12,13 @@ import sys
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
+from pinforce.cli import signals
 from pinforce.errors import PinforceError
-from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+
+if TYPE_CHECKING:
+    from pinforce.simulation.result import Result
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -43,7 +47,7 @@ def guard() -> Iterator[None]:
     except PinforceError as exc:
         fail(f"error: {exc}", EXIT_BAD_INPUT)
     except KeyboardInterrupt:
-        fail("interrupted (Ctrl-C); results computed so far were written", EXIT_INTERRUPTED)
+        fail(f"interrupted ({signals.name()}); results computed so far were written", signals.exit_status())
     except Exception as exc:
         if os.environ.get("PINFORCE_DEBUG"):
             raise
@@ -64,11 +68,15 @@ def _one_line_warning(
 
 def exit_status(result: Result) -> int:
     """The exit status a finished run earns; prints why on stderr if it is not 0."""
+    from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED
+
     if result.status == DIVERGED:
         print(f"pinforce: {result.message}; results up to then were written", file=sys.stderr)
         return EXIT_DIVERGED
     if result.status == INTERRUPTED:
-        print(f"pinforce: {result.message} (Ctrl-C); results up to then were written", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    assert result.status == COMPLETED
+        how = signals.name()
+        print(f"pinforce: {result.message} ({how}); results up to then were written", file=sys.stderr)
+        return signals.exit_status()
+    if result.status != COMPLETED:
+        raise ValueError(f"unknown run status {result.status!r}")
     return EXIT_OK

@@ -12,6 +12,7 @@ from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
+from pinforce.cli import signals
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
 from pinforce.errors import PinforceError, SweepError
 
@@ -92,13 +93,15 @@ def run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
     setup = build(scenario, allow_unstable=args.allow_unstable)
+    signals.checkpoint()  # a signal that a library swallowed while the run was built
     for condition in setup.preconditions:
         print(condition.describe())
-    result = run_simulation(setup, reference=args.reference)
-    out = write_outputs(result, setup, args.out or Path("runs") / scenario.name)
+    result = run_simulation(setup, reference=args.reference)  # a signal stops it, keeping what it has
+    with signals.deferred():  # every file is finished before a signal is acted on
+        out = write_outputs(result, setup, args.out or Path("runs") / scenario.name)
     print(format_summary(result))
     print(f"results in {out}")
-    if not args.no_viewer:
+    if not args.no_viewer and signals.received() is None:
         from pinforce.viewing.viewer import show
 
         show(result, out, hold=args.hold, speed=args.speed, port=args.viewer_port)
@@ -224,9 +227,10 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = parser().parse_args(argv)
+    signals.install()
     try:
         with guard():
+            args = parser().parse_args(argv)
             return int(args.handler(args))
     except Exit as exc:
         return int(exc.code or 0)

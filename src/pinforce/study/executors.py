@@ -45,8 +45,10 @@ def execute(task: RunTask) -> dict[str, Any]:
     return row
 
 
-def _ignore_sigint() -> None:
+def _worker_signals() -> None:
+    """A worker leaves Ctrl-C to the sweep, which stops it, and dies of SIGTERM at once."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def serial(tasks: list[RunTask]) -> Runs:
@@ -57,7 +59,7 @@ def serial(tasks: list[RunTask]) -> Runs:
 def local_processes(tasks: list[RunTask], workers: int) -> Runs:
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     try:
         futures = {pool.submit(execute, task): task for task in tasks}
         for future in as_completed(futures):
