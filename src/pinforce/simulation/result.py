@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from pinforce.files import atomic, write_text
+
 COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
 
 # The arrays every run records; the controller's named terms and V (17) come beside them.
@@ -102,8 +104,9 @@ class Result:
         """Write ``trajectory.npz`` and ``summary.json`` into out_dir (created if needed)."""
         out_dir.mkdir(parents=True, exist_ok=True)
         arrays: dict[str, Any] = self.arrays()
-        np.savez_compressed(out_dir / "trajectory.npz", **arrays)
-        (out_dir / "summary.json").write_text(json.dumps(jsonable(self.summary()), indent=2) + "\n")
+        with atomic(out_dir / "trajectory.npz") as tmp:
+            np.savez_compressed(tmp, **arrays)
+        write_text(out_dir / "summary.json", json.dumps(jsonable(self.summary()), indent=2) + "\n")
 
     @classmethod
     def load(cls, out_dir: Path) -> Result:

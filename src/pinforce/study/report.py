@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from pinforce.files import write_text
+
 if TYPE_CHECKING:
     from pinforce.study.outcome import SweepOutcome
     from pinforce.study.spec import Part, SweepSpec
@@ -212,5 +214,5 @@ A run counts as diverged if the simulation blew up or its tracking error passed
 </body></html>
 """
     path = outcome.out_dir / "report.html"
-    path.write_text(page)
+    write_text(path, page)
     return str(path)

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from pinforce.errors import PinforceError
+from pinforce.files import write_text
 from pinforce.scenario.build import build
 from pinforce.scenario.load import parse_scenario
 from pinforce.study import executors
@@ -112,7 +113,7 @@ def run_sweep(
             "scheduler": scheduler,
             "wall_time_s": wall,
         }
-        (out / INFO_NAME).write_text(json.dumps(info, indent=2) + "\n")
+        write_text(out / INFO_NAME, json.dumps(info, indent=2) + "\n")
     outcome = SweepOutcome(rows, len(tasks), wall, executor, n_workers, out, interrupted, columns)
     if interrupted:
         raise KeyboardInterrupt

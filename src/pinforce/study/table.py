@@ -9,6 +9,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+from pinforce.files import atomic
 from pinforce.simulation.metrics import METRICS
 from pinforce.study.spec import RunTask
 
@@ -44,13 +45,11 @@ def format_value(value: Any) -> str:
 
 def write_table(path: Path, columns: list[str], rows: Iterable[dict[str, Any]]) -> None:
     """Write the rows as CSV, atomically (a temporary file renamed over ``path``)."""
-    tmp = path.with_suffix(".csv.tmp")
-    with tmp.open("w", newline="") as fh:
+    with atomic(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         for row in rows:
             writer.writerow({k: format_value(row.get(k)) for k in columns})
-    tmp.replace(path)
 
 
 def read_table(path: str | Path) -> list[dict[str, Any]]:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from pinforce.errors import PinforceError
+from pinforce.files import atomic
 from pinforce.simulation.result import Result
 
 COLUMNS = (  # summary key, heading, scale, unit
@@ -86,7 +87,8 @@ def plot_comparison(labels: list[str], results: list[Result], path: Path) -> Non
     for ax in axs:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic(path) as tmp:
+        fig.savefig(tmp, dpi=120)
 
 
 def compare(run_dirs: list[Path], out_dir: Path) -> list[dict[str, Any]]:
@@ -97,7 +99,7 @@ def compare(run_dirs: list[Path], out_dir: Path) -> list[dict[str, Any]]:
     labels = labels_of(run_dirs)
     rows = comparison_rows(labels, results)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with (out_dir / "compare.csv").open("w", newline="") as f:
+    with atomic(out_dir / "compare.csv") as tmp, tmp.open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)

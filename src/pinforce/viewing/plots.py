@@ -16,6 +16,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from pinforce.control.base import Term
+from pinforce.files import atomic
 from pinforce.simulation.result import Result
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Plane
@@ -152,7 +153,8 @@ def plot_path_in_plane(
 
 def _save(fig: Figure, path: Path) -> None:
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic(path) as tmp:
+        fig.savefig(tmp, dpi=120)
 
 
 def _vec(v: np.ndarray) -> str:

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from pinforce.errors import ViewerError
+from pinforce.files import write_text
 from pinforce.simulation.result import Result
 
 RECORDING = "animation.html"
@@ -249,7 +250,7 @@ def write_recording(result: Result, out_dir: str | Path, scene: Any = None) -> P
     """Write ``animation.html`` of the run into out_dir (its scene built if not given); returns its path."""
     path = Path(out_dir) / RECORDING
     title = f"pinforce: {result.metadata.get('scenario', 'run')}"
-    path.write_text(recording_html(scene if scene is not None else build_scene(result), title=title))
+    write_text(path, recording_html(scene if scene is not None else build_scene(result), title=title))
     return path
 
 
