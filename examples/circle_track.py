@@ -8,8 +8,9 @@ drawing a circle on a table).
                                     [--set KEY=VALUE ...]
 
 Writes summary.json, trajectory.npz, the figures and animation.html into --out
-(default runs/circle_track/), and plays the run in the Meshcat viewer (its URL
-is printed). Exit status: 0 done, 1 diverged, 2 bad input.
+(default: a fresh folder under runs/<scenario name>/, runs/paper/latest for the
+paper), and plays the run in the Meshcat viewer (its URL is printed). Exit status:
+0 done, 1 diverged, 2 bad input, 130 Ctrl-C, 143 SIGTERM.
 """
 
 import argparse
@@ -20,23 +21,25 @@ import pinforce
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--scenario", type=Path, default=Path(__file__).parent / "scenarios" / "paper.toml")
-pinforce.cli.add_run_arguments(parser, default_out="runs/circle_track")
+pinforce.cli.add_run_arguments(parser)
 args = parser.parse_args()
 
 with pinforce.guard():  # bad input: one line on stderr and exit status 2, no traceback
     # Scenario file -> robot (URDF in Pinocchio), trajectory, environment, the law (8 by default).
     scenario = pinforce.load_scenario(args.scenario, args.env, overrides=pinforce.cli.overrides(args))
-    setup = pinforce.build(scenario, allow_unstable=args.allow_unstable)
-    for condition in setup.preconditions:  # the law's own stability conditions, e.g. (10) for law (8)
-        print(condition.describe())
+    # The run folder, checked and locked before anything is built: one run's files, one writer.
+    with pinforce.RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
+        setup = pinforce.build(scenario, allow_unstable=args.allow_unstable)
+        for condition in setup.preconditions:  # the law's own stability conditions, e.g. (10) for law (8)
+            print(condition.describe())
 
-    # The stepping loop; a diverging run or Ctrl-C still returns what it recorded.
-    result = pinforce.run_simulation(setup, reference=args.reference)
-    pinforce.write_outputs(result, setup, args.out)
-    print(pinforce.format_summary(result))
-    print(f"results in {args.out}")
+        # The stepping loop; a diverging run or Ctrl-C still returns what it recorded.
+        result = pinforce.run_simulation(setup, reference=args.reference)
+        pinforce.write_outputs(result, setup, folder.path)
+        print(pinforce.format_summary(result))
+        print(f"results in {folder.path}")
 
-    # The viewer replays the recorded run: animation.html, then live in the browser.
-    if not args.no_viewer:
-        pinforce.show(result, args.out, hold=args.hold, speed=args.speed, port=args.viewer_port)
+        # The viewer replays the recorded run: animation.html, then live in the browser.
+        if not args.no_viewer:
+            pinforce.show(result, folder.path, hold=args.hold, speed=args.speed, port=args.viewer_port)
     sys.exit(pinforce.exit_status(result))

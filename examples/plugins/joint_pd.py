@@ -9,7 +9,7 @@ Name it in a scenario as ``type = "joint_pd:JointPD"`` (this file beside the sce
 import numpy as np
 import pinocchio as pin
 
-from pinforce import ControlOutput, Controller, Key, Term
+from pinforce import Controller, ControlOutput, Key, Term
 from pinforce.matrices import as_matrix
 
 

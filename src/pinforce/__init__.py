@@ -71,6 +71,7 @@ _EXPORTS = {
     "Registry": "pinforce.registry",
     "Result": "pinforce.simulation",
     "Robot": "pinforce.robot",
+    "RunFolder": "pinforce.scenario.folder",
     "RobotSource": "pinforce.robot",
     "RobustGains": "pinforce.control",
     "RobustTrackingController": "pinforce.control",
@@ -146,6 +147,7 @@ if TYPE_CHECKING:
         solve_position_ik,
     )
     from pinforce.scenario.build import Setup, build
+    from pinforce.scenario.folder import RunFolder
     from pinforce.scenario.load import Scenario, load_scenario
     from pinforce.scenario.run import format_summary, run_simulation, write_outputs
     from pinforce.schema import Key, Params
@@ -231,6 +233,7 @@ __all__ = [
     "RobotSource",
     "RobustGains",
     "RobustTrackingController",
+    "RunFolder",
     "Scenario",
     "ScenarioError",
     "Segment",

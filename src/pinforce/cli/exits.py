@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -37,9 +38,12 @@ def fail(message: str, status: int) -> None:
 def guard() -> Iterator[None]:
     """Turn pinforce errors and Ctrl-C into one-line messages and exit codes, never tracebacks.
 
-    Warnings (a plug-in that does not load, say) are printed as one line each.
-    Set PINFORCE_DEBUG=1 to see the traceback of an internal error.
+    SIGINT and SIGTERM are handled meanwhile (:mod:`pinforce.cli.signals`). Warnings (a
+    plug-in that does not load, say) are printed as one line each. Set PINFORCE_DEBUG=1
+    to see the traceback of an internal error.
     """
+    if threading.current_thread() is threading.main_thread():
+        signals.install()
     previous = warnings.showwarning
     warnings.showwarning = _one_line_warning
     try:

@@ -10,23 +10,23 @@ import sys
 from collections.abc import Sequence
 from importlib.metadata import version
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from pinforce.cli import signals
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
 from pinforce.errors import PinforceError, SweepError
 
 
-def add_run_arguments(parser: argparse.ArgumentParser, default_out: str | None) -> None:
-    """The flags of the run contract: --no-viewer, --out, --env, --hold, and a few more."""
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """The flags of the run contract: --no-viewer, --out, --overwrite, --env, --hold, and a few more."""
     parser.add_argument("--no-viewer", action="store_true", help="do not start the Meshcat viewer")
     parser.add_argument(
         "--out",
-        type=Path,
-        default=default_out,
-        help="output folder (default: %(default)s)"
-        if default_out
-        else "output folder (default: runs/<scenario name>)",
+        type=folder,
+        help="the run folder (default: a fresh one under runs/<scenario name>/; 'latest' points at it)",
+    )
+    parser.add_argument(
+        "--overwrite", action="store_true", help="replace the run already in --out (its files only)"
     )
     parser.add_argument(
         "--env",
@@ -74,6 +74,21 @@ def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse, with a usage error as one line (and exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"pinforce: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
+def folder(text: str) -> Path:
+    """A folder argument: not empty (an empty one would mean the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the folder is empty; give a path")
+    return Path(text)
+
+
 def port_number(text: str) -> int:
     """A TCP port, 1 to 65535 (argparse refuses anything else with exit status 2)."""
     try:
@@ -88,23 +103,25 @@ def port_number(text: str) -> int:
 def run(args: argparse.Namespace) -> int:
     """``pinforce run``: load, build, simulate, write, view."""
     from pinforce.scenario.build import build
+    from pinforce.scenario.folder import RunFolder
     from pinforce.scenario.load import load_scenario
     from pinforce.scenario.run import format_summary, run_simulation, write_outputs
 
     scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
-    setup = build(scenario, allow_unstable=args.allow_unstable)
-    signals.checkpoint()  # a signal that a library swallowed while the run was built
-    for condition in setup.preconditions:
-        print(condition.describe())
-    result = run_simulation(setup, reference=args.reference)  # a signal stops it, keeping what it has
-    with signals.deferred():  # every file is finished before a signal is acted on
-        out = write_outputs(result, setup, args.out or Path("runs") / scenario.name)
-    print(format_summary(result))
-    print(f"results in {out}")
-    if not args.no_viewer and signals.received() is None:
-        from pinforce.viewing.viewer import show
+    with RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
+        setup = build(scenario, allow_unstable=args.allow_unstable)
+        signals.checkpoint()  # a signal that a library swallowed while the run was built
+        for condition in setup.preconditions:
+            print(condition.describe())
+        result = run_simulation(setup, reference=args.reference)  # a signal stops it, keeping what it has
+        with signals.deferred():  # every file is finished before a signal is acted on
+            write_outputs(result, setup, folder.path)
+        print(format_summary(result))
+        print(f"results in {folder.path}")
+        if not args.no_viewer and signals.received() is None:
+            from pinforce.viewing.viewer import show
 
-        show(result, out, hold=args.hold, speed=args.speed, port=args.viewer_port)
+            show(result, folder.path, hold=args.hold, speed=args.speed, port=args.viewer_port)
     return exit_status(result)
 
 
@@ -184,7 +201,7 @@ def sweep(args: argparse.Namespace) -> int:
 
 def parser() -> argparse.ArgumentParser:
     """The ``pinforce`` command's parser, each subcommand with its handler as ``handler``."""
-    top = argparse.ArgumentParser(prog="pinforce", description="Robust position/force tracking on URDF arms.")
+    top = Parser(prog="pinforce", description="Robust position/force tracking on URDF arms.")
     top.add_argument("--version", action="version", version=f"pinforce {version('pinforce')}")
     commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -195,7 +212,7 @@ def parser() -> argparse.ArgumentParser:
 
     run_parser = command("run", run, "run a scenario file: simulate, write the run folder, show it")
     run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
-    add_run_arguments(run_parser, default_out=None)
+    add_run_arguments(run_parser)
     types_parser = command(
         "types", types, "list the controller, environment and trajectory types and their keys"
     )

@@ -19,6 +19,7 @@ from contextlib import contextmanager
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _received: int | None = None
 _deferring = False
+_pending = False  # a signal arrived while deferring
 
 
 class Interrupted(KeyboardInterrupt):
@@ -30,10 +31,11 @@ class Interrupted(KeyboardInterrupt):
 
 
 def _handle(signum: int, frame: object) -> None:
-    global _received
+    global _received, _pending
     again = _received is not None
     _received = signum
     if _deferring:
+        _pending = True
         return
     if again:
         os._exit(128 + signum)
@@ -71,11 +73,12 @@ def name() -> str:
 
 @contextmanager
 def deferred() -> Iterator[None]:
-    """Signals are noted, not raised, meanwhile; one that arrived is raised at the end."""
-    global _deferring
-    _deferring = True
+    """Signals are noted, not raised, meanwhile; one that arrived meanwhile is raised at the end."""
+    global _deferring, _pending
+    _deferring, _pending = True, False
     try:
         yield
     finally:
         _deferring = False
-    checkpoint()
+    if _pending and _received is not None:
+        raise Interrupted(_received)

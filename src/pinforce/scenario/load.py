@@ -21,6 +21,7 @@ from pinforce.errors import PinforceError, ScenarioError
 from pinforce.registry import Registry
 from pinforce.robot.model import AXIS_INDEX
 from pinforce.scenario import sections
+from pinforce.scenario.folder import check_name
 from pinforce.scenario.toml import read_toml, set_dotted
 from pinforce.schema import Params, check_table
 from pinforce.simulation.simulate import steps_of
@@ -126,7 +127,7 @@ def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
     tables = {key: _table(table, key) for key in TOP_LEVEL[2:]}
     controller = _typed(tables["controller"], "controller", path.parent)
     scenario = Scenario(
-        name=table.get("name", path.stem),
+        name=check_name(table.get("name", path.stem), "scenario name"),
         description=table.get("description", ""),
         robot=check_table(sections.ROBOT, tables["robot"], "robot"),
         trajectory=_typed(tables["trajectory"], "trajectory", path.parent),
