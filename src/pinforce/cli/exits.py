@@ -2,7 +2,7 @@
 
 Exit status: 0 success; 1 the simulation diverged (partial results written);
 2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
-Ctrl-C and 143 by SIGTERM (results so far written; :mod:`pinforce.cli.signals`).
+Ctrl-C and 143 by SIGTERM (results so far written; :mod:`pinforce.signals`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
-from pinforce.cli import signals
+from pinforce import signals
 from pinforce.errors import PinforceError
 
 if TYPE_CHECKING:
@@ -38,7 +38,7 @@ def fail(message: str, status: int) -> None:
 def guard() -> Iterator[None]:
     """Turn pinforce errors and Ctrl-C into one-line messages and exit codes, never tracebacks.
 
-    SIGINT and SIGTERM are handled meanwhile (:mod:`pinforce.cli.signals`). Warnings (a
+    SIGINT and SIGTERM are handled meanwhile (:mod:`pinforce.signals`). Warnings (a
     plug-in that does not load, say) are printed as one line each. Set PINFORCE_DEBUG=1
     to see the traceback of an internal error.
     """

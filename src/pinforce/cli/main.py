@@ -12,7 +12,7 @@ from importlib.metadata import version
 from pathlib import Path
 from typing import Any, NoReturn
 
-from pinforce.cli import signals
+from pinforce import signals
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
 from pinforce.errors import PinforceError, SweepError
 
@@ -188,6 +188,7 @@ def sweep(args: argparse.Namespace) -> int:
         workers=args.workers,
         scheduler=args.scheduler,
         serial=args.serial,
+        resume=args.resume,
         progress=not args.no_progress,
     )
     diverged = sum(1 for r in outcome.rows if r.get("diverged") is True)
@@ -231,13 +232,16 @@ def parser() -> argparse.ArgumentParser:
     )
     sweep_parser = command("sweep", sweep, "run a sweep spec: a grid or Monte Carlo of scenarios")
     sweep_parser.add_argument("spec", type=Path, help="sweep spec TOML file")
-    sweep_parser.add_argument("--out", type=Path, help="output folder (default: runs/sweeps/<spec name>)")
+    sweep_parser.add_argument("--out", type=folder, help="output folder (default: runs/sweeps/<spec name>)")
     sweep_parser.add_argument(
         "--workers", type=int, help="local worker processes (default: the number of CPUs)"
     )
     sweep_parser.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://10.0.0.5:8786")
     sweep_parser.add_argument(
         "--serial", action="store_true", help="run in this process, one run after another"
+    )
+    sweep_parser.add_argument(
+        "--resume", action="store_true", help="skip the runs already in the folder's table (same parameters)"
     )
     sweep_parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return top

@@ -69,7 +69,7 @@ class RunFolder:
                 out = stem.with_name(f"{stem.name}-{k}")
         self.path = Path(out)
         self.overwrite = overwrite
-        self._locked = False
+        self._lock = FolderLock(self.path)
 
     def __enter__(self) -> RunFolder:
         self.open()
@@ -89,38 +89,12 @@ class RunFolder:
             path.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise PinforceError(f"cannot create the run folder {path}: {exc.strerror}") from None
-        self._lock()
+        self._lock.acquire()
         try:
             self._clear()
         except BaseException:
-            self.close()
+            self._lock.release()
             raise
-
-    def _lock(self) -> None:
-        lock = self.path / LOCK
-        for _ in range(2):
-            try:
-                fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                owner = _pid_in(lock)
-                if owner is not None and _alive(owner):
-                    raise PinforceError(
-                        f"another run (PID {owner}) is writing {self.path}; "
-                        "wait for it or choose another --out"
-                    ) from None
-                print(
-                    f"pinforce: note: taking over the stale lock of {self.path} (PID {owner} is gone)",
-                    file=sys.stderr,
-                )
-                lock.unlink(missing_ok=True)
-                continue
-            except OSError as exc:
-                raise PinforceError(f"the run folder {self.path} is not writable: {exc.strerror}") from None
-            with os.fdopen(fd, "w") as fh:
-                fh.write(f"{os.getpid()}\n")
-            self._locked = True
-            return
-        raise PinforceError(f"cannot lock the run folder {self.path}; another run keeps taking it")
 
     def _clear(self) -> None:
         present = [name for name in RUN_FILES if (self.path / name).exists()]
@@ -136,12 +110,60 @@ class RunFolder:
 
     def close(self) -> None:
         """Release the lock; point ``latest`` at a fresh folder that holds a run."""
-        if not self._locked:
+        if not self._lock.release():
             return
-        self._locked = False
-        (self.path / LOCK).unlink(missing_ok=True)
         if self.fresh and (self.path / "summary.json").exists():
             _point(self.path.parent / "latest", self.path.name)
+
+
+class FolderLock:
+    """A lock file in a folder holding the writer's PID: a second live writer is refused
+    (naming the first one's PID), a lock left by a dead process is taken over with a note."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.held = False
+
+    def __enter__(self) -> FolderLock:
+        self.acquire()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+    def acquire(self) -> None:
+        lock = self.folder / LOCK
+        for _ in range(2):
+            try:
+                fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                owner = _pid_in(lock)
+                if owner is not None and _alive(owner):
+                    raise PinforceError(
+                        f"another run (PID {owner}) is writing {self.folder}; "
+                        "wait for it or choose another --out"
+                    ) from None
+                print(
+                    f"pinforce: note: taking over the stale lock of {self.folder} (PID {owner} is gone)",
+                    file=sys.stderr,
+                )
+                lock.unlink(missing_ok=True)
+                continue
+            except OSError as exc:
+                raise PinforceError(f"the folder {self.folder} is not writable: {exc.strerror}") from None
+            with os.fdopen(fd, "w") as fh:
+                fh.write(f"{os.getpid()}\n")
+            self.held = True
+            return
+        raise PinforceError(f"cannot lock the folder {self.folder}; another run keeps taking it")
+
+    def release(self) -> bool:
+        """Remove the lock file if this object holds it; whether it did."""
+        if not self.held:
+            return False
+        self.held = False
+        (self.folder / LOCK).unlink(missing_ok=True)
+        return True
 
 
 def _pid_in(lock: Path) -> int | None:

@@ -16,7 +16,10 @@ what happens then is what sweeps are for.
 from __future__ import annotations
 
 import copy
+import hashlib
 import itertools
+import json
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,10 +28,15 @@ from typing import Any
 import numpy as np
 
 from pinforce.errors import PinforceError, ScenarioError, SweepError
+from pinforce.scenario.folder import check_name
 from pinforce.scenario.load import parse_scenario
 from pinforce.scenario.toml import read_toml, set_dotted
+from pinforce.simulation.metrics import METRICS
 
-SPEC_KEYS = ("name", "description", "scenario", "seed", "divergence_error_m", "base", "part")
+SPEC_KEYS = ("name", "description", "scenario", "seed", "divergence_error_m", "max_runs", "base", "part")
+MAX_RUNS = 100_000  # a spec beyond this many runs is refused unless it raises max_runs
+REPORT_KINDS = ("lines", "boundary")
+PLOTTED = tuple(m for m in METRICS if m not in ("controller_title", "status", "diverged"))
 PART_KEYS = ("name", "title", "base", "grid", "random", "samples", "report")
 REPORT_KEYS = ("kind", "x", "y", "series", "metrics", "logx")
 DISTRIBUTIONS = ("uniform", "normal", "choice")
@@ -69,6 +77,12 @@ class RunTask:
     table: dict[str, Any]
     scenario_path: str
     divergence_error_m: float
+
+    @property
+    def key(self) -> str:
+        """A hash of everything that decides the run's outcome: ``--resume`` skips runs whose key is done."""
+        text = json.dumps([self.table, self.scenario_path, self.divergence_error_m], sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def spec_error(path: Path, message: str) -> SweepError:
@@ -111,9 +125,38 @@ def _distribution(path: Path, where: str, key: str, value: Any) -> tuple[str, li
     if not isinstance(args, list) or not args or (kind != "choice" and len(args) != 2):
         needs = "values" if kind == "choice" else "two numbers"
         raise spec_error(path, f"{where} '{key}' {kind} needs {needs}")
+    if kind != "choice" and not all(_is_number(a) for a in args):
+        raise spec_error(path, f"{where} '{key}' {kind} needs two finite numbers, got {args!r}")
     if kind == "uniform" and not args[0] <= args[1]:
         raise spec_error(path, f"{where} '{key}' has an empty range: uniform low {args[0]} > high {args[1]}")
+    if kind == "normal" and not args[1] >= 0:
+        raise spec_error(path, f"{where} '{key}' normal needs a standard deviation >= 0, got {args[1]}")
     return kind, args
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _check_report(path: Path, report: dict[str, Any], swept: list[str], where: str) -> None:
+    """A part's report names a known kind, swept keys and known numeric metrics."""
+    _check_keys(path, report, REPORT_KEYS, where)
+    kind = report.get("kind", "lines")
+    if kind not in REPORT_KINDS:
+        raise spec_error(path, f"{where}: kind must be one of {', '.join(REPORT_KINDS)}, got {kind!r}")
+    for key in ("x", "y", "series"):
+        if key in report and report[key] not in swept:
+            known = ", ".join(swept) or "none"
+            raise spec_error(
+                path, f"{where}: {key} = {report[key]!r} is not a swept key (the part sweeps: {known})"
+            )
+    unknown = [m for m in report.get("metrics", []) if m not in PLOTTED]
+    if not isinstance(report.get("metrics", []), list) or unknown:
+        raise spec_error(
+            path, f"{where}: unknown metric {unknown or report['metrics']!r}; plottable: {', '.join(PLOTTED)}"
+        )
+    if not isinstance(report.get("logx", False), bool):
+        raise spec_error(path, f"{where}: logx must be true or false")
 
 
 def _overrides(path: Path, value: Any, where: str) -> dict[str, Any]:
@@ -140,11 +183,16 @@ def load_spec(path: str | Path) -> SweepSpec:
     if isinstance(div, bool) or not isinstance(div, (int, float)) or not div > 0:
         raise spec_error(path, f"divergence_error_m must be a positive number, got {div!r}")
     raw_parts = table.get("part", [{}])
-    if not isinstance(raw_parts, list) or not raw_parts:
-        raise spec_error(path, "give at least one [[part]] table")
+    if not isinstance(raw_parts, list) or not raw_parts or not all(isinstance(p, dict) for p in raw_parts):
+        raise spec_error(path, "give at least one [[part]] table (part must be a list of tables)")
+    max_runs = table.get("max_runs", MAX_RUNS)
+    if isinstance(max_runs, bool) or not isinstance(max_runs, int) or max_runs < 1:
+        raise spec_error(path, f"max_runs must be a whole number >= 1, got {max_runs!r}")
     parts, names = [], set()
     for i, raw in enumerate(raw_parts):
         name = raw.get("name", f"part{i + 1}")
+        if not isinstance(name, str) or not isinstance(raw.get("title", ""), str):
+            raise spec_error(path, f"[[part]] {i + 1}: name and title must be strings, got {name!r}")
         where = f"in [[part]] '{name}'"
         _check_keys(path, raw, PART_KEYS, where)
         if name in names:
@@ -161,8 +209,8 @@ def load_spec(path: str | Path) -> SweepSpec:
         samples = raw.get("samples", 1)
         if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
             raise spec_error(path, f"{where}: samples must be a whole number >= 1, got {samples!r}")
-        report = raw.get("report", {})
-        _check_keys(path, _overrides(path, report, "report"), REPORT_KEYS, f"in the report of part '{name}'")
+        report = _overrides(path, raw.get("report", {}), "report")
+        _check_report(path, report, [*grid, *rand], f"in the report of part '{name}'")
         parts.append(
             Part(
                 name,
@@ -174,8 +222,20 @@ def load_spec(path: str | Path) -> SweepSpec:
                 report,
             )
         )
+    count = sum(math.prod(len(v) for v in part.grid.values()) * part.samples for part in parts)
+    if count > max_runs:
+        raise spec_error(
+            path, f"the spec has {count} runs, more than max_runs = {max_runs}; raise max_runs to run it"
+        )
+    name = table.get("name", path.stem)
+    if not isinstance(name, str):
+        raise spec_error(path, f"name must be a string, got {name!r}")
+    try:
+        check_name(name, "sweep name")
+    except PinforceError as exc:
+        raise spec_error(path, str(exc)) from None
     return SweepSpec(
-        name=table.get("name", path.stem),
+        name=name,
         path=path,
         scenario=scenario,
         seed=seed,

@@ -16,15 +16,25 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from pinforce import signals
 from pinforce.errors import PinforceError
 from pinforce.files import write_text
 from pinforce.scenario.build import build
+from pinforce.scenario.folder import FolderLock
 from pinforce.scenario.load import parse_scenario
 from pinforce.study import executors
 from pinforce.study.outcome import SweepOutcome
 from pinforce.study.report import write_report
 from pinforce.study.spec import RunTask, SweepSpec, describe_params, expand, spec_error
-from pinforce.study.table import CSV_NAME, columns_of, format_value, row_of, write_table
+from pinforce.study.table import (
+    CSV_NAME,
+    PARTIAL_NAME,
+    columns_of,
+    done_rows,
+    format_value,
+    row_of,
+    write_table,
+)
 
 INFO_NAME = "sweep.json"
 
@@ -51,6 +61,7 @@ def run_sweep(
     workers: int | None = None,
     scheduler: str | None = None,
     serial: bool = False,
+    resume: bool = False,
     progress: bool = True,
     report: bool = True,
     on_row: Callable[[dict[str, Any]], None] | None = None,
@@ -59,32 +70,58 @@ def run_sweep(
 
     Executor: serial if asked (or with one worker), a Dask cluster if a scheduler
     address is given, else ``workers`` local processes (default: os.cpu_count()).
-    On Ctrl-C the finished rows stay in runs.csv (sorted) and KeyboardInterrupt propagates.
+    Rows go to ``runs.partial.csv`` as runs finish; the sorted table replaces
+    ``runs.csv`` when the sweep is done, or, if it is interrupted, only where it
+    loses no row (there was no table, or ``resume`` kept its rows). With ``resume``,
+    runs whose key is in the folder's tables are not run again. On Ctrl-C
+    KeyboardInterrupt propagates once the tables are written.
     """
     tasks = expand(spec)
     check_builds(spec, tasks)
     if scheduler:
         executors.check_scheduler(scheduler)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PinforceError(f"cannot create the sweep folder {out}: {exc.strerror}") from None
+    with FolderLock(out):
+        return _run(spec, tasks, out, workers, scheduler, serial, resume, progress, report, on_row)
+
+
+def _run(
+    spec: SweepSpec,
+    tasks: list[RunTask],
+    out: Path,
+    workers: int | None,
+    scheduler: str | None,
+    serial: bool,
+    resume: bool,
+    progress: bool,
+    report: bool,
+    on_row: Callable[[dict[str, Any]], None] | None,
+) -> SweepOutcome:
     columns = columns_of(tasks)
+    done = done_rows(out, tasks) if resume else {}
+    todo = [t for t in tasks if t.key not in done]
     n_workers = 1 if serial else (workers or os.cpu_count() or 1)
     runs: executors.Runs
     if scheduler:
-        executor, runs = "dask", executors.dask_cluster(tasks, scheduler)
+        executor, runs = "dask", executors.dask_cluster(todo, scheduler)
     elif n_workers <= 1:
-        executor, runs = "serial", executors.serial(tasks)
+        executor, runs = "serial", executors.serial(todo)
     else:
-        executor, runs = "processes", executors.local_processes(tasks, n_workers)
-    csv_path = out / CSV_NAME
-    rows: list[dict[str, Any]] = []
+        executor, runs = "processes", executors.local_processes(todo, n_workers)
+    rows: list[dict[str, Any]] = list(done.values())
     interrupted = False
     start = time.perf_counter()
-    bar = _progress(len(tasks), spec.name, progress)
+    bar = _progress(len(tasks), spec.name, progress, initial=len(done))
     try:
-        with csv_path.open("w", newline="") as fh:
+        with (out / PARTIAL_NAME).open("w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=columns)
             writer.writeheader()
+            for row in rows:
+                writer.writerow({k: format_value(row.get(k)) for k in columns})
             fh.flush()
             for task, metrics in runs:
                 row = row_of(task, metrics)
@@ -97,23 +134,35 @@ def run_sweep(
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        runs.close()  # stops the executor (and its workers) now, not at garbage collection
-        bar.close()
-        wall = time.perf_counter() - start
-        rows.sort(key=lambda r: r["run"])
-        write_table(csv_path, columns, rows)
-        info = {
-            "name": spec.name,
-            "spec": spec.path.name,
-            "runs": len(tasks),
-            "completed": len(rows),
-            "interrupted": interrupted,
-            "executor": executor,
-            "workers": n_workers if executor != "dask" else None,
-            "scheduler": scheduler,
-            "wall_time_s": wall,
-        }
-        write_text(out / INFO_NAME, json.dumps(info, indent=2) + "\n")
+        with signals.deferred():
+            runs.close()  # stops the executor (and its workers) now, not at garbage collection
+            bar.close()
+            wall = time.perf_counter() - start
+            rows.sort(key=lambda r: int(r["run"]))
+            table = out / CSV_NAME
+            if not interrupted or resume or not table.exists():
+                write_table(table, columns, rows)
+                (out / PARTIAL_NAME).unlink(missing_ok=True)
+            else:
+                write_table(out / PARTIAL_NAME, columns, rows)
+                print(
+                    f"pinforce: the {len(rows)} finished runs are in {out / PARTIAL_NAME}; {table} is kept "
+                    "(pinforce sweep --resume goes on from both)",
+                    file=sys.stderr,
+                )
+            info = {
+                "name": spec.name,
+                "spec": spec.path.name,
+                "runs": len(tasks),
+                "completed": len(rows),
+                "resumed": len(done),
+                "interrupted": interrupted,
+                "executor": executor,
+                "workers": n_workers if executor != "dask" else None,
+                "scheduler": scheduler,
+                "wall_time_s": wall,
+            }
+            write_text(out / INFO_NAME, json.dumps(info, indent=2) + "\n")
     outcome = SweepOutcome(rows, len(tasks), wall, executor, n_workers, out, interrupted, columns)
     if interrupted:
         raise KeyboardInterrupt
@@ -130,9 +179,9 @@ class _NoBar:
         pass
 
 
-def _progress(total: int, name: str, enabled: bool) -> Any:
+def _progress(total: int, name: str, enabled: bool, initial: int = 0) -> Any:
     if not enabled:
         return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=name, unit="run", file=sys.stderr, dynamic_ncols=True)
+    return tqdm(total=total, initial=initial, desc=name, unit="run", file=sys.stderr, dynamic_ncols=True)

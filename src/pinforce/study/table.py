@@ -14,17 +14,19 @@ from pinforce.simulation.metrics import METRICS
 from pinforce.study.spec import RunTask
 
 CSV_NAME = "runs.csv"
+PARTIAL_NAME = "runs.partial.csv"  # rows of an unfinished sweep, beside the table they may replace
 
 
 def columns_of(tasks: list[RunTask]) -> list[str]:
-    """run, part, seed, every swept key (sorted), the metrics, message."""
+    """run, part, key, seed, every swept key (sorted), the metrics, message."""
     keys = sorted({k for t in tasks for k in t.params})
-    return ["run", "part", "seed", *keys, *METRICS, "message"]
+    return ["run", "part", "key", "seed", *keys, *METRICS, "message"]
 
 
 def row_of(task: RunTask, metrics: dict[str, Any]) -> dict[str, Any]:
-    """A run's row: its index, part, noise seed and swept values, then its metrics."""
-    row: dict[str, Any] = {"run": task.index, "part": task.part, "seed": task.table["uncertainty"]["seed"]}
+    """A run's row: its index, part, key, noise seed and swept values, then its metrics."""
+    seed = task.table["uncertainty"]["seed"]
+    row: dict[str, Any] = {"run": task.index, "part": task.part, "key": task.key, "seed": seed}
     row.update(task.params)
     row.update({k: v for k, v in metrics.items() if not k.startswith("_")})
     return row
@@ -58,7 +60,20 @@ def read_table(path: str | Path) -> list[dict[str, Any]]:
         return [{k: parse_value(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
+def done_rows(out_dir: Path, tasks: list[RunTask]) -> dict[str, dict[str, Any]]:
+    """The rows of ``out_dir``'s table and partial table whose key is one of ``tasks``, by key."""
+    keys = {t.key for t in tasks}
+    rows: dict[str, dict[str, Any]] = {}
+    for name in (CSV_NAME, PARTIAL_NAME):
+        path = out_dir / name
+        if path.is_file():
+            rows.update({r["key"]: r for r in read_table(path) if r.get("key") in keys})
+    return rows
+
+
 def parse_value(text: str) -> Any:
+    if text == "":
+        return None
     if text in ("true", "false"):
         return text == "true"
     if text.startswith("["):
