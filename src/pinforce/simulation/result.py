@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from pinforce.errors import PinforceError
 from pinforce.files import atomic, write_text
 
 COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
@@ -110,13 +112,33 @@ class Result:
 
     @classmethod
     def load(cls, out_dir: Path) -> Result:
-        """Read back what :meth:`save` wrote."""
-        summary = json.loads((out_dir / "summary.json").read_text())
-        names = [term["name"] for term in summary.get("terms") or ()]
-        with np.load(out_dir / "trajectory.npz") as npz:
-            arrays = {name: npz[name] for name in ARRAYS}
-            terms = {name: npz[name] for name in names if name in npz}
-            V = npz["V"] if "V" in npz else None
+        """Read back what :meth:`save` wrote; a :class:`PinforceError` naming the file and what is
+        wrong with it if the folder does not hold one run's files."""
+        summary_path, npz_path = out_dir / "summary.json", out_dir / "trajectory.npz"
+        try:
+            summary = json.loads(summary_path.read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise PinforceError(f"{summary_path} is not a run's summary: {exc}") from None
+        missing = [k for k in ("dt_s", "integrator", "status", "message", "wall_time_s") if k not in summary]
+        if not isinstance(summary, dict) or missing:
+            raise PinforceError(
+                f"{summary_path} is not a run's summary: it lacks {', '.join(missing) or 'a table'}"
+            )
+        names = [
+            term["name"] for term in summary.get("terms") or () if isinstance(term, dict) and "name" in term
+        ]
+        try:
+            with np.load(npz_path, allow_pickle=False) as npz:
+                arrays = {name: npz[name] for name in ARRAYS}
+                terms = {name: npz[name] for name in names if name in npz}
+                V = npz["V"] if "V" in npz else None
+        except KeyError as exc:
+            raise PinforceError(f"{npz_path} lacks the array {exc}") from None
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise PinforceError(f"{npz_path} is not a run's arrays: {exc}") from None
+        lengths = {name: len(a) for name, a in [*arrays.items(), *terms.items()] if a.ndim >= 1}
+        if len(set(lengths.values())) > 1 or len(lengths) < len(arrays):
+            raise PinforceError(f"{npz_path} has arrays of different lengths: {lengths}")
         return cls(
             **arrays,
             dt=summary["dt_s"],
