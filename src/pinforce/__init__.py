@@ -20,6 +20,7 @@ __version__ = "0.1.0"
 
 # The public API, name by name, imported on first use (PEP 562): `import pinforce` stays cheap,
 # so that the command line handles Ctrl-C before anything heavy is imported.
+SUBPACKAGES = ("cli", "control", "robot", "scenario", "simulation", "study", "viewing", "world")
 _EXPORTS = {
     "build": "pinforce.scenario.build",
     "check_reachable": "pinforce.robot",
@@ -179,6 +180,8 @@ if TYPE_CHECKING:
 
 
 def __getattr__(name: str) -> Any:
+    if name in SUBPACKAGES:
+        return importlib.import_module(f"pinforce.{name}")
     if name not in _EXPORTS:
         raise AttributeError(f"module 'pinforce' has no attribute {name!r}")
     value = getattr(importlib.import_module(_EXPORTS[name]), name)

@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-from helpers import ROOT, assert_one_line_error, dump_toml
 
 import pinforce
+from helpers import ROOT, assert_one_line_error, dump_toml
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -49,7 +49,7 @@ BOUNDS: dict[str, dict[str, Any]] = {
 
 def test_every_shipped_scenario_is_covered() -> None:
     shipped = {p.stem for p in SCENARIOS.glob("*.toml")}
-    assert shipped == set(BOUNDS) | {"paper"}  # paper.toml: tests/test_paper_scenario.py
+    assert shipped == set(BOUNDS) | {"paper"}  # paper.toml: tests/scenario/test_paper.py
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +78,8 @@ def test_scenario_meets_its_bounds(runs, name: str) -> None:
     s = res.summary()
     print(_line(name, s))
     b = BOUNDS[name]
-    assert res.status == "completed" and setup.condition.holds
+    assert res.status == "completed" and [c.key for c in setup.preconditions] == ["condition_10"]
+    assert all(c.holds for c in setup.preconditions)
     assert s["rms_error_m"] < b["error"][0] and s["max_error_m"] < b["error"][1]
     assert s["final_error_m"] < b["error"][2]
     (rms_lo, rms_hi), (final_lo, final_hi) = b["force"]
@@ -91,8 +92,10 @@ def test_scenario_meets_its_bounds(runs, name: str) -> None:
 @pytest.mark.parametrize("name", ["ur5_table", "panda_table"])
 def test_the_tool_stays_on_the_table_and_draws_the_circle(runs, name: str) -> None:
     setup, res = runs[name]
-    wall, circle = setup.environment, setup.loop.trajectory
-    assert isinstance(wall, pinforce.PlaneWall) and isinstance(circle, pinforce.Circle3D)
+    wall, pressed = setup.environment, setup.loop.trajectory
+    assert isinstance(wall, pinforce.PlaneWall) and isinstance(pressed, pinforce.Shifted)
+    circle = pressed.inner  # the circle on the table; the reference is pressed 6 mm into it
+    assert isinstance(circle, pinforce.Circle3D)
     depth = wall.penetration(res.X)
     print(f"{name}: penetration {1e3 * depth.min():.2f} to {1e3 * depth.max():.2f} mm")
     assert depth.min() > 0.001 and depth.max() < 0.0065  # in contact all along, never deeper than Xd
@@ -108,8 +111,9 @@ def test_the_posture_term_stops_the_drift(runs, name: str) -> None:
     """Measured without the term: ur5 self-motion 5.98 rad, posture change after the closed
     circle 4.65 rad; panda 3.56 and 2.48 rad; paper 10.26 rad, max |q̇| 19.3 rad/s."""
     _setup, with_term = runs[name]
-    scenario = pinforce.load_scenario(SCENARIOS / f"{name}.toml")
-    scenario.controller.nullspace.enabled = False
+    scenario = pinforce.load_scenario(
+        SCENARIOS / f"{name}.toml", overrides={"controller.nullspace.enabled": False}
+    )
     without = pinforce.run_simulation(pinforce.build(scenario))
     on, off = with_term.summary(), without.summary()
     print(_line(name + " with the term", on))
@@ -127,9 +131,8 @@ def test_force_position_holds_its_setpoint_on_the_table_whatever_its_stiffness()
     final: dict[tuple[str, float], float] = {}
     for kind in ("robust", "force-position"):
         for dKe in (0.0, 1400.0):
-            scenario = pinforce.load_scenario(SCENARIOS / "ur5_table.toml")
-            scenario.controller.type = kind
-            scenario.environment.delta_Ke = [200.0, 200.0, dKe]
+            overrides = {"controller.type": kind, "environment.delta_Ke": [200.0, 200.0, dKe]}
+            scenario = pinforce.load_scenario(SCENARIOS / "ur5_table.toml", overrides=overrides)
             res = pinforce.run_simulation(pinforce.build(scenario))
             s = res.summary()
             print(f"{kind}, dKe_z = {dKe:g} N/m: " + _line("ur5_table", s))
@@ -143,8 +146,7 @@ def test_force_position_holds_its_setpoint_on_the_table_whatever_its_stiffness()
 
 def test_a_rough_table_drags_on_the_tool(runs) -> None:
     """Measured (UR5, μ = 0.3): |F_t| / f_n = 0.300 in contact, error rms 3.09 mm against 3.01 without."""
-    scenario = pinforce.load_scenario(SCENARIOS / "ur5_table.toml")
-    scenario.environment.plane.friction = 0.3
+    scenario = pinforce.load_scenario(SCENARIOS / "ur5_table.toml", overrides={"environment.friction": 0.3})
     rough = pinforce.run_simulation(pinforce.build(scenario))
     smooth = runs["ur5_table"][1]
     normal = rough.F[:, 2]  # the table's normal is z
@@ -261,13 +263,14 @@ def test_bad_arm_input_gets_one_line_and_status_2(tmp_path: Path, case: str) -> 
         "-m", "pinforce", "run", _ur5_variant(tmp_path, changes), "--no-viewer", "--out", tmp_path / "o"
     )
     assert_one_line_error(proc, *fragments)
-    assert not (tmp_path / "o").exists()
+    out = tmp_path / "o"
+    assert not out.exists(), f"a refused run left its --out folder behind, holding {sorted(os.listdir(out))}"
 
 
 SCENE_PROBE = """
 import json, sys
 import pinforce
-from pinforce.viewer import build_scene
+from pinforce.viewing.viewer import build_scene
 scene = build_scene(pinforce.Result.load(__import__("pathlib").Path(sys.argv[1])))
 paths = sorted({c.path.lower() for c in scene.commands if hasattr(c, "path")})
 print(json.dumps({"paths": paths, "frames": len(scene.frames), "tips": scene.tips[[0, -1]].tolist()}))

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import PAPER
 
 import pinforce
+from helpers import PAPER
 
 # environment: (rms, max, final error [m], max |U| [N·m]) bounds; measured 18.5/34.6/22.9 mm, 62.1 N·m
 # against the wall and 19.3/34.4/28.3 mm, 67.4 N·m under model (7).
@@ -59,9 +59,14 @@ def test_torques_are_smooth(run) -> None:
     """
     setup, res = run
     jump = np.abs(np.diff(res.U, axis=0)).max()
-    setup.scenario.simulation.dt = 2.5e-4
-    finer = pinforce.run_simulation(setup)
-    setup.scenario.simulation.dt = 5e-4
+    assert setup.scenario.simulation.dt == 5e-4
+    environment = setup.scenario.environment.name
+    finer = pinforce.run_simulation(
+        pinforce.build(
+            pinforce.load_scenario(PAPER, environment=environment, overrides={"simulation.dt": 2.5e-4})
+        )
+    )
+    assert finer.dt == 2.5e-4 and finer.status == "completed"
     jump_fine = np.abs(np.diff(finer.U, axis=0)).max()
     print(
         f"largest step-to-step torque change: {jump:.3f} N·m at dt = 5e-4 s, {jump_fine:.3f} N·m at 2.5e-4 s"
@@ -74,7 +79,8 @@ def test_wall_force_is_zero_without_penetration_and_spring_like_in_contact(runs)
     setup, res = runs["wall"]
     wall = setup.environment
     assert isinstance(wall, pinforce.CircularWall)
-    depth = np.array([wall.penetration(x) for x in res.X])
+    depth = wall.penetration(res.X)
+    np.testing.assert_array_equal(depth, [wall.penetration(x)[0] for x in res.X])
     force = res.force_magnitude
     assert np.all(force[depth <= 0.0] == 0.0)
     print(f"penetration {depth.min() * 1e3:.1f} to {depth.max() * 1e3:.1f} mm; final force {force[-1]:.2f} N")

@@ -1,11 +1,15 @@
-"""Dotted-key overrides: values read as TOML, tables created, values never turned into tables."""
+"""TOML tables: files read with one-line errors, and dotted-key overrides (values read as TOML, tables
+created, values never turned into tables)."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 
 import pinforce
-from pinforce.overrides import parse_override, set_dotted
+from pinforce.errors import SweepError
+from pinforce.scenario.toml import parse_override, read_toml, set_dotted
 
 
 @pytest.mark.parametrize(
@@ -35,3 +39,33 @@ def test_set_dotted_refuses_unknown_paths() -> None:
 def test_a_malformed_override_is_named() -> None:
     with pytest.raises(pinforce.ScenarioError, match="'Kp' is not KEY=VALUE"):
         parse_override("Kp")
+
+
+def test_the_readme_overrides() -> None:
+    """--set controller.type=impedance --set 'environment.delta_Ke=[200, 400]' on the flat tables."""
+    table = {"controller": {"type": "robust"}, "environment": {"type": "wall", "delta_Ke": [20, 50]}}
+    for text in ("controller.type=impedance", "environment.delta_Ke=[200, 400]", "environment.friction=0.3"):
+        set_dotted(table, *parse_override(text))
+    assert table == {
+        "controller": {"type": "impedance"},
+        "environment": {"type": "wall", "delta_Ke": [200, 400], "friction": 0.3},
+    }
+
+
+def test_read_toml_names_what_and_the_file(tmp_path: Path) -> None:
+    good = tmp_path / "good.toml"
+    good.write_text('name = "x"\n[simulation]\ndt = 1e-3\n')
+    assert read_toml(good, "scenario file", pinforce.ScenarioError) == {
+        "name": "x",
+        "simulation": {"dt": 1e-3},
+    }
+    with pytest.raises(SweepError, match=r"^sweep spec not found: .*missing\.toml$"):
+        read_toml(tmp_path / "missing.toml", "sweep spec", SweepError)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[robot\n")
+    with pytest.raises(pinforce.ScenarioError, match=r"^scenario file .*bad\.toml is not valid TOML: "):
+        read_toml(bad, "scenario file", pinforce.ScenarioError)
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"\xff\xfe\x00name")
+    with pytest.raises(pinforce.ScenarioError, match="is not valid TOML"):
+        read_toml(binary, "scenario file", pinforce.ScenarioError)

@@ -7,9 +7,9 @@ import pytest
 
 import pinforce
 from helpers import PAPER
-from pinforce.catalog import load_arm
-from pinforce.limits import limit_excess
-from pinforce.runner import format_summary, run_simulation
+from pinforce.robot.catalog import load_arm
+from pinforce.scenario.run import format_summary, run_simulation
+from pinforce.simulation.limits import limit_excess
 
 
 def test_planar3_limits_are_the_urdfs(robot) -> None:

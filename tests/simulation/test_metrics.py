@@ -9,8 +9,8 @@ import pytest
 
 import pinforce
 from helpers import ROOT
-from pinforce.metrics import METRICS, force_target, run_metrics
-from pinforce.runner import run_simulation
+from pinforce.scenario.run import run_simulation
+from pinforce.simulation.metrics import METRICS, force_target, run_metrics
 
 
 def _run(scenario_file, changes: dict) -> tuple[pinforce.Setup, pinforce.Result]:
@@ -61,3 +61,30 @@ def test_force_targets_away_from_a_wall_on_a_table_and_for_force_control(scenari
     np.testing.assert_allclose(force_target(res, setup), 5.0)  # the setpoint
     table = pinforce.build(pinforce.load_scenario(ROOT / "examples" / "scenarios" / "ur5_table.toml"))
     np.testing.assert_allclose(force_target(res, table), 1000.0 * 0.006)  # nᵀKe n × depth of the table
+
+
+@pytest.mark.parametrize(
+    ("changes", "condition_10", "preconditions_hold"),
+    [
+        ({}, (True, 180.0), True),  # law (8): condition (10), Kp − Ke − ΔKe = diag(180, 350)
+        ({"controller": {"type": "pd"}}, (True, 180.0), True),
+        ({"controller": {"type": "impedance"}}, (None, None), None),  # a wall is passive: nothing to hold
+        ({"controller": {"type": "impedance"}, "environment": {"type": "paper-model"}}, (None, None), True),
+        ({"controller": {"type": "sliding-mode"}}, (None, None), None),
+    ],
+)
+def test_preconditions_are_the_laws_own(
+    scenario_file, changes: dict, condition_10, preconditions_hold
+) -> None:
+    setup, res = _run(scenario_file, changes)
+    m = run_metrics(res, setup)
+    assert (m["condition_10_holds"], m["condition_10_margin"]) == condition_10
+    assert m["preconditions_hold"] is preconditions_hold
+
+
+def test_a_broken_precondition_is_reported(scenario_file) -> None:
+    changes = {"environment": {"delta_Ke": [250.0, 50.0]}, "simulation": {"allow_unstable": True}}
+    setup, res = _run(scenario_file, changes)
+    m = run_metrics(res, setup)
+    assert m["condition_10_holds"] is False and m["condition_10_margin"] == pytest.approx(-50.0)
+    assert m["preconditions_hold"] is False

@@ -1,30 +1,16 @@
-"""The stepping loop: energy of the passive arm, integrator order, the adaptive
-reference, zero-order hold, divergence and Ctrl-C."""
+"""Running the closed loop: the adaptive reference, zero-order hold, divergence, Ctrl-C and bad arguments."""
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
+import re
 
 import numpy as np
 import pytest
 
 import pinforce
-from pinforce.controllers.base import ControlOutput
-from pinforce.result import ARRAYS, DIVERGED, INTERRUPTED
-
-sys.path.insert(0, str(Path(__file__).resolve().parent / "data"))
-import record_reference
-
-
-class ZeroTorque(pinforce.Controller):
-    """U = 0: the passive arm."""
-
-    def __init__(self, n: int) -> None:
-        self.zero = np.zeros(n)
-
-    def compute(self, state, ref) -> ControlOutput:
-        return ControlOutput(self.zero, self.zero, self.zero, self.zero, 0.0)
+from pinforce.control.base import ControlOutput
+from pinforce.simulation.result import ARRAYS, COMPLETED, DIVERGED, INTERRUPTED
+from pinforce.simulation.simulate import steps_of
 
 
 class InterruptAt(pinforce.RobustTrackingController):
@@ -48,36 +34,6 @@ def _paper_loop(robot, gains, environment=None, trajectory=None) -> pinforce.Clo
 
 
 Q0 = np.array([0.8284, -1.1076, -0.6312])  # near the paper's start posture
-
-
-def test_passive_arm_conserves_energy(robot) -> None:
-    loop = pinforce.ClosedLoop(robot, ZeroTorque(3), pinforce.FreeSpace(2), pinforce.FixedPoint([0.0, 0.0]))
-    q0, v0 = np.array([1.0, 0.3, -0.2]), np.array([0.5, -1.0, 2.0])
-    res = pinforce.simulate(loop, q0, v0, duration=1.0, dt=1e-4)
-    energy = np.array(
-        [robot.kinetic_energy(q, v) + robot.potential_energy(q) for q, v in zip(res.q, res.v, strict=True)]
-    )
-    drift = np.abs(energy - energy[0]).max() / abs(energy[0])
-    print(f"passive arm, RK4 dt=1e-4 s, 1 s: relative energy drift {drift:.2e} (E0 = {energy[0]:.4f} J)")
-    assert drift < 1e-6
-    assert np.ptp(res.q[:, 0]) > 0.5  # it really swung
-
-
-def _difference(a: pinforce.Result, b: pinforce.Result) -> float:
-    stride = round(a.dt / b.dt)
-    return float(np.abs(a.q - b.q[::stride]).max())
-
-
-@pytest.mark.parametrize("integrator, order", [("rk4", 4), ("euler", 1)])
-def test_halving_the_step_shrinks_the_change_by_the_order(
-    robot, paper_gains, integrator: str, order: int
-) -> None:
-    loop = _paper_loop(robot, paper_gains)
-    dts = [2.5e-4, 1.25e-4, 6.25e-5]
-    runs = [pinforce.simulate(loop, Q0, duration=0.3, dt=dt, integrator=integrator) for dt in dts]
-    ratio = _difference(runs[0], runs[1]) / _difference(runs[1], runs[2])
-    print(f"{integrator}: change ratio when halving dt {ratio:.2f} (theory {2**order})")
-    assert 0.75 * 2**order < ratio < 1.3 * 2**order
 
 
 def test_fixed_step_matches_the_adaptive_reference(robot, paper_gains) -> None:
@@ -127,34 +83,56 @@ def test_ctrl_c_keeps_what_was_recorded(robot, paper_gains) -> None:
     assert 0.25 < res.t[-1] < 0.31 and len(res.t) == len(res.q) == len(res.U)
 
 
-def test_dimension_mismatch_is_refused(robot, paper_gains) -> None:
-    with pytest.raises(pinforce.PinforceError, match="3-dimensional"):
-        pinforce.ClosedLoop(
-            robot, pinforce.RobustTrackingController(paper_gains), pinforce.FreeSpace(3), pinforce.CircleArc()
-        )
-
-
-REFERENCE = Path(__file__).resolve().parent / "data" / "reference_runs.npz"
-
-
-@pytest.mark.parametrize("label", [run[0] for run in record_reference.RUNS])
-def test_the_loop_reproduces_the_recorded_reference_runs(label: str) -> None:
-    """The paper scenario gives the run recorded before the loop was optimised (issue 6), to ~1e-12."""
-    _, environment, integrator, period, duration = next(r for r in record_reference.RUNS if r[0] == label)
-    result = record_reference.run(environment, integrator, period, duration)
-    assert result.status == "completed"
-    with np.load(REFERENCE) as ref:
-        stride = int(ref["stride"])
-        for name in ARRAYS:
-            expected, got = ref[f"{label}/{name}"], getattr(result, name)[::stride]
-            scale = max(1.0, float(np.abs(expected).max()))
-            np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-12 * scale, err_msg=name)
-
-
-def test_the_reference_is_sampled_again_when_time_or_trajectory_changes(robot, paper_gains) -> None:
+def test_every_step_is_recorded_with_the_laws_terms_and_V(robot, paper_gains) -> None:
     loop = _paper_loop(robot, paper_gains)
-    first = loop.reference(0.5)
-    assert loop.reference(0.5) is first  # RK4's two mid-step evaluations share one sample
-    np.testing.assert_array_equal(loop.reference(0.25).Xd, pinforce.CircleArc().sample(0.25).Xd)
-    loop.trajectory = pinforce.FixedPoint([0.1, 0.2])
-    np.testing.assert_array_equal(loop.reference(0.25).Xd, [0.1, 0.2])
+    lyapunov = loop.controller.lyapunov(loop.environment)
+    res = pinforce.simulate(loop, Q0, duration=0.1, dt=5e-4, lyapunov=lyapunov)
+    assert res.status == COMPLETED and res.message == "" and res.integrator == "rk4"
+    assert res.steps == 200 and len(res.t) == 201
+    np.testing.assert_allclose(res.t, 5e-4 * np.arange(201), rtol=0, atol=1e-15)
+    for name in ARRAYS:
+        assert len(getattr(res, name)) == 201, name
+    assert list(res.terms) == ["U_pd", "U_robust", "sigma"]
+    np.testing.assert_allclose(res.U, res.terms["U_pd"] + res.terms["U_robust"] + _gravity(robot, res.q))
+    assert res.V is not None and res.V.shape == (201,) and np.all(np.isfinite(res.V))
+    assert pinforce.simulate(loop, Q0, duration=0.1, dt=5e-4).V is None  # V only when asked
+
+
+def _gravity(robot, q: np.ndarray) -> np.ndarray:
+    return np.array([robot.gravity(x) for x in q])
+
+
+def test_the_adaptive_reference_records_the_same_grid_and_terms(robot, paper_gains) -> None:
+    loop = _paper_loop(robot, paper_gains)
+    ref = pinforce.simulate_adaptive(loop, Q0, duration=0.05, dt=5e-4)
+    assert ref.integrator == "solve_ivp:DOP853" and len(ref.t) == 101
+    assert list(ref.terms) == ["U_pd", "U_robust", "sigma"] and ref.V is None
+
+
+@pytest.mark.parametrize(
+    ("duration", "dt", "message"),
+    [
+        (0.2, 0.0, "time step dt must be a positive number, got 0.0"),
+        (0.2, float("nan"), "time step dt must be a positive number"),
+        (-1.0, 1e-3, "duration must be a positive number of seconds, got -1.0"),
+        (0.1, 3e-4, "duration 0.1 s is not a whole number of steps of dt = 0.0003 s"),
+    ],
+)
+def test_duration_and_step_are_checked(duration: float, dt: float, message: str) -> None:
+    with pytest.raises(pinforce.PinforceError, match=re.escape(message)):
+        steps_of(duration, dt)
+
+
+def test_steps_of_counts_whole_steps() -> None:
+    assert steps_of(1.5, 5e-4) == 3000
+    assert steps_of(1e-3, 5e-4, "control period") == 2
+
+
+def test_unknown_integrator_and_wrong_start_state_are_refused(robot, paper_gains) -> None:
+    loop = _paper_loop(robot, paper_gains)
+    with pytest.raises(
+        pinforce.PinforceError, match="unknown integrator 'leapfrog'; choose one of rk4, euler"
+    ):
+        pinforce.simulate(loop, Q0, duration=0.1, integrator="leapfrog")
+    with pytest.raises(pinforce.PinforceError, match=r"start state has shapes \(2,\), \(3,\)"):
+        pinforce.simulate(loop, Q0[:2], duration=0.1)

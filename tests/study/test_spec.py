@@ -1,15 +1,24 @@
-"""Sweep specs: expansion into runs, reproducible draws, overrides by dotted key."""
+"""Sweep specs: checked strictly, expanded into runs, reproducible draws, overrides by dotted key."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
+
+import pinforce
 from helpers import PAPER, ROOT
 from helpers import TINY_SWEEP as TINY
-
 from pinforce.errors import SweepError
-from pinforce.sweep_spec import expand, load_spec, run_seed
+from pinforce.study.spec import expand, load_spec, run_seed
+
+
+def _spec(tmp_path: Path, text: str = TINY, name: str = "spec.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
 
 
 def _tasks(tmp_path: Path, text: str = TINY):
@@ -57,3 +66,51 @@ def test_a_base_scenario_that_is_not_toml_is_named(tmp_path: Path) -> None:
     assert text != TINY
     with pytest.raises(SweepError, match=r"base scenario .*broken\.toml is not valid TOML"):
         _tasks(tmp_path, text)
+
+
+def test_malformed_specs_get_one_line_and_exit_status_2(tmp_path: Path) -> None:
+    cases = {
+        "unknown top key": (TINY.replace("seed = 11", "seed = 11\nworkers = 3"), "unknown key 'workers'"),
+        "unknown override": (
+            TINY.replace('"simulation.duration"', '"simulation.durations"'),
+            "unknown key 'simulation.durations'",
+        ),
+        "empty range": (TINY.replace("[0.0, 200.0]", "[]"), "empty range"),
+        "empty linspace": (
+            TINY.replace("[0.0, 200.0]", "{start = 0.0, stop = 1.0, num = 0}"),
+            "empty range",
+        ),
+        "unknown controller": (TINY.replace('"pd"', '"lqr"'), "unknown controller type 'lqr'"),
+    }
+    for name, (text, message) in cases.items():
+        path = _spec(tmp_path, text, f"{name.replace(' ', '_')}.toml")
+        proc = subprocess.run(
+            [sys.executable, "-m", "pinforce", "sweep", str(path), "--out", str(tmp_path / "x")],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert proc.returncode == 2, (name, proc.stderr)
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and message in lines[0], (name, proc.stderr)
+    with pytest.raises(pinforce.PinforceError, match="empty range"):
+        load_spec(_spec(tmp_path, TINY.replace("{uniform = [0.8, 1.2]}", "{uniform = [1.2, 0.8]}"), "u.toml"))
+
+
+def test_a_grid_value_refused_at_load_names_its_part_and_run(tmp_path: Path) -> None:
+    """What the load checks catch stops the sweep at expansion, naming the run; what only building
+    catches becomes an error row (tests/study/test_sweep.py)."""
+    text = TINY.replace('"environment.delta_Ke" = [0.0, 200.0]', '"controller.Kv" = [200.0, -1.0]')
+    with pytest.raises(
+        SweepError, match=r"part 'grid', run 1 \(controller\.type = 'robust', controller\.Kv = -1\.0\)"
+    ):
+        _tasks(tmp_path, text)
+    with pytest.raises(SweepError, match=r"controller\.Kv must be > 0"):
+        _tasks(tmp_path, text)
+
+
+def test_every_run_may_break_its_preconditions_unless_the_spec_says_otherwise(tmp_path: Path) -> None:
+    tasks = _tasks(tmp_path)
+    assert all(t.table["simulation"]["allow_unstable"] is True for t in tasks)
+    strict = _tasks(tmp_path, TINY.replace("[base]\n", '[base]\n"simulation.allow_unstable" = false\n'))
+    assert all(t.table["simulation"]["allow_unstable"] is False for t in strict)

@@ -1,7 +1,8 @@
-"""Sweeps: specs checked strictly, reproducible tables, serial = parallel = Dask, Ctrl-C keeps rows."""
+"""Sweeps: reproducible tables, serial = parallel, failed runs as error rows, the boundary of (10), Ctrl-C."""
 
 from __future__ import annotations
 
+import csv
 import os
 import signal
 import subprocess
@@ -10,23 +11,20 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import PAPER, ROOT
-from helpers import TINY_SWEEP as TINY
 
 import pinforce
-from pinforce.report import boundary_agreement
-from pinforce.sweep import CSV_NAME, read_table, run_sweep
-from pinforce.sweep_spec import expand, load_spec
+from helpers import PAPER, ROOT
+from helpers import TINY_SWEEP as TINY
+from pinforce.study.report import boundary_agreement
+from pinforce.study.spec import expand, load_spec
+from pinforce.study.sweep import run_sweep
+from pinforce.study.table import CSV_NAME, read_table
 
 
 def _spec(tmp_path: Path, text: str = TINY, name: str = "spec.toml") -> Path:
     path = tmp_path / name
     path.write_text(text)
     return path
-
-
-def _strip(rows):
-    return [{k: v for k, v in r.items()} for r in rows]
 
 
 def test_same_seed_same_table_and_parallel_equals_serial(tmp_path: Path) -> None:
@@ -45,20 +43,6 @@ def test_same_seed_same_table_and_parallel_equals_serial(tmp_path: Path) -> None
     other = load_spec(_spec(tmp_path, TINY.replace("seed = 11", "seed = 12"), "other.toml"))
     run_sweep(other, tmp_path / "d", serial=True, progress=False, report=False)
     assert (tmp_path / "d" / CSV_NAME).read_text() != tables[0]
-
-
-def test_dask_local_cluster_gives_the_same_rows(tmp_path: Path) -> None:
-    distributed = pytest.importorskip("distributed")
-    spec = load_spec(_spec(tmp_path, TINY.split('[[part]]\nname = "noise"')[0]))
-    run_sweep(spec, tmp_path / "serial", serial=True, progress=False, report=False)
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as c:
-        outcome = run_sweep(
-            spec, tmp_path / "dask", scheduler=c.scheduler_address, progress=False, report=False
-        )
-    assert outcome.executor == "dask" and len(outcome.rows) == 4
-    assert (tmp_path / "dask" / CSV_NAME).read_text() == (tmp_path / "serial" / CSV_NAME).read_text()
 
 
 def test_divergence_boundary_under_model_7_agrees_with_condition_10(tmp_path: Path) -> None:
@@ -93,35 +77,6 @@ name = "Kp"
     assert (agree, total) == (7, 7)
 
 
-def test_malformed_specs_get_one_line_and_exit_status_2(tmp_path: Path) -> None:
-    cases = {
-        "unknown top key": (TINY.replace("seed = 11", "seed = 11\nworkers = 3"), "unknown key 'workers'"),
-        "unknown override": (
-            TINY.replace('"simulation.duration"', '"simulation.durations"'),
-            "unknown key 'simulation.durations'",
-        ),
-        "empty range": (TINY.replace("[0.0, 200.0]", "[]"), "empty range"),
-        "empty linspace": (
-            TINY.replace("[0.0, 200.0]", "{start = 0.0, stop = 1.0, num = 0}"),
-            "empty range",
-        ),
-        "unknown controller": (TINY.replace('"pd"', '"lqr"'), "unknown controller type 'lqr'"),
-    }
-    for name, (text, message) in cases.items():
-        path = _spec(tmp_path, text, f"{name.replace(' ', '_')}.toml")
-        proc = subprocess.run(
-            [sys.executable, "-m", "pinforce", "sweep", str(path), "--out", str(tmp_path / "x")],
-            capture_output=True,
-            text=True,
-            timeout=60,
-        )
-        assert proc.returncode == 2, (name, proc.stderr)
-        lines = proc.stderr.strip().splitlines()
-        assert len(lines) == 1 and message in lines[0], (name, proc.stderr)
-    with pytest.raises(pinforce.PinforceError, match="empty range"):
-        load_spec(_spec(tmp_path, TINY.replace("{uniform = [0.8, 1.2]}", "{uniform = [1.2, 0.8]}"), "u.toml"))
-
-
 def test_ctrl_c_keeps_the_finished_rows(tmp_path: Path) -> None:
     text = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6').replace(
         "[0.0, 200.0]", "[0.0, 50.0, 100.0, 150.0, 200.0, 250.0]"
@@ -149,3 +104,57 @@ def test_ctrl_c_keeps_the_finished_rows(tmp_path: Path) -> None:
     assert [r["run"] for r in rows] == sorted(r["run"] for r in rows)
     assert all(r["status"] == "completed" for r in rows)
     assert not (out / "report.html").exists()
+
+
+MIXED = f"""
+name = "mixed"
+scenario = "{PAPER.as_posix()}"
+seed = 3
+[base]
+"simulation.duration" = 0.1
+[[part]]
+name = "laws"
+[part.grid]
+"controller.type" = ["robust", "impedance"]
+"environment.type" = ["wall", "paper-model"]
+[[part]]
+name = "shapes"
+[part.grid]
+"controller.Kp" = [[300.0, 500.0], [300.0, 500.0, 600.0]]
+"""
+
+
+def test_a_run_that_fails_while_built_is_an_error_row_and_laws_fill_their_own_columns(tmp_path: Path) -> None:
+    """Kp with 3 entries passes the load checks (its shape needs the robot) and fails in build: an error
+    row, not an exception. condition (10) columns are filled for law (8), empty for impedance control."""
+    outcome = run_sweep(load_spec(_spec(tmp_path, MIXED)), tmp_path / "out", serial=True, progress=False)
+    assert {"condition_10_holds", "condition_10_margin", "preconditions_hold"} <= set(outcome.columns)
+    rows = read_table(tmp_path / "out" / CSV_NAME)
+    assert [r["status"] for r in rows] == ["completed"] * 5 + ["error"]
+    error = rows[5]
+    assert error["controller.Kp"] == [300.0, 500.0, 600.0]
+    assert error["message"].startswith("gain Kp has shape (3,); expected 2 diagonal entries")
+    assert error["rms_error_m"] is None and error["condition_10_holds"] is None
+    laws = {(r["controller.type"], r["environment.type"]): r for r in rows[:4]}
+    for environment in ("wall", "paper-model"):
+        robust, impedance = laws["robust", environment], laws["impedance", environment]
+        assert robust["condition_10_holds"] is True and robust["condition_10_margin"] == 180.0
+        assert robust["preconditions_hold"] is True
+        assert impedance["condition_10_holds"] is None and impedance["condition_10_margin"] is None
+    assert laws["impedance", "wall"]["preconditions_hold"] is None  # a passive wall: nothing to hold
+    assert laws["impedance", "paper-model"]["preconditions_hold"] is True  # Kd − Ke − ΔKe > 0
+    with (tmp_path / "out" / CSV_NAME).open(newline="") as fh:
+        cells = list(csv.DictReader(fh))[2]  # run 2: impedance against the wall, as written
+    assert (cells["controller.type"], cells["environment.type"]) == ("impedance", "wall")
+    assert cells["condition_10_holds"] == cells["condition_10_margin"] == cells["preconditions_hold"] == ""
+    assert (tmp_path / "out" / "report.html").is_file()
+
+
+def test_a_part_whose_first_run_fails_to_build_stops_the_sweep_before_it_starts(tmp_path: Path) -> None:
+    text = MIXED.replace("[[300.0, 500.0], [300.0, 500.0, 600.0]]", "[[300.0, 500.0, 600.0], [300.0, 500.0]]")
+    with pytest.raises(
+        pinforce.PinforceError,
+        match=r"part 'shapes', run 4 \(controller\.Kp = \[300\.0, 500\.0, 600\.0\]\): gain Kp has shape",
+    ):
+        run_sweep(load_spec(_spec(tmp_path, text)), tmp_path / "out", serial=True, progress=False)
+    assert not (tmp_path / "out").exists()

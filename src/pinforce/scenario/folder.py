@@ -85,6 +85,7 @@ class RunFolder:
         path = self.path
         if path.exists() and not path.is_dir():
             raise PinforceError(f"--out {path} is a file, not a folder")
+        self._made = [p for p in (path, *path.parents) if not p.exists()]
         try:
             path.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -109,9 +110,15 @@ class RunFolder:
             (self.path / name).unlink()
 
     def close(self) -> None:
-        """Release the lock; point ``latest`` at a fresh folder that holds a run."""
+        """Release the lock; point ``latest`` at a fresh folder that holds a run, and remove the
+        folders this run made if it wrote nothing (a run refused while it was built)."""
         if not self._lock.release():
             return
+        for made in self._made:
+            try:
+                made.rmdir()  # only if empty
+            except OSError:
+                break
         if self.fresh and (self.path / "summary.json").exists():
             _point(self.path.parent / "latest", self.path.name)
 

@@ -124,13 +124,10 @@ class Result:
             raise PinforceError(
                 f"{summary_path} is not a run's summary: it lacks {', '.join(missing) or 'a table'}"
             )
-        names = [
-            term["name"] for term in summary.get("terms") or () if isinstance(term, dict) and "name" in term
-        ]
         try:
             with np.load(npz_path, allow_pickle=False) as npz:
                 arrays = {name: npz[name] for name in ARRAYS}
-                terms = {name: npz[name] for name in names if name in npz}
+                terms = {name: npz[name] for name in npz.files if name not in (*ARRAYS, "V")}
                 V = npz["V"] if "V" in npz else None
         except KeyError as exc:
             raise PinforceError(f"{npz_path} lacks the array {exc}") from None

@@ -155,6 +155,8 @@ def _num(v: Any) -> float:
 
 
 def _cell(v: Any, key: str) -> str:
+    if v is None:
+        return "–"
     if isinstance(v, bool):
         return "yes" if v else "no"
     if isinstance(v, float):

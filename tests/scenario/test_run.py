@@ -1,0 +1,172 @@
+"""A run from a built scenario: its summary names the law actually run, its terms and its preconditions;
+the contract files and the figures are written."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import pinforce
+from helpers import PAPER, ROOT
+from pinforce.scenario.run import FIGURES, describe
+from pinforce.simulation.result import jsonable
+from pinforce.viewing import plots
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[str, tuple[pinforce.Setup, pinforce.Result]]:
+    out = {}
+    for kind in ("robust", "impedance"):
+        scenario = pinforce.load_scenario(
+            PAPER, overrides={"controller.type": kind, "simulation.duration": 0.2}
+        )
+        setup = pinforce.build(scenario)
+        out[kind] = (setup, pinforce.run_simulation(setup))
+    return out
+
+
+def test_an_impedance_runs_summary_names_impedance_control(runs) -> None:
+    setup, result = runs["impedance"]
+    s = json.loads(json.dumps(jsonable(result.summary())))
+    assert s["controller"] == "impedance" and s["controller_title"] == "impedance control"
+    assert [t["name"] for t in s["terms"]] == ["U_task", "H"]
+    assert s["terms"][0] == {
+        "name": "U_task",
+        "unit": "N·m",
+        "doc": setup.controller.terms[0].doc,
+        "size": "n",
+    }
+    assert "condition_10" not in s and s["preconditions"] == {}  # a wall is passive: nothing to hold
+    assert "K1" not in s  # no Lyapunov function
+    assert set(result.terms) == {"U_task", "H"} and result.V is None
+
+
+def test_a_law_8_runs_summary_has_condition_10_and_its_terms(runs) -> None:
+    _setup, result = runs["robust"]
+    s = result.summary()
+    assert s["controller"] == "robust" and s["controller_title"] == "law (8)"
+    assert [t["name"] for t in s["terms"]] == ["U_pd", "U_robust", "sigma"]
+    assert [t["size"] for t in s["terms"]] == ["n", "n", "1"]
+    assert s["condition_10"] == {"holds": True, "margin": 180.0, "eigenvalues": [180.0, 350.0]}
+    assert s["preconditions"] == {"condition_10": s["condition_10"]}
+    assert s["K1"] == [[180.0, 0.0], [0.0, 350.0]]
+    assert result.V is not None and set(result.terms) == {"U_pd", "U_robust", "sigma"}
+
+
+def test_the_summary_describes_the_set_up(runs) -> None:
+    setup, result = runs["robust"]
+    s = result.summary()
+    assert s["scenario"] == "paper" and s["scenario_file"] == "paper.toml"
+    assert s["overrides"] == {"controller.type": "robust", "simulation.duration": 0.2}
+    assert s["environment"] == "wall" and s["environment_title"] == "circular wall"
+    assert s["environment_params"] == setup.environment.to_params()
+    assert s["environment_params"]["radius"] == 0.76 and s["environment_params"]["depth"] == 0.05
+    assert s["Ke"] == [[100.0, 0.0], [0.0, 100.0]] and s["delta_Ke"] == [[20.0, 0.0], [0.0, 50.0]]
+    assert len(s["surface"]["vertices"]) > 10 and s["trajectory"] == "circle"
+    assert s["urdf"] == str(ROOT / "robots" / "planar3" / "planar3.urdf")
+    assert (s["end_effector"], s["task_axes"], s["dof"]) == ("tip", "xz", 3)
+    np.testing.assert_array_equal(s["q0_rad"], setup.q0)
+    assert s["nullspace_posture_term"] is False and "wall" not in s["environment_params"]
+    assert not {"plane", "condition"} & set(s)  # the old keys are gone
+    for key, value in pinforce.joint_drift(setup.robot, result).items():
+        assert s[key] == value
+    assert s["joint_limit_excess_rad"] == 0.0 and s["joint_limit_exceeded"] is None
+
+
+def test_an_environment_without_a_surface_has_none() -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER, environment="paper-model"))
+    described = describe(setup, setup.loop.trajectory.sample(0.0).Xd[None])
+    assert described["surface"] is None and described["environment_params"] == {
+        "Ke": [[100.0, 0.0], [0.0, 100.0]],
+        "delta_Ke": [[20.0, 0.0], [0.0, 50.0]],
+    }
+
+
+def test_format_summary_names_the_law_actually_run(runs) -> None:
+    robust = pinforce.format_summary(runs["robust"][1])
+    impedance = pinforce.format_summary(runs["impedance"][1])
+    print(robust, impedance, sep="\n")
+    assert robust.startswith(
+        "paper: law (8) on planar3 against circular wall: completed (400 steps of 0.0005 s"
+    )
+    assert impedance.startswith("paper: impedance control on planar3 against circular wall: completed")
+    assert "law (8)" not in impedance
+    assert len(robust.splitlines()) == 2 and "error rms" in robust.splitlines()[1]
+
+
+def _titles(monkeypatch) -> dict[str, list[str]]:
+    """The axes titles of every figure written, by file name."""
+    titles: dict[str, list[str]] = {}
+    save = plots._save
+
+    def record(fig: Any, path: Path) -> None:
+        titles[Path(path).name] = [ax.get_title() for ax in fig.axes]
+        save(fig, path)
+
+    monkeypatch.setattr(plots, "_save", record)
+    return titles
+
+
+@pytest.mark.parametrize(("kind", "title"), [("robust", "law (8)"), ("impedance", "impedance control")])
+def test_write_outputs_writes_the_files_and_figures_of_the_law_run(
+    runs, tmp_path: Path, monkeypatch, kind: str, title: str
+) -> None:
+    setup, result = runs[kind]
+    titles = _titles(monkeypatch)
+    out = pinforce.write_outputs(result, setup, tmp_path / kind)
+    assert out == tmp_path / kind
+    assert FIGURES == ("fig1_path.png", "fig2_control.png", "fig3_error_force.png")
+    assert {p.name for p in out.iterdir()} == {"summary.json", "trajectory.npz", *FIGURES}
+    for name in FIGURES:
+        data = (out / name).read_bytes()
+        print(f"{kind} {name}: {len(data)} bytes")
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    assert set(titles) == set(FIGURES)
+    for name in FIGURES:
+        assert any(title in t for t in titles[name]), (name, titles[name])
+    assert titles["fig2_control.png"][0] == f"Joint torques (Fig. 2)\nof {title}"
+    other = "impedance control" if kind == "robust" else "law (8)"
+    assert not any(other in t for ts in titles.values() for t in ts)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["controller_title"] == title
+    loaded = pinforce.Result.load(out)
+    assert set(loaded.terms) == set(result.terms) and (loaded.V is None) == (result.V is None)
+
+
+def test_a_3d_runs_path_is_drawn_in_its_plane(tmp_path: Path, monkeypatch) -> None:
+    ur5 = ROOT / "examples" / "scenarios" / "ur5_table.toml"
+    scenario = pinforce.load_scenario(ur5, overrides={"simulation.duration": 0.1})
+    setup = pinforce.build(scenario)
+    titles = _titles(monkeypatch)
+    out = pinforce.write_outputs(pinforce.run_simulation(setup), setup, tmp_path / "ur5")
+    assert (
+        titles["fig1_path.png"][0]
+        == "Path in its plane (Fig. 1)\nunder law (8) with the null-space posture term"
+    )
+    assert (out / "fig1_path.png").stat().st_size > 20_000
+
+
+def test_a_diverged_run_is_returned_and_written(tmp_path: Path) -> None:
+    scenario = pinforce.load_scenario(PAPER, overrides={"simulation.dt": 4e-3, "simulation.duration": 1.0})
+    setup = pinforce.build(scenario)
+    result = pinforce.run_simulation(setup)  # never raises on divergence
+    assert result.status == "diverged" and 1 < len(result.t) < 251
+    out = pinforce.write_outputs(result, setup, tmp_path / "diverged")
+    assert json.loads((out / "summary.json").read_text())["status"] == "diverged"
+    assert "diverged" in pinforce.format_summary(result)
+
+
+def test_the_adaptive_reference_run() -> None:
+    scenario = pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.05})
+    setup = pinforce.build(scenario)
+    reference = pinforce.run_simulation(setup, reference=True)
+    fixed = pinforce.run_simulation(setup)
+    assert (
+        reference.integrator == "solve_ivp:DOP853" and reference.summary()["integrator"] == "solve_ivp:DOP853"
+    )
+    assert reference.summary()["condition_10"]["holds"] and reference.V is not None
+    assert np.abs(reference.X - fixed.X).max() < 1e-7
