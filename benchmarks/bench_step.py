@@ -174,8 +174,7 @@ def _sweep_run(task: tuple[str, float]) -> float:
 
     start = time.process_time()
     path, duration = task
-    scenario = load_scenario(path)
-    scenario.simulation.duration = duration
+    scenario = load_scenario(path, overrides={"simulation.duration": duration})
     run_simulation(build(scenario))
     return time.process_time() - start
 

@@ -1,19 +1,20 @@
-"""The benchmark runs in its quick mode and writes its table and JSON; no timing is asserted."""
+"""The benchmark, benchmarks/bench_step.py, runs in its quick mode and writes its table and JSON;
+no timing is asserted. It is a script beside the package (``pinforce bench`` is gone)."""
 
 from __future__ import annotations
 
-import io
 import json
 import subprocess
 import sys
-from contextlib import redirect_stdout
 from pathlib import Path
+from types import ModuleType
 
 import pytest
+
+import pinforce
 from helpers import ROOT
 
-from pinforce.cli import main
-
+SCRIPT = ROOT / "benchmarks" / "bench_step.py"
 PLANAR3_KEYS = (
     "aba_us",
     "euler_step_us",
@@ -29,24 +30,48 @@ PLANAR3_KEYS = (
 
 
 @pytest.fixture(scope="module")
-def quick_run(tmp_path_factory) -> tuple[str, dict]:
-    out = tmp_path_factory.mktemp("bench") / "bench.json"
-    buffer = io.StringIO()
-    with redirect_stdout(buffer):
-        status = main(["bench", "--quick", "--json", str(out)])
-    assert status == 0
-    return buffer.getvalue(), json.loads(out.read_text())
+def bench() -> ModuleType:
+    """The script as a module (benchmarks/ on sys.path meanwhile)."""
+    sys.path.insert(0, str(SCRIPT.parent))
+    try:
+        import bench_step
+    finally:
+        sys.path.remove(str(SCRIPT.parent))
+    return bench_step
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[subprocess.CompletedProcess[str], Path]:
+    """``python benchmarks/bench_step.py --quick --json FILE``, as the docs say, from another folder."""
+    folder = tmp_path_factory.mktemp("bench")
+    out = folder / "bench.json"
+    done = subprocess.run(
+        [sys.executable, str(SCRIPT), "--quick", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        cwd=folder,
+        timeout=300,
+    )
+    return done, out
+
+
+def _finished(quick_run: tuple[subprocess.CompletedProcess[str], Path]) -> tuple[str, dict]:
+    """The benchmark's printed table and its JSON, once it has exited 0."""
+    done, out = quick_run
+    assert done.returncode == 0, done.stderr
+    assert f"results in {out}" in done.stdout
+    return done.stdout, json.loads(out.read_text())
 
 
 def test_quick_benchmark_prints_the_table(quick_run) -> None:
-    table, _ = quick_run
+    table, _ = _finished(quick_run)
     print(table)
     assert "euler/aba" in table and "rk4/4/aba" in table
     assert "planar3" in table and "real time" in table and "runs/s" in table
 
 
 def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
-    _, results = quick_run
+    _, results = _finished(quick_run)
     for key in PLANAR3_KEYS:
         assert results[key] > 0.0, key
     assert results["euler_ratio"] == pytest.approx(results["euler_step_us"] / results["aba_us"])
@@ -61,7 +86,24 @@ def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
         assert row["euler_step_us"] > 0.0 and row["rk4_step_us"] > 0.0, name
 
 
-def test_the_script_is_the_same_benchmark() -> None:
-    script = Path(ROOT) / "benchmarks" / "bench_step.py"
-    done = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True, check=True)
+def test_a_sweep_run_of_the_benchmark_is_as_short_as_asked(
+    bench: ModuleType, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """One sweep run, in this process: the scenario from its file, simulated for the quick duration."""
+    durations = []
+    run_simulation = pinforce.run_simulation
+
+    def recorded(setup: pinforce.Setup, **kwargs: object) -> pinforce.Result:
+        result = run_simulation(setup, **kwargs)
+        durations.append(result.summary()["duration_s"])
+        return result
+
+    monkeypatch.setattr(pinforce, "run_simulation", recorded)
+    quick = bench.Settings.quick()
+    assert bench._sweep_run((str(bench.PAPER_SCENARIO), quick.sweep_duration)) > 0.0
+    assert durations == [pytest.approx(quick.sweep_duration)]
+
+
+def test_the_script_says_its_flags() -> None:
+    done = subprocess.run([sys.executable, str(SCRIPT), "--help"], capture_output=True, text=True, check=True)
     assert "--json" in done.stdout and "--quick" in done.stdout

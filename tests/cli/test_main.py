@@ -1,5 +1,6 @@
 """The command line, through real processes: the contract files and exit codes, and
-one clear line with exit status 2 for each kind of bad input."""
+one clear line with exit status 2 for each kind of bad input; the listings of
+``pinforce types``, ``--version`` and each command's help."""
 
 from __future__ import annotations
 
@@ -9,16 +10,26 @@ import signal
 import subprocess
 import sys
 import time
+from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+import pinforce
 from helpers import ROOT, assert_one_line_error
 
 CONTRACT_KEYS = {
     "scenario",
     "robot",
+    "controller",
+    "controller_title",
+    "terms",
     "environment",
+    "environment_title",
+    "environment_params",
+    "surface",
+    "preconditions",
     "duration_s",
     "steps",
     "dt_s",
@@ -28,12 +39,23 @@ CONTRACT_KEYS = {
     "max_abs_torque_nm",
     "max_force_n",
     "rms_force_n",
-    "condition_10",
     "wall_time_s",
     "real_time_factor",
 }
-CONTRACT_ARRAYS = {"t", "q", "v", "X", "Xd", "U", "F", "sigma"}
-FILES = {"summary.json", "trajectory.npz", "fig1_path.png", "fig2_control.png"}
+CONTRACT_ARRAYS = {"t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "F"}
+FILES = {"summary.json", "trajectory.npz", "fig1_path.png", "fig2_control.png", "fig3_error_force.png"}
+LYAPUNOV_LAWS = {"robust", "pd"}  # the laws with condition (10) and the Lyapunov function (17)
+CONTROLLERS = {"robust", "pd", "impedance", "sliding-mode", "force-position"}
+PAPER_RUN = ("run", "examples/scenarios/paper.toml")
+README_RUN = (  # the README's tour: any key from the command line
+    "run",
+    "examples/scenarios/paper.toml",
+    "--no-viewer",
+    "--set",
+    "controller.type=impedance",
+    "--set",
+    "environment.delta_Ke=[200, 400]",
+)
 
 
 def _run(*args: str | Path, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
@@ -47,15 +69,26 @@ def _pinforce(*args: str | Path) -> subprocess.CompletedProcess[str]:
     return _run("-m", "pinforce", *args)
 
 
-def _check_outputs(out: Path, environment: str, steps: int) -> dict:
+def _check_outputs(out: Path, environment: str, steps: int, controller: str = "robust") -> dict:
+    """The run folder's files and summary keys; arrays of steps + 1 samples, the law's terms among them."""
     assert FILES <= {p.name for p in out.iterdir()}
     summary = json.loads((out / "summary.json").read_text())
     assert CONTRACT_KEYS <= summary.keys()
     assert summary["environment"] == environment and summary["steps"] == steps
-    assert set(summary["condition_10"]) >= {"holds", "margin"}
+    assert summary["controller"] == controller
+    terms = {term["name"] for term in summary["terms"]}
     with np.load(out / "trajectory.npz") as npz:
-        assert CONTRACT_ARRAYS <= set(npz.files)
-        assert all(npz[name].shape[0] == steps + 1 for name in CONTRACT_ARRAYS)
+        arrays = CONTRACT_ARRAYS | terms | ({"V"} if controller in LYAPUNOV_LAWS else set())
+        assert arrays == set(npz.files)
+        assert all(npz[name].shape[0] == steps + 1 for name in arrays)
+    if controller in LYAPUNOV_LAWS:
+        assert set(summary["condition_10"]) >= {"holds", "margin", "eigenvalues"}
+        assert summary["preconditions"]["condition_10"] == summary["condition_10"]
+        assert "K1" in summary
+    else:
+        assert "condition_10" not in summary and "K1" not in summary
+    if controller == "robust":
+        assert {"U_pd", "U_robust", "sigma"} == terms
     return summary
 
 
@@ -82,25 +115,60 @@ def test_pinforce_run_writes_the_contract_files(tmp_path: Path) -> None:
         timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
-    _check_outputs(out, "wall", 3000)
+    assert "condition (10) holds" in proc.stdout
+    summary = _check_outputs(out, "wall", 3000)
+    assert summary["condition_10"] == {"holds": True, "margin": 180.0, "eigenvalues": [180.0, 350.0]}
+    assert summary["environment_params"]["radius"] == 0.76 and summary["surface"]["vertices"]
 
 
 BAD_INPUTS = {
     "missing URDF": ({"robot": {"urdf": "no/such/arm.urdf"}}, ["URDF file not found", "arm.urdf"]),
     "unknown frame": ({"robot": {"end_effector": "gripper"}}, ["frame 'gripper' not found", "tip", "link3"]),
     "gain shape": ({"controller": {"Kp": [300.0, 500.0, 1.0]}}, ["gain Kp has shape (3,)", "expected 2"]),
-    "Kv not positive definite": ({"controller": {"Kv": [200.0, -5.0]}}, ["Kv must be positive definite"]),
+    "Kv not positive definite": (
+        {"controller": {"Kv": [200.0, -5.0]}},
+        ["controller.Kv must be > 0 N·s/m", "its smallest eigenvalue is -5"],
+    ),
     "condition (10) broken": (
         {"controller": {"Kp": [100.0, 500.0]}},
         ["condition (10) is broken", "[-20, 350]", "--allow-unstable"],
     ),
     "unknown key": ({"controller": {"Kd": [1.0, 1.0]}}, ["unknown key 'controller.Kd'", "Kp, Kv"]),
-    "unknown nested key": (
-        {"environment": {"wall": {"stiffness": 3.0}}},
-        ["unknown key 'environment.wall.stiffness'"],
+    "unknown environment key": (
+        {"environment": {"stiffness": 3.0}},
+        ["unknown key 'environment.stiffness'", "the keys allowed in [environment] are", "depth, damping"],
+    ),
+    "old wall subtable": (
+        {"environment": {"wall": {"depth": 0.01}}},
+        ["unknown key 'environment.wall'", "the keys allowed in [environment] are"],
+    ),
+    "old impedance subtable": (
+        {"controller": {"impedance": {"inertia": 1.0}}},
+        ["unknown key 'controller.impedance'", "the keys allowed in [controller] are"],
     ),
     "target out of reach": ({"trajectory": {"radius": 1.5}}, ["out of reach", "planar3"]),
-    "ill-typed value": ({"simulation": {"dt": "fast"}}, ["simulation.dt must be a number"]),
+    "ill-typed value": ({"simulation": {"dt": "fast"}}, ["simulation.dt must be a number", "'fast'"]),
+    "zero step": ({"simulation": {"dt": 0}}, ["simulation.dt must be >= 1e-07 s, got 0"]),
+    "negative friction": (
+        {"environment": {"friction": -0.2}},
+        ["environment.friction must be >= 0, got -0.2"],
+    ),
+    "duration not whole steps": (
+        {"simulation": {"duration": 0.20001}},
+        ["simulation.duration 0.20001 s is not a whole number of steps of dt = 0.0005 s"],
+    ),
+    "unknown choice": (
+        {"simulation": {"integrator": "midpoint"}},
+        ["simulation.integrator must be one of rk4, euler, got 'midpoint'"],
+    ),
+    "unknown controller type": (
+        {"controller": {"type": "nonsense"}},
+        ["unknown controller type 'nonsense'", "force-position, impedance, pd, robust, sliding-mode"],
+    ),
+    "class that does not import": (
+        {"controller": {"type": "nowhere:Thing"}},
+        ["controller type 'nowhere:Thing'", "module 'nowhere' does not import"],
+    ),
 }
 
 
@@ -109,7 +177,36 @@ def test_bad_input_gets_one_line_and_status_2(scenario_file, tmp_path: Path, cas
     changes, fragments = BAD_INPUTS[case]
     proc = _pinforce("run", scenario_file(changes), "--no-viewer", "--out", tmp_path / "out")
     assert_one_line_error(proc, *fragments)
-    assert not (tmp_path / "out").exists()
+    assert not (tmp_path / "out").exists(), "bad input left its --out folder behind"
+
+
+def test_bad_input_without_out_leaves_no_folder(scenario_file, tmp_path: Path) -> None:
+    """A run refused while it is built makes no fresh folder under runs/ either."""
+    path = scenario_file({"controller": {"Kp": [300.0, 500.0, 1.0]}})
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run(
+        [sys.executable, "-m", "pinforce", "run", str(path), "--no-viewer"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=120,
+    )
+    assert_one_line_error(proc, "gain Kp has shape (3,)")
+    assert not (tmp_path / "runs").exists(), sorted(map(str, (tmp_path / "runs").rglob("*")))
+
+
+def test_out_holding_another_run_needs_overwrite(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    short = ("--no-viewer", "--set", "simulation.duration=0.05", "--out", out)
+    assert _pinforce(*PAPER_RUN, *short).returncode == 0
+    before = (out / "summary.json").read_bytes()
+    again = _pinforce(*PAPER_RUN, *short, "--set", "controller.type=pd")
+    assert_one_line_error(again, "holds another run", "--overwrite")
+    assert (out / "summary.json").read_bytes() == before
+    replaced = _pinforce(*PAPER_RUN, *short, "--set", "controller.type=pd", "--overwrite")
+    assert replaced.returncode == 0, replaced.stderr
+    assert json.loads((out / "summary.json").read_text())["controller"] == "pd"
 
 
 def test_malformed_urdf_through_the_command_line(scenario_file, tmp_path: Path) -> None:
@@ -133,8 +230,9 @@ def test_set_overrides_scenario_keys_and_is_recorded(scenario_file, tmp_path: Pa
     sets = ["controller.type=impedance", "simulation.duration=0.2", "environment.delta_Ke=[40, 80]"]
     proc = _pinforce("run", scenario_file(), "--no-viewer", "--out", out, *(f"--set={s}" for s in sets))
     assert proc.returncode == 0, proc.stderr
-    summary = _check_outputs(out, "wall", 400)
+    summary = _check_outputs(out, "wall", 400, controller="impedance")
     assert summary["controller"] == "impedance" and summary["delta_Ke"] == [[40.0, 0.0], [0.0, 80.0]]
+    assert summary["environment_params"]["delta_Ke"] == [[40.0, 0.0], [0.0, 80.0]]
     assert summary["overrides"] == {
         "controller.type": "impedance",
         "simulation.duration": 0.2,
@@ -145,13 +243,66 @@ def test_set_overrides_scenario_keys_and_is_recorded(scenario_file, tmp_path: Pa
     assert_one_line_error(_pinforce("run", scenario_file(), "--no-viewer", "--set", "Kp"), "is not KEY=VALUE")
 
 
+def test_set_reaches_the_flat_keys_of_a_type(scenario_file, tmp_path: Path) -> None:
+    """A key of the sliding-mode law is a flat key of [controller], refused by name when out of range."""
+    out = tmp_path / "out"
+    sets = ["controller.type=sliding-mode", "controller.boundary_layer=0.05", "simulation.duration=0.2"]
+    proc = _pinforce("run", scenario_file(), "--no-viewer", "--out", out, *(f"--set={s}" for s in sets))
+    assert proc.returncode == 0, proc.stderr
+    summary = _check_outputs(out, "wall", 400, controller="sliding-mode")
+    assert summary["overrides"]["controller.boundary_layer"] == 0.05
+    assert summary["controller_title"] == "sliding-mode control"
+    sets[1] = "controller.boundary_layer=-1"
+    bad = _pinforce("run", scenario_file(), "--no-viewer", "--out", out, *(f"--set={s}" for s in sets))
+    assert_one_line_error(bad, "controller.boundary_layer must be >= 0")
+
+
+def test_env_switches_the_environment_type(tmp_path: Path) -> None:
+    """--env none: free space, the wall's keys of the file tolerated; a type whose keys are missing, or an
+    unknown type, is one line."""
+    out = tmp_path / "out"
+    proc = _pinforce(
+        *PAPER_RUN, "--no-viewer", "--env", "none", "--set", "simulation.duration=0.2", "--out", out
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = _check_outputs(out, "none", 400)
+    assert summary["environment_title"] == "free space" and summary["surface"] is None
+    assert summary["max_force_n"] == 0.0
+    missing = _pinforce(*PAPER_RUN, "--no-viewer", "--env", "plane", "--out", tmp_path / "plane")
+    assert_one_line_error(missing, "missing key 'environment.point'")
+    unknown = _pinforce(*PAPER_RUN, "--no-viewer", "--env", "nonsense", "--out", tmp_path / "nonsense")
+    assert_one_line_error(unknown, "unknown environment type 'nonsense'", "none, paper-model, plane, wall")
+    assert not (tmp_path / "plane").exists() and not (tmp_path / "nonsense").exists()
+
+
+def test_the_readmes_impedance_run_exits_0(tmp_path: Path) -> None:
+    """Impedance control against the (passive) wall has no condition (10): the README's command runs."""
+    out = tmp_path / "out"
+    proc = _pinforce(*README_RUN, "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "condition (10)" not in proc.stdout and "impedance control" in proc.stdout
+    summary = _check_outputs(out, "wall", 3000, controller="impedance")
+    assert summary["preconditions"] == {} and summary["status"] == "completed"
+    assert summary["delta_Ke"] == [[200.0, 0.0], [0.0, 400.0]]
+
+
+def test_the_readmes_run_under_law_8_breaks_condition_10(tmp_path: Path) -> None:
+    """The same stiffness under law (8): Kp − Ke − ΔKe = [0, 0] breaks condition (10), one line, status 2."""
+    args = [a if a != "controller.type=impedance" else "controller.type=robust" for a in README_RUN]
+    proc = _pinforce(*args, "--out", tmp_path / "out")
+    assert_one_line_error(proc, "condition (10) is broken", "[0, 0]", "--allow-unstable")
+    assert not (tmp_path / "out").exists()
+
+
 def test_allow_unstable_runs_gains_that_break_condition_10(scenario_file, tmp_path: Path) -> None:
     path = scenario_file({"controller": {"Kp": [100.0, 500.0]}, "simulation": {"duration": 0.2}})
     out = tmp_path / "out"
     proc = _pinforce("run", path, "--no-viewer", "--allow-unstable", "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert "condition (10) is broken" in proc.stdout
-    assert json.loads((out / "summary.json").read_text())["condition_10"]["holds"] is False
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["condition_10"]["holds"] is False
+    assert summary["preconditions"]["condition_10"]["holds"] is False
 
 
 def test_divergence_writes_partial_results_and_exits_1(scenario_file, tmp_path: Path) -> None:
@@ -163,9 +314,18 @@ def test_divergence_writes_partial_results_and_exits_1(scenario_file, tmp_path: 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "diverged" and 0 < summary["steps"] < 375
     assert (out / "fig1_path.png").exists()
+    with np.load(out / "trajectory.npz") as npz:
+        assert len(npz["t"]) == summary["steps"] + 1 and len(npz["sigma"]) == summary["steps"] + 1
 
 
-def test_ctrl_c_writes_what_it_has(scenario_file, tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("signum", "status", "name"),
+    [(signal.SIGINT, 130, "Ctrl-C"), (signal.SIGTERM, 143, "SIGTERM")],
+    ids=["ctrl-c", "sigterm"],
+)
+def test_ctrl_c_writes_what_it_has(
+    scenario_file, tmp_path: Path, signum: signal.Signals, status: int, name: str
+) -> None:
     out = tmp_path / "out"
     path = scenario_file({"simulation": {"duration": 120.0}})
     proc = subprocess.Popen(
@@ -178,11 +338,104 @@ def test_ctrl_c_writes_what_it_has(scenario_file, tmp_path: Path) -> None:
     assert proc.stdout is not None
     proc.stdout.readline()  # "condition (10) holds ...": the simulation has started
     time.sleep(1.0)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     _stdout, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 130, stderr
-    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert proc.returncode == status, stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0] and f"({name})" in lines[0], stderr
+    assert "Traceback" not in stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted" and 0 < summary["duration_s"] < 120.0
     with np.load(out / "trajectory.npz") as npz:
         assert len(npz["t"]) == summary["steps"] + 1
+
+
+def test_version_prints_the_installed_version() -> None:
+    proc = _pinforce("--version")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == f"pinforce {version('pinforce')}" == f"pinforce {pinforce.__version__}"
+
+
+def _blocks(listing: str) -> dict[str, list[str]]:
+    """The lines of each type in a `pinforce types` listing, by the type's quoted name."""
+    blocks: dict[str, list[str]] = {}
+    current: list[str] = []
+    for line in listing.splitlines():
+        if line.startswith('  "'):
+            current = blocks.setdefault(line.split('"')[1], [line])
+        elif line.startswith("      "):
+            current.append(line.strip())
+        else:
+            current = []
+    return blocks
+
+
+def test_types_lists_every_controller_with_its_keys_and_units() -> None:
+    proc = _pinforce("types")
+    assert proc.returncode == 0, proc.stderr
+    assert CONTROLLERS <= set(pinforce.CONTROLLERS.names())
+    blocks = _blocks(proc.stdout)
+    for name, cls in pinforce.CONTROLLERS:
+        assert blocks[name][0].startswith(f'  "{name}": {cls.title}  ('), name
+        assert [key.describe() for key in cls.KEYS] == blocks[name][1:], name
+    for unit in ("Kp [N/m]", "Kv [N·s/m]", "Lambda [1/s]", "inertia [kg]", "eta [N]", "force_setpoint [N]"):
+        assert unit in proc.stdout, unit
+    for section in ("[trajectory]", "[controller]", "[environment]", "[robot]", "[simulation]"):
+        assert any(line.startswith(section) for line in proc.stdout.splitlines()), section
+    assert {"wall", "plane", "paper-model", "none", "circle", "circle3d", "segment", "point"} <= blocks.keys()
+
+
+def test_types_of_one_kind_lists_only_that_kind() -> None:
+    proc = _pinforce("types", "controller")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("[controller] type = ")
+    assert set(_blocks(proc.stdout)) == set(pinforce.CONTROLLERS.names())
+    assert not [
+        line for line in proc.stdout.splitlines() if line.startswith("[") and "[controller]" not in line
+    ]
+
+
+def test_types_of_an_unknown_kind_gets_one_line() -> None:
+    assert_one_line_error(
+        _pinforce("types", "nonsense"), "unknown kind 'nonsense'", "controller, environment"
+    )
+
+
+DESCRIPTIONS = {
+    "run": "run a scenario file",
+    "types": "list the controller, environment and trajectory types",
+    "robots": "list the arms known by name",
+    "view": "replay a finished run",
+    "compare": "overlay finished runs",
+    "sweep": "run a sweep spec",
+}
+
+
+@pytest.mark.parametrize("command", sorted(DESCRIPTIONS))
+def test_each_command_has_a_description(command: str) -> None:
+    proc = _pinforce(command, "--help")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith(f"usage: pinforce {command}")
+    assert DESCRIPTIONS[command] in proc.stdout.split("\n\n")[1]  # the paragraph after the usage
+    top = _pinforce("--help").stdout
+    assert command in top and DESCRIPTIONS[command] in " ".join(top.split())
+
+
+def test_robots_lists_the_known_arms() -> None:
+    proc = _pinforce("robots")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[0].split() == ["name", "dof", "end", "effector", "task", "axes", "note"]
+    assert "double_pendulum" in proc.stdout and "[robot] urdf = PATH" in proc.stdout
+
+
+def test_bench_is_no_longer_a_command() -> None:
+    """The benchmark is the script benchmarks/bench_step.py (tests/benchmarks/test_bench_step.py)."""
+    assert_one_line_error(_pinforce("bench", "--quick"), "invalid choice: 'bench'", "'run', 'types'")
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [((), "required: COMMAND"), (("run",), "required: scenario"), (("run", "x.toml", "--speed"), "--speed")],
+)
+def test_usage_errors_get_one_line(args: tuple[str, ...], fragment: str) -> None:
+    assert_one_line_error(_pinforce(*args), fragment, "--help")

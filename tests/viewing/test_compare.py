@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 from pathlib import Path
 
 import pytest
 
 import pinforce
 from helpers import PAPER
-from pinforce.cli import main
-from pinforce.compare import COLUMNS, labels_of
+from pinforce.cli.main import main
+from pinforce.viewing.compare import COLUMNS, labels_of
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +43,7 @@ def test_the_table_is_each_runs_summary(two_runs: list[Path], tmp_path: Path, ca
             assert float(row[key]) == pytest.approx(summary[key], rel=1e-12), key
     assert (tmp_path / "compare.png").stat().st_size > 10_000
     assert all(folder.name in printed for folder in two_runs)
+    assert [line.split()[1] for line in printed.splitlines()[1:3]] == ["robust", "impedance"]
 
 
 def test_alike_folder_names_get_their_parents() -> None:
@@ -55,3 +57,27 @@ def test_bad_folders_are_refused(two_runs: list[Path], tmp_path: Path, capsys) -
     assert main(["compare", str(two_runs[0]), "--out", str(tmp_path / "o")]) == 2
     assert "at least two run folders" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+CORRUPT = {  # what is done to a copy of a run folder: the file then named, and a fragment of the line
+    "truncated arrays": ("trajectory.npz", lambda data: data[:1000], "is not a run's arrays"),
+    "summary not JSON": ("summary.json", lambda data: b"{", "is not a run's summary"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CORRUPT))
+def test_a_corrupt_run_folder_is_one_line(
+    two_runs: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str
+) -> None:
+    name, damage, fragment = CORRUPT[case]
+    broken = tmp_path / "broken"
+    shutil.copytree(two_runs[0], broken)
+    (broken / name).write_bytes(damage((broken / name).read_bytes()))
+    assert main(["compare", str(broken), str(two_runs[1]), "--out", str(tmp_path / "o")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and str(broken / name) in lines[0] and fragment in lines[0], lines
+    assert not (tmp_path / "o").exists()
+    assert main(["view", str(broken), "--html"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and str(broken / name) in lines[0] and fragment in lines[0], lines
+    assert not (broken / "animation.html").exists()

@@ -22,8 +22,8 @@ from PIL import Image
 import pinforce
 from browser import find_chromium, screenshot, screenshots_around
 from helpers import ROOT
-from pinforce.cli import main
-from pinforce.scene import SceneSpec
+from pinforce.cli.main import main
+from pinforce.viewing.scene import SceneSpec
 
 EXAMPLE = ROOT / "examples" / "circle_track.py"
 OUTPUTS = ("summary.json", "trajectory.npz", "fig1_path.png", "fig2_control.png", "animation.html")
@@ -68,12 +68,16 @@ def test_port_taken_run_still_writes_results_and_exits_0(port_taken_run: Run) ->
 
 
 def test_run_folder_records_the_scene(port_taken_run: Run) -> None:
+    """What the viewer needs is in the folder (tests/viewing/test_scene.py rebuilds scenes from it)."""
     summary = json.loads((port_taken_run[1] / "summary.json").read_text())
     assert Path(summary["urdf"]).is_absolute() and Path(summary["urdf"]).is_file()
     assert summary["end_effector"] == "tip" and summary["task_axes"] == "xz"
-    assert summary["wall"] == {"center": [0.0, 0.0], "radius": 0.76}
+    assert summary["environment"] == "wall" and "wall" not in summary
+    assert summary["environment_params"]["center"] == [0.0, 0.0]
+    assert summary["environment_params"]["radius"] == 0.76
     spec = SceneSpec.from_metadata(pinforce.Result.load(port_taken_run[1]).metadata)
-    assert spec.wall_radius == 0.76
+    assert spec.surface is not None
+    np.testing.assert_allclose(np.linalg.norm(spec.surface.vertices, axis=1), 0.76, rtol=1e-12)
 
 
 def test_view_writes_the_recording_of_the_run(port_taken_run: Run, tmp_path: Path) -> None:
@@ -241,8 +245,3 @@ def test_a_run_without_viewer_never_imports_meshcat(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert not (tmp_path / "animation.html").exists()
-
-
-def test_scene_metadata_must_name_the_robot() -> None:
-    with pytest.raises(pinforce.ViewerError, match="urdf, end_effector, task_axes"):
-        SceneSpec.from_metadata({"scenario": "paper"})

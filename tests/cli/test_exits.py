@@ -1,0 +1,173 @@
+"""Exit statuses and the guard: one line on stderr for an error, a warning, a diverged or interrupted run."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import PAPER, ROOT
+from pinforce.cli.exits import (
+    EXIT_BAD_INPUT,
+    EXIT_DIVERGED,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    Exit,
+    exit_status,
+    fail,
+    guard,
+)
+from pinforce.errors import PinforceError, ScenarioError
+from pinforce.registry import PluginWarning
+from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+
+
+def _stopped(body, capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
+    """Run ``body`` inside guard(): the exit status it ends with and the lines it printed on stderr."""
+    with pytest.raises(Exit) as stop, guard():
+        body()
+    return stop.value.code, capsys.readouterr().err.splitlines()
+
+
+def test_the_exit_statuses() -> None:
+    assert (EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED) == (0, 1, 2, 3, 130)
+    assert issubclass(Exit, SystemExit)
+
+
+def test_fail_prints_one_line_and_exits(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(Exit) as stop:
+        fail("two\n   lines  of text", 7)
+    assert stop.value.code == 7
+    assert capsys.readouterr().err == "pinforce: two lines of text\n"
+
+
+def test_a_pinforce_error_is_one_line_and_status_2(capsys: pytest.CaptureFixture[str]) -> None:
+    def bad() -> None:
+        raise ScenarioError("scenario x.toml: unknown key 'environment.stiffness';\nthe keys allowed are: Ke")
+
+    status, lines = _stopped(bad, capsys)
+    assert status == EXIT_BAD_INPUT
+    assert lines == [
+        "pinforce: error: scenario x.toml: unknown key 'environment.stiffness'; the keys allowed are: Ke"
+    ]
+
+
+def test_ctrl_c_is_status_130(capsys: pytest.CaptureFixture[str]) -> None:
+    def interrupted() -> None:
+        raise KeyboardInterrupt
+
+    status, lines = _stopped(interrupted, capsys)
+    assert status == EXIT_INTERRUPTED
+    assert len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0] and "were written" in lines[0]
+
+
+def test_an_internal_error_is_one_line_and_status_3(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("PINFORCE_DEBUG", raising=False)
+
+    def broken() -> None:
+        raise ValueError("a bug")
+
+    status, lines = _stopped(broken, capsys)
+    assert status == EXIT_INTERNAL
+    assert (
+        len(lines) == 1 and "internal error: ValueError: a bug" in lines[0] and "PINFORCE_DEBUG=1" in lines[0]
+    )
+
+
+def test_pinforce_debug_shows_the_internal_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PINFORCE_DEBUG", "1")
+    with pytest.raises(ValueError, match="a bug"), guard():
+        raise ValueError("a bug")
+
+
+def test_nothing_wrong_passes_through(capsys: pytest.CaptureFixture[str]) -> None:
+    with guard():
+        value = 1 + 1
+    assert value == 2 and capsys.readouterr().err == ""
+
+
+def test_a_warning_inside_the_guard_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    previous = warnings.showwarning
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        with guard():
+            warnings.warn(
+                "pinforce: the controller plug-in 'x' cannot\n be loaded", PluginWarning, stacklevel=1
+            )
+            warnings.warn("a second one", UserWarning, stacklevel=1)
+    assert capsys.readouterr().err.splitlines() == [
+        "pinforce: warning: the controller plug-in 'x' cannot be loaded",
+        "pinforce: warning: a second one",
+    ]
+    assert warnings.showwarning is previous  # the guard puts the usual printing back
+
+
+def test_the_guard_puts_warnings_back_after_an_error(capsys: pytest.CaptureFixture[str]) -> None:
+    previous = warnings.showwarning
+
+    def bad() -> None:
+        raise PinforceError("no")
+
+    assert _stopped(bad, capsys)[0] == EXIT_BAD_INPUT
+    assert warnings.showwarning is previous
+
+
+def _result(status: str, message: str = "") -> Result:
+    t = np.array([0.0, 1e-3])
+    two, three = np.zeros((2, 2)), np.zeros((2, 3))
+    return Result(
+        t, three, three, two, two, two, two, three, two, 1e-3, "rk4", status=status, message=message
+    )
+
+
+def test_exit_status_of_each_kind_of_run(capsys: pytest.CaptureFixture[str]) -> None:
+    assert exit_status(_result(COMPLETED)) == EXIT_OK
+    assert capsys.readouterr().err == ""
+    assert exit_status(_result(DIVERGED, "simulation diverged at t = 0.5 s")) == EXIT_DIVERGED
+    assert capsys.readouterr().err.splitlines() == [
+        "pinforce: simulation diverged at t = 0.5 s; results up to then were written"
+    ]
+    assert exit_status(_result(INTERRUPTED, "interrupted at t = 0.2 s")) == EXIT_INTERRUPTED
+    assert capsys.readouterr().err.splitlines() == [
+        "pinforce: interrupted at t = 0.2 s (Ctrl-C); results up to then were written"
+    ]
+
+
+def test_a_plugin_that_does_not_load_costs_one_warning_line(tmp_path: Path) -> None:
+    """An installed package whose entry point does not import: `pinforce types` and a run that does not use it
+    go on, with one warning line each, and no traceback."""
+    site = tmp_path / "site"
+    info = site / "broken_plugin-0.1.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-plugin\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[pinforce.controllers]\nbroken = no_such_module_xyz:Law\n")
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(site))
+    env.pop("PINFORCE_DEBUG", None)
+
+    def pinforce(*args: str | Path) -> subprocess.CompletedProcess[str]:
+        command = [sys.executable, "-m", "pinforce", *map(str, args)]
+        return subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env, timeout=120)
+
+    def one_warning(proc: subprocess.CompletedProcess[str]) -> None:
+        assert proc.returncode == 0, proc.stderr
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
+        assert lines[0].startswith("pinforce: warning: the controller plug-in 'broken'")
+        assert "no_such_module_xyz:Law" in lines[0] and "ModuleNotFoundError" in lines[0]
+
+    listing = pinforce("types", "controller")
+    one_warning(listing)
+    assert '"robust": law (8)' in listing.stdout and '"broken"' not in listing.stdout
+    run = pinforce(
+        "run", PAPER, "--no-viewer", "--set", "simulation.duration=0.05", "--out", tmp_path / "out"
+    )
+    one_warning(run)
+    assert (tmp_path / "out" / "summary.json").is_file()
