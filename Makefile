@@ -22,7 +22,8 @@ demo: $(STAMP)
 	$(BIN)/python examples/circle_track.py
 
 test: $(STAMP)
-	$(BIN)/ruff check src tests examples
+	$(BIN)/ruff check src tests examples benchmarks
+	$(BIN)/ruff format --check src tests examples benchmarks
 	$(BIN)/mypy
 	$(BIN)/python -m pytest
 

@@ -6,9 +6,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers import PLANAR3, dump_toml, paper_table
 
 import pinforce
+from helpers import PLANAR3, dump_toml, paper_table
 
 
 @pytest.fixture

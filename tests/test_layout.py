@@ -91,10 +91,14 @@ def test_no_module_is_far_past_300_lines() -> None:
     assert long == {}
 
 
+# Modules of declarations only, with no behaviour of their own to test.
+WITHOUT_BEHAVIOUR = {"context.py": "frozen dataclasses", "outcome.py": "a dataclass"}
+
+
 def test_every_module_with_code_has_a_test_file_in_the_same_layout() -> None:
     missing = []
     for path in MODULES.values():
-        if path.name in ("__init__.py", "__main__.py"):
+        if path.name in ("__init__.py", "__main__.py", *WITHOUT_BEHAVIOUR):
             continue
         test = ROOT / "tests" / path.parent.relative_to(SRC) / f"test_{path.stem}.py"
         if not test.is_file():

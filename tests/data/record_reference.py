@@ -80,9 +80,17 @@ RUNS: dict[str, tuple[str, dict[str, Any], int]] = {
         {"simulation.integrator": "euler", "simulation.control_period": 1e-3, "simulation.duration": 0.5},
         10,
     ),
-    "ur5_force_position": ("ur5_table.toml", {"controller.type": "force-position", "simulation.duration": 1.0}, 10),
+    "ur5_force_position": (
+        "ur5_table.toml",
+        {"controller.type": "force-position", "simulation.duration": 1.0},
+        10,
+    ),
     "ur5_friction": ("ur5_table.toml", {"environment.friction": 0.3, "simulation.duration": 1.0}, 10),
-    "ur5_paper_model": ("ur5_table.toml", {"environment.type": "paper-model", "simulation.duration": 1.0}, 10),
+    "ur5_paper_model": (
+        "ur5_table.toml",
+        {"environment.type": "paper-model", "simulation.duration": 1.0},
+        10,
+    ),
 }
 
 

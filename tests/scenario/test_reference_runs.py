@@ -40,4 +40,3 @@ def test_a_law_records_the_terms_it_names() -> None:
     assert {"U_pd", "U_robust", "sigma", "V"} <= set(robust)
     impedance = record_reference.run("paper_impedance_nofb").arrays()
     assert {"U_task", "H"} <= set(impedance) and not {"sigma", "U_robust", "V"} & set(impedance)
-

@@ -1,0 +1,63 @@
+"""SIGINT and SIGTERM: raised as Interrupted, noted while deferred, exit statuses 130 and 143."""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections.abc import Iterator
+
+import pytest
+
+from pinforce import signals
+
+
+@pytest.fixture(autouse=True)
+def handlers() -> Iterator[None]:
+    previous = {s: signal.getsignal(s) for s in signals.SIGNALS}
+    signals.install()
+    yield
+    for s, handler in previous.items():
+        signal.signal(s, handler)
+
+
+def test_a_signal_raises_interrupted_with_its_number() -> None:
+    with pytest.raises(signals.Interrupted) as info:
+        os.kill(os.getpid(), signal.SIGTERM)
+    assert info.value.signum == signal.SIGTERM and isinstance(info.value, KeyboardInterrupt)
+    assert signals.exit_status() == 143 and signals.name() == "SIGTERM"
+
+
+def test_ctrl_c_exits_130() -> None:
+    with pytest.raises(signals.Interrupted):
+        os.kill(os.getpid(), signal.SIGINT)
+    assert signals.exit_status() == 130 and signals.name() == "Ctrl-C"
+
+
+def test_deferred_lets_the_block_finish_then_raises() -> None:
+    finished = False
+    with pytest.raises(signals.Interrupted):
+        with signals.deferred():
+            os.kill(os.getpid(), signal.SIGTERM)
+            finished = True
+    assert finished
+
+
+def test_deferred_does_not_raise_a_signal_that_came_before_it() -> None:
+    with pytest.raises(signals.Interrupted):
+        os.kill(os.getpid(), signal.SIGINT)
+    with signals.deferred():
+        pass  # the earlier signal was handled (the loop stopped): nothing to raise
+
+
+def test_a_swallowed_signal_is_raised_at_the_next_checkpoint() -> None:
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+    except BaseException:  # as trimesh does while yourdfpy imports it
+        pass
+    with pytest.raises(signals.Interrupted):
+        signals.checkpoint()
+
+
+def test_no_signal_no_checkpoint() -> None:
+    signals.checkpoint()
+    assert signals.received() is None and signals.exit_status() == 130
