@@ -192,6 +192,60 @@ def _gone(url: str) -> bool:
     return False
 
 
+def _descendants(pid: int) -> list[int]:
+    """pid and every process below it, from /proc."""
+    found, frontier = [pid], [pid]
+    while frontier:
+        parent = frontier.pop()
+        for child in Path(f"/proc/{parent}/task/{parent}/children").read_text().split():
+            found.append(int(child))
+            frontier.append(int(child))
+    return found
+
+
+def _listening(pids: list[int]) -> list[tuple[str, int]]:
+    """(address, port) of every TCP socket in LISTEN state that the processes hold, read from
+    /proc/net/tcp and tcp6 (addresses as the kernel writes them, hex)."""
+    inodes = set()
+    for pid in pids:
+        for fd in Path(f"/proc/{pid}/fd").iterdir():
+            target = os.readlink(fd) if fd.is_symlink() else ""
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    sockets = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in Path(table).read_text().splitlines()[1:]:
+            fields = line.split()
+            local, state, inode = fields[1], fields[3], fields[9]
+            if state == "0A" and inode in inodes:  # 0A: LISTEN
+                address, port = local.split(":")
+                sockets.append((address, int(port, 16)))
+    return sockets
+
+
+LOOPBACK = {"0100007F", "00000000000000000000000001000000"}  # 127.0.0.1 and ::1, as /proc/net shows them
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux's /proc")
+def test_every_socket_the_viewer_listens_on_is_loopback(tmp_path: Path) -> None:
+    proc = subprocess.Popen(
+        example("--out", str(tmp_path), "--hold"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        url = _url_of(proc)
+        sockets = _listening(_descendants(proc.pid))
+        ports = {port for _, port in sockets}
+        assert int(url.rsplit(":", 1)[1].split("/")[0]) in ports  # the printed port is the one bound
+        assert len(sockets) >= 2  # the web server and the ZMQ socket
+        assert all(address in LOOPBACK for address, _ in sockets), sockets
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=TIMEOUT_S) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.communicate()
+
+
 @pytest.mark.parametrize("hold", [False, True], ids=["exits-when-shown", "hold-until-ctrl-c"])
 def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool) -> None:
     args = ["--out", str(tmp_path)] + (["--hold"] if hold else [])
