@@ -18,7 +18,7 @@ from helpers import TINY_SWEEP as TINY
 from pinforce.study.report import boundary_agreement
 from pinforce.study.spec import expand, load_spec
 from pinforce.study.sweep import run_sweep
-from pinforce.study.table import CSV_NAME, read_table
+from pinforce.study.table import CSV_NAME, PARTIAL_NAME, read_table
 
 
 def _spec(tmp_path: Path, text: str = TINY, name: str = "spec.toml") -> Path:
@@ -77,33 +77,78 @@ name = "Kp"
     assert (agree, total) == (7, 7)
 
 
-def test_ctrl_c_keeps_the_finished_rows(tmp_path: Path) -> None:
-    text = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6').replace(
-        "[0.0, 200.0]", "[0.0, 50.0, 100.0, 150.0, 200.0, 250.0]"
-    )
-    path, out = _spec(tmp_path, text), tmp_path / "out"
+def _children(pid: int) -> list[int]:
+    return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return Path(f"/proc/{pid}").exists() and "zombie" not in Path(f"/proc/{pid}/status").read_text()
+
+
+def _interrupt_after_rows(
+    spec: Path, out: Path, rows: int, signum: int, *extra: str
+) -> tuple[int, str, float, list]:
+    """Start the sweep on 2 processes, send ``signum`` once ``rows`` rows are in; return its exit status,
+    stderr, how long it took to stop [s] and its worker PIDs."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "pinforce", "sweep", str(path), "--out", str(out), "--workers", "2"],
+        [sys.executable, "-m", "pinforce", "sweep", str(spec), "--out", str(out), "--workers", "2", *extra],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         cwd=ROOT,
-        env=dict(os.environ, MPLBACKEND="Agg"),
     )
-    csv_path = out / CSV_NAME
+    partial = out / PARTIAL_NAME
     deadline = time.monotonic() + 90
-    while time.monotonic() < deadline:
-        if csv_path.exists() and len(csv_path.read_text().splitlines()) >= 3:  # header + 2 rows
+    while time.monotonic() < deadline and proc.poll() is None:
+        if partial.exists() and len(partial.read_text().splitlines()) >= rows + 1:
             break
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    workers = _children(proc.pid)
+    sent = time.monotonic()
+    proc.send_signal(signum)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    rows = read_table(csv_path)
-    assert 2 <= len(rows) < 16
+    return proc.returncode, err, time.monotonic() - sent, workers
+
+
+LONG = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6').replace(
+    "[0.0, 200.0]", "[0.0, 50.0, 100.0, 150.0, 200.0, 250.0]"
+)
+
+
+@pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_stops_the_workers_within_2_s_and_keeps_the_finished_rows(
+    tmp_path: Path, signum: int, status: int
+) -> None:
+    path, out = _spec(tmp_path, LONG), tmp_path / "out"
+    code, err, stopping, workers = _interrupt_after_rows(path, out, 2, signum)
+    assert code == status, err
+    assert len(workers) == 2 and stopping < 2.0
+    assert not any(_alive(pid) for pid in workers)  # no worker left behind
+    rows = read_table(out / CSV_NAME)  # there was no table: the finished rows make it
+    assert 2 <= len(rows) < 16 and not (out / PARTIAL_NAME).exists()
     assert [r["run"] for r in rows] == sorted(r["run"] for r in rows)
     assert all(r["status"] == "completed" for r in rows)
     assert not (out / "report.html").exists()
+
+
+def test_an_interrupted_rerun_keeps_the_complete_table_and_resume_finishes_it(tmp_path: Path) -> None:
+    path, out = _spec(tmp_path, LONG), tmp_path / "out"
+    complete = run_sweep(load_spec(path), out, serial=True, progress=False, report=False)
+    table = (out / CSV_NAME).read_text()
+    code, err, _, _ = _interrupt_after_rows(path, out, 2, signal.SIGINT)
+    assert code == 130 and "runs.partial.csv" in err
+    assert (out / CSV_NAME).read_text() == table  # never replaced by a shorter one
+    partial = read_table(out / PARTIAL_NAME)
+    assert 2 <= len(partial) < complete.total
+    resumed = run_sweep(load_spec(path), out, serial=True, progress=False, report=False, resume=True)
+    assert len(resumed.rows) == complete.total and not (out / PARTIAL_NAME).exists()
+    final = read_table(out / CSV_NAME)  # the same runs and numbers as the uninterrupted sweep
+    assert [r["key"] for r in final] == [r["key"] for r in complete.rows]
+    assert [r["rms_error_m"] for r in final] == [r["rms_error_m"] for r in complete.rows]
 
 
 MIXED = f"""
