@@ -439,3 +439,32 @@ def test_bench_is_no_longer_a_command() -> None:
 )
 def test_usage_errors_get_one_line(args: tuple[str, ...], fragment: str) -> None:
     assert_one_line_error(_pinforce(*args), fragment, "--help")
+
+
+def test_two_runs_into_one_folder_at_once_never_mix(tmp_path: Path) -> None:
+    """The second live writer is refused, naming the first one's PID; the first run's files are whole."""
+    out = tmp_path / "D"
+    command = [sys.executable, "-m", "pinforce", "run", "examples/scenarios/paper.toml", "--no-viewer"]
+    first = subprocess.Popen(
+        [*command, "--out", str(out), "--set", "simulation.duration=6.0"],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not (out / ".pinforce.lock").exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    second = subprocess.run(
+        [*command, "--out", str(out), "--set", "simulation.duration=6.0005"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert_one_line_error(second, f"another run (PID {first.pid}) is writing")
+    _, err = first.communicate(timeout=120)
+    assert first.returncode == 0, err
+    with np.load(out / "trajectory.npz") as npz:
+        assert len(npz["t"]) == 12001  # the first run's, whole
+    assert json.loads((out / "summary.json").read_text())["steps"] == 12000
+    assert not (out / ".pinforce.lock").exists()
