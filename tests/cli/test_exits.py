@@ -171,3 +171,29 @@ def test_a_plugin_that_does_not_load_costs_one_warning_line(tmp_path: Path) -> N
     )
     one_warning(run)
     assert (tmp_path / "out" / "summary.json").is_file()
+
+
+def test_a_ctrl_c_that_a_library_swallows_while_the_run_is_built_still_stops_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """trimesh catches BaseException while yourdfpy imports it: the signal is noted and acted on."""
+    import signal
+
+    from pinforce.cli.main import main
+    from pinforce.scenario import build as build_module
+
+    load_robot = build_module.load_robot
+
+    def swallowing(scenario):  # type: ignore[no-untyped-def]
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+        except BaseException:
+            pass
+        return load_robot(scenario)
+
+    monkeypatch.setattr(build_module, "load_robot", swallowing)
+    out = tmp_path / "run"
+    status = main(["run", str(PAPER), "--no-viewer", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 130 and len(err) == 1 and "interrupted (Ctrl-C)" in err[0]
+    assert not out.exists()  # nothing was simulated, so nothing is written
