@@ -34,8 +34,13 @@ class Ball(Environment):
         return cls(params.center, params.radius, params.Ke, params.delta_Ke, params.depth, params.damping)
 
     def to_params(self):
-        return {**super().to_params(), "center": self.center.tolist(), "radius": self.radius,
-                "depth": self.depth, "damping": self.damping}
+        return {
+            **super().to_params(),
+            "center": self.center.tolist(),
+            "radius": self.radius,
+            "depth": self.depth,
+            "damping": self.damping,
+        }
 
     def compute_force(self, X, Xdot, ref):
         n = self.normal(X)
