@@ -11,7 +11,7 @@ from pinforce.context import EnvironmentContext
 from pinforce.errors import PinforceError
 from pinforce.schema import Key, Params
 from pinforce.world.environments.base import DELTA_KE, ENVIRONMENTS, KE, Environment, Surface
-from pinforce.world.environments.contact import check_surface, friction_force, surface_keys
+from pinforce.world.environments.contact import check_surface, friction_force, surface_keys, surface_values
 from pinforce.world.trajectories.base import Reference, Trajectory
 from pinforce.world.trajectories.offsets import RadialOffset
 
@@ -113,10 +113,7 @@ class CircularWall(Environment):
             radius,
             params.Ke,
             params.delta_Ke,
-            params.damping,
-            params.friction,
-            params.slip_velocity,
-            params.depth,
+            **surface_values(params),
         )
 
     def to_params(self) -> dict[str, Any]:
@@ -124,10 +121,7 @@ class CircularWall(Environment):
             **super().to_params(),
             "center": self.center.tolist(),
             "radius": self.radius,
-            "depth": self.depth,
-            "damping": self.damping,
-            "friction": self.friction,
-            "slip_velocity": self.slip_velocity,
+            **surface_values(self),
         }
 
     def press(self, trajectory: Trajectory) -> Trajectory:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -37,6 +38,14 @@ def surface_keys(depth: float) -> tuple[Key, ...]:
             maximum=100.0,
         ),
     )
+
+
+SURFACE = ("damping", "friction", "slip_velocity", "depth")
+
+
+def surface_values(source: Any) -> dict[str, float]:
+    """The values of :func:`surface_keys` by name, from a wall's checked table or from a wall."""
+    return {name: getattr(source, name) for name in SURFACE}
 
 
 def check_surface(damping: float, friction: float, slip_velocity: float) -> tuple[float, float, float]:

@@ -10,7 +10,7 @@ from pinforce.context import EnvironmentContext
 from pinforce.errors import PinforceError
 from pinforce.schema import Key, Params
 from pinforce.world.environments.base import DELTA_KE, ENVIRONMENTS, KE, Environment, Surface
-from pinforce.world.environments.contact import check_surface, friction_force, surface_keys
+from pinforce.world.environments.contact import check_surface, friction_force, surface_keys, surface_values
 from pinforce.world.trajectories.base import Reference, Trajectory
 from pinforce.world.trajectories.circle3d import plane_basis
 from pinforce.world.trajectories.offsets import Shifted
@@ -106,10 +106,7 @@ class PlaneWall(Environment):
             params.normal,
             params.Ke,
             params.delta_Ke,
-            params.damping,
-            params.friction,
-            params.slip_velocity,
-            params.depth,
+            **surface_values(params),
         )
 
     def to_params(self) -> dict[str, Any]:
@@ -117,10 +114,7 @@ class PlaneWall(Environment):
             **super().to_params(),
             "point": self.point.tolist(),
             "normal": self.given_normal.tolist(),
-            "depth": self.depth,
-            "damping": self.damping,
-            "friction": self.friction,
-            "slip_velocity": self.slip_velocity,
+            **surface_values(self),
         }
 
     def press(self, trajectory: Trajectory) -> Trajectory:
