@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.metadata
+import pkgutil
 import sys
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -45,12 +46,15 @@ class Registry(Generic[T]):
         kind: what the types are, for messages (``"controller"``).
         base: the class every type derives from.
         group: the entry-point group that installed packages register under.
+        package: the package whose every module is imported before the first lookup, so
+            that a shipped type is one new module there and registers itself.
     """
 
-    def __init__(self, kind: str, base: type, group: str) -> None:
+    def __init__(self, kind: str, base: type, group: str, package: str = "") -> None:
         self.kind = kind
         self.base = base
         self.group = group
+        self.package = package
         self._types: dict[str, type[T]] = {}
         self._entry_points_loaded = False
 
@@ -135,6 +139,9 @@ class Registry(Generic[T]):
         if self._entry_points_loaded:
             return
         self._entry_points_loaded = True
+        if self.package:
+            for module in pkgutil.iter_modules(importlib.import_module(self.package).__path__):
+                importlib.import_module(f"{self.package}.{module.name}")
         for entry in importlib.metadata.entry_points(group=self.group):
             if entry.name in self._types:
                 continue

@@ -156,4 +156,6 @@ class ControllerDecorator(Controller):
         return self.inner.compute(state, ref)
 
 
-CONTROLLERS: Registry[Controller] = Registry("controller", Controller, "pinforce.controllers")
+CONTROLLERS: Registry[Controller] = Registry(
+    "controller", Controller, "pinforce.controllers", "pinforce.control"
+)

@@ -124,4 +124,6 @@ class Environment(ABC):
         return None
 
 
-ENVIRONMENTS: Registry[Environment] = Registry("environment", Environment, "pinforce.environments")
+ENVIRONMENTS: Registry[Environment] = Registry(
+    "environment", Environment, "pinforce.environments", "pinforce.world.environments"
+)

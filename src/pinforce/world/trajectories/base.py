@@ -76,7 +76,9 @@ class Trajectory(ABC):
         return None
 
 
-TRAJECTORIES: Registry[Trajectory] = Registry("trajectory", Trajectory, "pinforce.trajectories")
+TRAJECTORIES: Registry[Trajectory] = Registry(
+    "trajectory", Trajectory, "pinforce.trajectories", "pinforce.world.trajectories"
+)
 
 DURATION = Key(
     "duration",
