@@ -50,6 +50,22 @@ def install() -> None:
         signal.signal(s, _handle)
 
 
+@contextmanager
+def handling() -> Iterator[None]:
+    """SIGINT and SIGTERM handled as by :func:`install` meanwhile, for code that may run outside the
+    command line (the viewer's playback); the previous handlers come back after. Outside the main
+    thread, where signals cannot be handled, it does nothing."""
+    try:
+        previous = {s: signal.signal(s, _handle) for s in SIGNALS}
+    except ValueError:
+        previous = {}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
 def received() -> int | None:
     """The number of the last signal received since :func:`install`, or None."""
     return _received

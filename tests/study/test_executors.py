@@ -3,11 +3,14 @@
 
 from __future__ import annotations
 
+import socket
+import time
 from pathlib import Path
 
 import pytest
 
 from helpers import TINY_SWEEP as TINY
+from pinforce.errors import PinforceError
 from pinforce.simulation.metrics import METRICS
 from pinforce.study import executors
 from pinforce.study.spec import RunTask, expand, load_spec
@@ -81,3 +84,26 @@ def test_dask_local_cluster_gives_the_same_rows(tmp_path: Path) -> None:
         )
     assert outcome.executor == "dask" and len(outcome.rows) == 4
     assert (tmp_path / "dask" / CSV_NAME).read_text() == (tmp_path / "serial" / CSV_NAME).read_text()
+
+
+def test_a_server_that_is_not_a_dask_scheduler_fails_within_the_timeout() -> None:
+    """distributed.Client alone waits forever on a peer that never answers its handshake."""
+
+    with socket.socket() as mute:
+        mute.bind(("127.0.0.1", 0))
+        mute.listen()  # connections are accepted by the kernel, and never answered
+        start = time.monotonic()
+        with pytest.raises(PinforceError, match=r"no Dask scheduler answers at tcp://127\.0\.0\.1:"):
+            executors.check_scheduler(f"tcp://127.0.0.1:{mute.getsockname()[1]}", timeout=1.0)
+        assert time.monotonic() - start < 5.0
+
+
+def test_a_closed_port_fails_within_the_timeout() -> None:
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]  # free once closed
+    start = time.monotonic()
+    with pytest.raises(PinforceError, match="no Dask scheduler answers"):
+        executors.check_scheduler(f"tcp://127.0.0.1:{port}", timeout=1.0)
+    assert time.monotonic() - start < 5.0

@@ -299,3 +299,23 @@ def test_a_run_without_viewer_never_imports_meshcat(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert not (tmp_path / "animation.html").exists()
+
+
+def test_sigterm_during_playback_exits_143_and_kills_the_server(tmp_path: Path) -> None:
+    proc = subprocess.Popen(
+        example("--out", str(tmp_path), "--speed", "0.05"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        url = _url_of(proc)  # playing, at a twentieth of real time
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=TIMEOUT_S) == 143
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        _, err = proc.communicate()
+    assert "Traceback" not in err and "SIGTERM" in err
+    assert _gone(url)
+    assert pinforce.Result.load(tmp_path).status == "completed"  # the run's files, whole

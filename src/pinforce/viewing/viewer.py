@@ -15,16 +15,14 @@ import atexit
 import base64
 import os
 import select
-import signal
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from pinforce import signals
 from pinforce.errors import ViewerError
 from pinforce.files import write_text
 from pinforce.simulation.result import Result
@@ -278,7 +276,7 @@ def show(
             recording = write_recording(result, out_dir, scene)
             print(f"recording in {recording}")
         if live:
-            with LiveViewer(port) as viewer, _interruptible():
+            with LiveViewer(port) as viewer, signals.handling():  # the server is killed on the way out
                 print(f"viewer at {viewer.url}" + ("  (Ctrl-C to stop)" if hold else ""), flush=True)
                 viewer.play(scene, speed)
                 while hold:
@@ -290,22 +288,3 @@ def show(
         if not hold:
             raise
     return recording
-
-
-@contextmanager
-def _interruptible() -> Iterator[None]:
-    """Ctrl-C and SIGTERM raise KeyboardInterrupt meanwhile, even where the shell ignores SIGINT
-    (a background job), so that the server is always killed on the way out."""
-
-    def interrupt(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt
-
-    try:
-        previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
-    except ValueError:  # not the main thread: leave the handlers alone
-        previous = {}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
