@@ -61,3 +61,22 @@ def test_a_swallowed_signal_is_raised_at_the_next_checkpoint() -> None:
 def test_no_signal_no_checkpoint() -> None:
     signals.checkpoint()
     assert signals.received() is None and signals.exit_status() == 130
+
+
+def test_a_second_signal_exits_at_once() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import os, signal, time\n"
+        "from pinforce import signals\n"
+        "signals.install()\n"
+        "try:\n"
+        "    os.kill(os.getpid(), signal.SIGINT)\n"
+        "except KeyboardInterrupt:\n"
+        "    pass  # the first one stopped the work; the program goes on cleaning up\n"
+        "os.kill(os.getpid(), signal.SIGTERM)\n"
+        "time.sleep(30)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=20)
+    assert proc.returncode == 143 and proc.stderr == ""
