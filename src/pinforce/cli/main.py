@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from importlib.metadata import version
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -202,6 +201,8 @@ def sweep(args: argparse.Namespace) -> int:
 
 def parser() -> argparse.ArgumentParser:
     """The ``pinforce`` command's parser, each subcommand with its handler as ``handler``."""
+    from importlib.metadata import version
+
     top = Parser(prog="pinforce", description="Robust position/force tracking on URDF arms.")
     top.add_argument("--version", action="version", version=f"pinforce {version('pinforce')}")
     commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
