@@ -13,9 +13,10 @@ from helpers import TINY_SWEEP as TINY
 from pinforce.errors import PinforceError
 from pinforce.simulation.metrics import METRICS
 from pinforce.study import executors
-from pinforce.study.spec import RunTask, expand, load_spec
+from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
 from pinforce.study.table import CSV_NAME, format_value
+from pinforce.study.tasks import RunTask, expand
 
 GRID_ONLY = TINY.split('[[part]]\nname = "noise"')[0]
 

@@ -16,9 +16,10 @@ import pinforce
 from helpers import PAPER, ROOT
 from helpers import TINY_SWEEP as TINY
 from pinforce.study.report import boundary_agreement
-from pinforce.study.spec import expand, load_spec
+from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
 from pinforce.study.table import CSV_NAME, PARTIAL_NAME, read_table
+from pinforce.study.tasks import expand
 
 
 def _spec(tmp_path: Path, text: str = TINY, name: str = "spec.toml") -> Path:

@@ -9,7 +9,7 @@ import pytest
 
 from helpers import TINY_SWEEP
 from pinforce.simulation.metrics import METRICS
-from pinforce.study.spec import RunTask, expand, load_spec
+from pinforce.study.spec import load_spec
 from pinforce.study.table import (
     CSV_NAME,
     columns_of,
@@ -19,6 +19,7 @@ from pinforce.study.table import (
     row_of,
     write_table,
 )
+from pinforce.study.tasks import RunTask, expand
 
 
 def _tasks(tmp_path: Path) -> list[RunTask]:

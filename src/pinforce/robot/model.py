@@ -22,7 +22,7 @@ import pinocchio as pin
 
 from pinforce.errors import FrameNotFound, PinforceError
 from pinforce.robot.sources import RobotSource, find_package_dirs
-from pinforce.robot.urdf import check_urdf, model_from_urdf
+from pinforce.robot.urdf import check_urdf, check_urdf_text, model_from_urdf, model_from_urdf_text
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -105,6 +105,16 @@ class Robot:
         model = model_from_urdf(path)
         source = RobotSource(str(path.resolve()), find_package_dirs(path, package_dirs))
         return cls(model, end_effector, task_axes, name=model.name, source=source)
+
+    @classmethod
+    def from_urdf_text(
+        cls, text: str, end_effector: str, task_axes: str = "xyz", label: str = "<text>"
+    ) -> Robot:
+        """The same from a URDF's text, with no file and no meshes (a sweep's task on another machine);
+        ``label`` names it in messages."""
+        check_urdf_text(text, label)
+        model = model_from_urdf_text(text, label)
+        return cls(model, end_effector, task_axes, name=model.name)
 
     @property
     def n(self) -> int:

@@ -20,22 +20,32 @@ MAX_JOINTS = 200  # beyond any arm; a longer chain is a generated file gone wron
 
 
 def model_from_urdf(path: str | Path) -> pin.Model:
-    """Pinocchio's model of a URDF file, each continuous joint made a revolute joint without limits.
+    """Pinocchio's model of a URDF file (see :func:`model_from_urdf_text`)."""
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise URDFError(f"cannot read URDF {path}: {exc}") from None
+    return model_from_urdf_text(text, path)
+
+
+def model_from_urdf_text(text: str, path: str | Path = "<text>") -> pin.Model:
+    """Pinocchio's model of a URDF, each continuous joint made a revolute joint without limits.
 
     Pinocchio gives a continuous joint two coordinates (cos θ, sin θ); as a revolute
     joint it has one, θ, so that q has one coordinate per joint (nq = nv), as the
     integrators, start postures and figures expect. Its effort and velocity limits
-    are kept; it has no position limits (:attr:`Robot.position_limits`).
-    Raises :class:`URDFError` if Pinocchio cannot load the file.
+    are kept; it has no position limits (:attr:`Robot.position_limits`). Built from the
+    text, so that a sweep's task can carry its URDF to a machine without the file.
+    Raises :class:`URDFError` naming ``path`` if Pinocchio cannot load it.
     """
     import xml.etree.ElementTree as ET
 
     try:
         with _quiet_stderr():  # urdfdom prints its complaints straight to file descriptor 2
-            model = pin.buildModelFromUrdf(str(path))
+            model = pin.buildModelFromXML(text)
         if model.nq == model.nv:
             return model
-        root = ET.parse(path).getroot()
+        root = ET.fromstring(text)
         continuous = [j for j in root.iter("joint") if j.get("type") == "continuous"]
         for joint in continuous:
             joint.set("type", "revolute")
@@ -69,21 +79,32 @@ def _quiet_stderr() -> Iterator[None]:
 
 
 def check_urdf(path: Path) -> None:
-    """Raise :class:`URDFError` naming the file and the problem if it cannot describe an arm.
+    """Raise :class:`URDFError` naming the file and the problem if it cannot describe an arm
+    (see :func:`check_urdf_text`)."""
+    if not path.is_file():
+        raise URDFError(f"URDF file not found: {path}; give the path of an existing .urdf file")
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise URDFError(f"cannot read URDF {path}: {exc}") from None
+    check_urdf_text(text, path)
 
-    Checks, before Pinocchio sees the file: well-formed XML with a <robot> root,
+
+def check_urdf_text(text: str, path: Path | str = "<text>") -> None:
+    """Raise :class:`URDFError` naming ``path`` and the problem if the URDF ``text`` cannot describe an arm.
+
+    Checks, before Pinocchio sees it: well-formed XML with a <robot> root,
     values yourdfpy can parse, valid joint types, joints that name existing
     links, one root link, at least one movable joint and at most
     :data:`MAX_JOINTS`, and the physics of :func:`check_physics`.
     """
+    import io
     import xml.etree.ElementTree as ET
 
     import yourdfpy
 
-    if not path.is_file():
-        raise URDFError(f"URDF file not found: {path}; give the path of an existing .urdf file")
     try:
-        root = ET.parse(path).getroot()
+        root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise URDFError(f"malformed URDF {path}: not well-formed XML ({exc})") from None
     if root.tag != "robot":
@@ -91,7 +112,10 @@ def check_urdf(path: Path) -> None:
     logging.getLogger("yourdfpy").setLevel(logging.CRITICAL)
     try:
         urdf = yourdfpy.URDF.load(
-            str(path), build_scene_graph=False, build_collision_scene_graph=False, load_meshes=False
+            io.BytesIO(text.encode()),
+            build_scene_graph=False,
+            build_collision_scene_graph=False,
+            load_meshes=False,
         )
     except Exception as exc:  # yourdfpy raises ValueError, KeyError, ... on bad values
         raise URDFError(f"malformed URDF {path}: {type(exc).__name__}: {exc}") from None

@@ -47,12 +47,15 @@ class Setup:
 
 
 def load_robot(scenario: Scenario) -> Robot:
-    """The scenario's robot: a URDF file (meshes found through package dirs) or a catalogue arm by name."""
+    """The scenario's robot: a URDF file (meshes found through package dirs), its text if the scenario
+    carries it, or a catalogue arm by name."""
     from pinforce.robot.catalog import load_arm
 
     rs = scenario.robot
     if rs.name:
         return load_arm(rs.name, rs.end_effector, rs.task_axes)
+    if scenario.urdf_text is not None:
+        return Robot.from_urdf_text(scenario.urdf_text, rs.end_effector, rs.task_axes or "xyz", rs.urdf)
     package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
     return Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
 

@@ -58,7 +58,8 @@ class Typed:
 
 @dataclass
 class Scenario:
-    """A checked scenario; ``path`` is the file it came from, ``overrides`` what was set on top of it."""
+    """A checked scenario; ``path`` is the file it came from, ``overrides`` what was set on top of it,
+    ``urdf_text`` the URDF of ``robot.urdf`` when the file is not at hand."""
 
     name: str
     robot: Params
@@ -71,6 +72,7 @@ class Scenario:
     description: str = ""
     path: Path = Path("scenario.toml")
     overrides: dict[str, Any] = field(default_factory=dict)
+    urdf_text: str | None = None  # the URDF itself, when it travels without its file (a sweep's task)
 
     @property
     def folder(self) -> Path:

@@ -17,7 +17,7 @@ from pinforce.scenario.load import parse_scenario
 from pinforce.scenario.run import run_simulation
 from pinforce.simulation.metrics import run_metrics
 from pinforce.simulation.result import INTERRUPTED
-from pinforce.study.spec import RunTask
+from pinforce.study.tasks import RunTask
 
 Runs = Generator[tuple[RunTask, dict[str, Any]], None, None]
 SCHEDULER_TIMEOUT_S = 10.0  # [s] for a Dask scheduler to answer
@@ -33,7 +33,9 @@ def execute(task: RunTask) -> dict[str, Any]:
     """
     start = time.perf_counter()
     try:
-        setup = build(parse_scenario(task.table, task.scenario_path))
+        scenario = parse_scenario(task.table, task.scenario_path)
+        scenario.urdf_text = task.urdf_text
+        setup = build(scenario)
         result = run_simulation(setup)
     except PinforceError as exc:
         return {"status": "error", "message": str(exc), "_wall_time_s": time.perf_counter() - start}

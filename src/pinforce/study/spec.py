@@ -1,36 +1,24 @@
-"""Sweep specs (TOML): strict parsing and expansion into runs.
+"""Sweep specs (TOML): strict parsing, every problem found at load (:mod:`pinforce.study.tasks` expands them).
 
 A spec names a base scenario and one or more ``[[part]]`` tables; each run is
 the base scenario with overrides by dotted key (``"environment.delta_Ke"``,
 ``"controller.type"``). A part's ``grid`` is a product of value lists; its
 ``random`` table draws ``samples`` values per grid point from distributions.
 See ``examples/sweeps/study.toml`` for every key.
-
-Reproducible: Monte-Carlo draws come from ``SeedSequence([seed, part])`` and each
-run's noise seed from ``SeedSequence([seed, run])``, so the same spec gives the
-same runs, whatever the executor. Runs may break condition (10)
-(``simulation.allow_unstable`` is true unless the spec says otherwise): measuring
-what happens then is what sweeps are for.
 """
 
 from __future__ import annotations
 
-import copy
-import hashlib
-import itertools
-import json
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from pinforce.errors import PinforceError, ScenarioError, SweepError
+from pinforce.errors import PinforceError, SweepError
 from pinforce.scenario.folder import check_name
-from pinforce.scenario.load import parse_scenario
-from pinforce.scenario.toml import read_toml, set_dotted
+from pinforce.scenario.toml import read_toml
 from pinforce.simulation.metrics import METRICS
 
 SPEC_KEYS = ("name", "description", "scenario", "seed", "divergence_error_m", "max_runs", "base", "part")
@@ -65,24 +53,6 @@ class SweepSpec:
     base: dict[str, Any]
     parts: list[Part]
     description: str = ""
-
-
-@dataclass(frozen=True)
-class RunTask:
-    """What a worker needs for one run: a full scenario table and where it came from."""
-
-    index: int
-    part: str
-    params: dict[str, Any]
-    table: dict[str, Any]
-    scenario_path: str
-    divergence_error_m: float
-
-    @property
-    def key(self) -> str:
-        """A hash of everything that decides the run's outcome: ``--resume`` skips runs whose key is done."""
-        text = json.dumps([self.table, self.scenario_path, self.divergence_error_m], sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def spec_error(path: Path, message: str) -> SweepError:
@@ -244,56 +214,3 @@ def load_spec(path: str | Path) -> SweepSpec:
         parts=parts,
         description=table.get("description", ""),
     )
-
-
-def _draw(rng: np.random.Generator, kind: str, args: list[Any]) -> Any:
-    if kind == "uniform":
-        return float(rng.uniform(args[0], args[1]))
-    if kind == "normal":
-        return float(rng.normal(args[0], args[1]))
-    return args[int(rng.integers(len(args)))]
-
-
-def run_seed(seed: int, index: int) -> int:
-    """The seed of run ``index``'s measurement noise, from the spec's seed."""
-    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
-
-
-def expand(spec: SweepSpec) -> list[RunTask]:
-    """Every run of the spec, validated (a bad override raises :class:`SweepError` naming it)."""
-    base_table = read_toml(spec.scenario, f"sweep {spec.path}: base scenario", SweepError)
-    tasks: list[RunTask] = []
-    for p_index, part in enumerate(spec.parts):
-        rng = np.random.default_rng(np.random.SeedSequence([spec.seed, 1000 + p_index]))
-        axes = list(part.grid)
-        for point in _product([part.grid[k] for k in axes]):
-            for _ in range(part.samples):
-                params = dict(zip(axes, point, strict=True))
-                params.update({k: _draw(rng, kind, args) for k, (kind, args) in part.random.items()})
-                index = len(tasks)
-                table = copy.deepcopy(base_table)
-                set_dotted(table, "uncertainty.seed", run_seed(spec.seed, index))
-                set_dotted(table, "simulation.allow_unstable", True)  # a sweep measures beyond (10)
-                for key, value in (*spec.base.items(), *part.base.items(), *params.items()):
-                    try:
-                        set_dotted(table, key, value)
-                    except ScenarioError as exc:
-                        raise spec_error(spec.path, f"part '{part.name}': {exc}") from None
-                try:
-                    parse_scenario(table, spec.scenario)
-                except PinforceError as exc:
-                    raise spec_error(
-                        spec.path, f"part '{part.name}', run {index} ({describe_params(params)}): {exc}"
-                    ) from None
-                tasks.append(
-                    RunTask(index, part.name, params, table, str(spec.scenario), spec.divergence_error_m)
-                )
-    return tasks
-
-
-def _product(lists: list[list[Any]]) -> Iterator[tuple[Any, ...]]:
-    return itertools.product(*lists)
-
-
-def describe_params(params: dict[str, Any]) -> str:
-    return ", ".join(f"{k} = {v!r}" for k, v in params.items()) or "base"

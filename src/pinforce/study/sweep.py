@@ -25,7 +25,7 @@ from pinforce.scenario.load import parse_scenario
 from pinforce.study import executors
 from pinforce.study.outcome import SweepOutcome
 from pinforce.study.report import write_report
-from pinforce.study.spec import RunTask, SweepSpec, describe_params, expand, spec_error
+from pinforce.study.spec import SweepSpec, spec_error
 from pinforce.study.table import (
     CSV_NAME,
     PARTIAL_NAME,
@@ -35,6 +35,7 @@ from pinforce.study.table import (
     row_of,
     write_table,
 )
+from pinforce.study.tasks import RunTask, describe_params, expand
 
 INFO_NAME = "sweep.json"
 
@@ -47,7 +48,9 @@ def check_builds(spec: SweepSpec, tasks: list[RunTask]) -> None:
             continue
         seen.add(task.part)
         try:
-            build(parse_scenario(task.table, task.scenario_path))
+            scenario = parse_scenario(task.table, task.scenario_path)
+            scenario.urdf_text = task.urdf_text
+            build(scenario)
         except PinforceError as exc:
             raise spec_error(
                 spec.path, f"part '{task.part}', run {task.index} ({describe_params(task.params)}): {exc}"

@@ -11,7 +11,7 @@ from typing import Any
 
 from pinforce.files import atomic
 from pinforce.simulation.metrics import METRICS
-from pinforce.study.spec import RunTask
+from pinforce.study.tasks import RunTask
 
 CSV_NAME = "runs.csv"
 PARTIAL_NAME = "runs.partial.csv"  # rows of an unfinished sweep, beside the table they may replace

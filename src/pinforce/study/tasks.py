@@ -1,0 +1,123 @@
+"""A sweep's runs: the spec expanded into self-contained tasks, one per run.
+
+Reproducible: Monte-Carlo draws come from ``SeedSequence([seed, part])`` and each
+run's noise seed from ``SeedSequence([seed, run])``, so the same spec gives the
+same runs, whatever the executor. Runs may break the law's preconditions
+(``simulation.allow_unstable`` is true unless the spec says otherwise): measuring
+what happens then is what sweeps are for.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pinforce.errors import PinforceError, ScenarioError, SweepError
+from pinforce.scenario.load import parse_scenario
+from pinforce.scenario.toml import read_toml, set_dotted
+from pinforce.study.spec import SweepSpec, spec_error
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """What a worker needs for one run: a full scenario table, where it came from, and its URDF's text.
+
+    A task is self-contained: a worker on another machine builds the run without the
+    scenario's folder (meshes are not needed to simulate; arms by name come with the
+    installed packages). A type named ``module:Class`` must be importable there: install
+    it on the workers (an entry point, or a package)."""
+
+    index: int
+    part: str
+    params: dict[str, Any]
+    table: dict[str, Any]
+    scenario_path: str
+    divergence_error_m: float
+    urdf_text: str | None = None  # the scenario's URDF, so that a worker needs no file of the user's
+
+    @property
+    def key(self) -> str:
+        """A hash of everything that decides the run's outcome: ``--resume`` skips runs whose key is done."""
+        text = json.dumps(
+            [self.table, self.scenario_path, self.divergence_error_m, self.urdf_text], sort_keys=True
+        )
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _draw(rng: np.random.Generator, kind: str, args: list[Any]) -> Any:
+    if kind == "uniform":
+        return float(rng.uniform(args[0], args[1]))
+    if kind == "normal":
+        return float(rng.normal(args[0], args[1]))
+    return args[int(rng.integers(len(args)))]
+
+
+def run_seed(seed: int, index: int) -> int:
+    """The seed of run ``index``'s measurement noise, from the spec's seed."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def expand(spec: SweepSpec) -> list[RunTask]:
+    """Every run of the spec, validated (a bad override raises :class:`SweepError` naming it)."""
+    base_table = read_toml(spec.scenario, f"sweep {spec.path}: base scenario", SweepError)
+    tasks: list[RunTask] = []
+    texts: dict[Path, str] = {}
+    for p_index, part in enumerate(spec.parts):
+        rng = np.random.default_rng(np.random.SeedSequence([spec.seed, 1000 + p_index]))
+        axes = list(part.grid)
+        for point in _product([part.grid[k] for k in axes]):
+            for _ in range(part.samples):
+                params = dict(zip(axes, point, strict=True))
+                params.update({k: _draw(rng, kind, args) for k, (kind, args) in part.random.items()})
+                index = len(tasks)
+                table = copy.deepcopy(base_table)
+                set_dotted(table, "uncertainty.seed", run_seed(spec.seed, index))
+                set_dotted(table, "simulation.allow_unstable", True)  # a sweep measures beyond (10)
+                for key, value in (*spec.base.items(), *part.base.items(), *params.items()):
+                    try:
+                        set_dotted(table, key, value)
+                    except ScenarioError as exc:
+                        raise spec_error(spec.path, f"part '{part.name}': {exc}") from None
+                try:
+                    scenario = parse_scenario(table, spec.scenario)
+                    text = (
+                        _urdf_text(scenario.resolve(scenario.robot.urdf), texts)
+                        if scenario.robot.urdf
+                        else None
+                    )
+                except PinforceError as exc:
+                    raise spec_error(
+                        spec.path, f"part '{part.name}', run {index} ({describe_params(params)}): {exc}"
+                    ) from None
+                tasks.append(
+                    RunTask(
+                        index, part.name, params, table, str(spec.scenario), spec.divergence_error_m, text
+                    )
+                )
+    return tasks
+
+
+def _urdf_text(path: Path, texts: dict[Path, str]) -> str:
+    """The text of a URDF file, read once per sweep."""
+    if path not in texts:
+        try:
+            texts[path] = path.read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise PinforceError(f"cannot read URDF {path}: {exc}") from None
+    return texts[path]
+
+
+def _product(lists: list[list[Any]]) -> Iterator[tuple[Any, ...]]:
+    return itertools.product(*lists)
+
+
+def describe_params(params: dict[str, Any]) -> str:
+    return ", ".join(f"{k} = {v!r}" for k, v in params.items()) or "base"
