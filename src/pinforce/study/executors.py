@@ -9,6 +9,7 @@ from __future__ import annotations
 import signal
 import time
 from collections.abc import Generator
+from concurrent.futures import CancelledError
 from typing import Any
 
 from pinforce.errors import PinforceError
@@ -21,6 +22,7 @@ from pinforce.study.tasks import RunTask
 
 Runs = Generator[tuple[RunTask, dict[str, Any]], None, None]
 SCHEDULER_TIMEOUT_S = 10.0  # [s] for a Dask scheduler to answer
+SCHEDULER_LOST_S = 20.0  # [s] without a scheduler before a Dask sweep gives up
 WORKER_STOP_S = 1.0  # [s] a worker has to stop once terminated, before it is killed
 
 
@@ -114,9 +116,15 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
 
 
 def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
-    """The runs on the Dask scheduler at ``address`` (check it first with :func:`check_scheduler`)."""
+    """The runs on the Dask scheduler at ``address`` (check it first with :func:`check_scheduler`).
+
+    Tasks are self-contained (:class:`RunTask`), and rows come back through Dask. A run whose
+    worker died is run again elsewhere by the scheduler; one that kept failing there becomes an
+    error row naming why. If the scheduler is gone for :data:`SCHEDULER_LOST_S`, a
+    :class:`PinforceError` ends the sweep, keeping the rows so far.
+    """
     try:
-        from distributed import Client, as_completed
+        from distributed import Client, wait
     except ImportError as exc:  # pragma: no cover
         raise PinforceError(
             "the Dask executor needs dask[distributed]: pip install 'dask[distributed]'"
@@ -125,12 +133,42 @@ def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
         client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
     except (OSError, TimeoutError) as exc:
         raise PinforceError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
-    futures = []
+    pending: set[Any] = set()
     try:
         futures = client.map(execute, tasks, pure=False)
         by_key = {f.key: t for f, t in zip(futures, tasks, strict=True)}
-        for future in as_completed(futures):
-            yield by_key[future.key], future.result()
+        pending = set(futures)
+        lost_since: float | None = None
+        while pending:
+            try:
+                done, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            except CancelledError:  # distributed cancels every future when it loses the scheduler
+                raise PinforceError(
+                    f"lost the Dask scheduler at {address}, with {len(pending)} runs left; "
+                    "the finished ones are kept (pinforce sweep --resume)"
+                ) from None
+            except TimeoutError:
+                if client.status == "running":
+                    lost_since = None
+                    continue
+                lost_since = lost_since or time.monotonic()
+                if time.monotonic() - lost_since > SCHEDULER_LOST_S:
+                    raise PinforceError(
+                        f"lost the Dask scheduler at {address} for {SCHEDULER_LOST_S:g} s, with "
+                        f"{len(pending)} runs left; the finished ones are kept (pinforce sweep --resume)"
+                    ) from None
+                continue
+            for future in done:
+                yield by_key[future.key], _row_of(future)
     finally:
-        client.cancel(futures)
-        client.close()
+        client.cancel(list(pending))
+        client.close(timeout=5)
+
+
+def _row_of(future: Any) -> dict[str, Any]:
+    """The row a finished future holds, or an error row if its run could not be run on the cluster."""
+    try:
+        row: dict[str, Any] = future.result()
+    except Exception as exc:  # KilledWorker after repeated worker deaths, a worker without pinforce, ...
+        return {"status": "error", "message": f"the cluster could not run it: {type(exc).__name__}: {exc}"}
+    return row

@@ -116,7 +116,7 @@ def _run(
     else:
         executor, runs = "processes", executors.local_processes(todo, n_workers)
     rows: list[dict[str, Any]] = list(done.values())
-    interrupted = False
+    interrupted, lost = False, None
     start = time.perf_counter()
     bar = _progress(len(tasks), spec.name, progress, initial=len(done))
     try:
@@ -136,6 +136,8 @@ def _run(
                     on_row(row)
     except KeyboardInterrupt:
         interrupted = True
+    except PinforceError as exc:  # the cluster went away: keep the rows, as for an interruption
+        interrupted, lost = True, exc
     finally:
         with signals.deferred():
             runs.close()  # stops the executor (and its workers) now, not at garbage collection
@@ -167,6 +169,8 @@ def _run(
             }
             write_text(out / INFO_NAME, json.dumps(info, indent=2) + "\n")
     outcome = SweepOutcome(rows, len(tasks), wall, executor, n_workers, out, interrupted, columns)
+    if lost is not None:
+        raise lost
     if interrupted:
         raise KeyboardInterrupt
     if report:
