@@ -41,5 +41,12 @@ with pinforce.guard():  # bad input: one line on stderr and exit status 2, no tr
 
         # The viewer replays the recorded run: animation.html, then live in the browser.
         if not args.no_viewer:
-            pinforce.show(result, folder.path, hold=args.hold, speed=args.speed, port=args.viewer_port)
+            pinforce.show(
+                result,
+                folder.path,
+                hold=args.hold,
+                interactive=pinforce.cli.interactive(args),  # at a terminal: stay up, play for each browser
+                speed=args.speed,
+                port=args.viewer_port,
+            )
     sys.exit(pinforce.exit_status(result))

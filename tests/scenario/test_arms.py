@@ -270,7 +270,7 @@ def test_bad_arm_input_gets_one_line_and_status_2(tmp_path: Path, case: str) -> 
 SCENE_PROBE = """
 import json, sys
 import pinforce
-from pinforce.viewing.viewer import build_scene
+from pinforce.viewing.recording import build_scene
 scene = build_scene(pinforce.Result.load(__import__("pathlib").Path(sys.argv[1])))
 paths = sorted({c.path.lower() for c in scene.commands if hasattr(c, "path")})
 print(json.dumps({"paths": paths, "frames": len(scene.frames), "tips": scene.tips[[0, -1]].tolist()}))

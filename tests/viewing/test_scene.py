@@ -11,8 +11,8 @@ import pytest
 
 import pinforce
 from helpers import PAPER, ROOT
+from pinforce.viewing.recording import build_scene
 from pinforce.viewing.scene import WALL_HEIGHT, Scene, SceneSpec
-from pinforce.viewing.viewer import build_scene
 
 SEGMENT = ROOT / "examples" / "scenarios" / "double_pendulum_segment.toml"
 RUNS = {  # name: scenario file, environment type (None: the file's)

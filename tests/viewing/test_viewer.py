@@ -10,6 +10,7 @@ import signal
 import socket
 import subprocess
 import sys
+import time
 import urllib.error
 import urllib.request
 from collections.abc import Iterator
@@ -319,3 +320,44 @@ def test_sigterm_during_playback_exits_143_and_kills_the_server(tmp_path: Path) 
     assert "Traceback" not in err and "SIGTERM" in err
     assert _gone(url)
     assert pinforce.Result.load(tmp_path).status == "completed"  # the run's files, whole
+
+
+def _read_until(fd: int, text: str, timeout_s: float) -> str:
+    """What a pseudo-terminal shows until ``text`` appears."""
+    import select
+
+    seen, deadline = "", time.monotonic() + timeout_s
+    while text not in seen:
+        ready, _, _ = select.select([fd], [], [], max(deadline - time.monotonic(), 0.0))
+        if not ready:
+            raise AssertionError(f"{text!r} never appeared; the terminal shows: {seen!r}")
+        seen += os.read(fd, 4096).decode(errors="replace")
+    return seen
+
+
+def test_at_a_terminal_the_viewer_stays_up_plays_for_each_browser_and_on_enter(tmp_path: Path) -> None:
+    """make demo at a terminal: the viewer waits for the user, instead of exiting before they can open it."""
+    import pty
+
+    master, slave = pty.openpty()
+    env = {k: v for k, v in os.environ.items() if k != "CI"}
+    proc = subprocess.Popen(example("--out", str(tmp_path)), stdin=slave, stdout=slave, stderr=slave, env=env)
+    os.close(slave)
+    try:
+        shown = _read_until(master, "Ctrl-C quits", TIMEOUT_S)
+        url = shown.split("viewer at ", 1)[1].split()[0]
+        assert b"meshcat" in _get(url).lower()  # still serving, after the run was written
+        os.write(master, b"\n")
+        _read_until(master, "playing", 30)
+        browser = find_chromium()
+        if browser:  # a browser that connects gets the run played for it
+            screenshot(browser, url, _ready, timeout_s=60, settle=False)
+            _read_until(master, "playing for the browser that connected", 30)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=TIMEOUT_S) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    assert _gone(url)
+    assert (tmp_path / "animation.html").is_file()

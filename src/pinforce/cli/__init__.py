@@ -1,6 +1,6 @@
 """The command line (:mod:`pinforce.cli.main`) and its exit statuses (:mod:`pinforce.cli.exits`)."""
 
 from pinforce.cli.exits import exit_status, guard
-from pinforce.cli.main import add_run_arguments, main, overrides
+from pinforce.cli.main import add_run_arguments, interactive, main, overrides
 
-__all__ = ["add_run_arguments", "exit_status", "guard", "main", "overrides"]
+__all__ = ["add_run_arguments", "exit_status", "guard", "interactive", "main", "overrides"]

@@ -6,6 +6,7 @@ Exit statuses are those of :mod:`pinforce.cli.exits`.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -60,8 +61,16 @@ def overrides(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
-    """The live viewer's flags: --hold, --speed, --viewer-port."""
-    parser.add_argument("--hold", action="store_true", help="keep serving the viewer until Ctrl-C")
+    """The live viewer's flags: --hold, --no-hold, --speed, --viewer-port."""
+    parser.add_argument(
+        "--hold", action="store_true", help="keep serving the viewer, replaying, until Ctrl-C"
+    )
+    parser.add_argument(
+        "--no-hold",
+        action="store_true",
+        help="play once and exit, even at a terminal (where the viewer otherwise stays up, "
+        "playing when a browser connects and on Enter)",
+    )
     parser.add_argument(
         "--speed", type=float, default=1.0, help="live playback speed, 1 for real time (default: %(default)s)"
     )
@@ -86,6 +95,13 @@ def folder(text: str) -> Path:
     if not text.strip():
         raise argparse.ArgumentTypeError("the folder is empty; give a path")
     return Path(text)
+
+
+def interactive(args: argparse.Namespace) -> bool:
+    """Whether the live viewer stays up for a user: stdin and stdout are a terminal, CI is not set,
+    and neither --hold nor --no-hold was given."""
+    at_terminal = sys.stdin.isatty() and sys.stdout.isatty()
+    return at_terminal and not os.environ.get("CI") and not (args.hold or args.no_hold)
 
 
 def port_number(text: str) -> int:
@@ -120,7 +136,14 @@ def run(args: argparse.Namespace) -> int:
         if not args.no_viewer and signals.received() is None:
             from pinforce.viewing.viewer import show
 
-            show(result, folder.path, hold=args.hold, speed=args.speed, port=args.viewer_port)
+            show(
+                result,
+                folder.path,
+                hold=args.hold,
+                interactive=interactive(args),
+                speed=args.speed,
+                port=args.viewer_port,
+            )
     return exit_status(result)
 
 
@@ -150,14 +173,22 @@ def robots(args: argparse.Namespace) -> int:
 def view(args: argparse.Namespace) -> int:
     """``pinforce view RUN_DIR``: replay a finished run, live, or only write its animation.html."""
     from pinforce.viewing.compare import load_run
-    from pinforce.viewing.viewer import build_scene, show, write_recording
+    from pinforce.viewing.recording import build_scene, write_recording
+    from pinforce.viewing.viewer import show
 
     run_dir: Path = args.run_dir
     result = load_run(run_dir)
     if args.html:
         print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
     else:
-        show(result, run_dir, hold=args.hold, speed=args.speed, port=args.viewer_port)
+        show(
+            result,
+            run_dir,
+            hold=args.hold,
+            interactive=interactive(args),
+            speed=args.speed,
+            port=args.viewer_port,
+        )
     return EXIT_OK
 
 

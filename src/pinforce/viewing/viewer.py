@@ -1,4 +1,5 @@
-"""The Meshcat viewer of a recorded run: live in the browser, and as a standalone recording.
+"""The Meshcat viewer of a recorded run, live in the browser; :mod:`pinforce.viewing.recording`
+writes the standalone page.
 
 Simulation and display are separate: :func:`show` replays a :class:`Result`
 (fresh, or read back with ``Result.load(run_dir)``). It writes ``animation.html``,
@@ -12,7 +13,6 @@ when a viewer is asked for.
 from __future__ import annotations
 
 import atexit
-import base64
 import os
 import select
 import subprocess
@@ -24,10 +24,9 @@ from typing import Any
 
 from pinforce import signals
 from pinforce.errors import ViewerError
-from pinforce.files import write_text
 from pinforce.simulation.result import Result
+from pinforce.viewing.recording import build_scene, packed, require_meshcat, scene_path, write_recording
 
-RECORDING = "animation.html"
 START_TIMEOUT_S = 15.0  # [s] for the server to report its URLs
 REPLY_TIMEOUT_MS = 5000  # [ms] for the server to answer one command
 
@@ -42,7 +41,16 @@ except Exception:
     pass
 if os.getppid() != int(sys.argv[2]):
     sys.exit(0)
+from meshcat.servers import zmqserver
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+_open = zmqserver.WebSocketHandler.open
+
+def _announce(self, *args, **kwargs):
+    _open(self, *args, **kwargs)
+    print("browser=connected", flush=True)  # so that an interactive viewer plays for it
+
+zmqserver.WebSocketHandler.open = _announce
 
 class LoopbackBridge(ZMQWebSocketBridge):
     def make_app(self):
@@ -60,87 +68,6 @@ except KeyboardInterrupt:
     pass
 """
 
-_PAGE = """<!DOCTYPE html>
-<html>
-<head><meta charset="utf-8"><title>{title}</title></head>
-<body>
-<div id="meshcat-pane"></div>
-<script>
-{js}
-</script>
-<script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-{commands}
-</script>
-<style>
-body {{margin: 0;}}
-#meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}
-</style>
-</body>
-</html>
-"""
-
-
-def _meshcat() -> Any:
-    """Import meshcat, or say how to install it."""
-    try:
-        import meshcat
-    except ImportError:
-        raise ViewerError("meshcat is not installed; pip install meshcat (or pip install pinforce)") from None
-    return meshcat
-
-
-def build_scene(result: Result) -> Any:
-    """The :class:`pinforce.viewing.scene.Scene` of a run, from its arrays and metadata."""
-    _meshcat()
-    from pinforce.viewing.scene import Scene, SceneSpec
-
-    return Scene(result, SceneSpec.from_metadata(result.metadata))
-
-
-def _packed(command: Any) -> bytes:
-    import umsgpack
-
-    return bytes(umsgpack.packb(command.lower()))
-
-
-def recording_html(scene: Any, title: str = "pinforce") -> str:
-    """A standalone page: the scene's commands and its animation, as meshcat's static_html() builds it."""
-    meshcat = _meshcat()
-    from meshcat.animation import Animation, AnimationFrameVisualizer, js_position, js_quaternion
-    from meshcat.commands import SetAnimation
-
-    animation = Animation(default_framerate=scene.fps)
-    for k, updates in enumerate(scene.frames):
-        for u in updates:
-            frame = AnimationFrameVisualizer(animation, scene_path(u.path), k)
-            if u.visible is not None:
-                frame.set_property("visible", "boolean", u.visible)
-            if u.matrix is not None:
-                scale = [float(x) for x in (u.matrix[:3, :3] ** 2).sum(axis=0) ** 0.5]
-                rotation = u.matrix.copy()
-                rotation[:3, :3] /= scale
-                frame.set_property("position", "vector3", js_position(u.matrix))
-                frame.set_property("quaternion", "quaternion", js_quaternion(rotation))
-                frame.set_property("scale", "vector3", scale)
-    commands = [*scene.commands, SetAnimation(animation, play=True, repetitions=1)]
-    fetches = "".join(
-        'fetch("data:application/octet-binary;base64,{}")\n'
-        "    .then(res => res.arrayBuffer())\n"
-        "    .then(buffer => viewer.handle_command_bytearray(new Uint8Array(buffer)));\n".format(
-            base64.b64encode(_packed(c)).decode("ascii")
-        )
-        for c in commands
-    )
-    js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
-    return _PAGE.format(title=title, js=js, commands=fetches)
-
-
-def scene_path(name: str) -> Any:
-    from meshcat.path import Path as MeshcatPath
-
-    return MeshcatPath(tuple(name.strip("/").split("/")))
-
 
 class LiveViewer:
     """A Meshcat server on loopback in a child process, and a client that sends it commands.
@@ -151,7 +78,7 @@ class LiveViewer:
     """
 
     def __init__(self, port: int | None = None) -> None:
-        _meshcat()
+        require_meshcat()
         import zmq
 
         self._stderr = tempfile.TemporaryFile()
@@ -196,13 +123,28 @@ class LiveViewer:
         lines = [ln for ln in self._stderr.read().decode(errors="replace").splitlines() if ln.strip()]
         return lines[-1].strip() if lines else f"it exited with status {self.process.returncode}"
 
+    def wait_for_viewer(self) -> str:
+        """Block until a browser connects (``"browser"``), a line is typed on stdin (``"enter"``)
+        or stdin is closed (``"eof"``)."""
+        assert self.process.stdout is not None
+        while True:
+            ready, _, _ = select.select([self.process.stdout, sys.stdin], [], [])
+            if self.process.stdout in ready:
+                line = self.process.stdout.readline().decode()
+                if not line:
+                    raise ViewerError("the Meshcat server stopped")
+                if line.startswith("browser="):
+                    return "browser"
+            if sys.stdin in ready:
+                return "enter" if sys.stdin.readline() else "eof"
+
     def send(self, command: Any) -> None:
         """Send one meshcat command and wait for the server's acknowledgement."""
         import zmq
 
         data = command.lower()
         try:
-            self._socket.send_multipart([data["type"].encode(), data["path"].encode(), _packed(command)])
+            self._socket.send_multipart([data["type"].encode(), data["path"].encode(), packed(command)])
             self._socket.recv()
         except zmq.Again:
             raise ViewerError("the Meshcat server stopped answering") from None
@@ -244,26 +186,21 @@ class LiveViewer:
         self.close()
 
 
-def write_recording(result: Result, out_dir: str | Path, scene: Any = None) -> Path:
-    """Write ``animation.html`` of the run into out_dir (its scene built if not given); returns its path."""
-    path = Path(out_dir) / RECORDING
-    title = f"pinforce: {result.metadata.get('scenario', 'run')}"
-    write_text(path, recording_html(scene if scene is not None else build_scene(result), title=title))
-    return path
-
-
 def show(
     result: Result,
     out_dir: str | Path | None = None,
     *,
     live: bool = True,
     hold: bool = False,
+    interactive: bool = False,
     speed: float = 1.0,
     port: int | None = None,
 ) -> Path | None:
     """Write the recording into out_dir (if given), then play the run live (if ``live``).
 
-    With ``hold`` the live viewer replays the run until Ctrl-C. Never raises for
+    With ``hold`` the live viewer replays the run until Ctrl-C. With ``interactive``
+    (a user at a terminal) it keeps serving, plays the run whenever a browser connects
+    and whenever Enter is pressed, until Ctrl-C or the end of stdin. Never raises for
     a viewer that cannot start: it prints one line on stderr and returns.
     Returns the recording's path, or None if none was written.
     """
@@ -277,6 +214,9 @@ def show(
             print(f"recording in {recording}")
         if live:
             with LiveViewer(port) as viewer, signals.handling():  # the server is killed on the way out
+                if interactive:
+                    _serve(viewer, scene, speed)
+                    return recording
                 print(f"viewer at {viewer.url}" + ("  (Ctrl-C to stop)" if hold else ""), flush=True)
                 viewer.play(scene, speed)
                 while hold:
@@ -285,6 +225,19 @@ def show(
     except ViewerError as exc:
         print(f"pinforce: viewer unavailable: {exc}; the other outputs are written", file=sys.stderr)
     except KeyboardInterrupt:
-        if not hold:
+        if not (hold or interactive):
             raise
     return recording
+
+
+def _serve(viewer: LiveViewer, scene: Any, speed: float) -> None:
+    """Serve until Ctrl-C or the end of stdin, playing for every browser that connects and every Enter."""
+    print(
+        f"viewer at {viewer.url}\n  open it in a browser: the run plays when it connects; "
+        "Enter replays it, Ctrl-C quits",
+        flush=True,
+    )
+    while (event := viewer.wait_for_viewer()) != "eof":
+        print("  playing" + (" for the browser that connected" if event == "browser" else ""), flush=True)
+        time.sleep(0.5 if event == "browser" else 0.0)  # let the page load its scene first
+        viewer.play(scene, speed)
