@@ -18,8 +18,9 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
+# Arguments pass through: make demo ARGS="--env paper-model"
 demo: $(STAMP)
-	$(BIN)/python examples/circle_track.py
+	$(BIN)/python examples/circle_track.py $(ARGS)
 
 test: $(STAMP)
 	$(BIN)/ruff check src tests examples benchmarks
