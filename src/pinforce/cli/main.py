@@ -158,6 +158,15 @@ def types(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def inspect(args: argparse.Namespace) -> int:
+    """``pinforce inspect URDF|NAME``: the arm's joints, bodies, frames and reach, or a starter scenario."""
+    from pinforce.robot.inspect import inspect_arm
+
+    found = inspect_arm(args.arm, args.end_effector)
+    print(found.toml() if args.toml else found.text())
+    return EXIT_OK
+
+
 def robots(args: argparse.Namespace) -> int:
     """``pinforce robots``: the arms known by name, with their degrees of freedom and end-effector frame."""
     from pinforce.robot.catalog import describe_arms
@@ -253,6 +262,14 @@ def parser() -> argparse.ArgumentParser:
         "kinds", nargs="*", help="controller, environment, trajectory, robot, ... (default: all)"
     )
     command("robots", robots, "list the arms known by name (example-robot-data)")
+    inspect_parser = command(
+        "inspect", inspect, "describe an arm (a URDF file or a catalogue name) and its reach"
+    )
+    inspect_parser.add_argument("arm", help="a URDF file, or a name of `pinforce robots`")
+    inspect_parser.add_argument("--end-effector", default="", help="the frame to use (default: suggested)")
+    inspect_parser.add_argument(
+        "--toml", action="store_true", help="print a starter scenario that runs as is"
+    )
     view_parser = command("view", view, "replay a finished run in the viewer")
     view_parser.add_argument("run_dir", type=Path, help="a run's output folder")
     view_parser.add_argument("--html", action="store_true", help="only write animation.html, no live viewer")
