@@ -109,7 +109,11 @@ def simulate(
                 break
             q, v = step(loop, t, q, v, dt, ev, held)
             if _diverged(q, v, max_joint_speed) and (reason := _divergence(q, v, max_joint_speed)):
-                status, message = DIVERGED, f"simulation diverged at t = {t + dt:.4f} s: {reason}"
+                status = DIVERGED
+                message = (
+                    f"simulation diverged at t = {t + dt:.4f} s, in the step from {t:.4f} s "
+                    f"(the last sample kept): {reason}"
+                )
                 break
     except KeyboardInterrupt:
         status, message = INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"
