@@ -43,7 +43,10 @@ CONTRACT_KEYS = {
     "real_time_factor",
 }
 CONTRACT_ARRAYS = {"t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "F"}
-FILES = {"summary.json", "trajectory.npz", "fig1_path.png", "fig2_control.png", "fig3_error_force.png"}
+FILES = {
+    *("summary.json", "trajectory.npz"),
+    *("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_joints.png"),
+}
 LYAPUNOV_LAWS = {"robust", "pd"}  # the laws with condition (10) and the Lyapunov function (17)
 CONTROLLERS = {"robust", "pd", "impedance", "sliding-mode", "force-position"}
 PAPER_RUN = ("run", "examples/scenarios/paper.toml")

@@ -119,7 +119,7 @@ def test_write_outputs_writes_the_files_and_figures_of_the_law_run(
     titles = _titles(monkeypatch)
     out = pinforce.write_outputs(result, setup, tmp_path / kind)
     assert out == tmp_path / kind
-    assert FIGURES == ("fig1_path.png", "fig2_control.png", "fig3_error_force.png")
+    assert FIGURES == ("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_joints.png")
     assert {p.name for p in out.iterdir()} == {"summary.json", "trajectory.npz", *FIGURES}
     for name in FIGURES:
         data = (out / name).read_bytes()

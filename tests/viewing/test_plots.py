@@ -87,10 +87,11 @@ def test_each_figure_is_titled_with_the_law_run(draw, law: str) -> None:
     setup, _, figures = draw(overrides={"controller.type": law})
     title = LAWS[law]
     assert setup.controller.label == title
-    fig1, fig2, fig3 = (figures[name] for name in FIGURES)
+    fig1, fig2, fig3, fig4 = (figures[name] for name in FIGURES)
     assert fig1.title == f"End-effector path (Fig. 1) under {title}"
     assert fig2.title == f"Joint torques (Fig. 2) of {title}"
-    assert fig3.title == f"Tracking error, contact force and the terms of {title}"
+    assert fig3.title == f"Tracking error, contact force and the terms of {setup.scenario.name}: {title}"
+    assert fig4.title == f"Joints, with their limits dashed under {title}"
     if law not in ("robust", "pd"):
         assert not any("law (8)" in figures[name].title for name in FIGURES)
 
@@ -148,13 +149,47 @@ def test_a_decorators_term_and_title_reach_the_figures(draw) -> None:
         assert figures[name].title.endswith(title), name
 
 
-@pytest.mark.parametrize(("environment", "shaded"), [("wall", "circular wall"), ("none", None)])
-def test_fig1_shades_the_environments_solid_side(draw, environment: str, shaded: str | None) -> None:
+@pytest.mark.parametrize(
+    ("environment", "shaded"), [("wall", ["circular wall (solid)", "its surface"]), ("none", [])]
+)
+def test_fig1_shades_the_environments_solid_side_and_draws_its_surface(
+    draw, environment: str, shaded: list[str]
+) -> None:
     _, _, figures = draw(environment=environment)
     legend = figures["fig1_path.png"].legends[0]
-    assert sorted(legend) == sorted(
-        ["desired $X_d$", "end effector $X$", "start", "end", *([shaded] if shaded else [])]
-    )
+    assert sorted(legend) == sorted(["desired $X_d$", "end effector $X$", "start", "end", *shaded])
+
+
+@pytest.mark.parametrize("law", ["robust", "force-position"])
+def test_fig3_shows_the_force_target(draw, law: str) -> None:
+    """Dashed: nominal stiffness x depth (100 N/m x 5 cm) for law (8), the setpoint 5 N for force/position."""
+    from pinforce.simulation.metrics import force_target
+
+    setup, result, figures = draw(overrides={"controller.type": law})
+    force_panel = figures["fig3_error_force.png"]
+    assert force_panel.lines[1] == ["|F|", "target"] and force_panel.legends[1] == ["|F|", "target"]
+    np.testing.assert_allclose(force_panel.ydata[1][1], force_target(result, setup))
+    np.testing.assert_allclose(force_panel.ydata[1][1], 5.0)
+
+
+def test_no_force_target_without_a_surface(draw) -> None:
+    _, _, figures = draw(environment="none")
+    assert figures["fig3_error_force.png"].lines[1] == ["|F|"]
+
+
+def test_fig4_shows_each_joint_against_its_limits_and_the_self_motion(draw) -> None:
+    setup, result, figures = draw()
+    fig4 = figures["fig4_joints.png"]
+    names = [setup.robot.model.names[j] for j in range(1, setup.robot.model.njoints)]
+    q_lines = [label for label in fig4.lines[0] if not label.startswith("_")]
+    assert q_lines == names and fig4.legends[0] == names
+    lower, upper = setup.robot.position_limits
+    dashed = [y for label, y in zip(fig4.lines[0], fig4.ydata[0], strict=True) if label.startswith("_")]
+    bounds = sorted(float(y[0]) for y in dashed)  # the limit lines
+    assert bounds == sorted(float(b) for b in [*lower, *upper] if np.isfinite(b))
+    for i, values in enumerate(fig4.ydata[1]):
+        np.testing.assert_array_equal(values, result.v[:, i])
+    assert fig4.ylabels == ["q [rad]", "q̇ [rad/s]", "|(I − J⁺J) q̇|\n[rad/s]"]  # planar3 is redundant
 
 
 def test_a_3d_tasks_path_is_drawn_in_its_plane(draw) -> None:

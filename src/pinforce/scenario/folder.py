@@ -30,6 +30,7 @@ RUN_FILES = (
     "fig1_path.png",
     "fig2_control.png",
     "fig3_error_force.png",
+    "fig4_joints.png",
     "animation.html",
 )
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")

@@ -13,7 +13,7 @@ from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.result import Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
-FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png")
+FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_joints.png")
 
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
@@ -85,7 +85,15 @@ def run_simulation(setup: Setup, reference: bool = False) -> Result:
 
 def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
     """Write summary.json, trajectory.npz and the figures into out_dir; returns it."""
-    from pinforce.viewing.plots import plot_error_force, plot_path, plot_path_in_plane, plot_torques
+    from pinforce.simulation.drift import self_motion_speed
+    from pinforce.simulation.metrics import force_target
+    from pinforce.viewing.plots import (
+        plot_error_force,
+        plot_joints,
+        plot_path,
+        plot_path_in_plane,
+        plot_torques,
+    )
 
     out = Path(out_dir)
     result.save(out)
@@ -100,8 +108,13 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
             )
         else:
             plot_path(result, setup.robot.task_axes, setup.environment, out / FIGURES[0], title)
-        plot_torques(result, joint_names, terms, out / FIGURES[1], title)
-        plot_error_force(result, terms, out / FIGURES[2], title)
+        end = setup.loop.trajectory.duration
+        plot_torques(result, joint_names, terms, out / FIGURES[1], title, motion_end=end)
+        target = force_target(result, setup)
+        plot_error_force(result, terms, out / FIGURES[2], f"{setup.scenario.name}: {title}", target, end)
+        lower, upper = setup.robot.position_limits
+        speeds = self_motion_speed(setup.robot, result) if setup.robot.n > setup.robot.p else None
+        plot_joints(result, joint_names, (lower, upper), speeds, out / FIGURES[3], title, end)
     return out
 
 

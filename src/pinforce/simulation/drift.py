@@ -14,6 +14,16 @@ from pinforce.robot.model import Robot
 from pinforce.simulation.result import Result
 
 
+def self_motion_speed(robot: Robot, result: Result) -> np.ndarray:
+    """|(I − J⁺J) q̇| per sample, (N,) [rad/s]: how fast the joints move without moving the task."""
+    eye = np.eye(robot.n)
+    speeds = np.empty(len(result.t))
+    for k, (q, v) in enumerate(zip(result.q, result.v, strict=True)):
+        J = robot.jacobian(q)
+        speeds[k] = float(np.linalg.norm((eye - np.linalg.pinv(J) @ J) @ v))
+    return speeds
+
+
 def joint_drift(robot: Robot, result: Result) -> dict[str, float]:
     """Self-motion figures of a run.
 
@@ -28,11 +38,7 @@ def joint_drift(robot: Robot, result: Result) -> dict[str, float]:
     if len(result.t) < 2:
         return {}
     model = robot.model
-    speeds = np.empty(len(result.t))
-    eye = np.eye(robot.n)
-    for k, (q, v) in enumerate(zip(result.q, result.v, strict=True)):
-        J = robot.jacobian(q)
-        speeds[k] = float(np.linalg.norm((eye - np.linalg.pinv(J) @ J) @ v))
+    speeds = self_motion_speed(robot, result)
     excursion = np.array([pin.difference(model, result.q[0], q) for q in result.q])
     return {
         "max_joint_speed_rad_s": float(np.abs(result.v).max()),

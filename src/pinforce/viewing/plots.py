@@ -55,12 +55,20 @@ def _shade_solid(ax: Axes, environment: Environment, lo: np.ndarray, hi: np.ndar
     depth = environment.penetration(np.stack([xx.ravel(), yy.ravel()], axis=1))
     if depth is None or not np.any(depth > 0.0):
         return
-    ax.contourf(xx, yy, depth.reshape(xx.shape), levels=[0.0, float(depth.max())], colors=["0.85"])
-    ax.fill([], [], color="0.85", label=environment.title)
+    grid = depth.reshape(xx.shape)
+    ax.contourf(xx, yy, grid, levels=[0.0, float(depth.max())], colors=["0.85"])
+    ax.contour(xx, yy, grid, levels=[0.0], colors=["0.35"], linewidths=1.2)
+    ax.fill([], [], color="0.85", label=f"{environment.title} (solid)")
+    ax.plot([], [], color="0.35", lw=1.2, label="its surface")
 
 
 def plot_torques(
-    result: Result, joint_names: list[str], terms: Sequence[Term], path: Path, title: str
+    result: Result,
+    joint_names: list[str],
+    terms: Sequence[Term],
+    path: Path,
+    title: str,
+    motion_end: float | None = None,
 ) -> None:
     """Fig. 2: the joint torques U against time, with the law's per-joint terms."""
     n = result.U.shape[1]
@@ -73,21 +81,34 @@ def plot_torques(
             ax.plot(result.t, result.terms[term.name][:, i], f"C{k + 1}", lw=0.9, label=term.name)
         ax.set_ylabel(f"{joint_names[i]}\n[N·m]")
         ax.grid(alpha=0.3)
+        _mark_end(ax, motion_end, float(result.t[-1]))
     axs[0, 0].legend(fontsize=8, loc="upper right", ncol=1 + len(joint_terms))
     axs[0, 0].set_title(f"Joint torques (Fig. 2)\nof {title}", fontsize=10)
     axs[-1, 0].set_xlabel("t [s]")
     _save(fig, path)
 
 
-def plot_error_force(result: Result, terms: Sequence[Term], path: Path, title: str) -> None:
-    """Tracking error |Xd − X|, contact force |F|, and each scalar or per-axis term of the law."""
+def plot_error_force(
+    result: Result,
+    terms: Sequence[Term],
+    path: Path,
+    title: str,
+    force_target: np.ndarray | None = None,
+    motion_end: float | None = None,
+) -> None:
+    """Tracking error |Xd − X|, contact force |F| against the force the run should press with
+    (dashed: the law's setpoint, or nominal stiffness × depth), and each scalar or per-axis term
+    of the law; the settling after the motion shaded."""
     shown = [t for t in terms if t.size in ("1", "p") and t.name in result.terms]
     fig = Figure(figsize=(6.4, 4.0 + 2.0 * len(shown)))
     axs = fig.subplots(2 + len(shown), 1, sharex=True)
     axs[0].plot(result.t, 1e3 * result.error, "C3")
     axs[0].set_ylabel("|Xd − X| [mm]")
     axs[0].set_title(f"Tracking error, contact force and the terms\nof {title}", fontsize=10)
-    axs[1].plot(result.t, result.force_magnitude, "C0")
+    axs[1].plot(result.t, result.force_magnitude, "C0", label="|F|")
+    if force_target is not None and np.isfinite(force_target).any():
+        axs[1].plot(result.t, force_target, "k--", lw=1.0, label="target")
+        axs[1].legend(fontsize=8, loc="upper right")
     axs[1].set_ylabel("|F| [N]")
     for ax, term in zip(axs[2:], shown, strict=True):
         values = result.terms[term.name]
@@ -97,7 +118,49 @@ def plot_error_force(result: Result, terms: Sequence[Term], path: Path, title: s
     axs[-1].set_xlabel("t [s]")
     for ax in axs:
         ax.grid(alpha=0.3)
+        _mark_end(ax, motion_end, float(result.t[-1]))
     _save(fig, path)
+
+
+def plot_joints(
+    result: Result,
+    joint_names: list[str],
+    limits: tuple[np.ndarray, np.ndarray],
+    self_motion: np.ndarray | None,
+    path: Path,
+    title: str,
+    motion_end: float | None = None,
+) -> None:
+    """q against the URDF's position limits (dashed), q̇, and the self-motion speed |(I − J⁺J) q̇|
+    of a redundant arm."""
+    rows = 3 if self_motion is not None else 2
+    fig = Figure(figsize=(6.4, 2.0 + 1.9 * rows))
+    axs = fig.subplots(rows, 1, sharex=True)
+    lower, upper = limits
+    for i, name in enumerate(joint_names):
+        (line,) = axs[0].plot(result.t, result.q[:, i], lw=1.2, label=name)
+        for bound in (lower[i], upper[i]):
+            if np.isfinite(bound):
+                axs[0].axhline(bound, color=line.get_color(), ls="--", lw=0.8)
+        axs[1].plot(result.t, result.v[:, i], lw=1.0, color=line.get_color())
+    axs[0].set_ylabel("q [rad]")
+    axs[0].set_title(f"Joints, with their limits dashed\nunder {title}", fontsize=10)
+    axs[0].legend(fontsize=7, ncol=min(4, len(joint_names)), loc="upper right")
+    axs[1].set_ylabel("q̇ [rad/s]")
+    if self_motion is not None:
+        axs[2].plot(result.t, self_motion, "C7")
+        axs[2].set_ylabel("|(I − J⁺J) q̇|\n[rad/s]")
+    axs[-1].set_xlabel("t [s]")
+    for ax in axs:
+        ax.grid(alpha=0.3)
+        _mark_end(ax, motion_end, float(result.t[-1]))
+    _save(fig, path)
+
+
+def _mark_end(ax: Axes, motion_end: float | None, t_end: float) -> None:
+    """The time after the motion (settling) lightly shaded, if the run lasts beyond it."""
+    if motion_end is not None and 0.0 < motion_end < t_end:
+        ax.axvspan(motion_end, t_end, color="0.5", alpha=0.08, lw=0)
 
 
 def plot_path_in_plane(
