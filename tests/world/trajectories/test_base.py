@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import PAPER
 from pinforce.world.trajectories.base import check_circle, check_dimension, paper_time_law
 
 
@@ -46,3 +47,41 @@ def test_checks_name_the_problem(robot) -> None:
     ):
         check_dimension("disc", 3, pinforce.TrajectoryContext(robot, Path(".")), "; hint")
     check_dimension("disc", 2, pinforce.TrajectoryContext(robot, Path(".")))  # no error
+
+
+def test_the_quintic_time_law_is_minimum_jerk_rest_to_rest() -> None:
+    from pinforce.world.trajectories.base import quintic_time_law
+
+    T, sweep, h = 2.0, 3.0, 1e-5
+    assert quintic_time_law(0.0, T, sweep) == (0.0, 0.0, 0.0) and quintic_time_law(T, T, sweep) == (
+        sweep,
+        0.0,
+        0.0,
+    )
+    for t in np.linspace(0.05, 1.95, 11):
+        _, s_dot, s_ddot = quintic_time_law(t, T, sweep)
+        ahead, behind = quintic_time_law(t + h, T, sweep), quintic_time_law(t - h, T, sweep)
+        assert s_dot == pytest.approx((ahead[0] - behind[0]) / (2 * h), rel=1e-6, abs=1e-8)
+        assert s_ddot == pytest.approx((ahead[1] - behind[1]) / (2 * h), rel=1e-6, abs=1e-6)
+    small = 1e-4  # the acceleration vanishes at both ends, unlike the paper's cubic
+    assert abs(quintic_time_law(small, T, sweep)[2]) < 1e-3 * abs(paper_time_law(small, T, sweep)[2])
+    assert abs(quintic_time_law(T - small, T, sweep)[2]) < 1e-3 * abs(paper_time_law(T - small, T, sweep)[2])
+
+
+def test_a_quintic_reference_starts_and_ends_the_torques_without_a_kink() -> None:
+    """The cubic's acceleration jumps at t = 0 and t = T, and Fig. 2's torques kink there; the
+    quintic's does not. The kink: the largest change of the step's torque increment, U's second
+    difference, at the start and at the end of the motion (in free space, so the wall does not add one)."""
+    kinks = {}
+    for law in ("cubic", "quintic"):
+        overrides = {"trajectory.time_law": law, "simulation.duration": 1.05, "environment.type": "none"}
+        result = pinforce.run_simulation(pinforce.build(pinforce.load_scenario(PAPER, overrides=overrides)))
+        step = np.diff(result.U, axis=0)
+        end = round(1.0 / result.dt)
+        kinks[law] = (float(np.abs(step[1] - step[0]).max()), float(np.abs(step[end] - step[end - 1]).max()))
+    assert kinks["quintic"][0] < 0.05 * kinks["cubic"][0] and kinks["quintic"][1] < 0.05 * kinks["cubic"][1]
+
+
+def test_an_unknown_time_law_is_refused_at_load() -> None:
+    with pytest.raises(pinforce.ScenarioError, match=r"trajectory\.time_law must be one of cubic, quintic"):
+        pinforce.load_scenario(PAPER, overrides={"trajectory.time_law": "linear"})

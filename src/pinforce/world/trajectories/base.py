@@ -9,6 +9,7 @@ A trajectory type declares the keys of its ``[trajectory]`` table (``KEYS``), a
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
 import numpy as np
@@ -135,6 +136,43 @@ def paper_time_law(t: float, duration: float, sweep: float) -> tuple[float, floa
     s_dot = sweep * (6.0 * tau - 6.0 * tau**2) / duration
     s_ddot = sweep * (6.0 - 12.0 * tau) / duration**2
     return s, s_dot, s_ddot
+
+
+def quintic_time_law(t: float, duration: float, sweep: float) -> tuple[float, float, float]:
+    """The minimum-jerk time law: s(t) = sweep (10τ³ − 15τ⁴ + 6τ⁵), τ = t / duration.
+
+    Rest to rest like :func:`paper_time_law`, and also with s̈(0) = s̈(T) = 0, so the
+    reference's acceleration, hence the torque, does not jump at the start and end of
+    the motion. Returns (s, ṡ, s̈).
+    """
+    if t <= 0.0:
+        return 0.0, 0.0, 0.0
+    if t >= duration:
+        return sweep, 0.0, 0.0
+    tau = t / duration
+    s = sweep * tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+    s_dot = sweep * 30.0 * tau**2 * (1.0 - tau) ** 2 / duration
+    s_ddot = sweep * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / duration**2
+    return s, s_dot, s_ddot
+
+
+TIME_LAWS = {"cubic": paper_time_law, "quintic": quintic_time_law}
+
+
+def time_law_of(name: str) -> Callable[[float, float, float], tuple[float, float, float]]:
+    """The time law called ``name`` (:data:`TIME_LAWS`)."""
+    if name not in TIME_LAWS:
+        raise PinforceError(f"unknown time law '{name}'; choose one of {', '.join(TIME_LAWS)}")
+    return TIME_LAWS[name]
+
+
+TIME_LAW = Key(
+    "time_law",
+    "string",
+    "cubic",
+    doc="cubic: the paper's 3τ² − 2τ³; quintic: minimum jerk",
+    choices=tuple(TIME_LAWS),
+)
 
 
 def check_circle(radius: float, duration: float) -> None:

@@ -13,12 +13,13 @@ from pinforce.world.trajectories.base import (
     DURATION,
     START_ANGLE,
     SWEEP,
+    TIME_LAW,
     TRAJECTORIES,
     Reference,
     Trajectory,
     check_circle,
     check_dimension,
-    paper_time_law,
+    time_law_of,
 )
 
 
@@ -55,6 +56,7 @@ class CircleArc(Trajectory):
         START_ANGLE,
         SWEEP,
         DURATION,
+        TIME_LAW,
     )
 
     def __init__(
@@ -64,6 +66,7 @@ class CircleArc(Trajectory):
         start_angle: float = 0.0,
         sweep: float = math.pi,
         duration: float = 1.0,
+        time_law: str = "cubic",
     ) -> None:
         center = np.asarray(center, dtype=float)
         if center.shape != (2,):
@@ -74,6 +77,7 @@ class CircleArc(Trajectory):
         self.start_angle = float(start_angle)
         self.sweep = float(sweep)
         self.duration = float(duration)
+        self._time_law = time_law_of(time_law)
 
     @classmethod
     def from_params(cls, params: Params, context: TrajectoryContext) -> CircleArc:
@@ -84,6 +88,7 @@ class CircleArc(Trajectory):
             math.radians(params.start_angle_deg),
             math.radians(params.sweep_deg),
             params.duration,
+            params.time_law,
         )
 
     @property
@@ -95,7 +100,7 @@ class CircleArc(Trajectory):
 
     def sample(self, t: float) -> Reference:
         """Xd = c + r u(φ), Ẋd = r ṡ u'(φ), Ẍd = r s̈ u'(φ) − r ṡ² u(φ), φ = θ0 + s(t)."""
-        s, s_dot, s_ddot = paper_time_law(t, self.duration, self.sweep)
+        s, s_dot, s_ddot = self._time_law(t, self.duration, self.sweep)
         phi = self.start_angle + s
         c, si = math.cos(phi), math.sin(phi)
         r = self.radius

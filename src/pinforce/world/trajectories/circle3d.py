@@ -13,13 +13,14 @@ from pinforce.world.trajectories.base import (
     DURATION,
     START_ANGLE,
     SWEEP,
+    TIME_LAW,
     TRAJECTORIES,
     Plane,
     Reference,
     Trajectory,
     check_circle,
     check_dimension,
-    paper_time_law,
+    time_law_of,
 )
 
 
@@ -85,6 +86,7 @@ class Circle3D(Trajectory):
         START_ANGLE,
         SWEEP,
         DURATION,
+        TIME_LAW,
     )
 
     def __init__(
@@ -95,6 +97,7 @@ class Circle3D(Trajectory):
         start_angle: float = 0.0,
         sweep: float = 2.0 * math.pi,
         duration: float = 1.0,
+        time_law: str = "cubic",
     ) -> None:
         c = np.asarray(center, dtype=float)
         if c.shape != (3,):
@@ -106,6 +109,7 @@ class Circle3D(Trajectory):
         self.start_angle = float(start_angle)
         self.sweep = float(sweep)
         self.duration = float(duration)
+        self._time_law = time_law_of(time_law)
 
     @classmethod
     def from_params(cls, params: Params, context: TrajectoryContext) -> Circle3D:
@@ -117,6 +121,7 @@ class Circle3D(Trajectory):
             math.radians(params.start_angle_deg),
             math.radians(params.sweep_deg),
             params.duration,
+            params.time_law,
         )
 
     @property
@@ -130,7 +135,7 @@ class Circle3D(Trajectory):
         return Plane(self.center, self.u, self.w, self.normal)
 
     def sample(self, t: float) -> Reference:
-        s, s_dot, s_ddot = paper_time_law(t, self.duration, self.sweep)
+        s, s_dot, s_ddot = self._time_law(t, self.duration, self.sweep)
         phi = self.start_angle + s
         radial = math.cos(phi) * self.u + math.sin(phi) * self.w
         tangent = -math.sin(phi) * self.u + math.cos(phi) * self.w

@@ -7,7 +7,14 @@ import numpy as np
 from pinforce.context import TrajectoryContext
 from pinforce.errors import PinforceError, ScenarioError
 from pinforce.schema import Key, Params
-from pinforce.world.trajectories.base import DURATION, TRAJECTORIES, Reference, Trajectory, paper_time_law
+from pinforce.world.trajectories.base import (
+    DURATION,
+    TIME_LAW,
+    TRAJECTORIES,
+    Reference,
+    Trajectory,
+    time_law_of,
+)
 
 
 @TRAJECTORIES.register("segment")
@@ -25,10 +32,15 @@ class Segment(Trajectory):
         ),
         Key("end", "vector", unit="m", doc="last point, in task coordinates", minimum=-100.0, maximum=100.0),
         DURATION,
+        TIME_LAW,
     )
 
     def __init__(
-        self, start: np.ndarray | list[float], end: np.ndarray | list[float], duration: float
+        self,
+        start: np.ndarray | list[float],
+        end: np.ndarray | list[float],
+        duration: float,
+        time_law: str = "cubic",
     ) -> None:
         a, b = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
         if a.ndim != 1 or a.shape != b.shape or a.size == 0:
@@ -38,6 +50,7 @@ class Segment(Trajectory):
         if not duration > 0.0:
             raise PinforceError(f"trajectory duration must be positive, got {duration}")
         self.start, self.end, self.duration = a, b, float(duration)
+        self._time_law = time_law_of(time_law)
 
     @classmethod
     def from_params(cls, params: Params, context: TrajectoryContext) -> Segment:
@@ -48,13 +61,13 @@ class Segment(Trajectory):
                     f"trajectory.{key} has {len(params[key])} coordinates; the task space "
                     f"'{robot.task_axes}' has p = {robot.p}"
                 )
-        return cls(params.start, params.end, params.duration)
+        return cls(params.start, params.end, params.duration, params.time_law)
 
     @property
     def p(self) -> int:
         return int(self.start.size)
 
     def sample(self, t: float) -> Reference:
-        s, s_dot, s_ddot = paper_time_law(t, self.duration, 1.0)
+        s, s_dot, s_ddot = self._time_law(t, self.duration, 1.0)
         d = self.end - self.start
         return Reference(self.start + s * d, s_dot * d, s_ddot * d)
