@@ -10,6 +10,7 @@ from pinforce.errors import IKNotConverged, UnreachableTarget
 from pinforce.robot.model import Robot
 from pinforce.world.trajectories.base import Trajectory
 
+BRANCH_HINT = "give a start posture on another branch (the elbow the other way, say) or shrink the trajectory"
 STALL = 50  # iterations over which a residual that shrank by less than 0.1 % counts as stalled
 
 
@@ -58,11 +59,17 @@ def solve_position_ik(
     )
     error: UnreachableTarget | IKNotConverged
     if len(history) > STALL and residual > 0.999 * history[-STALL]:
+        blocked = blocking_limit(robot, q, target, damping)
+        cause = (
+            f"; joint '{blocked[0]}' is held at its {blocked[1]} limit {blocked[2]:.4g} rad: " + BRANCH_HINT
+            if blocked
+            else " (within its joint limits); move the target closer to the base or give another posture"
+        )
         error = UnreachableTarget(
             f"{where[0]} is out of reach of '{robot.name}': inverse kinematics {where[1]} "
-            f"stops {residual:.4g} m away (within its joint limits); move the target closer to the base "
-            "or give another start posture"
+            f"stops {residual:.4g} m away{cause}"
         )
+        error.blocked = blocked  # type: ignore[attr-defined]
     else:
         error = IKNotConverged(
             f"inverse kinematics of '{robot.name}' did not converge to {where[0]} {where[1]} in "
@@ -71,6 +78,26 @@ def solve_position_ik(
         )
     error.residual = residual  # type: ignore[union-attr]
     raise error
+
+
+def blocking_limit(
+    robot: Robot, q: np.ndarray, target: np.ndarray, damping: float = 1e-4
+) -> tuple[str, str, float] | None:
+    """The joint held at a position limit that the step toward ``target`` pushes beyond, if one is:
+    (joint name, "lower" or "upper", the limit [rad or m]); None if no limit stops the step."""
+    lower, upper = robot.position_limits
+    J = robot.jacobian(q)
+    dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(robot.p), target - robot.position(q))
+    model = robot.model
+    for j in range(1, model.njoints):
+        i, v = model.joints[j].idx_q, model.joints[j].idx_v
+        if model.joints[j].nq != 1:
+            continue
+        if q[i] <= lower[i] + 1e-9 and dq[v] < 0.0:
+            return model.names[j], "lower", float(lower[i])
+        if q[i] >= upper[i] - 1e-9 and dq[v] > 0.0:
+            return model.names[j], "upper", float(upper[i])
+    return None
 
 
 def check_reachable(
@@ -96,9 +123,15 @@ def check_reachable(
             q = solve_position_ik(robot, Xd, q, tolerance=tolerance)
         except (UnreachableTarget, IKNotConverged) as exc:  # either way, this point is not reached
             gap = float(getattr(exc, "residual", float("nan")))
+            blocked = getattr(exc, "blocked", None)
+            cause = (
+                f", held by joint '{blocked[0]}' at its {blocked[1]} limit {blocked[2]:.4g} rad; "
+                + BRANCH_HINT
+                if blocked
+                else "; shrink or move the trajectory"
+            )
             raise UnreachableTarget(
                 f"the trajectory leaves the reach of '{robot.name}': its first unreachable point is "
                 f"Xd = {np.round(Xd, 4).tolist()} m at t = {t:.3f} s (check point {k} of {samples}); "
-                f"inverse kinematics stops {gap:.3g} m short; "
-                "shrink or move the trajectory"
+                f"inverse kinematics stops {gap:.3g} m short{cause}"
             ) from None
