@@ -3,7 +3,9 @@ the contract files and the figures are written."""
 
 from __future__ import annotations
 
+import io
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +14,7 @@ import pytest
 
 import pinforce
 from helpers import PAPER, ROOT
-from pinforce.scenario.run import FIGURES, describe
+from pinforce.scenario.run import FIGURES, describe, progress_bar
 from pinforce.simulation.result import jsonable
 from pinforce.viewing import plots
 
@@ -170,3 +172,28 @@ def test_the_adaptive_reference_run() -> None:
     )
     assert reference.summary()["condition_10"]["holds"] and reference.V is not None
     assert np.abs(reference.X - fixed.X).max() < 1e-7
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_a_run_shows_its_progress_on_a_terminal_only(monkeypatch: pytest.MonkeyPatch) -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.2}))
+    with progress_bar(setup) as progress:  # not a terminal: no bar
+        assert progress is None
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    seen: list[int] = []
+    with progress_bar(setup, delay=0.0) as progress:
+        assert progress is not None
+
+        def report(done: int, steps: int) -> None:
+            seen.append(done)
+            progress(done, steps)
+
+        pinforce.run_simulation(setup, progress=report)
+    shown = terminal.getvalue()
+    assert "paper" in shown and "step" in shown  # the bar, named after the scenario
+    assert seen[-1] == 400 and len(seen) == 101

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import PAPER
 from pinforce.control.base import ControlOutput
 from pinforce.simulation.result import ARRAYS, COMPLETED, DIVERGED, INTERRUPTED
 from pinforce.simulation.simulate import steps_of
@@ -136,3 +137,11 @@ def test_unknown_integrator_and_wrong_start_state_are_refused(robot, paper_gains
         pinforce.simulate(loop, Q0, duration=0.1, integrator="leapfrog")
     with pytest.raises(pinforce.PinforceError, match=r"start state has shapes \(2,\), \(3,\)"):
         pinforce.simulate(loop, Q0[:2], duration=0.1)
+
+
+def test_progress_is_reported_a_hundred_times_and_ends_at_the_last_step() -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.5}))
+    calls: list[tuple[int, int]] = []
+    result = pinforce.run_simulation(setup, progress=lambda done, steps: calls.append((done, steps)))
+    assert len(calls) == 101 and calls[-1] == (result.steps, result.steps) == (1000, 1000)
+    assert [done for done, _ in calls] == sorted(done for done, _ in calls)

@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     from pinforce.scenario.build import build
     from pinforce.scenario.folder import RunFolder
     from pinforce.scenario.load import load_scenario
-    from pinforce.scenario.run import format_summary, run_simulation, write_outputs
+    from pinforce.scenario.run import format_summary, progress_bar, run_simulation, write_outputs
 
     scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
     with RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
@@ -128,7 +128,8 @@ def run(args: argparse.Namespace) -> int:
         signals.checkpoint()  # a signal that a library swallowed while the run was built
         for condition in setup.preconditions:
             print(condition.describe())
-        result = run_simulation(setup, reference=args.reference)  # a signal stops it, keeping what it has
+        with progress_bar(setup) as progress:  # a signal stops the run, keeping what it has
+            result = run_simulation(setup, reference=args.reference, progress=progress)
         with signals.deferred():  # every file is finished before a signal is acted on
             write_outputs(result, setup, folder.path)
         print(format_summary(result))

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -60,8 +63,11 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
     return out
 
 
-def run_simulation(setup: Setup, reference: bool = False) -> Result:
-    """Simulate the scenario (fixed step, or the adaptive reference if asked); never raises on divergence."""
+def run_simulation(
+    setup: Setup, reference: bool = False, progress: Callable[[int, int], None] | None = None
+) -> Result:
+    """Simulate the scenario (fixed step, or the adaptive reference if asked); never raises on divergence.
+    ``progress(done, steps)`` is called along a fixed-step run."""
     sim = setup.scenario.simulation
     common: dict[str, Any] = dict(
         duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
@@ -74,6 +80,7 @@ def run_simulation(setup: Setup, reference: bool = False) -> Result:
             setup.q0,
             integrator=sim.integrator,
             control_period=sim.control_period or None,
+            progress=progress,
             **common,
         )
     Xd = result.Xd if len(result.t) else setup.loop.trajectory.sample(0.0).Xd[None]
@@ -81,6 +88,25 @@ def run_simulation(setup: Setup, reference: bool = False) -> Result:
     result.metadata.update(joint_drift(setup.robot, result))
     result.metadata.update(limit_excess(setup.robot, result))
     return result
+
+
+@contextmanager
+def progress_bar(setup: Setup, delay: float = 2.0) -> Iterator[Callable[[int, int], None] | None]:
+    """A progress bar for a run, shown on a terminal once it has lasted ``delay`` [s]; None elsewhere."""
+    if not sys.stderr.isatty():
+        yield None
+        return
+    from tqdm import tqdm
+
+    with tqdm(
+        total=1, desc=setup.scenario.name, unit="step", delay=delay, leave=False, file=sys.stderr
+    ) as bar:
+
+        def update(done: int, steps: int) -> None:
+            bar.total = steps
+            bar.update(done - bar.n)
+
+        yield update
 
 
 def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:

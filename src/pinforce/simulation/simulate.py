@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -64,6 +65,7 @@ def simulate(
     control_period: float | None = None,
     max_joint_speed: float = 100.0,
     lyapunov: Lyapunov | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Result:
     """Integrate the closed loop from (q0, v0) with a fixed step; record every step.
 
@@ -76,6 +78,7 @@ def simulate(
             between samples (zero-order hold).
         max_joint_speed: a joint speed beyond this [rad/s] counts as divergence.
         lyapunov: if given, V (17) is recorded.
+        progress: if given, called as ``progress(done, steps)`` a hundred times along the run.
 
     The run stops early, keeping what it recorded, when the state diverges
     (status ``"diverged"``) or on Ctrl-C (status ``"interrupted"``).
@@ -97,6 +100,7 @@ def simulate(
     held: ControlOutput | None = None
     start = time.perf_counter()
     try:
+        every = max(steps // 100, 1)
         for k in range(steps + 1):
             t = k * dt
             if hold_every and k % hold_every == 0:
@@ -105,6 +109,8 @@ def simulate(
             if hold_every and held is None:
                 held = ev.control
             rec.record(t, q, v, ev)
+            if progress is not None and k % every == 0:
+                progress(k, steps)
             if k == steps:
                 break
             q, v = step(loop, t, q, v, dt, ev, held)
