@@ -96,7 +96,7 @@ class Registry(Generic[T]):
         return sorted(self._types)
 
     def __iter__(self) -> Iterator[tuple[str, type[T]]]:
-        return iter(sorted((name, self._types[name]) for name in self.names()))
+        return iter([(name, self._types[name]) for name in self.names()])
 
     def get(self, name: str, search: Sequence[Path] = ()) -> type[T]:
         """The type registered as ``name``, or the class ``"module:Class"`` names.

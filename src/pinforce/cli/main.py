@@ -298,9 +298,8 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    signals.install()
     try:
-        with guard():
+        with guard():  # installs the signal handlers before anything else runs
             args = parser().parse_args(argv)
             return int(args.handler(args))
     except Exit as exc:

@@ -55,25 +55,38 @@ class RobustGains:
         return int(self.Kp.shape[0])
 
 
+def stiffness_condition(
+    key: str, title: str, K: np.ndarray, label: str, hint: str, *, also: bool = True, more: str = ""
+) -> Precondition:
+    """That the stiffness K (p, p) [N/m], called ``label`` in messages, be positive definite (and
+    ``also`` hold); the margin is its smallest eigenvalue, ``more`` adds to the detail."""
+    eig = np.linalg.eigvalsh(0.5 * (K + K.T))
+    margin = float(eig.min())
+    return Precondition(
+        key=key,
+        title=title,
+        holds=bool(margin > 0.0 and also),
+        margin=margin,
+        eigenvalues=eig,
+        detail=f"eigenvalues of {label} = {fmt(eig)} (margin {margin:.6g} N/m){more}",
+        hint=hint,
+    )
+
+
 def condition_10(Kp: np.ndarray, Kv: np.ndarray, Ke: np.ndarray, delta_Ke: np.ndarray) -> Precondition:
     """Condition (10): ΔKe − Kp + Ke < 0 (i.e. K1 = Kp − Ke − ΔKe positive definite) and Kv > 0.
 
     The margin is the smallest eigenvalue of K1 [N/m].
     """
-    K1 = Kp - Ke - delta_Ke
-    eig = np.linalg.eigvalsh(0.5 * (K1 + K1.T))
     kv_min = min_eigenvalue(Kv)
-    return Precondition(
-        key="condition_10",
-        title="condition (10)",
-        holds=bool(eig.min() > 0.0 and kv_min > 0.0),
-        margin=float(eig.min()),
-        eigenvalues=eig,
-        detail=(
-            f"eigenvalues of Kp - Ke - dKe = {fmt(eig)} (margin {float(eig.min()):.6g} N/m), "
-            f"smallest eigenvalue of Kv = {kv_min:.6g}"
-        ),
-        hint="raise Kp",
+    return stiffness_condition(
+        "condition_10",
+        "condition (10)",
+        Kp - Ke - delta_Ke,
+        "Kp - Ke - dKe",
+        "raise Kp",
+        also=kv_min > 0.0,
+        more=f", smallest eigenvalue of Kv = {kv_min:.6g}",
     )
 
 

@@ -9,9 +9,9 @@ import pinocchio as pin
 
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
-from pinforce.control.gains import KP, KV
+from pinforce.control.gains import KP, KV, stiffness_condition
 from pinforce.errors import InvalidGain
-from pinforce.matrices import as_matrix, check_gain, fmt
+from pinforce.matrices import as_matrix, check_gain
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.schema import Key, Params
 from pinforce.world.environments.base import Environment
@@ -122,16 +122,13 @@ class ImpedanceController(Controller):
         if environment.passive:
             return []
         K = self.gains.Kd - environment.Ke - environment.delta_Ke
-        eig = np.linalg.eigvalsh(0.5 * (K + K.T))
         return [
-            Precondition(
-                key="impedance_stiffness",
-                title="the impedance condition Kd - Ke - dKe > 0",
-                holds=bool(eig.min() > 0.0),
-                margin=float(eig.min()),
-                eigenvalues=eig,
-                detail=f"eigenvalues of Kd - Ke - dKe = {fmt(eig)} (margin {float(eig.min()):.6g} N/m)",
-                hint="raise Kp (the target stiffness Kd)",
+            stiffness_condition(
+                "impedance_stiffness",
+                "the impedance condition Kd - Ke - dKe > 0",
+                K,
+                "Kd - Ke - dKe",
+                "raise Kp (the target stiffness Kd)",
             )
         ]
 

@@ -22,7 +22,7 @@ import pinocchio as pin
 
 from pinforce.errors import FrameNotFound, PinforceError
 from pinforce.robot.sources import RobotSource, find_package_dirs
-from pinforce.robot.urdf import check_urdf, check_urdf_text, model_from_urdf, model_from_urdf_text
+from pinforce.robot.urdf import check_urdf, check_urdf_text, model_from_urdf_text
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -102,7 +102,7 @@ class Robot:
         """
         path = Path(path)
         check_urdf(path)
-        model = model_from_urdf(path)
+        model = model_from_urdf_text(path.read_text(), path)
         source = RobotSource(str(path.resolve()), find_package_dirs(path, package_dirs))
         return cls(model, end_effector, task_axes, name=model.name, source=source)
 

@@ -21,18 +21,13 @@ from pathlib import Path
 from types import TracebackType
 
 from pinforce.errors import PinforceError
+from pinforce.simulation.result import ARRAYS_FILE, SUMMARY
+from pinforce.viewing.recording import RECORDING
 
 LOCK = ".pinforce.lock"
+FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_joints.png")
 # What a run writes; --overwrite removes these and nothing else.
-RUN_FILES = (
-    "summary.json",
-    "trajectory.npz",
-    "fig1_path.png",
-    "fig2_control.png",
-    "fig3_error_force.png",
-    "fig4_joints.png",
-    "animation.html",
-)
+RUN_FILES = (SUMMARY, ARRAYS_FILE, *FIGURES, RECORDING)
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 
 

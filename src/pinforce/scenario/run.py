@@ -11,12 +11,11 @@ from typing import Any
 import numpy as np
 
 from pinforce.scenario.build import Setup
+from pinforce.scenario.folder import FIGURES
 from pinforce.simulation.drift import joint_drift
 from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.result import Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
-
-FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_joints.png")
 
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
@@ -32,6 +31,7 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
     """
     s, robot, env, controller = setup.scenario, setup.robot, setup.environment, setup.controller
     surface = env.surface(Xd)
+    conditions = {c.key: c.summary() for c in setup.preconditions}
     out: dict[str, Any] = {
         "scenario": s.name,
         "scenario_file": s.path.name,
@@ -49,8 +49,8 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "surface": surface.to_json() if surface is not None else None,
         "Ke": env.Ke.tolist(),
         "delta_Ke": env.delta_Ke.tolist(),
-        "preconditions": {c.key: c.summary() for c in setup.preconditions},
-        **{c.key: c.summary() for c in setup.preconditions},
+        "preconditions": conditions,
+        **conditions,  # condition_10 at the top level too, as the run-folder contract has it
         "q0_rad": setup.q0.tolist(),
         "effort_limit_nm": robot.effort_limit.tolist(),
         "dof": robot.n,

@@ -14,6 +14,7 @@ from pinforce.errors import PinforceError
 from pinforce.files import atomic, write_text
 
 COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
+SUMMARY, ARRAYS_FILE = "summary.json", "trajectory.npz"  # a run's files
 
 # The arrays every run records; the controller's named terms and V (17) come beside them.
 ARRAYS = ("t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "F")
@@ -106,15 +107,15 @@ class Result:
         """Write ``trajectory.npz`` and ``summary.json`` into out_dir (created if needed)."""
         out_dir.mkdir(parents=True, exist_ok=True)
         arrays: dict[str, Any] = self.arrays()
-        with atomic(out_dir / "trajectory.npz") as tmp:
+        with atomic(out_dir / ARRAYS_FILE) as tmp:
             np.savez_compressed(tmp, **arrays)
-        write_text(out_dir / "summary.json", json.dumps(jsonable(self.summary()), indent=2) + "\n")
+        write_text(out_dir / SUMMARY, json.dumps(jsonable(self.summary()), indent=2) + "\n")
 
     @classmethod
     def load(cls, out_dir: Path) -> Result:
         """Read back what :meth:`save` wrote; a :class:`PinforceError` naming the file and what is
         wrong with it if the folder does not hold one run's files."""
-        summary_path, npz_path = out_dir / "summary.json", out_dir / "trajectory.npz"
+        summary_path, npz_path = out_dir / SUMMARY, out_dir / ARRAYS_FILE
         try:
             summary = json.loads(summary_path.read_text())
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:

@@ -14,7 +14,6 @@ from typing import Any
 
 from pinforce.errors import PinforceError
 from pinforce.scenario.build import build
-from pinforce.scenario.load import parse_scenario
 from pinforce.scenario.run import run_simulation
 from pinforce.simulation.metrics import run_metrics
 from pinforce.simulation.result import INTERRUPTED
@@ -35,9 +34,7 @@ def execute(task: RunTask) -> dict[str, Any]:
     """
     start = time.perf_counter()
     try:
-        scenario = parse_scenario(task.table, task.scenario_path)
-        scenario.urdf_text = task.urdf_text
-        setup = build(scenario)
+        setup = build(task.scenario())
         result = run_simulation(setup)
     except PinforceError as exc:
         return {"status": "error", "message": str(exc), "_wall_time_s": time.perf_counter() - start}

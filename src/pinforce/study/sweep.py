@@ -21,7 +21,6 @@ from pinforce.errors import PinforceError
 from pinforce.files import write_text
 from pinforce.scenario.build import build
 from pinforce.scenario.folder import FolderLock
-from pinforce.scenario.load import parse_scenario
 from pinforce.study import executors
 from pinforce.study.outcome import SweepOutcome
 from pinforce.study.report import write_report
@@ -48,9 +47,7 @@ def check_builds(spec: SweepSpec, tasks: list[RunTask]) -> None:
             continue
         seen.add(task.part)
         try:
-            scenario = parse_scenario(task.table, task.scenario_path)
-            scenario.urdf_text = task.urdf_text
-            build(scenario)
+            build(task.scenario())
         except PinforceError as exc:
             raise spec_error(
                 spec.path, f"part '{task.part}', run {task.index} ({describe_params(task.params)}): {exc}"

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from pinforce.errors import PinforceError, ScenarioError, SweepError
-from pinforce.scenario.load import parse_scenario
+from pinforce.scenario.load import Scenario, parse_scenario
 from pinforce.scenario.toml import read_toml, set_dotted
 from pinforce.study.spec import SweepSpec, spec_error
 
@@ -42,6 +42,12 @@ class RunTask:
     scenario_path: str
     divergence_error_m: float
     urdf_text: str | None = None  # the scenario's URDF, so that a worker needs no file of the user's
+
+    def scenario(self) -> Scenario:
+        """The run's checked scenario, carrying its URDF's text."""
+        scenario = parse_scenario(self.table, self.scenario_path)
+        scenario.urdf_text = self.urdf_text
+        return scenario
 
     @property
     def key(self) -> str:

@@ -16,7 +16,7 @@ import numpy as np
 
 from pinforce.errors import PinforceError
 from pinforce.files import atomic
-from pinforce.simulation.result import Result
+from pinforce.simulation.result import ARRAYS_FILE, SUMMARY, Result
 
 COLUMNS = (  # summary key, heading, scale, unit
     ("rms_error_m", "rms error", 1e3, "mm"),
@@ -30,8 +30,8 @@ COLUMNS = (  # summary key, heading, scale, unit
 
 def load_run(run_dir: Path) -> Result:
     """The run recorded in a folder, or a :class:`PinforceError` if it is not a run folder."""
-    if not (run_dir / "summary.json").is_file() or not (run_dir / "trajectory.npz").is_file():
-        raise PinforceError(f"{run_dir} is not a run folder: it needs summary.json and trajectory.npz")
+    if not (run_dir / SUMMARY).is_file() or not (run_dir / ARRAYS_FILE).is_file():
+        raise PinforceError(f"{run_dir} is not a run folder: it needs {SUMMARY} and {ARRAYS_FILE}")
     return Result.load(run_dir)
 
 
