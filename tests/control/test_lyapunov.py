@@ -80,3 +80,12 @@ def test_v_is_17_and_its_rate_is_24_with_the_robust_term() -> None:
     plain = -(200.0 * 0.3**2 + 350.0 * 0.1**2)
     assert lyap.rate(Y_dot, -0.4) == pytest.approx(plain - 30.0 * 0.4 * (0.3**2 + 0.1**2), rel=1e-15)
     assert pinforce.Lyapunov(Kp, Kv, 0.0, env).rate(Y_dot, -0.4) == pytest.approx(plain, rel=1e-15)
+
+
+def test_values_over_many_samples_are_value_at_each() -> None:
+    env = pinforce.PaperForceModel([100, 100], [20, 50], 2)
+    lyap = pinforce.Lyapunov(np.diag([300.0, 500.0]), np.diag([200.0, 350.0]), 30.0, env)
+    rng = np.random.default_rng(3)
+    T, Y = rng.uniform(0, 2, 6), rng.normal(0, 0.1, (6, 2))
+    expected = [lyap.value(t, y) for t, y in zip(T, Y, strict=True)]
+    np.testing.assert_allclose(lyap.values(T, Y), expected, rtol=1e-14)

@@ -180,3 +180,10 @@ def test_arrays_of_one_evaluation_survive_the_next(robot) -> None:
     robot.forward_dynamics(-q, 2 * v, -tau)
     for before, now in zip(kept, (first.X, first.Xdot, first.J, first.G, a), strict=True):
         np.testing.assert_array_equal(before, now)
+
+
+def test_last_kinetic_energy_is_that_of_the_last_dynamics_call(robot) -> None:
+    for q in random_configurations(5, robot.n, seed=4):
+        v = np.linspace(-1.0, 1.5, robot.n)
+        robot.forward_dynamics(q, v, np.zeros(robot.n))
+        assert robot.last_kinetic_energy() == pytest.approx(robot.kinetic_energy(q, v), rel=1e-13)

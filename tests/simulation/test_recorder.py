@@ -84,3 +84,18 @@ def test_v_is_recorded_only_with_a_lyapunov_function(robot, paper_gains) -> None
     ]
     assert res.V is not None and res.V.shape == (3,) and "V" in res.arrays()
     np.testing.assert_allclose(res.V, expected, rtol=1e-12)
+
+
+def test_a_recorder_given_the_reference_ahead_keeps_it_and_writes_the_rest(robot) -> None:
+    loop = _loop(robot)
+    times = 0.1 * np.arange(3)
+    grid = loop.trajectory.sample_many(times)
+    rec = Recorder(3, robot, loop.controller.terms, reference=(times, grid))
+    v = np.array([0.1, -0.2, 0.3])
+    for k, t in enumerate(times):
+        rec.write(Q0, v, loop.evaluate(t, Q0, v, None, grid.at(k)))
+    res = rec.result(1e-3, "euler", "completed", "", 0.0)
+    np.testing.assert_array_equal(res.t, times)
+    np.testing.assert_array_equal(res.Xd, grid.Xd)
+    np.testing.assert_array_equal(res.X, np.repeat(robot.position(Q0)[None], 3, axis=0))
+    assert res.Xd.flags.writeable  # the result's own copy, not the shared grid

@@ -30,6 +30,10 @@ class Lyapunov:
         """V (17) [J] from T = ½ q̇ᵀ M q̇ [J] and Y (p,) [m]."""
         return kinetic_energy + 0.5 * float(Y.dot(self.K1).dot(Y))
 
+    def values(self, kinetic_energy: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        """V (17) [J] at N samples, from T (N,) [J] and Y (N, p) [m]."""
+        return kinetic_energy + 0.5 * np.einsum("ij,jk,ik->i", Y, self.K1, Y)
+
     def rate(self, Y_dot: np.ndarray, sigma: float) -> float:
         """V̇ (24) [W] from Ẏ = Ẋ − Ẋd (p,) [m/s] and σ (9)."""
         return -float(Y_dot @ self.Kv @ Y_dot) - self.K * abs(sigma) * float(Y_dot @ Y_dot)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
 from pinforce.control.gains import KP, KV, LAMBDA, RobustGains, condition_10
@@ -58,7 +60,10 @@ class RobustTrackingController(Controller):
     @gains.setter
     def gains(self, gains: RobustGains) -> None:
         self._gains = gains
-        self._C_Lambda = gains.C.dot(gains.Lambda)  # (p,): σ = C ė + (C Λ) e, one product fewer
+        # [Kp e + Kv ė; σ] = [Kp; C Λ] e + [Kv; C] ė: the PD force and σ (9) in two products
+        self._on_e = np.vstack((gains.Kp, gains.C.dot(gains.Lambda)))  # (p + 1, p)
+        self._on_e_dot = np.vstack((gains.Kv, gains.C))  # (p + 1, p)
+        self._p = gains.p
 
     def check_dimension(self, p: int) -> None:
         """Raise :class:`InvalidGain` if the gains are not for a task space of dimension p."""
@@ -79,10 +84,11 @@ class RobustTrackingController(Controller):
         ``f.dot(J)`` is Jᵀ f: on arrays this small the method costs half of ``J.T @ f``
         or ``np.dot`` (no dispatch, no transposed view); see docs/performance.md.
         """
-        g, J = self._gains, state.J
+        J, p = state.J, self._p
         e = ref.Xd - state.X  # (p,) [m]
         e_dot = ref.Xd_dot - state.Xdot  # (p,) [m/s]
-        sigma = float(g.C.dot(e_dot) + self._C_Lambda.dot(e))  # (9)
-        U_pd = (g.Kp.dot(e) + g.Kv.dot(e_dot)).dot(J)  # Jᵀ [Kp e + Kv ė]
-        U_robust = (g.K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
+        w = self._on_e.dot(e) + self._on_e_dot.dot(e_dot)  # (p + 1,): [Kp e + Kv ė; σ]
+        sigma = float(w[p])  # (9)
+        U_pd = w[:p].dot(J)  # Jᵀ [Kp e + Kv ė]
+        U_robust = (self._gains.K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
         return ControlOutput(U_pd + U_robust + state.G, (U_pd, U_robust, sigma))

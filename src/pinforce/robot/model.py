@@ -25,6 +25,7 @@ from pinforce.robot.sources import RobotSource, find_package_dirs
 from pinforce.robot.urdf import check_urdf, check_urdf_text, model_from_urdf_text
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+_new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
 LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -157,9 +158,9 @@ class Robot:
         """
         model, data, frame, rows = self.model, self.data, self.frame_id, self._rows
         J = np.ascontiguousarray(pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows])
-        X = pin.updateFramePlacement(model, data, frame).translation[rows].copy()
+        X = pin.updateFramePlacement(model, data, frame).translation[rows]  # a view of a new array
         G = pin.computeGeneralizedGravity(model, data, q)  # a new array (checked in tests/test_robot.py)
-        return KinematicState(q, v, X, J.dot(v), J, G)
+        return _new(KinematicState, (q, v, X, J.dot(v), J, G))
 
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²].
@@ -195,6 +196,11 @@ class Robot:
     def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
         """T = ½ q̇ᵀ M q̇ [J]."""
         return float(pin.computeKineticEnergy(self.model, self.data, q, v))
+
+    def last_kinetic_energy(self) -> float:
+        """T = ½ q̇ᵀ M q̇ [J] at the (q, q̇) of the last :meth:`forward_dynamics` call: ABA leaves
+        each body's velocity in the data, so this is a sum over the bodies, no kinematics pass."""
+        return float(pin.computeKineticEnergy(self.model, self.data))
 
     def potential_energy(self, q: np.ndarray) -> float:
         """Gravitational potential energy [J], zero at the world origin height."""

@@ -18,6 +18,8 @@ from pinforce.robot.model import KinematicState, Robot
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Reference, Trajectory
 
+_new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
+
 
 class Evaluation(NamedTuple):
     """One evaluation of the closed loop at (t, q, q̇)."""
@@ -57,12 +59,19 @@ class ClosedLoop:
         return self._sample
 
     def evaluate(
-        self, t: float, q: np.ndarray, v: np.ndarray, held: ControlOutput | None = None
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        held: ControlOutput | None = None,
+        ref: Reference | None = None,
     ) -> Evaluation:
-        """q̈ of model (1), q̈ = ABA(q, q̇, U − Jᵀ F), with U from the controller or the held command."""
+        """q̈ of model (1), q̈ = ABA(q, q̇, U − Jᵀ F), with U from the controller or the held command;
+        ``ref`` is the reference at t if the caller has it (sampled ahead, :meth:`Trajectory.sample_many`)."""
         state = self.robot.update(q, v)
-        ref = self.reference(t)
+        if ref is None:
+            ref = self.reference(t)
         control = self.controller.compute(state, ref) if held is None else held
         F = self.environment.compute_force(state.X, state.Xdot, ref)
         a = self.robot.forward_dynamics(q, v, control.U - F.dot(state.J))  # U − Jᵀ F
-        return Evaluation(a, state, ref, control, F)
+        return _new(Evaluation, (a, state, ref, control, F))

@@ -9,48 +9,80 @@ from pinforce.control.lyapunov import Lyapunov
 from pinforce.robot.model import Robot
 from pinforce.simulation.loop import Evaluation
 from pinforce.simulation.result import ARRAYS, Result
+from pinforce.world.trajectories.base import Samples
 
 
 class Recorder:
     """Arrays for ``samples`` samples of the run's state, reference, command, force, the
-    controller's ``terms`` and, if a Lyapunov function is given, V (17)."""
+    controller's ``terms`` and, if a Lyapunov function is given, V (17).
+
+    ``reference``, if given, is the run's times (samples,) [s] and its reference
+    sampled at them (:meth:`Trajectory.sample_many`): the recorder then keeps those
+    arrays instead of writing t, Xd and Ẋd at every sample.
+    """
 
     def __init__(
-        self, samples: int, robot: Robot, terms: tuple[Term, ...], lyapunov: Lyapunov | None = None
+        self,
+        samples: int,
+        robot: Robot,
+        terms: tuple[Term, ...],
+        lyapunov: Lyapunov | None = None,
+        reference: tuple[np.ndarray, Samples] | None = None,
     ) -> None:
         n, p = robot.n, robot.p
         self.count = 0
         self.robot = robot
         self.lyapunov = lyapunov
-        self.t = np.zeros(samples)
         self.q, self.v, self.U = (np.zeros((samples, n)) for _ in range(3))
-        self.X, self.Xdot, self.Xd, self.Xd_dot, self.F = (np.zeros((samples, p)) for _ in range(5))
+        self.X, self.Xdot, self.F = (np.zeros((samples, p)) for _ in range(3))
+        self._writes_reference = reference is None
+        if reference is None:
+            self.t = np.zeros(samples)
+            self.Xd, self.Xd_dot = np.zeros((samples, p)), np.zeros((samples, p))
+        else:
+            self.t, grid = reference[0], reference[1]
+            self.Xd, self.Xd_dot = grid.Xd, grid.Xd_dot
         shapes = {"n": (samples, n), "p": (samples, p), "1": (samples,)}
         self.term_names = tuple(term.name for term in terms)
         self.terms = tuple(np.zeros(shapes[term.size]) for term in terms)
         self.V = np.full(samples, np.nan) if lyapunov is not None else None
+        self.T = np.zeros(samples) if lyapunov is not None else None  # ½ q̇ᵀ M q̇ [J], for V
 
     def record(self, t: float, q: np.ndarray, v: np.ndarray, ev: Evaluation) -> None:
-        """Write sample k (row writes into the preallocated arrays, nothing allocated but V's Y)."""
+        """Write sample k: row writes into the preallocated arrays, nothing allocated.
+
+        ``ev`` must be the robot's last evaluation, at (q, v): T of V (17) is read from
+        what its dynamics left (:meth:`Robot.last_kinetic_energy`).
+        """
+        if self._writes_reference:
+            k = self.count
+            self.t[k] = t
+            self.Xd[k], self.Xd_dot[k] = ev.ref.Xd, ev.ref.Xd_dot
+        self.write(q, v, ev)
+
+    def write(self, q: np.ndarray, v: np.ndarray, ev: Evaluation) -> None:
+        """:meth:`record` without t and the reference, for a recorder given them ahead."""
         k = self.count
-        state, ref, control = ev.state, ev.ref, ev.control
-        self.t[k] = t
+        state, control = ev.state, ev.control
         self.q[k], self.v[k] = q, v
         self.X[k], self.Xdot[k] = state.X, state.Xdot
-        self.Xd[k], self.Xd_dot[k] = ref.Xd, ref.Xd_dot
         self.U[k] = control.U
         self.F[k] = ev.F
         for array, value in zip(self.terms, control.terms, strict=True):
             array[k] = value
-        if self.V is not None:  # V (17), once per step
-            self.V[k] = self.lyapunov.value(self.robot.kinetic_energy(q, v), state.X - ref.Xd)  # type: ignore[union-attr]
+        if self.T is not None:
+            self.T[k] = self.robot.last_kinetic_energy()
         self.count = k + 1
 
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
+        """The samples so far; V (17) = T + ½ Yᵀ K1 Y over all of them at once."""
         k = self.count
-        arrays = {name: getattr(self, name)[:k] for name in ARRAYS}
+        arrays = {name: getattr(self, name)[:k].copy() for name in ARRAYS}
         terms = {name: array[:k] for name, array in zip(self.term_names, self.terms, strict=True)}
-        V = self.V[:k] if self.V is not None else None
+        V = None
+        if self.V is not None and self.T is not None and self.lyapunov is not None:
+            self.V[:k] = self.lyapunov.values(self.T[:k], arrays["X"] - arrays["Xd"])
+            V = self.V[:k]
         return Result(
             **arrays,
             dt=dt,

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -95,26 +96,40 @@ def simulate(
         raise PinforceError(
             f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
         )
-    rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov)
     status, message = COMPLETED, ""
     held: ControlOutput | None = None
+    times = np.arange(steps + 1) * dt  # k dt, as the loop computes t
     start = time.perf_counter()
+    grid = loop.trajectory.sample_many(times)
+    refs = grid.references()
+    rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
+    ahead: list[Any] = [None] * steps
+    if integrator == "rk4":  # RK4 also evaluates at t + h/2 and t + h
+        within = times[:-1]
+        ahead = list(
+            zip(
+                loop.trajectory.sample_many(within + 0.5 * dt).references(),
+                loop.trajectory.sample_many(within + dt).references(),
+                strict=True,
+            )
+        )
+    evaluate, write, bound = loop.evaluate, rec.write, max_joint_speed
     try:
         every = max(steps // 100, 1)
         for k in range(steps + 1):
             t = k * dt
             if hold_every and k % hold_every == 0:
                 held = None
-            ev = loop.evaluate(t, q, v, held)
+            ev = evaluate(t, q, v, held, refs[k])
             if hold_every and held is None:
                 held = ev.control
-            rec.record(t, q, v, ev)
+            write(q, v, ev)
             if progress is not None and k % every == 0:
                 progress(k, steps)
             if k == steps:
                 break
-            q, v = step(loop, t, q, v, dt, ev, held)
-            if _diverged(q, v, max_joint_speed) and (reason := _divergence(q, v, max_joint_speed)):
+            q, v = step(loop, t, q, v, dt, ev, held, ahead[k])
+            if _diverged(q, v, bound) and (reason := _divergence(q, v, bound)):
                 status = DIVERGED
                 message = (
                     f"simulation diverged at t = {t + dt:.4f} s, in the step from {t:.4f} s "

@@ -85,3 +85,42 @@ def test_a_quintic_reference_starts_and_ends_the_torques_without_a_kink() -> Non
 def test_an_unknown_time_law_is_refused_at_load() -> None:
     with pytest.raises(pinforce.ScenarioError, match=r"trajectory\.time_law must be one of cubic, quintic"):
         pinforce.load_scenario(PAPER, overrides={"trajectory.time_law": "linear"})
+
+
+def _every_trajectory() -> list[pinforce.Trajectory]:
+    circle = pinforce.CircleArc([0.1, 0.0], 0.5, 0.3, math.pi, 1.0)
+    return [
+        circle,
+        pinforce.CircleArc(time_law="quintic"),
+        pinforce.Circle3D([0.4, 0.0, 0.3], [0.0, 1.0, 1.0], 0.2),
+        pinforce.Segment([0.1, 0.2], [0.5, -0.1], 0.8),
+        pinforce.FixedPoint([0.3, 0.1, 0.2]),
+        pinforce.Shifted(circle, np.array([0.0, -0.02])),
+        pinforce.RadialOffset(circle, np.array([0.1, 0.0]), 0.05),
+    ]
+
+
+@pytest.mark.parametrize("trajectory", _every_trajectory(), ids=lambda t: t.title)
+def test_sample_many_gives_the_samples_of_sample_one_by_one(trajectory) -> None:
+    """Inside the motion, at its ends and beyond (held), the arrays are the scalar samples."""
+    times = np.array([-0.1, 0.0, 0.013, 0.37, 0.5, 0.81, 1.0, 1.4])
+    many = trajectory.sample_many(times)
+    for name, array in zip(("Xd", "Xd_dot", "Xd_ddot"), many, strict=True):
+        assert array.shape == (len(times), trajectory.p) and not array.flags.writeable, name
+    for k, t in enumerate(times):
+        one = trajectory.sample(float(t))
+        for name, got, expected in zip(("Xd", "Xd_dot", "Xd_ddot"), many.at(k), one, strict=True):
+            np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-14, err_msg=f"{name} at {t}")
+    assert len(many.references()) == len(times)
+
+
+def test_the_default_sample_many_asks_sample_at_each_time() -> None:
+    class Ramp(pinforce.Trajectory):
+        p = 1  # type: ignore[assignment]
+
+        def sample(self, t: float) -> pinforce.Reference:
+            return pinforce.Reference(np.array([2.0 * t]), np.array([2.0]), np.array([0.0]))
+
+    many = Ramp().sample_many(np.array([0.0, 0.5, 1.0]))
+    np.testing.assert_array_equal(many.Xd[:, 0], [0.0, 1.0, 2.0])
+    np.testing.assert_array_equal(many.Xd_dot[:, 0], [2.0, 2.0, 2.0])

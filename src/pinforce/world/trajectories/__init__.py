@@ -1,6 +1,13 @@
 """Trajectories behind one interface (:class:`Trajectory`), one type per module."""
 
-from pinforce.world.trajectories.base import TRAJECTORIES, Plane, Reference, Trajectory, paper_time_law
+from pinforce.world.trajectories.base import (
+    TRAJECTORIES,
+    Plane,
+    Reference,
+    Samples,
+    Trajectory,
+    paper_time_law,
+)
 from pinforce.world.trajectories.circle import CircleArc
 from pinforce.world.trajectories.circle3d import Circle3D, plane_basis
 from pinforce.world.trajectories.offsets import RadialOffset, Shifted
@@ -15,6 +22,7 @@ __all__ = [
     "Plane",
     "RadialOffset",
     "Reference",
+    "Samples",
     "Segment",
     "Shifted",
     "Trajectory",

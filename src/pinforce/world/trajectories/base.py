@@ -30,6 +30,33 @@ class Reference(NamedTuple):
     Xd_ddot: np.ndarray  # (p,) [m/s²]
 
 
+class Samples(NamedTuple):
+    """Samples of the desired motion at N times, read-only arrays (N, p): what
+    :meth:`Trajectory.sample_many` returns and the loop reads one row of per evaluation."""
+
+    Xd: np.ndarray  # (N, p) [m]
+    Xd_dot: np.ndarray  # (N, p) [m/s]
+    Xd_ddot: np.ndarray  # (N, p) [m/s²]
+
+    @classmethod
+    def of(cls, Xd: np.ndarray, Xd_dot: np.ndarray, Xd_ddot: np.ndarray, n: int) -> Samples:
+        """From arrays that broadcast to (n, p), made contiguous and read-only."""
+        arrays = []
+        for a in (Xd, Xd_dot, Xd_ddot):
+            a = np.ascontiguousarray(np.broadcast_to(a, (n, np.shape(a)[-1])), dtype=float)
+            a.flags.writeable = False
+            arrays.append(a)
+        return cls(*arrays)
+
+    def at(self, k: int) -> Reference:
+        """Sample k as a :class:`Reference` (views of the rows)."""
+        return Reference(self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k])
+
+    def references(self) -> list[Reference]:
+        """Every sample as a :class:`Reference`, in order."""
+        return [Reference(*row) for row in zip(self.Xd, self.Xd_dot, self.Xd_ddot, strict=True)]
+
+
 class Plane(NamedTuple):
     """A plane of R³: a point of it and a right-handed orthonormal frame (u, w, n), n its normal."""
 
@@ -66,7 +93,20 @@ class Trajectory(ABC):
 
     @abstractmethod
     def sample(self, t: float) -> Reference:
-        """Xd, Ẋd, Ẍd at time t [s]; a function of t alone (the loop reuses a sample at the same t)."""
+        """Xd, Ẋd, Ẍd at time t [s]; a function of t alone (the loop samples the whole run's
+        times at once, :meth:`sample_many`, and reads one row per evaluation)."""
+
+    def sample_many(self, t: np.ndarray) -> Samples:
+        """The samples at the times t (N,) [s]: one :meth:`sample` per time, unless a type
+        computes them with array operations (the built-in types do)."""
+        refs = [self.sample(float(x)) for x in t]
+        n, p = len(refs), self.p
+        Xd, Xd_dot, Xd_ddot = (np.array([r[i] for r in refs], dtype=float).reshape(n, p) for i in range(3))
+        return Samples.of(Xd, Xd_dot, Xd_ddot, n)
+
+    def _one(self, t: float) -> Reference:
+        """:meth:`sample` through :meth:`sample_many`, for the types that vectorise it."""
+        return self.sample_many(np.array([float(t)])).at(0)
 
     def circle(self) -> tuple[np.ndarray, float] | None:
         """The circle the path lies on, (centre (p,) [m], radius [m]), if it lies on one."""
@@ -120,36 +160,34 @@ def check_dimension(kind: str, need: int, context: TrajectoryContext, hint: str 
         )
 
 
-def paper_time_law(t: float, duration: float, sweep: float) -> tuple[float, float, float]:
-    """The paper's time law, scaled: s(t) = sweep (3τ² − 2τ³), τ = t / duration.
+Law = Callable[[np.ndarray, float, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def paper_time_law(t: np.ndarray, duration: float, sweep: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The paper's time law, scaled: s(t) = sweep (3τ² − 2τ³), τ = t / duration, at times t (N,) [s].
 
     With sweep = π and duration = 1 s this is Section 4's s(t) = 3πt² − 2πt³;
     rest to rest (ṡ(0) = ṡ(T) = 0); held at s = sweep for t > T and at 0 for t < 0.
     Returns (s, ṡ, s̈) in [rad], [rad/s], [rad/s²].
     """
-    if t <= 0.0:
-        return 0.0, 0.0, 0.0
-    if t >= duration:
-        return sweep, 0.0, 0.0
-    tau = t / duration
+    t = np.asarray(t, dtype=float)
+    tau = np.clip(t / duration, 0.0, 1.0)
     s = sweep * (3.0 * tau**2 - 2.0 * tau**3)
     s_dot = sweep * (6.0 * tau - 6.0 * tau**2) / duration
-    s_ddot = sweep * (6.0 - 12.0 * tau) / duration**2
+    s_ddot = np.where((t > 0.0) & (t < duration), sweep * (6.0 - 12.0 * tau) / duration**2, 0.0)
     return s, s_dot, s_ddot
 
 
-def quintic_time_law(t: float, duration: float, sweep: float) -> tuple[float, float, float]:
+def quintic_time_law(
+    t: np.ndarray, duration: float, sweep: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The minimum-jerk time law: s(t) = sweep (10τ³ − 15τ⁴ + 6τ⁵), τ = t / duration.
 
     Rest to rest like :func:`paper_time_law`, and also with s̈(0) = s̈(T) = 0, so the
     reference's acceleration, hence the torque, does not jump at the start and end of
-    the motion. Returns (s, ṡ, s̈).
+    the motion. Returns (s, ṡ, s̈) at times t (N,).
     """
-    if t <= 0.0:
-        return 0.0, 0.0, 0.0
-    if t >= duration:
-        return sweep, 0.0, 0.0
-    tau = t / duration
+    tau = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
     s = sweep * tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
     s_dot = sweep * 30.0 * tau**2 * (1.0 - tau) ** 2 / duration
     s_ddot = sweep * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / duration**2
@@ -159,7 +197,7 @@ def quintic_time_law(t: float, duration: float, sweep: float) -> tuple[float, fl
 TIME_LAWS = {"cubic": paper_time_law, "quintic": quintic_time_law}
 
 
-def time_law_of(name: str) -> Callable[[float, float, float], tuple[float, float, float]]:
+def time_law_of(name: str) -> Law:
     """The time law called ``name`` (:data:`TIME_LAWS`)."""
     if name not in TIME_LAWS:
         raise PinforceError(f"unknown time law '{name}'; choose one of {', '.join(TIME_LAWS)}")

@@ -16,6 +16,7 @@ from pinforce.world.trajectories.base import (
     TIME_LAW,
     TRAJECTORIES,
     Reference,
+    Samples,
     Trajectory,
     check_circle,
     check_dimension,
@@ -99,13 +100,18 @@ class CircleArc(Trajectory):
         return self.center, self.radius
 
     def sample(self, t: float) -> Reference:
+        return self._one(t)
+
+    def sample_many(self, t: np.ndarray) -> Samples:
         """Xd = c + r u(φ), Ẋd = r ṡ u'(φ), Ẍd = r s̈ u'(φ) − r ṡ² u(φ), φ = θ0 + s(t)."""
         s, s_dot, s_ddot = self._time_law(t, self.duration, self.sweep)
         phi = self.start_angle + s
-        c, si = math.cos(phi), math.sin(phi)
+        u = np.stack([np.cos(phi), np.sin(phi)], axis=1)  # (N, 2)
+        u_prime = np.stack([-u[:, 1], u[:, 0]], axis=1)
         r = self.radius
-        return Reference(
-            Xd=np.array([self.center[0] + r * c, self.center[1] + r * si]),
-            Xd_dot=np.array([-r * s_dot * si, r * s_dot * c]),
-            Xd_ddot=np.array([-r * s_ddot * si - r * s_dot**2 * c, r * s_ddot * c - r * s_dot**2 * si]),
+        return Samples.of(
+            self.center + r * u,
+            (r * s_dot)[:, None] * u_prime,
+            (r * s_ddot)[:, None] * u_prime - (r * s_dot**2)[:, None] * u,
+            len(t),
         )

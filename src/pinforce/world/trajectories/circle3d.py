@@ -17,6 +17,7 @@ from pinforce.world.trajectories.base import (
     TRAJECTORIES,
     Plane,
     Reference,
+    Samples,
     Trajectory,
     check_circle,
     check_dimension,
@@ -135,15 +136,19 @@ class Circle3D(Trajectory):
         return Plane(self.center, self.u, self.w, self.normal)
 
     def sample(self, t: float) -> Reference:
+        return self._one(t)
+
+    def sample_many(self, t: np.ndarray) -> Samples:
         s, s_dot, s_ddot = self._time_law(t, self.duration, self.sweep)
-        phi = self.start_angle + s
-        radial = math.cos(phi) * self.u + math.sin(phi) * self.w
-        tangent = -math.sin(phi) * self.u + math.cos(phi) * self.w
+        phi = (self.start_angle + s)[:, None]
+        radial = np.cos(phi) * self.u + np.sin(phi) * self.w  # (N, 3)
+        tangent = -np.sin(phi) * self.u + np.cos(phi) * self.w
         r = self.radius
-        return Reference(
-            Xd=self.center + r * radial,
-            Xd_dot=(r * s_dot) * tangent,
-            Xd_ddot=(r * s_ddot) * tangent - (r * s_dot**2) * radial,
+        return Samples.of(
+            self.center + r * radial,
+            (r * s_dot)[:, None] * tangent,
+            (r * s_ddot)[:, None] * tangent - (r * s_dot**2)[:, None] * radial,
+            len(t),
         )
 
     def in_plane(self, X: np.ndarray) -> np.ndarray:

@@ -7,11 +7,9 @@ its shape asks: a plane shifts it along its normal, a round wall offsets it radi
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from pinforce.world.trajectories.base import Plane, Reference, Trajectory
+from pinforce.world.trajectories.base import Plane, Reference, Samples, Trajectory
 
 
 class Shifted(Trajectory):
@@ -35,6 +33,10 @@ class Shifted(Trajectory):
     def sample(self, t: float) -> Reference:
         ref = self.inner.sample(t)
         return Reference(ref.Xd + self.offset, ref.Xd_dot, ref.Xd_ddot)
+
+    def sample_many(self, t: np.ndarray) -> Samples:
+        inner = self.inner.sample_many(t)
+        return Samples.of(inner.Xd + self.offset, inner.Xd_dot, inner.Xd_ddot, len(t))
 
     def circle(self) -> tuple[np.ndarray, float] | None:
         circle = self.inner.circle()
@@ -72,16 +74,19 @@ class RadialOffset(Trajectory):
         return self.inner.p
 
     def sample(self, t: float) -> Reference:
-        ref = self.inner.sample(t)
-        d, d_dot, d_ddot = ref.Xd - self.center, ref.Xd_dot, ref.Xd_ddot
-        rho = math.sqrt(float(d @ d))
+        return self._one(t)
+
+    def sample_many(self, t: np.ndarray) -> Samples:
+        ref = self.inner.sample_many(t)
+        d, d_dot, d_ddot = ref.Xd - self.center, ref.Xd_dot, ref.Xd_ddot  # (N, p)
+        rho = np.sqrt(np.einsum("ij,ij->i", d, d))[:, None]
         n = d / rho
-        rho_dot = float(n @ d_dot)
+        rho_dot = np.einsum("ij,ij->i", n, d_dot)[:, None]
         n_dot = (d_dot - n * rho_dot) / rho
-        rho_ddot = float(n_dot @ d_dot + n @ d_ddot)
+        rho_ddot = (np.einsum("ij,ij->i", n_dot, d_dot) + np.einsum("ij,ij->i", n, d_ddot))[:, None]
         n_ddot = (d_ddot - n * rho_ddot - 2.0 * rho_dot * n_dot) / rho
         delta = self.depth
-        return Reference(ref.Xd + delta * n, d_dot + delta * n_dot, d_ddot + delta * n_ddot)
+        return Samples.of(ref.Xd + delta * n, d_dot + delta * n_dot, d_ddot + delta * n_ddot, len(t))
 
     def circle(self) -> tuple[np.ndarray, float] | None:
         circle = self.inner.circle()

@@ -7,7 +7,7 @@ import numpy as np
 from pinforce.context import TrajectoryContext
 from pinforce.errors import PinforceError
 from pinforce.schema import Key, Params
-from pinforce.world.trajectories.base import TRAJECTORIES, Reference, Trajectory
+from pinforce.world.trajectories.base import TRAJECTORIES, Reference, Samples, Trajectory
 
 
 @TRAJECTORIES.register("point")
@@ -47,3 +47,6 @@ class FixedPoint(Trajectory):
 
     def sample(self, t: float) -> Reference:
         return Reference(self.Xd, self._zero, self._zero)
+
+    def sample_many(self, t: np.ndarray) -> Samples:
+        return Samples.of(self.Xd, self._zero, self._zero, len(t))

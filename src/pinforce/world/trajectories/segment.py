@@ -12,6 +12,7 @@ from pinforce.world.trajectories.base import (
     TIME_LAW,
     TRAJECTORIES,
     Reference,
+    Samples,
     Trajectory,
     time_law_of,
 )
@@ -68,6 +69,9 @@ class Segment(Trajectory):
         return int(self.start.size)
 
     def sample(self, t: float) -> Reference:
+        return self._one(t)
+
+    def sample_many(self, t: np.ndarray) -> Samples:
         s, s_dot, s_ddot = self._time_law(t, self.duration, 1.0)
         d = self.end - self.start
-        return Reference(self.start + s * d, s_dot * d, s_ddot * d)
+        return Samples.of(self.start + s[:, None] * d, s_dot[:, None] * d, s_ddot[:, None] * d, len(t))
