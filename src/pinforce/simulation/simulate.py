@@ -45,7 +45,15 @@ def _diverged(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> bool:
     )
 
 
-def _divergence(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> str:
+def diverged_message(t: float, dt: float, reason: str) -> str:
+    """What a run that diverged in the step from t [s] says."""
+    return (
+        f"simulation diverged at t = {t + dt:.4f} s, in the step from {t:.4f} s "
+        f"(the last sample kept): {reason}"
+    )
+
+
+def divergence(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> str:
     """Why the state counts as diverged, or "" if it does not."""
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
         return "the state became non-finite"
@@ -129,12 +137,8 @@ def simulate(
             if k == steps:
                 break
             q, v = step(loop, t, q, v, dt, ev, held, ahead[k])
-            if _diverged(q, v, bound) and (reason := _divergence(q, v, bound)):
-                status = DIVERGED
-                message = (
-                    f"simulation diverged at t = {t + dt:.4f} s, in the step from {t:.4f} s "
-                    f"(the last sample kept): {reason}"
-                )
+            if _diverged(q, v, bound) and (reason := divergence(q, v, bound)):
+                status, message = DIVERGED, diverged_message(t, dt, reason)
                 break
     except KeyboardInterrupt:
         status, message = INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"

@@ -1,0 +1,142 @@
+"""The closed loop of :mod:`pinforce.simulation.loop` on symbols: one step, and a whole run.
+
+One step maps the state x = (q, q̇, U_held, terms_held) and the step's inputs
+r = (resample, Xd, Ẋd at t [, at t + h/2, at t + h for RK4]) to the next state and
+the sample recorded at t, exactly as :func:`pinforce.simulate` does:
+
+    q̈ = ABA(q, q̇, U − Jᵀ F)                         (1), U from the law, F from the environment
+    Euler (semi-implicit): q̇⁺ = q̇ + h q̈,  q⁺ = q + h q̇⁺
+    RK4: the classical four stages, the reference sampled at t, t + h/2, t + h
+
+With a control period (zero-order hold) the law is sampled when ``resample`` is 1
+and held otherwise, RK4's stages included. The run is the step accumulated over
+the steps (``mapaccum``), the numbers of the law and the environment (P) an input.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import casadi as ca
+
+from pinforce.compiled.forms import Form
+from pinforce.compiled.symbolic import SymbolicRobot
+from pinforce.robot.model import KinematicState, Robot
+from pinforce.world.trajectories.base import Reference
+
+Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
+
+
+class Layout(NamedTuple):
+    """Sizes of the run's vectors: state x, step input r, recorded sample, P of the law and environment."""
+
+    n: int
+    p: int
+    terms: tuple[int, ...]  # size of each term of the law
+    law_params: int
+    environment_params: int
+    rk4: bool
+
+    @property
+    def held(self) -> int:
+        return self.n + sum(self.terms)
+
+    @property
+    def state(self) -> int:
+        return 2 * self.n + self.held
+
+    @property
+    def step_input(self) -> int:
+        return 1 + (6 if self.rk4 else 2) * self.p
+
+    @property
+    def sample(self) -> int:
+        """q, q̇, X, Ẋ, U, F, the terms, T."""
+        return 3 * self.n + 3 * self.p + sum(self.terms) + 1
+
+    @property
+    def params(self) -> int:
+        return self.law_params + self.environment_params
+
+
+class SymbolicLoop:
+    """Robot (1) + a law's form + an environment's form, as CasADi functions of one step and of a run."""
+
+    def __init__(
+        self, robot: Robot, law: Form, environment: Form, layout: Layout, dt: float, hold: bool
+    ) -> None:
+        self.model = SymbolicRobot(robot)
+        self.law, self.environment, self.layout = law, environment, layout
+        self.dt, self.hold = dt, hold
+
+    def _evaluate(
+        self, q: Sym, v: Sym, ref: Reference, P: Sym, held: Sym | None
+    ) -> tuple[Sym, Sym, Sym, Sym, Sym, list[Sym], Sym]:
+        """q̈, X, Ẋ, U, F, the terms and T at (q, q̇); the held (U, terms) if given."""
+        L = self.layout
+        kin = self.model.kinematics(q)
+        X, J = self.model.task(kin)
+        Xdot = J @ v
+        if held is None:
+            state = KinematicState(q, v, X, Xdot, J, self.model.gravity_torque(kin))
+            U, terms = self.law.build(P[: L.law_params], state, ref, L.p)
+            terms = [ca.SX(term) for term in terms]
+        else:
+            U, terms, start = held[: L.n], [], L.n
+            for size in L.terms:
+                terms.append(held[start : start + size])
+                start += size
+        F = self.environment.build(P[L.law_params :], X, Xdot, ref, L.p)
+        a, T = self.model.forward_dynamics(kin, v, U - J.T @ F)
+        return a, X, Xdot, U, F, terms, T
+
+    def step(self) -> ca.Function:
+        """(x, r, P) → (x⁺, the sample at t)."""
+        L, h = self.layout, self.dt
+        n, p = L.n, L.p
+        x, P = ca.SX.sym("x", L.state), ca.SX.sym("P", L.params)
+        r: Sym = ca.SX.sym("r", L.step_input)
+        q, v, held = x[:n], x[n : 2 * n], x[2 * n :]
+        # (Xd, Ẋd) at t [, t + h/2, t + h]; the laws do not use Ẍd
+        refs = [
+            Reference(r[1 + 2 * p * i : 1 + 2 * p * i + p], r[1 + 2 * p * i + p : 1 + 2 * p * (i + 1)], r[:0])
+            for i in range(3 if L.rk4 else 1)
+        ]
+        a1, X, Xdot, U, F, terms, T = self._evaluate(q, v, refs[0], P, None)
+        if self.hold:
+            fresh = ca.vertcat(U, *terms)
+            now = ca.if_else(r[0] > 0, fresh, held)
+            U, terms = now[:n], self._split(now[n:])
+            a1 = self._evaluate(q, v, refs[0], P, now)[0]
+        command = ca.vertcat(U, *terms) if self.hold else None
+        if L.rk4:
+            half, sixth = 0.5 * h, h / 6.0
+            q2, v2 = q + half * v, v + half * a1
+            a2 = self._evaluate(q2, v2, refs[1], P, command)[0]
+            q3, v3 = q + half * v2, v + half * a2
+            a3 = self._evaluate(q3, v3, refs[1], P, command)[0]
+            q4, v4 = q + h * v3, v + h * a3
+            a4 = self._evaluate(q4, v4, refs[2], P, command)[0]
+            q_next = q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
+            v_next = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        else:
+            v_next = v + h * a1
+            q_next = q + h * v_next
+        x_next = ca.vertcat(q_next, v_next, command if command is not None else held)
+        sample = ca.vertcat(q, v, X, Xdot, U, F, *terms, T)
+        return ca.Function("step", [x, r, P], [x_next, sample], {"cse": True})
+
+    def _split(self, values: Sym) -> list[Sym]:
+        out, start = [], 0
+        for size in self.layout.terms:
+            out.append(values[start : start + size])
+            start += size
+        return out
+
+    def run(self, samples: int) -> ca.Function:
+        """(x0, R (r, samples), P) → (the samples (sample, samples), the states after each step)."""
+        L = self.layout
+        steps = self.step().mapaccum("steps", samples)
+        x0, R, P = ca.MX.sym("x0", L.state), ca.MX.sym("R", L.step_input, samples), ca.MX.sym("P", L.params)
+        states, recorded = steps(x0, R, ca.repmat(P, 1, samples))
+        return ca.Function("run", [x0, R, P], [recorded, states])

@@ -1,0 +1,63 @@
+"""Compiled once, cached by the code's hash, loaded the second time; no compiler: the interpreter."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from pinforce.compiled import codegen
+
+
+def _function(scale: float) -> ca.Function:
+    x = ca.SX.sym("x", 2)
+    return ca.Function("poly", [x], [scale * ca.sin(x) * x[0] + x[1] ** 3])
+
+
+def test_the_cache_folder_is_the_users(monkeypatch, tmp_path: Path) -> None:
+    monkeypatch.delenv("PINFORCE_CACHE_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert codegen.cache_dir() == tmp_path / "pinforce"
+    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path / "mine"))
+    assert codegen.cache_dir() == tmp_path / "mine"
+
+
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+def test_a_function_compiles_once_and_gives_the_same_values(compile_cache: Path) -> None:
+    f = _function(2.5)
+    native = codegen.compiled(f)
+    libraries = sorted(compile_cache.glob("poly-*.so"))
+    assert len(libraries) == 1
+    stamp = libraries[0].stat().st_mtime_ns
+    again = codegen.compiled(_function(2.5))  # the same code: loaded, not compiled
+    assert sorted(compile_cache.glob("poly-*.so")) == libraries and libraries[0].stat().st_mtime_ns == stamp
+    codegen.compiled(_function(3.0))  # other code, another library
+    assert len(list(compile_cache.glob("poly-*.so"))) == 2
+    x = np.array([0.3, -1.2])
+    assert float(native(x)[0]) == pytest.approx(float(f(x)[0]), rel=1e-15)
+    assert float(again(x)[1]) == pytest.approx(float(f(x)[1]), rel=1e-15)
+
+
+def test_without_a_compiler_the_interpreter_runs_it_with_a_notice(
+    monkeypatch, capsys, tmp_path: Path
+) -> None:
+    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(codegen, "compiler", lambda: None)
+    monkeypatch.setattr(codegen, "_notified", set())
+    f = _function(1.5)
+    assert codegen.compiled(f) is f and codegen.compiled(f) is f
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no C compiler" in err  # one line, once
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_failed_compilation_falls_back_with_its_reason(monkeypatch, capsys, tmp_path: Path) -> None:
+    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(codegen, "compiler", lambda: "false")  # a 'compiler' that always fails
+    monkeypatch.setattr(codegen, "_notified", set())
+    f = _function(0.5)
+    assert codegen.compiled(f) is f
+    assert "compiling the closed loop failed" in capsys.readouterr().err
+    assert not list(tmp_path.glob("*.so"))

@@ -1,0 +1,58 @@
+"""One symbolic step is one step of the Python loop: Euler and RK4, continuous and held (interpreted)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pinforce
+from helpers import PAPER
+from pinforce.compiled.forms import controller_form, environment_form
+from pinforce.compiled.loop import Layout, SymbolicLoop
+from pinforce.simulation.integrators import STEPPERS
+
+DT = 1e-3
+
+
+@pytest.mark.parametrize("integrator", ["euler", "rk4"])
+@pytest.mark.parametrize("hold", [False, True])
+def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER))
+    loop, robot = setup.loop, setup.robot
+    law, env = controller_form(setup.controller), environment_form(setup.environment)
+    assert law is not None and env is not None
+    n, p = robot.n, robot.p
+    layout = Layout(
+        n,
+        p,
+        (n, n, 1),
+        len(law.pack(setup.controller)),
+        len(env.pack(setup.environment)),
+        integrator == "rk4",
+    )
+    assert (layout.state, layout.sample) == (2 * n + n + 2 * n + 1, 3 * n + 3 * p + 2 * n + 1 + 1)
+    step = SymbolicLoop(robot, law, env, layout, DT, hold).step()
+    t = 0.3
+    q, v = setup.q0 + 0.05, np.array([0.2, -0.4, 0.3])
+    refs = [loop.trajectory.sample(t + s) for s in ((0.0, 0.5 * DT, DT) if layout.rk4 else (0.0,))]
+    r = np.concatenate([[1.0], *[np.concatenate((ref.Xd, ref.Xd_dot)) for ref in refs]])
+    P = np.concatenate((law.pack(setup.controller), env.pack(setup.environment)))
+    held = np.zeros(layout.held)
+    x_next, sample = (np.array(x).ravel() for x in step(np.concatenate((q, v, held)), r, P))
+    first = loop.evaluate(t, q, v)
+    q_next, v_next = STEPPERS[integrator](loop, t, q, v, DT, first, first.control if hold else None)
+    np.testing.assert_allclose(x_next[:n], q_next, rtol=0.0, atol=1e-14)
+    np.testing.assert_allclose(x_next[n : 2 * n], v_next, rtol=0.0, atol=1e-11)
+    control = first.control
+    recorded = np.concatenate(
+        (q, v, first.state.X, first.state.Xdot, control.U, first.F, *control.terms[:2], [control.terms[2]])
+    )
+    np.testing.assert_allclose(sample[:-1], recorded, rtol=0.0, atol=1e-11)
+    assert sample[-1] == pytest.approx(robot.kinetic_energy(q, v), rel=1e-13)
+    if hold:  # the command sampled now is carried in the state, and used while the flag is 0
+        np.testing.assert_allclose(
+            x_next[2 * n :], np.concatenate((control.U, *control.terms[:2], [control.terms[2]])), atol=1e-11
+        )
+        r[0] = 0.0
+        kept = np.array(step(np.concatenate((q, v, np.ones(layout.held))), r, P)[1]).ravel()
+        np.testing.assert_array_equal(kept[2 * n + 2 * p : 3 * n + 2 * p], np.ones(n))  # U is the held one

@@ -1,0 +1,85 @@
+"""The compiled run equals the Python path's: X(t) to 1e-9 m on every shipped scenario it supports,
+and under each integrator, hold, law and environment it compiles; cut at the same sample on divergence."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pinforce
+from helpers import PAPER, ROOT
+from pinforce.compiled.run import CompiledRun, unsupported
+
+SHIPPED = sorted((ROOT / "examples" / "scenarios").glob("*.toml"))
+VARIANTS = {
+    "euler": {"simulation.integrator": "euler"},
+    "held": {"simulation.control_period": 2e-3, "simulation.duration": 0.4},
+    "paper-model-pd": {
+        "environment.type": "paper-model",
+        "controller.type": "pd",
+        "simulation.duration": 0.5,
+    },
+}
+
+
+def _compare(setup: pinforce.Setup) -> float:
+    compiled = CompiledRun(setup).run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
+    python = pinforce.run_simulation(setup)
+    assert (compiled.status, compiled.message) == (python.status, python.message)
+    got, expected = compiled.arrays(), python.arrays()
+    assert set(got) == set(expected)
+    for name, array in expected.items():
+        assert got[name].shape == array.shape, name
+        scale = max(1.0, float(np.abs(array).max()))
+        np.testing.assert_allclose(got[name], array, rtol=0.0, atol=1e-9 * scale, err_msg=name)
+    return float(np.abs(compiled.X - python.X).max())
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_every_shipped_scenario_it_supports_runs_as_in_python(path) -> None:
+    setup = pinforce.build(pinforce.load_scenario(path))
+    reason = unsupported(setup)
+    if reason:
+        assert "null-space" in reason  # the only part of a shipped scenario without a compiled form
+        with pytest.raises(pinforce.PinforceError, match="cannot compile"):
+            CompiledRun(setup)
+        return
+    dx = _compare(setup)
+    print(f"{path.stem}: max |dX| = {dx:.2e} m")
+    assert dx <= 1e-9
+
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_each_integrator_hold_law_and_environment_runs_as_in_python(name: str) -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides=VARIANTS[name]), allow_unstable=True)
+    assert _compare(setup) <= 1e-9
+
+
+def test_a_diverging_run_is_cut_where_python_cuts_it() -> None:
+    overrides = {"environment.type": "paper-model", "controller.Kv": 2.0, "controller.Kp": 50.0}
+    overrides.update({"controller.K": 0.0, "environment.delta_Ke": 3000.0, "simulation.duration": 1.0})
+    overrides["simulation.max_joint_speed"] = 5.0
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides=overrides), allow_unstable=True)
+    _compare(setup)
+    result = CompiledRun(setup).run(setup.controller, setup.environment, setup.q0)
+    assert result.status == "diverged" and result.steps < 1999 and result.V is None
+
+
+def test_other_gains_and_stiffness_reuse_the_compiled_code(compile_cache) -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.3}))
+    run = CompiledRun(setup)
+    libraries = set(compile_cache.glob("*.so"))
+    other = pinforce.build(
+        pinforce.load_scenario(
+            PAPER,
+            overrides={
+                "simulation.duration": 0.3,
+                "controller.Kp": [400.0, 600.0],
+                "environment.delta_Ke": 80.0,
+            },
+        )
+    )
+    CompiledRun(other)
+    assert set(compile_cache.glob("*.so")) == libraries  # the same code: nothing compiled
+    result = run.run(other.controller, other.environment, other.q0, other.lyapunov)
+    np.testing.assert_allclose(result.X, pinforce.run_simulation(other).X, rtol=0.0, atol=1e-9)
