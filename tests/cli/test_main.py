@@ -471,3 +471,17 @@ def test_two_runs_into_one_folder_at_once_never_mix(tmp_path: Path) -> None:
         assert len(npz["t"]) == 12001  # the first run's, whole
     assert json.loads((out / "summary.json").read_text())["steps"] == 12000
     assert not (out / ".pinforce.lock").exists()
+
+
+def test_sweep_takes_the_backend_it_is_told(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from helpers import TINY_SWEEP
+
+    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path / "cache"))
+    spec = tmp_path / "grid.toml"
+    spec.write_text(TINY_SWEEP.split('[[part]]\nname = "noise"')[0])
+    done = _pinforce("sweep", spec, "--out", tmp_path / "out", "--no-progress", "--backend", "compiled")
+    assert done.returncode == 0, done.stderr
+    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    assert (info["compiled_runs"], info["python_runs"]) == (4, 0)
+    bad = _pinforce("sweep", spec, "--out", tmp_path / "bad", "--backend", "numba")
+    assert bad.returncode == 2 and "invalid choice: 'numba'" in bad.stderr

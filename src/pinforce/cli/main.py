@@ -230,6 +230,7 @@ def sweep(args: argparse.Namespace) -> int:
         serial=args.serial,
         resume=args.resume,
         progress=not args.no_progress,
+        backend=args.backend,
     )
     diverged = sum(1 for r in outcome.rows if r.get("diverged") is True)
     print(
@@ -294,6 +295,12 @@ def parser() -> argparse.ArgumentParser:
         "--resume", action="store_true", help="skip the runs already in the folder's table (same parameters)"
     )
     sweep_parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep_parser.add_argument(
+        "--backend",
+        choices=("compiled", "python"),
+        help="compiled: the closed loop as native code, for the runs that support it; python: every run "
+        "on the Python path (default: compiled if every run supports it, else python)",
+    )
     return top
 
 

@@ -38,10 +38,12 @@ Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its o
 
 
 class Form(NamedTuple):
-    """How one object type runs on symbols: its numbers as a vector, and its expression of them."""
+    """How one object type runs on symbols: its numbers as a vector, its expression of them, and the
+    keys of its table that only change those numbers (a sweep over them reuses the compiled code)."""
 
     pack: Callable[[Any], np.ndarray]
     build: Callable[..., Any]  # (P, ...) -> the expression
+    keys: tuple[str, ...] = ()
 
 
 def _mat(P: Sym, start: int, p: int) -> Sym:
@@ -77,9 +79,9 @@ def _pd(P: Sym, state: KinematicState, ref: Reference, p: int) -> ControlOutput:
     return ControlOutput(U_pd + state.G, (U_pd,))
 
 
-CONTROLLER_FORMS: dict[type, Form] = {
-    RobustTrackingController: Form(_robust_pack, _robust),
-    PDController: Form(_pd_pack, _pd),
+CONTROLLER_FORMS: dict[type[Controller], Form] = {
+    RobustTrackingController: Form(_robust_pack, _robust, ("Kp", "Kv", "Lambda", "K", "C")),
+    PDController: Form(_pd_pack, _pd, ("Kp", "Kv")),
 }
 
 
@@ -132,12 +134,15 @@ def _plane(P: Sym, X: Sym, Xdot: Sym, ref: Reference, p: int) -> Sym:
     return _wall_force(depth, magnitude, -n, n, Xdot, P)
 
 
-ENVIRONMENT_FORMS: dict[type, Form] = {
+SURFACE_NUMBERS = ("Ke", "delta_Ke", "damping", "friction", "slip_velocity")  # not depth: it moves Xd
+ENVIRONMENT_FORMS: dict[type[Environment], Form] = {
     PaperForceModel: Form(
-        lambda env: env.stiffness.ravel(), lambda P, X, Xdot, ref, p: _mat(P, 0, p) @ (ref.Xd - X)
+        lambda env: env.stiffness.ravel(),
+        lambda P, X, Xdot, ref, p: _mat(P, 0, p) @ (ref.Xd - X),
+        ("Ke", "delta_Ke"),
     ),
-    CircularWall: Form(_circular_pack, _circular),
-    PlaneWall: Form(_plane_pack, _plane),
+    CircularWall: Form(_circular_pack, _circular, SURFACE_NUMBERS),
+    PlaneWall: Form(_plane_pack, _plane, SURFACE_NUMBERS),
     FreeSpace: Form(lambda env: np.zeros(0), lambda P, X, Xdot, ref, p: ca.SX.zeros(p)),
 }
 

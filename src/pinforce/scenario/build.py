@@ -24,6 +24,7 @@ from pinforce.robot.model import Robot
 from pinforce.scenario.load import Scenario
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Trajectory
 
 
 @dataclass
@@ -71,9 +72,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     s = scenario
     robot = load_robot(s)
     given = s.trajectory.cls.from_params(s.trajectory.params, TrajectoryContext(robot, s.folder))
-    environment = s.environment.cls.from_params(
-        s.environment.params, EnvironmentContext(robot, s.folder, given)
-    )
+    environment = build_environment(s, robot, given)
     trajectory = environment.press(given)
     seed = np.array(s.robot.start_posture) if s.robot.start_posture else np.zeros(robot.model.nq)
     if seed.shape != (robot.model.nq,):
@@ -83,6 +82,31 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=s.robot.ik_max_iterations)
     check_reachable(robot, trajectory, q0, trajectory.duration)
     model = scaled_model(robot, s.uncertainty.mass_scale)
+    law, preconditions = build_law(s, robot, trajectory, environment, model, q0, allow_unstable)
+    controller = decorate(law, s, robot, model, q0)
+    check_memory(s, robot, controller)
+    loop = ClosedLoop(robot, controller, environment, trajectory)
+    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment))
+
+
+def build_environment(scenario: Scenario, robot: Robot, given: Trajectory) -> Environment:
+    """The scenario's environment, which may take its geometry from the ``given`` trajectory."""
+    e = scenario.environment
+    return e.cls.from_params(e.params, EnvironmentContext(robot, scenario.folder, given))
+
+
+def build_law(
+    scenario: Scenario,
+    robot: Robot,
+    trajectory: Trajectory,
+    environment: Environment,
+    model: Robot,
+    q0: np.ndarray,
+    allow_unstable: bool = False,
+) -> tuple[Controller, list[Precondition]]:
+    """The scenario's law and its preconditions; :class:`UnstableGains` if one is broken, unless allowed
+    here or by ``simulation.allow_unstable``."""
+    s = scenario
     context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
     law: Controller = s.controller.cls.from_params(s.controller.params, context)
     preconditions = law.preconditions(environment)
@@ -90,10 +114,20 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     if broken and not (allow_unstable or s.simulation.allow_unstable):
         c = broken[0]
         raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
-    controller = decorate(law, s, robot, model, q0)
-    check_memory(s, robot, controller)
-    loop = ClosedLoop(robot, controller, environment, trajectory)
-    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment))
+    return law, preconditions
+
+
+def wrappers(scenario: Scenario) -> list[str]:
+    """What [controller.nullspace] and [uncertainty] wrap the law in (:func:`decorate`), innermost first."""
+    u, ns = scenario.uncertainty, scenario.nullspace
+    asked = (
+        ("model error", u.mass_scale != 1.0),
+        ("null-space posture", ns.enabled),
+        ("noise", u.noise_q > 0.0 or u.noise_v > 0.0),
+        ("delay", u.delay_steps > 0),
+        ("saturation", u.use_effort_limits or u.torque_limit > 0.0),
+    )
+    return [name for name, on in asked if on]
 
 
 def decorate(law: Controller, scenario: Scenario, robot: Robot, model: Robot, q0: np.ndarray) -> Controller:
@@ -103,15 +137,16 @@ def decorate(law: Controller, scenario: Scenario, robot: Robot, model: Robot, q0
     the posture term's posture defaults to the start configuration ``q0``.
     """
     u, ns = scenario.uncertainty, scenario.nullspace
+    asked = wrappers(scenario)
     controller = law
-    if u.mass_scale != 1.0:
+    if "model error" in asked:
         controller = ModelGravity(controller, model)
-    if ns.enabled:
+    if "null-space posture" in asked:
         posture = np.array(ns.posture) if ns.posture else q0
         controller = NullSpacePosture(controller, model, posture, ns.Kp, ns.Kv)
-    if u.noise_q > 0.0 or u.noise_v > 0.0:
+    if "noise" in asked:
         controller = NoisyMeasurement(controller, model, u.noise_q, u.noise_v, u.seed)
-    if u.delay_steps > 0:
+    if "delay" in asked:
         controller = Delayed(controller, u.delay_steps)
     limits = torque_limits(scenario, robot)
     if limits is not None:

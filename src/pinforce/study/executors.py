@@ -17,6 +17,7 @@ from pinforce.scenario.build import build
 from pinforce.scenario.run import run_simulation
 from pinforce.simulation.metrics import run_metrics
 from pinforce.simulation.result import INTERRUPTED
+from pinforce.study.batches import Job, execute_compiled
 from pinforce.study.tasks import RunTask
 
 Runs = Generator[tuple[RunTask, dict[str, Any]], None, None]
@@ -46,25 +47,40 @@ def execute(task: RunTask) -> dict[str, Any]:
     return row
 
 
+def run_job(job: Job) -> list[dict[str, Any]]:
+    """The rows of a job's runs, in order: compiled, or on the Python path (:func:`execute`)."""
+    rows = []
+    for task in job.tasks:
+        row = execute_compiled(task) if job.compiled else None
+        rows.append(execute(task) if row is None else row)
+    return rows
+
+
+def _jobs(tasks: list[RunTask], jobs: list[Job] | None) -> list[Job]:
+    """The jobs given, or one run per job on the Python path."""
+    return jobs if jobs is not None else [Job((task,), False) for task in tasks]
+
+
 def _worker_signals() -> None:
     """A worker leaves Ctrl-C to the sweep, which stops it, and dies of SIGTERM at once."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def serial(tasks: list[RunTask]) -> Runs:
-    for task in tasks:
-        yield task, execute(task)
+def serial(tasks: list[RunTask], jobs: list[Job] | None = None) -> Runs:
+    """The runs in this process; ``jobs`` (:func:`pinforce.study.batches.plan`) say how to group them."""
+    for job in _jobs(tasks, jobs):
+        yield from zip(job.tasks, run_job(job), strict=True)
 
 
-def local_processes(tasks: list[RunTask], workers: int) -> Runs:
+def local_processes(tasks: list[RunTask], workers: int, jobs: list[Job] | None = None) -> Runs:
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     try:
-        futures = {pool.submit(execute, task): task for task in tasks}
+        futures = {pool.submit(run_job, job): job for job in _jobs(tasks, jobs)}
         for future in as_completed(futures):
-            yield futures[future], future.result()
+            yield from zip(futures[future].tasks, future.result(), strict=True)
     finally:
         # shutdown() forgets the worker processes, so take them first; then stop them ourselves:
         # on Ctrl-C or an error the pool would otherwise finish the queued runs before exiting.
@@ -112,7 +128,7 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
         )
 
 
-def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
+def dask_cluster(tasks: list[RunTask], address: str, jobs: list[Job] | None = None) -> Runs:
     """The runs on the Dask scheduler at ``address`` (check it first with :func:`check_scheduler`).
 
     Tasks are self-contained (:class:`RunTask`), and rows come back through Dask. A run whose
@@ -132,8 +148,9 @@ def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
         raise PinforceError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     pending: set[Any] = set()
     try:
-        futures = client.map(execute, tasks, pure=False)
-        by_key = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+        work = _jobs(tasks, jobs)
+        futures = client.map(run_job, work, pure=False)
+        by_key = {f.key: job for f, job in zip(futures, work, strict=True)}
         pending = set(futures)
         lost_since: float | None = None
         while pending:
@@ -156,16 +173,18 @@ def dask_cluster(tasks: list[RunTask], address: str) -> Runs:
                     ) from None
                 continue
             for future in done:
-                yield by_key[future.key], _row_of(future)
+                job = by_key[future.key]
+                yield from zip(job.tasks, _rows_of(future, len(job.tasks)), strict=True)
     finally:
         client.cancel(list(pending))
         client.close(timeout=5)
 
 
-def _row_of(future: Any) -> dict[str, Any]:
-    """The row a finished future holds, or an error row if its run could not be run on the cluster."""
+def _rows_of(future: Any, count: int) -> list[dict[str, Any]]:
+    """The rows a finished future holds, or error rows if its runs could not be run on the cluster."""
     try:
-        row: dict[str, Any] = future.result()
+        rows: list[dict[str, Any]] = future.result()
     except Exception as exc:  # KilledWorker after repeated worker deaths, a worker without pinforce, ...
-        return {"status": "error", "message": f"the cluster could not run it: {type(exc).__name__}: {exc}"}
-    return row
+        message = f"the cluster could not run it: {type(exc).__name__}: {exc}"
+        return [{"status": "error", "message": message} for _ in range(count)]
+    return rows

@@ -22,6 +22,7 @@ from pinforce.files import write_text
 from pinforce.scenario.build import build
 from pinforce.scenario.folder import FolderLock
 from pinforce.study import executors
+from pinforce.study.batches import BACKENDS, plan
 from pinforce.study.outcome import SweepOutcome
 from pinforce.study.report import write_report
 from pinforce.study.spec import SweepSpec, spec_error
@@ -65,6 +66,7 @@ def run_sweep(
     progress: bool = True,
     report: bool = True,
     on_row: Callable[[dict[str, Any]], None] | None = None,
+    backend: str | None = None,
 ) -> SweepOutcome:
     """Run every run of the spec and write ``runs.csv``, ``sweep.json`` and ``report.html`` into out_dir.
 
@@ -75,7 +77,12 @@ def run_sweep(
     loses no row (there was no table, or ``resume`` kept its rows). With ``resume``,
     runs whose key is in the folder's tables are not run again. On Ctrl-C
     KeyboardInterrupt propagates once the tables are written.
+
+    Backend (:func:`pinforce.study.batches.plan`): ``"compiled"`` or ``"python"``; None is the
+    compiled backend if every run supports it, else the Python path (with a one-line notice).
     """
+    if backend is not None and backend not in BACKENDS:
+        raise PinforceError(f"unknown backend '{backend}'; choose one of {', '.join(BACKENDS)}")
     tasks = expand(spec)
     check_builds(spec, tasks)
     if scheduler:
@@ -86,7 +93,7 @@ def run_sweep(
     except OSError as exc:
         raise PinforceError(f"cannot create the sweep folder {out}: {exc.strerror}") from None
     with FolderLock(out):
-        return _run(spec, tasks, out, workers, scheduler, serial, resume, progress, report, on_row)
+        return _run(spec, tasks, out, workers, scheduler, serial, resume, progress, report, on_row, backend)
 
 
 def _run(
@@ -100,18 +107,23 @@ def _run(
     progress: bool,
     report: bool,
     on_row: Callable[[dict[str, Any]], None] | None,
+    backend: str | None,
 ) -> SweepOutcome:
     columns = columns_of(tasks)
     done = done_rows(out, tasks) if resume else {}
     todo = [t for t in tasks if t.key not in done]
     n_workers = 1 if serial else (workers or os.cpu_count() or 1)
+    jobs, notices = plan(todo, backend, n_workers)
+    for notice in notices:
+        print(f"pinforce: {notice}", file=sys.stderr)
+    compiled = sum(len(job.tasks) for job in jobs if job.compiled)
     runs: executors.Runs
     if scheduler:
-        executor, runs = "dask", executors.dask_cluster(todo, scheduler)
+        executor, runs = "dask", executors.dask_cluster(todo, scheduler, jobs)
     elif n_workers <= 1:
-        executor, runs = "serial", executors.serial(todo)
+        executor, runs = "serial", executors.serial(todo, jobs)
     else:
-        executor, runs = "processes", executors.local_processes(todo, n_workers)
+        executor, runs = "processes", executors.local_processes(todo, n_workers, jobs)
     rows: list[dict[str, Any]] = list(done.values())
     interrupted, lost = False, None
     start = time.perf_counter()
@@ -162,6 +174,8 @@ def _run(
                 "executor": executor,
                 "workers": n_workers if executor != "dask" else None,
                 "scheduler": scheduler,
+                "compiled_runs": compiled,
+                "python_runs": len(todo) - compiled,
                 "wall_time_s": wall,
             }
             write_text(out / INFO_NAME, json.dumps(info, indent=2) + "\n")

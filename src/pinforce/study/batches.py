@@ -1,0 +1,139 @@
+"""A sweep's runs on the compiled backend: grouped by what they share, one build and one compiled
+closed loop per group, each run's numbers an input (:mod:`pinforce.compiled.run`).
+
+Two runs are in one group when their tables differ only in the numbers a compiled form
+takes as inputs (the gains of law (8) or PD, the stiffness and surface coefficients of
+an environment) and in the noise seed. A worker builds a group's scenario once (robot,
+pressed reference, start posture by IK, the compiled loop) and, for each of its runs,
+only that run's law and environment from their tables. Rows are those of
+:func:`pinforce.study.executors.execute`, from the same metrics.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from pinforce.compiled.forms import CONTROLLER_FORMS, ENVIRONMENT_FORMS
+from pinforce.compiled.run import CompiledRun, unsupported
+from pinforce.context import TrajectoryContext
+from pinforce.control.uncertainty import scaled_model
+from pinforce.errors import PinforceError
+from pinforce.scenario.build import Setup, build, build_environment, build_law, wrappers
+from pinforce.scenario.load import Scenario
+from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.metrics import run_metrics
+from pinforce.study.tasks import RunTask
+
+BACKENDS = ("compiled", "python")
+INPUTS = {
+    "controller": {cls.type_name: form.keys for cls, form in CONTROLLER_FORMS.items()},
+    "environment": {cls.type_name: form.keys for cls, form in ENVIRONMENT_FORMS.items()},
+}
+MAX_BATCH = 64  # runs per job: few enough that the progress bar moves and the workers share the load
+
+
+@dataclass(frozen=True)
+class Job:
+    """Runs a worker executes together: on the compiled backend (one group), or one on the Python path."""
+
+    tasks: tuple[RunTask, ...]
+    compiled: bool
+
+
+def group_key(task: RunTask) -> str:
+    """What a run shares with the others of its group: its table without the compiled inputs and the seed."""
+    table = copy.deepcopy(task.table)
+    for section, inputs in INPUTS.items():
+        values = table.get(section, {})
+        for key in inputs.get(values.get("type", ""), ()):
+            values.pop(key, None)
+    table.get("uncertainty", {}).pop("seed", None)
+    text = json.dumps([table, task.scenario_path, task.urdf_text], sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def python_reason(scenario: Scenario) -> str:
+    """Why a run of this scenario cannot take the compiled backend ("" if it can, the robot aside)."""
+    controller, environment = scenario.controller.cls, scenario.environment.cls
+    if controller not in CONTROLLER_FORMS and not getattr(controller, "symbolic", False):
+        return f"the controller '{scenario.controller.name}' has no compiled form"
+    if environment not in ENVIRONMENT_FORMS:
+        return f"the environment '{scenario.environment.name}' has no compiled form"
+    asked = wrappers(scenario)
+    return f"the law is wrapped in {', '.join(asked)}" if asked else ""
+
+
+def plan(tasks: list[RunTask], backend: str | None, workers: int) -> tuple[list[Job], list[str]]:
+    """The jobs of a sweep, and the notices to show: ``backend`` None is the compiled backend if every
+    run supports it, else the Python path; "compiled" runs the runs that support it compiled."""
+    groups: dict[str, list[RunTask]] = {}
+    for task in tasks:
+        groups.setdefault(group_key(task), []).append(task)
+    reasons = {
+        key: python_reason(runs[0].scenario()) if backend != "python" else "" for key, runs in groups.items()
+    }
+    notices = sorted({reason for reason in reasons.values() if reason})
+    if backend is None and notices:
+        return [Job((t,), False) for t in tasks], [f"the Python path runs this sweep: {n}" for n in notices]
+    jobs: list[Job] = []
+    for key, runs in groups.items():
+        if backend == "python" or reasons[key]:
+            jobs.extend(Job((t,), False) for t in runs)
+            continue
+        size = min(MAX_BATCH, max(1, math.ceil(len(runs) / (4 * workers))))
+        jobs.extend(Job(tuple(runs[i : i + size]), True) for i in range(0, len(runs), size))
+    return jobs, [f"{n}: those runs take the Python path" for n in notices]
+
+
+class Group:
+    """A group's scenario built once in a worker, and its closed loop compiled (see the module)."""
+
+    def __init__(self, task: RunTask) -> None:
+        scenario = task.scenario()
+        self.setup = build(scenario, allow_unstable=True)
+        reason = unsupported(self.setup)
+        self.compiled = None if reason else CompiledRun(self.setup)
+        robot = self.setup.robot
+        self.given = scenario.trajectory.cls.from_params(
+            scenario.trajectory.params, TrajectoryContext(robot, scenario.folder)
+        )
+        self.model = scaled_model(robot, 1.0)
+
+    def setup_for(self, scenario: Scenario) -> Setup:
+        """The run's own law and environment on the group's robot, reference and start."""
+        base = self.setup
+        robot, trajectory = base.robot, base.loop.trajectory
+        environment = build_environment(scenario, robot, self.given)
+        law, preconditions = build_law(scenario, robot, trajectory, environment, self.model, base.q0)
+        loop = ClosedLoop(robot, law, environment, trajectory)
+        return Setup(scenario, robot, loop, base.q0, preconditions, law.lyapunov(environment))
+
+
+_groups: dict[str, Group] = {}  # in each worker process: the groups built so far
+
+
+def execute_compiled(task: RunTask) -> dict[str, Any] | None:
+    """The row of one run on the compiled backend; None if it must take the Python path (a robot that
+    cannot compile, or a run refused while built: the Python path gives its error row)."""
+    start = time.perf_counter()
+    key = group_key(task)
+    try:
+        if key not in _groups:
+            _groups[key] = Group(task)
+        group = _groups[key]
+        if group.compiled is None:
+            return None
+        setup = group.setup_for(task.scenario())
+        result = group.compiled.run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
+    except PinforceError:
+        return None
+    row = run_metrics(result, setup, task.divergence_error_m)
+    row["message"] = result.message
+    row["_wall_time_s"] = time.perf_counter() - start
+    return row
