@@ -36,8 +36,10 @@ def test_a_function_compiles_once_and_gives_the_same_values(compile_cache: Path)
     codegen.compiled(_function(3.0))  # other code, another library
     assert len(list(compile_cache.glob("poly-*.so"))) == 2
     x = np.array([0.3, -1.2])
-    assert float(native(x)[0]) == pytest.approx(float(f(x)[0]), rel=1e-15)
-    assert float(again(x)[1]) == pytest.approx(float(f(x)[1]), rel=1e-15)
+    for call in (native, again):
+        (out,) = call(x)
+        assert isinstance(out, np.ndarray) and out.shape == (2, 1)
+        np.testing.assert_allclose(out, np.array(f(x)), rtol=1e-15)
 
 
 def test_without_a_compiler_the_interpreter_runs_it_with_a_notice(
@@ -47,7 +49,9 @@ def test_without_a_compiler_the_interpreter_runs_it_with_a_notice(
     monkeypatch.setattr(codegen, "compiler", lambda: None)
     monkeypatch.setattr(codegen, "_notified", set())
     f = _function(1.5)
-    assert codegen.compiled(f) is f and codegen.compiled(f) is f
+    x = np.array([0.3, -1.2])
+    for _ in range(2):
+        np.testing.assert_array_equal(codegen.compiled(f)(x)[0], np.array(f(x)))
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no C compiler" in err  # one line, once
     assert not list(tmp_path.iterdir())
@@ -58,6 +62,6 @@ def test_a_failed_compilation_falls_back_with_its_reason(monkeypatch, capsys, tm
     monkeypatch.setattr(codegen, "compiler", lambda: "false")  # a 'compiler' that always fails
     monkeypatch.setattr(codegen, "_notified", set())
     f = _function(0.5)
-    assert codegen.compiled(f) is f
+    np.testing.assert_array_equal(codegen.compiled(f)(np.ones(2))[0], np.array(f(np.ones(2))))
     assert "compiling the closed loop failed" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.so"))

@@ -7,10 +7,14 @@ cache folder: ``$PINFORCE_CACHE_DIR``, else ``$XDG_CACHE_HOME/pinforce``, else
 ``~/.cache/pinforce``. A second use of the same code loads the library. Without a
 compiler (or if compiling fails) the function runs in CasADi's interpreter, with a
 one-line notice.
+
+The library is called through ``ctypes`` with numpy arrays as the function's own
+memory (:class:`Native`): no conversion of the inputs or the outputs.
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import importlib.metadata
 import os
@@ -18,9 +22,11 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 FLAGS = ("-O3", "-fPIC", "-shared")
 _notified: set[str] = set()
@@ -58,9 +64,51 @@ def source(function: ca.Function) -> str:
         return (Path(tmp) / f"{function.name()}.c").read_text()
 
 
-def compiled(function: ca.Function) -> ca.Function:
-    """``function`` from a cached shared library, compiled now if it is not cached yet; the
-    function itself (CasADi's interpreter) if there is no C compiler or compiling fails."""
+Call = Callable[..., list[np.ndarray]]  # dense float arrays in, the outputs as dense arrays
+
+
+class Native:
+    """A function of a compiled library, called on numpy arrays (column-major, as CasADi stores them)."""
+
+    def __init__(self, function: ca.Function, library: Path) -> None:
+        self._lib = ctypes.CDLL(str(library))
+        name = function.name()
+        self._call = getattr(
+            self._lib, name
+        )  # int name(const double** arg, double** res, casadi_int* iw, ...
+        self._call.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int]
+        self._call.restype = ctypes.c_int
+        sizes = [ctypes.c_longlong() for _ in range(4)]  # casadi_int: arg, res, iw, w
+        getattr(self._lib, f"{name}_work")(*(ctypes.byref(x) for x in sizes))
+        n_arg, n_res, n_iw, n_w = (max(int(x.value), 1) for x in sizes)
+        self._iw, self._w = np.zeros(n_iw, dtype=np.int64), np.zeros(n_w)
+        self._arg, self._res = (ctypes.c_void_p * n_arg)(), (ctypes.c_void_p * n_res)()
+        self._shapes_in = [function.size_in(i) for i in range(function.n_in())]
+        self._shapes_out = [function.size_out(i) for i in range(function.n_out())]
+
+    def __call__(self, *inputs: np.ndarray) -> list[np.ndarray]:
+        held = [  # column-major, of the input's shape; alive during the call
+            np.asfortranarray(np.asarray(x, dtype=float).reshape(shape, order="F"))
+            for x, shape in zip(inputs, self._shapes_in, strict=True)
+        ]
+        outputs = [np.zeros(shape, order="F") for shape in self._shapes_out]
+        for i, array in enumerate(held):
+            self._arg[i] = array.ctypes.data
+        for i, array in enumerate(outputs):
+            self._res[i] = array.ctypes.data
+        if self._call(self._arg, self._res, self._iw.ctypes.data, self._w.ctypes.data, 0):
+            raise RuntimeError("the compiled closed loop failed")
+        return outputs
+
+
+def interpreted(function: ca.Function) -> Call:
+    """``function`` in CasADi's interpreter, with the calling convention of :class:`Native`."""
+    return lambda *inputs: [np.array(x) for x in function.call(list(inputs))]
+
+
+def compiled(function: ca.Function) -> Call:
+    """``function`` from a cached shared library, compiled now if it is not cached yet; in CasADi's
+    interpreter if there is no C compiler or compiling fails. Its outputs must be dense."""
     code = source(function)
     digest = hashlib.sha256(
         "\n".join((code, *FLAGS, importlib.metadata.version("casadi"))).encode()
@@ -70,13 +118,13 @@ def compiled(function: ca.Function) -> ca.Function:
         cc = compiler()
         if cc is None:
             notice("no C compiler found (set CC); the compiled backend runs in CasADi's interpreter, slower")
-            return function
+            return interpreted(function)
         try:
             _build(cc, code, library)
         except (OSError, subprocess.CalledProcessError) as exc:
             notice(f"compiling the closed loop failed ({exc}); it runs in CasADi's interpreter, slower")
-            return function
-    return ca.external(function.name(), str(library))
+            return interpreted(function)
+    return Native(function, library)
 
 
 def _build(cc: str, code: str, library: Path) -> None:

@@ -139,4 +139,4 @@ class SymbolicLoop:
         steps = self.step().mapaccum("steps", samples)
         x0, R, P = ca.MX.sym("x0", L.state), ca.MX.sym("R", L.step_input, samples), ca.MX.sym("P", L.params)
         states, recorded = steps(x0, R, ca.repmat(P, 1, samples))
-        return ca.Function("run", [x0, R, P], [recorded, states])
+        return ca.Function("run", [x0, R, P], [ca.densify(recorded), ca.densify(states)])

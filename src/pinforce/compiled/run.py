@@ -93,7 +93,7 @@ class CompiledRun:
         start = time.perf_counter()
         recorded, states = self.function(x0, self.inputs, self.params(controller, environment))
         wall = time.perf_counter() - start
-        samples, after = np.array(recorded).T, np.array(states).T
+        samples, after = recorded.T, states.T
         count, status, message = self._cut(after)
         return self._result(samples[:count], count, lyapunov, status, message, wall)
 
