@@ -23,7 +23,9 @@ VARIANTS = {
 
 
 def _compare(setup: pinforce.Setup) -> float:
-    compiled = CompiledRun(setup).run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
+    compiled = CompiledRun.from_setup(setup).run(
+        setup.controller, setup.environment, setup.q0, setup.lyapunov
+    )
     python = pinforce.run_simulation(setup)
     assert (compiled.status, compiled.message) == (python.status, python.message)
     got, expected = compiled.arrays(), python.arrays()
@@ -38,11 +40,11 @@ def _compare(setup: pinforce.Setup) -> float:
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_every_shipped_scenario_it_supports_runs_as_in_python(path) -> None:
     setup = pinforce.build(pinforce.load_scenario(path))
-    reason = unsupported(setup)
+    reason = unsupported(setup.loop)
     if reason:
         assert "null-space" in reason  # the only part of a shipped scenario without a compiled form
         with pytest.raises(pinforce.PinforceError, match="cannot compile"):
-            CompiledRun(setup)
+            CompiledRun.from_setup(setup)
         return
     dx = _compare(setup)
     print(f"{path.stem}: max |dX| = {dx:.2e} m")
@@ -61,13 +63,13 @@ def test_a_diverging_run_is_cut_where_python_cuts_it() -> None:
     overrides["simulation.max_joint_speed"] = 5.0
     setup = pinforce.build(pinforce.load_scenario(PAPER, overrides=overrides), allow_unstable=True)
     _compare(setup)
-    result = CompiledRun(setup).run(setup.controller, setup.environment, setup.q0)
+    result = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0)
     assert result.status == "diverged" and result.steps < 1999 and result.V is None
 
 
 def test_other_gains_and_stiffness_reuse_the_compiled_code(compile_cache) -> None:
     setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.3}))
-    run = CompiledRun(setup)
+    run = CompiledRun.from_setup(setup)
     libraries = set(compile_cache.glob("*.so"))
     other = pinforce.build(
         pinforce.load_scenario(
@@ -79,7 +81,7 @@ def test_other_gains_and_stiffness_reuse_the_compiled_code(compile_cache) -> Non
             },
         )
     )
-    CompiledRun(other)
+    CompiledRun.from_setup(other)
     assert set(compile_cache.glob("*.so")) == libraries  # the same code: nothing compiled
     result = run.run(other.controller, other.environment, other.q0, other.lyapunov)
     np.testing.assert_allclose(result.X, pinforce.run_simulation(other).X, rtol=0.0, atol=1e-9)

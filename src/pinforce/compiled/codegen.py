@@ -73,9 +73,8 @@ class Native:
     def __init__(self, function: ca.Function, library: Path) -> None:
         self._lib = ctypes.CDLL(str(library))
         name = function.name()
-        self._call = getattr(
-            self._lib, name
-        )  # int name(const double** arg, double** res, casadi_int* iw, ...
+        # int name(const double** arg, double** res, casadi_int* iw, double* w, int mem)
+        self._call = getattr(self._lib, name)
         self._call.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int]
         self._call.restype = ctypes.c_int
         sizes = [ctypes.c_longlong() for _ in range(4)]  # casadi_int: arg, res, iw, w

@@ -1,11 +1,11 @@
-"""A scenario's closed loop compiled once, then run for any numbers of its law and environment.
+"""A closed loop compiled once, then run for any numbers of its law and environment.
 
-:class:`CompiledRun` takes a built :class:`~pinforce.scenario.build.Setup`: its robot,
-the reference sampled on the run's grid, the integrator, the step and the control
-period are fixed; the numbers of the law and the environment (P) and the start
-state are inputs. :meth:`CompiledRun.run` returns the same :class:`Result` as
-:func:`pinforce.simulate` (to rounding: tests/compiled/test_run.py), cut at the
-same sample when the run diverges.
+:class:`CompiledRun` takes a :class:`~pinforce.simulation.loop.ClosedLoop` (or a built
+scenario, :meth:`CompiledRun.from_setup`): its robot, the reference sampled on the
+run's grid, the integrator, the step and the control period are fixed; the numbers
+of the law and the environment (P) and the start state are inputs.
+:meth:`CompiledRun.run` returns the same :class:`Result` as :func:`pinforce.simulate`
+(to rounding: tests/compiled/test_run.py), cut at the same sample when the run diverges.
 """
 
 from __future__ import annotations
@@ -22,48 +22,62 @@ from pinforce.control.base import Controller
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
 from pinforce.scenario.build import Setup
+from pinforce.simulation.integrators import INTEGRATORS
+from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import diverged_message, divergence, steps_of
 from pinforce.world.environments.base import Environment
 
 
-def unsupported(setup: Setup) -> str:
-    """Why the run cannot be compiled ("" if it can): a law, a wrapper or an environment without a
+def unsupported(loop: ClosedLoop) -> str:
+    """Why the loop cannot be compiled ("" if it can): a law, a wrapper or an environment without a
     compiled form, or a joint that is not a one-axis joint."""
-    if controller_form(setup.controller) is None:
-        return f"the controller '{setup.controller.label}' has no compiled form"
-    if environment_form(setup.environment) is None:
-        return f"the environment '{setup.environment.title}' has no compiled form"
-    return unsupported_robot(setup.robot)
+    if controller_form(loop.controller) is None:
+        return f"the controller '{loop.controller.label}' has no compiled form"
+    if environment_form(loop.environment) is None:
+        return f"the environment '{loop.environment.title}' has no compiled form"
+    return unsupported_robot(loop.robot)
 
 
 class CompiledRun:
-    """The setup's closed loop as native code (see the module); compiles at first use, then cached."""
+    """The loop as native code (see the module), with the arguments of :func:`pinforce.simulate`;
+    compiled at first use, then loaded from the cache."""
 
-    def __init__(self, setup: Setup) -> None:
-        reason = unsupported(setup)
+    def __init__(
+        self,
+        loop: ClosedLoop,
+        *,
+        duration: float,
+        dt: float,
+        integrator: str = "rk4",
+        control_period: float | None = None,
+        max_joint_speed: float = 100.0,
+    ) -> None:
+        reason = unsupported(loop)
         if reason:
             raise PinforceError(f"cannot compile this run: {reason}")
-        sim, robot = setup.scenario.simulation, setup.robot
-        self.robot, self.dt, self.integrator = robot, sim.dt, sim.integrator
-        self.max_joint_speed = sim.max_joint_speed
-        self.steps = steps_of(sim.duration, sim.dt)
-        hold_every = steps_of(sim.control_period, sim.dt, "control period") if sim.control_period else 0
-        self.law: Form = controller_form(setup.controller)  # type: ignore[assignment]
-        self.environment: Form = environment_form(setup.environment)  # type: ignore[assignment]
+        if integrator not in INTEGRATORS:
+            raise PinforceError(f"unknown integrator '{integrator}'; choose one of {', '.join(INTEGRATORS)}")
+        robot, controller = loop.robot, loop.controller
+        self.robot, self.dt, self.integrator = robot, dt, integrator
+        self.max_joint_speed = max_joint_speed
+        self.steps = steps_of(duration, dt)
+        hold_every = steps_of(control_period, dt, "control period") if control_period else 0
+        self.law: Form = controller_form(controller)  # type: ignore[assignment]
+        self.environment: Form = environment_form(loop.environment)  # type: ignore[assignment]
         n, p = robot.n, robot.p
-        terms = tuple({"n": n, "p": p, "1": 1}[term.size] for term in setup.controller.terms)
+        terms = tuple({"n": n, "p": p, "1": 1}[term.size] for term in controller.terms)
         self.layout = Layout(
             n,
             p,
             terms,
-            len(self.law.pack(setup.controller)),
-            len(self.environment.pack(setup.environment)),
-            sim.integrator == "rk4",
+            len(self.law.pack(controller)),
+            len(self.environment.pack(loop.environment)),
+            integrator == "rk4",
         )
-        self.terms = setup.controller.terms
+        self.terms = controller.terms
         self.times = np.arange(self.steps + 1) * self.dt
-        trajectory = setup.loop.trajectory
+        trajectory = loop.trajectory
         self.reference = trajectory.sample_many(self.times)
         columns = [np.zeros((self.steps + 1, 1)), self.reference.Xd, self.reference.Xd_dot]
         if self.layout.rk4:
@@ -75,6 +89,19 @@ class CompiledRun:
         self.inputs = np.hstack(columns).T  # (r, samples): one column per step
         symbolic = SymbolicLoop(robot, self.law, self.environment, self.layout, self.dt, bool(hold_every))
         self.function = compiled(symbolic.run(self.steps + 1))
+
+    @classmethod
+    def from_setup(cls, setup: Setup) -> CompiledRun:
+        """The run of a built scenario, as :func:`pinforce.run_simulation` simulates it."""
+        sim = setup.scenario.simulation
+        return cls(
+            setup.loop,
+            duration=sim.duration,
+            dt=sim.dt,
+            integrator=sim.integrator,
+            control_period=sim.control_period or None,
+            max_joint_speed=sim.max_joint_speed,
+        )
 
     def params(self, controller: Controller, environment: Environment) -> np.ndarray:
         """P: the numbers of this law and environment, of the compiled types."""

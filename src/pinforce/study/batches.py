@@ -97,8 +97,7 @@ class Group:
     def __init__(self, task: RunTask) -> None:
         scenario = task.scenario()
         self.setup = build(scenario, allow_unstable=True)
-        reason = unsupported(self.setup)
-        self.compiled = None if reason else CompiledRun(self.setup)
+        self.compiled = None if unsupported(self.setup.loop) else CompiledRun.from_setup(self.setup)
         robot = self.setup.robot
         self.given = scenario.trajectory.cls.from_params(
             scenario.trajectory.params, TrajectoryContext(robot, scenario.folder)
