@@ -9,7 +9,13 @@ Measured in one process and one run, after a warm-up, as medians over repeats:
     under force model (7)) when ``example_robot_data`` has them;
 (c) the paper scenario's wall time and real-time factor;
 (d) sweep throughput: short copies of the paper scenario, each built and run
-    from its file, in a pool of 1 and of 2 worker processes.
+    from its file, in a pool of 1 and of 2 worker processes;
+(e) the compiled backend (bench_compiled.py): the closed loop per evaluation, its
+    first-use compile cost, Monte-Carlo runs per second of the paper scenario on 1
+    and 2 processes on both backends, the build cost per run, and the largest |ΔX|
+    between the backends.
+
+A progress bar names each stage on a terminal (quiet otherwise).
 
 Only ratios within one run mean much on a shared machine; the absolute times
 move with the load. Usage: ``python benchmarks/bench_step.py [--json FILE] [--quick]``.
@@ -24,6 +30,7 @@ import os
 import platform
 import statistics
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -32,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import bench_compiled as compiled
 import numpy as np
 import pinocchio as pin
 
@@ -64,11 +72,22 @@ class Settings:
     paper_repeats: int = 3
     sweep_runs: int = 12
     sweep_duration: float = 0.3  # simulated seconds per sweep run [s]
+    mc_runs: int = 400  # Monte-Carlo runs on the compiled backend, per measurement
+    mc_python_runs: int = 12  # the same on the Python path
+    mc_duration: float | None = None  # [s]; None: the scenario's own (the paper's 1.5 s)
 
     @classmethod
     def quick(cls) -> Settings:
         return cls(
-            repeats=3, aba_calls=1000, step_duration=0.02, paper_repeats=1, sweep_runs=4, sweep_duration=0.02
+            repeats=3,
+            aba_calls=1000,
+            step_duration=0.02,
+            paper_repeats=1,
+            sweep_runs=4,
+            sweep_duration=0.02,
+            mc_runs=8,
+            mc_python_runs=2,
+            mc_duration=0.05,
         )
 
 
@@ -231,9 +250,19 @@ def machine() -> dict[str, Any]:
     }
 
 
+STAGES = 8  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2
+
+
+def _progress(enabled: bool) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=STAGES, desc="bench", unit="stage", disable=not enabled, leave=False, file=sys.stderr)
+
+
 def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[str, Any]:
     """All measurements of the module docstring, as a JSON-ready dict."""
     host = machine()  # the load average before the benchmark adds its own
+    bar = _progress(sys.stderr.isatty())
     setup = build(load_scenario(scenario))
     dt = setup.scenario.simulation.dt
     robots: dict[str, dict[str, Any]] = {}
@@ -245,14 +274,16 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         if arm is not None:
             cases.append((name, *arm))
     for name, loop, q0, lyapunov in cases:
+        bar.set_description(f"bench: steps on {name}")
         timers = {
             "aba": aba_timer(loop.robot.model, settings.aba_calls),
             "floor": pinocchio_floor_timer(loop.robot, settings.aba_calls // 4),
             "euler": step_timer(loop, q0, lyapunov, "euler", dt, settings.step_duration),
             "rk4": step_timer(loop, q0, lyapunov, "rk4", dt, settings.step_duration / 2),
+            "compiled": compiled.compiled_eval_timer(loop, q0, setup.scenario.simulation.duration, dt, "rk4"),
         }
         medians = interleaved_medians(timers, settings.repeats)
-        aba, floor, euler, rk4 = (medians[k] for k in ("aba", "floor", "euler", "rk4"))
+        aba, floor, euler, rk4, native = (medians[k] for k in ("aba", "floor", "euler", "rk4", "compiled"))
         robots[name] = {
             "n": loop.robot.n,
             "p": loop.robot.p,
@@ -263,15 +294,29 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
             "rk4_step_us": 1e6 * rk4,
             "euler_ratio": euler / aba,
             "rk4_ratio_per_eval": rk4 / 4.0 / aba,
+            "compiled_eval_us": 1e6 * native,
+            "compiled_eval_ratio": native / aba,
         }
+        bar.update()
 
     from pinforce import run_simulation
 
+    bar.set_description("bench: the paper scenario")
     wall = interleaved_medians({"paper": lambda: run_simulation(setup).wall_time_s}, settings.paper_repeats)[
         "paper"
     ]
+    bar.update()
+    bar.set_description("bench: sweep, Python path")
     one, cpu_one = sweep_runs_per_second(1, scenario, settings)
     two, cpu_two = sweep_runs_per_second(2, scenario, settings)
+    bar.update()
+    bar.set_description("bench: compiling")
+    first_use, cached_use = compiled.first_use_s(setup)
+    bar.update()
+    bar.set_description("bench: Monte Carlo, compiled")
+    mc = monte_carlo(settings, scenario)
+    bar.update(2)
+    bar.close()
     out: dict[str, Any] = dict(robots["planar3"])
     out.update(
         paper_scenario_wall_s=wall,
@@ -284,6 +329,10 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         sweep_cpu_s_per_run_2proc=cpu_two,
         sweep_run_duration_s=settings.sweep_duration,
         sweep_runs=settings.sweep_runs,
+        compile_first_use_s=first_use,
+        compile_cached_use_s=cached_use,
+        compiled_vs_python_max_dx_m=compiled.max_dx(setup),
+        **mc,
         dt_s=dt,
         repeats=settings.repeats,
         quick=settings == Settings.quick(),
@@ -293,6 +342,30 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
     return out
 
 
+def monte_carlo(settings: Settings, scenario: Path) -> dict[str, Any]:
+    """Monte-Carlo runs per second (:mod:`bench_compiled`) on both backends, and the build cost per run."""
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        tasks = compiled.monte_carlo_tasks(scenario, settings.mc_runs, folder, settings.mc_duration)
+        few = tasks[: settings.mc_python_runs]
+        with _environment(SINGLE_THREADED):
+            rates = {
+                "mc_runs_per_s_1proc": compiled.runs_per_second(tasks, 1, "compiled"),
+                "mc_runs_per_s_2proc": compiled.runs_per_second(tasks, 2, "compiled"),
+                "mc_python_runs_per_s_1proc": compiled.runs_per_second(few, 1, "python"),
+                "mc_python_runs_per_s_2proc": compiled.runs_per_second(few, 2, "python"),
+            }
+        build_s, setup_s = compiled.build_costs(tasks[: max(3, settings.repeats)])
+    return {
+        **rates,
+        "mc_runs": settings.mc_runs,
+        "mc_python_runs": settings.mc_python_runs,
+        "mc_speedup_2proc": rates["mc_runs_per_s_2proc"] / rates["mc_python_runs_per_s_2proc"],
+        "python_build_s_per_run": build_s,
+        "compiled_setup_s_per_run": setup_s,
+    }
+
+
 def format_table(r: dict[str, Any]) -> str:
     """The benchmark as a plain-text table (ratios against each robot's own bare ABA call)."""
     lines = [
@@ -300,16 +373,18 @@ def format_table(r: dict[str, Any]) -> str:
         f"Python {r['machine']['python']}, Pinocchio {r['machine']['pinocchio']}, dt = {r['dt_s']:g} s",
         "",
         f"{'robot':<8} {'n':>2} {'aba [us]':>9} {'pin/eval':>9} {'euler step [us]':>16} {'euler/aba':>10} "
-        f"{'rk4 step [us]':>14} {'rk4/4/aba':>10}",
+        f"{'rk4 step [us]':>14} {'rk4/4/aba':>10} {'compiled eval [us]':>19} {'comp/aba':>9}",
     ]
     for name, row in r["robots"].items():
         lines.append(
             f"{name:<8} {row['n']:>2} {row['aba_us']:>9.2f} {row['pinocchio_per_eval_ratio']:>8.2f}x "
             f"{row['euler_step_us']:>16.2f} {row['euler_ratio']:>10.2f} {row['rk4_step_us']:>14.2f} "
-            f"{row['rk4_ratio_per_eval']:>10.2f}"
+            f"{row['rk4_ratio_per_eval']:>10.2f} {row['compiled_eval_us']:>19.3f} "
+            f"{row['compiled_eval_ratio']:>9.3f}"
         )
     lines.append(
-        "pin/eval: the Pinocchio calls one evaluation needs (frame Jacobian, placement, G, ABA) over one ABA"
+        "pin/eval: the Pinocchio calls one evaluation needs (frame Jacobian, placement, G, ABA) over one ABA;"
+        " compiled eval: one RK4 evaluation of the compiled closed loop"
     )
     lines += [
         "",
@@ -319,6 +394,15 @@ def format_table(r: dict[str, Any]) -> str:
         f"{r['sweep_runs_per_s_1proc']:.2f} runs/s on 1 process, {r['sweep_runs_per_s_2proc']:.2f} on 2 "
         f"({r['sweep_speedup_2proc']:.2f}x); CPU per run {r['sweep_cpu_s_per_run_1proc']:.3f} s and "
         f"{r['sweep_cpu_s_per_run_2proc']:.3f} s",
+        f"Monte Carlo (paper scenario, dKe drawn per run): compiled {r['mc_runs_per_s_1proc']:.0f} runs/s "
+        f"on 1 process, {r['mc_runs_per_s_2proc']:.0f} on 2; Python path "
+        f"{r['mc_python_runs_per_s_1proc']:.2f} and {r['mc_python_runs_per_s_2proc']:.2f} "
+        f"({r['mc_speedup_2proc']:.0f}x on 2)",
+        f"build per run: {1e3 * r['python_build_s_per_run']:.1f} ms on the Python path (scenario, URDF, IK), "
+        f"{1e3 * r['compiled_setup_s_per_run']:.2f} ms compiled (the run's law and environment only)",
+        f"compiling the paper loop: {r['compile_first_use_s']:.2f} s at first use, "
+        f"{r['compile_cached_use_s']:.3f} s from the cache; compiled vs Python max |dX| "
+        f"{r['compiled_vs_python_max_dx_m']:.1e} m",
     ]
     if r["machine"].get("load_average"):
         lines.append(f"load average before the run: {r['machine']['load_average'][0]:.2f}")

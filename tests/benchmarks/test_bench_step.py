@@ -4,6 +4,7 @@ no timing is asserted. It is a script beside the package (``pinforce bench`` is 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -26,6 +27,11 @@ PLANAR3_KEYS = (
     "sweep_runs_per_s_1proc",
     "sweep_runs_per_s_2proc",
     "sweep_speedup_2proc",
+    "compiled_eval_ratio",
+    "mc_runs_per_s_1proc",
+    "mc_runs_per_s_2proc",
+    "mc_python_runs_per_s_2proc",
+    "compile_first_use_s",
 )
 
 
@@ -51,6 +57,7 @@ def quick_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[subprocess.Comp
         text=True,
         cwd=folder,
         timeout=300,
+        env=dict(os.environ, PINFORCE_CACHE_DIR=str(folder / "cache")),
     )
     return done, out
 
@@ -67,7 +74,7 @@ def test_quick_benchmark_prints_the_table(quick_run) -> None:
     table, _ = _finished(quick_run)
     print(table)
     assert "euler/aba" in table and "rk4/4/aba" in table
-    assert "planar3" in table and "real time" in table and "runs/s" in table
+    assert "planar3" in table and "real time" in table and "runs/s" in table and "compiled" in table
 
 
 def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
@@ -79,11 +86,12 @@ def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
     assert results["sweep_speedup_2proc"] == pytest.approx(
         results["sweep_runs_per_s_2proc"] / results["sweep_runs_per_s_1proc"]
     )
+    assert 0.0 <= results["compiled_vs_python_max_dx_m"] <= 1e-9
     assert results["quick"] is True
     assert {"cpu", "cpu_count", "python", "pinocchio"} <= set(results["machine"])
     assert results["robots"]["planar3"]["n"] == 3
     for name, row in results["robots"].items():
-        assert row["euler_step_us"] > 0.0 and row["rk4_step_us"] > 0.0, name
+        assert row["euler_step_us"] > 0.0 and row["rk4_step_us"] > 0.0 and row["compiled_eval_us"] > 0.0, name
 
 
 def test_a_sweep_run_of_the_benchmark_is_as_short_as_asked(
