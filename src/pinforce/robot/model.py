@@ -86,6 +86,7 @@ class Robot:
         self.task_axes = task_axes
         self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
         self._rows = _as_slice(self.axes)
+        self._strided = not (isinstance(self._rows, slice) and self._rows.step == 1)  # J rows to copy
         self.source = source
 
     @classmethod
@@ -157,7 +158,9 @@ class Robot:
         strided view cost twice as much.
         """
         model, data, frame, rows = self.model, self.data, self.frame_id, self._rows
-        J = np.ascontiguousarray(pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows])
+        J = pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows]
+        if self._strided:
+            J = np.ascontiguousarray(J)
         X = pin.updateFramePlacement(model, data, frame).translation[rows]  # a view of a new array
         G = pin.computeGeneralizedGravity(model, data, q)  # a new array (checked in tests/test_robot.py)
         return _new(KinematicState, (q, v, X, J.dot(v), J, G))

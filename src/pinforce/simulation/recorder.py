@@ -47,6 +47,7 @@ class Recorder:
         self.terms = tuple(np.zeros(shapes[term.size]) for term in terms)
         self.V = np.full(samples, np.nan) if lyapunov is not None else None
         self.T = np.zeros(samples) if lyapunov is not None else None  # ½ q̇ᵀ M q̇ [J], for V
+        self._energy = robot.last_kinetic_energy
 
     def record(self, t: float, q: np.ndarray, v: np.ndarray, ev: Evaluation) -> None:
         """Write sample k: row writes into the preallocated arrays, nothing allocated.
@@ -71,7 +72,7 @@ class Recorder:
         for array, value in zip(self.terms, control.terms, strict=True):
             array[k] = value
         if self.T is not None:
-            self.T[k] = self.robot.last_kinetic_energy()
+            self.T[k] = self._energy()
         self.count = k + 1
 
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:

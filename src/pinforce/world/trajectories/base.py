@@ -54,7 +54,8 @@ class Samples(NamedTuple):
 
     def references(self) -> list[Reference]:
         """Every sample as a :class:`Reference`, in order."""
-        return [Reference(*row) for row in zip(self.Xd, self.Xd_dot, self.Xd_ddot, strict=True)]
+        new = tuple.__new__  # without the NamedTuple's Python-level __new__: half the cost
+        return [new(Reference, row) for row in zip(self.Xd, self.Xd_dot, self.Xd_ddot, strict=True)]
 
 
 class Plane(NamedTuple):
