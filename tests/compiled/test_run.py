@@ -85,3 +85,39 @@ def test_other_gains_and_stiffness_reuse_the_compiled_code(compile_cache) -> Non
     assert set(compile_cache.glob("*.so")) == libraries  # the same code: nothing compiled
     result = run.run(other.controller, other.environment, other.q0, other.lyapunov)
     np.testing.assert_allclose(result.X, pinforce.run_simulation(other).X, rtol=0.0, atol=1e-9)
+
+
+class TaskDamping(pinforce.Controller):
+    """A plug-in written with operations that work on numpy arrays and CasADi symbols alike."""
+
+    symbolic = True
+    TERMS = (pinforce.Term("U_task", "N·m", "Jᵀ[Kp e + Kv ė]"),)
+
+    def __init__(self, Kp: np.ndarray, Kv: np.ndarray) -> None:
+        self.Kp, self.Kv = Kp, Kv
+
+    def compute(self, state, ref):
+        U = state.J.T @ (self.Kp @ (ref.Xd - state.X) + self.Kv @ (ref.Xd_dot - state.Xdot))
+        return pinforce.ControlOutput(U + state.G, (U,))
+
+
+def test_a_plug_in_that_opts_in_runs_compiled_as_in_python() -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.3}))
+    law = TaskDamping(np.diag([300.0, 500.0]), np.diag([200.0, 350.0]))
+    loop = pinforce.ClosedLoop(setup.robot, law, setup.environment, setup.loop.trajectory)
+    compiled = CompiledRun(loop, duration=0.3, dt=5e-4).run(law, setup.environment, setup.q0)
+    python = pinforce.simulate(loop, setup.q0, duration=0.3, dt=5e-4)
+    np.testing.assert_allclose(compiled.X, python.X, rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(compiled.terms["U_task"], python.terms["U_task"], rtol=0.0, atol=1e-8)
+
+
+def test_a_plug_in_that_opts_in_wrongly_is_refused_with_its_reason() -> None:
+    class Floats(TaskDamping):
+        def compute(self, state, ref):
+            return pinforce.ControlOutput(state.G * float(ref.Xd[0]))
+
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.1}))
+    law = Floats(np.eye(2), np.eye(2))
+    loop = pinforce.ClosedLoop(setup.robot, law, setup.environment, setup.loop.trajectory)
+    with pytest.raises(pinforce.PinforceError, match="did not run on CasADi symbols"):
+        CompiledRun(loop, duration=0.1, dt=5e-4)

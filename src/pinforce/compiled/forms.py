@@ -153,7 +153,7 @@ def controller_form(controller: Controller) -> Form | None:
     form = CONTROLLER_FORMS.get(type(controller))
     if form is not None:
         return form
-    if getattr(controller, "symbolic", False):
+    if controller.symbolic:
         return Form(lambda _: np.zeros(0), lambda P, state, ref, p: controller.compute(state, ref))
     return None
 

@@ -90,6 +90,15 @@ class SymbolicLoop:
         a, T = self.model.forward_dynamics(kin, v, U - J.T @ F)
         return a, X, Xdot, U, F, terms, T
 
+    def evaluation(self) -> ca.Function:
+        """(q, q̇, Xd, Ẋd, P) → (q̈, U, F, the terms): one evaluation, to check against the Python path."""
+        L = self.layout
+        q, v, P = ca.SX.sym("q", L.n), ca.SX.sym("v", L.n), ca.SX.sym("P", L.params)
+        Xd: Sym = ca.SX.sym("Xd", L.p)
+        Xd_dot: Sym = ca.SX.sym("Xd_dot", L.p)
+        a, _, _, U, F, terms, _ = self._evaluate(q, v, Reference(Xd, Xd_dot, Xd[:0]), P, None)
+        return ca.Function("evaluation", [q, v, Xd, Xd_dot, P], [a, U, F, *terms])
+
     def step(self) -> ca.Function:
         """(x, r, P) → (x⁺, the sample at t)."""
         L, h = self.layout, self.dt

@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import time
 
+import casadi as ca
 import numpy as np
+import pinocchio as pin
 
 from pinforce.compiled.codegen import compiled
-from pinforce.compiled.forms import Form, controller_form, environment_form
+from pinforce.compiled.forms import CONTROLLER_FORMS, Form, controller_form, environment_form
 from pinforce.compiled.loop import Layout, SymbolicLoop
 from pinforce.compiled.symbolic import unsupported as unsupported_robot
 from pinforce.control.base import Controller
@@ -37,6 +39,20 @@ def unsupported(loop: ClosedLoop) -> str:
     if environment_form(loop.environment) is None:
         return f"the environment '{loop.environment.title}' has no compiled form"
     return unsupported_robot(loop.robot)
+
+
+def _check_plug_in(loop: ClosedLoop, evaluation: ca.Function, P: np.ndarray) -> None:
+    """Raise ValueError unless the symbolic evaluation gives the Python loop's q̈ and U at a test state
+    (``float()`` of a symbol is NaN in CasADi, silently: this is where such a law is caught)."""
+    robot = loop.robot
+    q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
+    v = np.linspace(-0.2, 0.2, robot.n)
+    ref = loop.trajectory.sample(0.1)
+    expected = loop.evaluate(0.1, q, v, None, ref)
+    a, U = (np.array(x).ravel() for x in evaluation(q, v, ref.Xd, ref.Xd_dot, P)[:2])
+    scale = 1.0 + float(np.abs(expected.a).max()) + float(np.abs(expected.control.U).max())
+    if not max(np.abs(a - expected.a).max(), np.abs(U - expected.control.U).max()) <= 1e-9 * scale:
+        raise ValueError("its compute gives other values on symbols than on numbers")
 
 
 class CompiledRun:
@@ -88,7 +104,16 @@ class CompiledRun:
             columns[0][::hold_every] = 1.0
         self.inputs = np.hstack(columns).T  # (r, samples): one column per step
         symbolic = SymbolicLoop(robot, self.law, self.environment, self.layout, self.dt, bool(hold_every))
-        self.function = compiled(symbolic.run(self.steps + 1))
+        try:  # a plug-in's compute, if it says symbolic = True, is checked against its numbers
+            function = symbolic.run(self.steps + 1)
+            if type(controller) not in CONTROLLER_FORMS:
+                _check_plug_in(loop, symbolic.evaluation(), self.params(controller, loop.environment))
+        except Exception as exc:
+            raise PinforceError(
+                f"the controller '{controller.label}' did not run on CasADi symbols "
+                f"({type(exc).__name__}: {exc})"
+            ) from None
+        self.function = compiled(function)
 
     @classmethod
     def from_setup(cls, setup: Setup) -> CompiledRun:

@@ -81,6 +81,9 @@ class Controller(ABC):
     TERMS: ClassVar[tuple[Term, ...]] = ()
     title: ClassVar[str] = "controller"
     type_name: ClassVar[str] = ""  # set by the registry
+    symbolic: ClassVar[bool] = False
+    """True if :meth:`compute` also runs on CasADi symbols (``@``, ``+``, ``.T``, ``ca.fabs``, no
+    ``float()``): the compiled backend then compiles it (docs/performance.md)."""
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> Controller:

@@ -19,6 +19,7 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from pinforce.compiled.codegen import notice
 from pinforce.compiled.forms import CONTROLLER_FORMS, ENVIRONMENT_FORMS
 from pinforce.compiled.run import CompiledRun, unsupported
 from pinforce.context import TrajectoryContext
@@ -61,7 +62,7 @@ def group_key(task: RunTask) -> str:
 def python_reason(scenario: Scenario) -> str:
     """Why a run of this scenario cannot take the compiled backend ("" if it can, the robot aside)."""
     controller, environment = scenario.controller.cls, scenario.environment.cls
-    if controller not in CONTROLLER_FORMS and not getattr(controller, "symbolic", False):
+    if controller not in CONTROLLER_FORMS and not controller.symbolic:
         return f"the controller '{scenario.controller.name}' has no compiled form"
     if environment not in ENVIRONMENT_FORMS:
         return f"the environment '{scenario.environment.name}' has no compiled form"
@@ -97,7 +98,12 @@ class Group:
     def __init__(self, task: RunTask) -> None:
         scenario = task.scenario()
         self.setup = build(scenario, allow_unstable=True)
-        self.compiled = None if unsupported(self.setup.loop) else CompiledRun.from_setup(self.setup)
+        self.compiled: CompiledRun | None = None
+        if not unsupported(self.setup.loop):
+            try:
+                self.compiled = CompiledRun.from_setup(self.setup)
+            except PinforceError as exc:  # a plug-in's compute that does not run on symbols
+                notice(f"{exc}; its runs take the Python path")
         robot = self.setup.robot
         self.given = scenario.trajectory.cls.from_params(
             scenario.trajectory.params, TrajectoryContext(robot, scenario.folder)
