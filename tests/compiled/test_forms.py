@@ -8,6 +8,7 @@ import pytest
 
 import pinforce
 from pinforce.compiled.forms import controller_form, environment_form
+from pinforce.control.sliding_mode import SlidingModeGains
 from pinforce.robot.model import KinematicState
 from pinforce.world.trajectories.base import Reference
 
@@ -16,7 +17,17 @@ N, P = 3, 2
 
 def _laws() -> list[pinforce.Controller]:
     gains = pinforce.RobustGains.from_values(P, [[300, 20], [20, 500]], [200, 350], [10, 12], 30, [1, 0.5])
-    return [pinforce.RobustTrackingController(gains), pinforce.PDController([300, 500], [200, 350], P)]
+    sliding = [
+        pinforce.SlidingModeController(
+            SlidingModeGains.from_values(P, [300, 500], [200, 350], [10, 12], [[8, 1], [1, 6]], phi)
+        )
+        for phi in (0.0, 0.05)
+    ]
+    return [
+        pinforce.RobustTrackingController(gains),
+        pinforce.PDController([300, 500], [200, 350], P),
+        *sliding,
+    ]
 
 
 def _environments() -> list[pinforce.Environment]:
@@ -41,7 +52,9 @@ def _state(rng: np.random.Generator) -> tuple[KinematicState, Reference]:
     return state, Reference(X + rng.normal(0, 0.05, P), rng.normal(size=P), np.zeros(P))
 
 
-@pytest.mark.parametrize("law", _laws(), ids=lambda c: c.title)
+@pytest.mark.parametrize(
+    "law", _laws(), ids=lambda c: f"{c.title} {getattr(getattr(c, 'gains', None), 'boundary_layer', '')}"
+)
 def test_a_laws_form_is_its_compute(law: pinforce.Controller) -> None:
     form = controller_form(law)
     assert form is not None

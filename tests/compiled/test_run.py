@@ -19,6 +19,12 @@ VARIANTS = {
         "controller.type": "pd",
         "simulation.duration": 0.5,
     },
+    "sliding-mode": {"controller.type": "sliding-mode", "simulation.duration": 0.6},
+    "sliding-mode-layer": {
+        "controller.type": "sliding-mode",
+        "controller.boundary_layer": 0.05,
+        "simulation.integrator": "euler",
+    },
 }
 
 

@@ -5,8 +5,9 @@ Each form packs the numbers of one built-in object into a flat vector P
 with other gains or another stiffness reuses the same compiled code. The formulas
 are those of the Python types, in the same order of operations:
 
-- law (8)-(9) (:class:`~pinforce.control.robust.RobustTrackingController`) and PD
-  (:class:`~pinforce.control.pd.PDController`);
+- law (8)-(9) (:class:`~pinforce.control.robust.RobustTrackingController`), PD
+  (:class:`~pinforce.control.pd.PDController`) and sliding mode
+  (:class:`~pinforce.control.sliding_mode.SlidingModeController`);
 - model (7) (:class:`~pinforce.world.environments.paper_model.PaperForceModel`), the
   circular and the plane wall (with their friction), free space.
 
@@ -26,6 +27,7 @@ import numpy as np
 from pinforce.control.base import Controller, ControlOutput
 from pinforce.control.pd import PDController
 from pinforce.control.robust import RobustTrackingController
+from pinforce.control.sliding_mode import SlidingModeController
 from pinforce.robot.model import KinematicState
 from pinforce.world.environments.base import Environment
 from pinforce.world.environments.circular_wall import CircularWall
@@ -79,9 +81,28 @@ def _pd(P: Sym, state: KinematicState, ref: Reference, p: int) -> ControlOutput:
     return ControlOutput(U_pd + state.G, (U_pd,))
 
 
+def _sliding_pack(law: SlidingModeController) -> np.ndarray:
+    g = law.gains
+    return np.concatenate((g.Kp.ravel(), g.Kv.ravel(), g.Lambda.ravel(), g.eta.ravel(), [g.boundary_layer]))
+
+
+def _sliding(P: Sym, state: KinematicState, ref: Reference, p: int) -> ControlOutput:
+    """s = ė + Λ e, U = Jᵀ[Kp e + Kv ė + η sat(s/φ)] + G; sat = sign for φ = 0."""
+    Kp, Kv, Lambda, eta = (_mat(P, i * p * p, p) for i in range(4))
+    phi = P[4 * p * p]
+    e, e_dot = ref.Xd - state.X, ref.Xd_dot - state.Xdot
+    s = e_dot + Lambda @ e
+    switch = ca.if_else(phi == 0, ca.sign(s), ca.fmin(ca.fmax(s / phi, -1.0), 1.0))
+    JT = state.J.T
+    U_pd = JT @ (Kp @ e + Kv @ e_dot)
+    U_switch = JT @ (eta @ switch)
+    return ControlOutput(U_pd + U_switch + state.G, (U_pd, U_switch, s))
+
+
 CONTROLLER_FORMS: dict[type[Controller], Form] = {
     RobustTrackingController: Form(_robust_pack, _robust, ("Kp", "Kv", "Lambda", "K", "C")),
     PDController: Form(_pd_pack, _pd, ("Kp", "Kv")),
+    SlidingModeController: Form(_sliding_pack, _sliding, ("Kp", "Kv", "Lambda", "eta", "boundary_layer")),
 }
 
 
