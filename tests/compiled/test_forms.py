@@ -68,7 +68,7 @@ def test_a_laws_form_is_its_compute(law: pinforce.Controller) -> None:
         )
         Xd, Xd_dot = ca.SX.sym("Xd", P), ca.SX.sym("Xd_dot", P)
         Ps = ca.SX.sym("P", len(values))
-        got = form.build(Ps, symbols, Reference(Xd, Xd_dot, None), P)
+        got = form.build(Ps, symbols, Reference(Xd, Xd_dot, None), P, None)
         f = ca.Function("law", [*symbols, Xd, Xd_dot, Ps], [got.U, *got.terms])
         out = f(*state, ref.Xd, ref.Xd_dot, values)
         for value, want in zip(out, (expected.U, *expected.terms), strict=True):

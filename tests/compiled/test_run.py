@@ -44,17 +44,27 @@ def _compare(setup: pinforce.Setup) -> float:
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
-def test_every_shipped_scenario_it_supports_runs_as_in_python(path) -> None:
+def test_every_shipped_scenario_runs_compiled_as_in_python(path) -> None:
     setup = pinforce.build(pinforce.load_scenario(path))
-    reason = unsupported(setup.loop)
-    if reason:
-        assert "null-space" in reason  # the only part of a shipped scenario without a compiled form
-        with pytest.raises(pinforce.PinforceError, match="cannot compile"):
-            CompiledRun.from_setup(setup)
-        return
+    assert unsupported(setup.loop) == ""
     dx = _compare(setup)
     print(f"{path.stem}: max |dX| = {dx:.2e} m")
     assert dx <= 1e-9
+
+
+@pytest.mark.parametrize(
+    ("overrides", "reason"),
+    [
+        ({"controller.type": "impedance"}, "'impedance control' (ImpedanceController)"),
+        ({"uncertainty.noise_q": 1e-4, "simulation.control_period": 1e-3}, "(NoisyMeasurement)"),
+        ({"uncertainty.torque_limit": 40.0}, "'law (8), saturated' (Saturated)"),
+    ],
+)
+def test_a_run_without_a_compiled_form_is_refused_naming_what(overrides, reason) -> None:
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides=overrides), allow_unstable=True)
+    assert reason in unsupported(setup.loop)
+    with pytest.raises(pinforce.PinforceError, match="cannot compile this run"):
+        CompiledRun.from_setup(setup)
 
 
 @pytest.mark.parametrize("name", list(VARIANTS))

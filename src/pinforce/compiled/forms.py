@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 
 from pinforce.control.base import Controller, ControlOutput
+from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.pd import PDController
 from pinforce.control.robust import RobustTrackingController
 from pinforce.control.sliding_mode import SlidingModeController
@@ -48,6 +49,9 @@ class Form(NamedTuple):
     keys: tuple[str, ...] = ()
 
 
+Solve = Callable[[Sym], Sym]  # B (n, k) -> M(q)⁻¹ B, at the evaluation's q
+
+
 def _mat(P: Sym, start: int, p: int) -> Sym:
     """The (p, p) matrix stored row by row in P[start : start + p²]."""
     return ca.reshape(P[start : start + p * p], p, p).T
@@ -58,7 +62,7 @@ def _robust_pack(law: RobustTrackingController) -> np.ndarray:
     return np.concatenate((g.Kp.ravel(), g.Kv.ravel(), g.Lambda.ravel(), [g.K], g.C))
 
 
-def _robust(P: Sym, state: KinematicState, ref: Reference, p: int) -> ControlOutput:
+def _robust(P: Sym, state: KinematicState, ref: Reference, p: int, solve: Solve) -> ControlOutput:
     """Law (8)-(9): σ = C ė + (C Λ) e, U = Jᵀ[Kp e + Kv ė] + K|σ| Jᵀ ė + G."""
     Kp, Kv, Lambda = _mat(P, 0, p), _mat(P, p * p, p), _mat(P, 2 * p * p, p)
     K, C = P[3 * p * p], P[3 * p * p + 1 : 3 * p * p + 1 + p].T
@@ -74,7 +78,7 @@ def _pd_pack(law: PDController) -> np.ndarray:
     return np.concatenate((law.Kp.ravel(), law.Kv.ravel()))
 
 
-def _pd(P: Sym, state: KinematicState, ref: Reference, p: int) -> ControlOutput:
+def _pd(P: Sym, state: KinematicState, ref: Reference, p: int, solve: Solve) -> ControlOutput:
     """U = Jᵀ[Kp e + Kv ė] + G."""
     e, e_dot = ref.Xd - state.X, ref.Xd_dot - state.Xdot
     U_pd = state.J.T @ (_mat(P, 0, p) @ e + _mat(P, p * p, p) @ e_dot)
@@ -86,7 +90,7 @@ def _sliding_pack(law: SlidingModeController) -> np.ndarray:
     return np.concatenate((g.Kp.ravel(), g.Kv.ravel(), g.Lambda.ravel(), g.eta.ravel(), [g.boundary_layer]))
 
 
-def _sliding(P: Sym, state: KinematicState, ref: Reference, p: int) -> ControlOutput:
+def _sliding(P: Sym, state: KinematicState, ref: Reference, p: int, solve: Solve) -> ControlOutput:
     """s = ė + Λ e, U = Jᵀ[Kp e + Kv ė + η sat(s/φ)] + G; sat = sign for φ = 0."""
     Kp, Kv, Lambda, eta = (_mat(P, i * p * p, p) for i in range(4))
     phi = P[4 * p * p]
@@ -168,14 +172,41 @@ ENVIRONMENT_FORMS: dict[type[Environment], Form] = {
 }
 
 
+def _null_space(inner: Form) -> Form:
+    """The inner law's form plus the posture term of :class:`NullSpacePosture`:
+
+    τ₀ = Kp_null (q_posture − q) − Kv_null q̇,   J̄ = M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁻¹,   τ_null = τ₀ − Jᵀ J̄ᵀ τ₀.
+    """
+
+    def pack(c: NullSpacePosture) -> np.ndarray:
+        return np.concatenate((inner.pack(c.task), c.posture, c.Kp.ravel(), c.Kv.ravel()))
+
+    def build(P: Sym, state: KinematicState, ref: Reference, p: int, solve: Solve) -> ControlOutput:
+        n = state.q.shape[0]
+        start = P.shape[0] - n - 2 * n * n
+        out = inner.build(P[:start], state, ref, p, solve)
+        Kp, Kv = _mat(P, start + n, n), _mat(P, start + n + n * n, n)
+        tau0 = Kp @ (P[start : start + n] - state.q) - Kv @ state.v
+        J = state.J
+        Minv_JT = solve(J.T)  # (n, p)
+        Jbar = Minv_JT @ ca.inv(J @ Minv_JT)
+        tau = tau0 - J.T @ (Jbar.T @ tau0)
+        return ControlOutput(out.U + tau, (*out.terms, tau))
+
+    return Form(pack, build, inner.keys)
+
+
 def controller_form(controller: Controller) -> Form | None:
-    """The form of a built-in law, a form calling the ``compute`` of a controller that opted in
-    (``symbolic = True``), or None."""
+    """The form of a built-in law (with the null-space posture term or not), a form calling the
+    ``compute`` of a controller that opted in (``symbolic = True``), or None."""
+    if type(controller) is NullSpacePosture:
+        inner = controller_form(controller.task)
+        return None if inner is None else _null_space(inner)
     form = CONTROLLER_FORMS.get(type(controller))
     if form is not None:
         return form
     if controller.symbolic:
-        return Form(lambda _: np.zeros(0), lambda P, state, ref, p: controller.compute(state, ref))
+        return Form(lambda _: np.zeros(0), lambda P, state, ref, p, solve: controller.compute(state, ref))
     return None
 
 

@@ -15,6 +15,7 @@ the steps (``mapaccum``), the numbers of the law and the environment (P) an inpu
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any, NamedTuple
 
 import casadi as ca
@@ -79,7 +80,8 @@ class SymbolicLoop:
         Xdot = J @ v
         if held is None:
             state = KinematicState(q, v, X, Xdot, J, self.model.gravity_torque(kin))
-            U, terms = self.law.build(P[: L.law_params], state, ref, L.p)
+            solve = partial(self.model.solve_mass, kin)  # M⁻¹ B, for a law that needs it
+            U, terms = self.law.build(P[: L.law_params], state, ref, L.p, solve)
             terms = [ca.SX(term) for term in terms]
         else:
             U, terms, start = held[: L.n], [], L.n

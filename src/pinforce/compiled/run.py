@@ -35,7 +35,8 @@ def unsupported(loop: ClosedLoop) -> str:
     """Why the loop cannot be compiled ("" if it can): a law, a wrapper or an environment without a
     compiled form, or a joint that is not a one-axis joint."""
     if controller_form(loop.controller) is None:
-        return f"the controller '{loop.controller.label}' has no compiled form"
+        controller = loop.controller
+        return f"the controller '{controller.label}' ({type(controller).__name__}) has no compiled form"
     if environment_form(loop.environment) is None:
         return f"the environment '{loop.environment.title}' has no compiled form"
     return unsupported_robot(loop.robot)

@@ -195,9 +195,10 @@ class SymbolicRobot:
                 f[parent - 1] = f[parent - 1] + self._act_force(R, p, f[i])
         return ca.vertcat(*G)
 
-    def forward_dynamics(self, kin: Kinematics, v: Sym, tau: Sym) -> tuple[Sym, Sym]:
-        """q̈ = ABA(q, q̇, τ) (n,) [rad/s²] of model (1), and T = ½ q̇ᵀ M q̇ [J]."""
+    def forward_dynamics(self, kin: Kinematics, v: Sym, tau: Sym, gravity: bool = True) -> tuple[Sym, Sym]:
+        """q̈ = ABA(q, q̇, τ) (n,) [rad/s²] of model (1), and T = ½ q̇ᵀ M q̇ [J]; without gravity if asked."""
         n = self.n
+        base = self._base_acceleration() if gravity else ca.SX.zeros(6)
         vel: list[Sym] = []
         c: list[Sym] = []
         IA: list[Sym] = []
@@ -235,11 +236,18 @@ class SymbolicRobot:
         qdd: list[Sym] = []
         for i, joint in enumerate(self.joints):
             R, p = kin.local[i]
-            parent = self._base_acceleration() if joint.parent == 0 else acc[joint.parent - 1]
-            ai = self._act_inv(R, p, parent) + c[i]
+            a_parent = base if joint.parent == 0 else acc[joint.parent - 1]
+            ai = self._act_inv(R, p, a_parent) + c[i]
             qdd.append((u[i] - (U[i].T @ ai)[0]) / D[i])
             acc.append(ai + self._subspace(i) * qdd[i])
         return ca.vertcat(*qdd), T
+
+    def solve_mass(self, kin: Kinematics, B: Sym) -> Sym:
+        """M(q)⁻¹ B (n, k) for B (n, k): ABA with q̇ = 0 and no gravity, one column at a time."""
+        zero = ca.SX.zeros(self.n)
+        return ca.horzcat(
+            *(self.forward_dynamics(kin, zero, B[:, j], gravity=False)[0] for j in range(B.shape[1]))
+        )
 
     @staticmethod
     def _motion_matrix(R: Sym, p: Sym) -> Sym:

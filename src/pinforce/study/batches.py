@@ -25,7 +25,7 @@ from pinforce.compiled.run import CompiledRun, unsupported
 from pinforce.context import TrajectoryContext
 from pinforce.control.uncertainty import scaled_model
 from pinforce.errors import PinforceError
-from pinforce.scenario.build import Setup, build, build_environment, build_law, wrappers
+from pinforce.scenario.build import Setup, build, build_environment, build_law, decorate, wrappers
 from pinforce.scenario.load import Scenario
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.metrics import run_metrics
@@ -36,6 +36,7 @@ INPUTS = {
     "controller": {cls.type_name: form.keys for cls, form in CONTROLLER_FORMS.items()},
     "environment": {cls.type_name: form.keys for cls, form in ENVIRONMENT_FORMS.items()},
 }
+COMPILED_WRAPPERS = ("null-space posture",)  # the wrappers of decorate() that have a compiled form
 MAX_BATCH = 64  # runs per job: few enough that the progress bar moves and the workers share the load
 
 
@@ -66,7 +67,7 @@ def python_reason(scenario: Scenario) -> str:
         return f"the controller '{scenario.controller.name}' has no compiled form"
     if environment not in ENVIRONMENT_FORMS:
         return f"the environment '{scenario.environment.name}' has no compiled form"
-    asked = wrappers(scenario)
+    asked = [name for name in wrappers(scenario) if name not in COMPILED_WRAPPERS]
     return f"the law is wrapped in {', '.join(asked)}" if asked else ""
 
 
@@ -116,7 +117,8 @@ class Group:
         robot, trajectory = base.robot, base.loop.trajectory
         environment = build_environment(scenario, robot, self.given)
         law, preconditions = build_law(scenario, robot, trajectory, environment, self.model, base.q0)
-        loop = ClosedLoop(robot, law, environment, trajectory)
+        controller = decorate(law, scenario, robot, self.model, base.q0)
+        loop = ClosedLoop(robot, controller, environment, trajectory)
         return Setup(scenario, robot, loop, base.q0, preconditions, law.lyapunov(environment))
 
 
