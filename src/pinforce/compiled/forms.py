@@ -7,7 +7,8 @@ are those of the Python types, in the same order of operations:
 
 - law (8)-(9) (:class:`~pinforce.control.robust.RobustTrackingController`), PD
   (:class:`~pinforce.control.pd.PDController`) and sliding mode
-  (:class:`~pinforce.control.sliding_mode.SlidingModeController`);
+  (:class:`~pinforce.control.sliding_mode.SlidingModeController`), each with or without
+  the null-space posture term (:class:`~pinforce.control.nullspace.NullSpacePosture`);
 - model (7) (:class:`~pinforce.world.environments.paper_model.PaperForceModel`), the
   circular and the plane wall (with their friction), free space.
 
