@@ -69,3 +69,16 @@ def test_the_reference_is_sampled_again_when_time_or_trajectory_changes(robot, p
     np.testing.assert_array_equal(loop.reference(0.25).Xd, pinforce.CircleArc().sample(0.25).Xd)
     loop.trajectory = pinforce.FixedPoint([0.1, 0.2])
     np.testing.assert_array_equal(loop.reference(0.25).Xd, [0.1, 0.2])
+
+
+def test_a_run_is_sampled_at_its_times_and_for_rk4_at_its_stages() -> None:
+    from pinforce.simulation.loop import sample_run
+
+    circle = pinforce.CircleArc()
+    times = 0.25 * np.arange(5)
+    (euler,) = sample_run(circle, times, 0.25, rk4=False)
+    start, mid, end = sample_run(circle, times, 0.25, rk4=True)
+    np.testing.assert_array_equal(euler.Xd, start.Xd)
+    for k, t in enumerate(times):
+        np.testing.assert_allclose(mid.Xd[k], circle.sample(t + 0.125).Xd, atol=1e-15)
+        np.testing.assert_allclose(end.Xd_dot[k], circle.sample(t + 0.25).Xd_dot, atol=1e-14)

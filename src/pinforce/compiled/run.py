@@ -25,7 +25,7 @@ from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
 from pinforce.scenario.build import Setup
 from pinforce.simulation.integrators import INTEGRATORS
-from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.loop import ClosedLoop, sample_run
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import diverged_message, divergence, steps_of
 from pinforce.world.environments.base import Environment
@@ -94,13 +94,11 @@ class CompiledRun:
         )
         self.terms = controller.terms
         self.times = np.arange(self.steps + 1) * self.dt
-        trajectory = loop.trajectory
-        self.reference = trajectory.sample_many(self.times)
-        columns = [np.zeros((self.steps + 1, 1)), self.reference.Xd, self.reference.Xd_dot]
-        if self.layout.rk4:
-            for shift in (0.5 * self.dt, self.dt):
-                ahead = trajectory.sample_many(self.times + shift)
-                columns += [ahead.Xd, ahead.Xd_dot]
+        grids = sample_run(loop.trajectory, self.times, dt, self.layout.rk4)
+        self.reference = grids[0]
+        columns = [np.zeros((self.steps + 1, 1))]
+        for grid in grids:
+            columns += [grid.Xd, grid.Xd_dot]
         if hold_every:
             columns[0][::hold_every] = 1.0
         self.inputs = np.hstack(columns).T  # (r, samples): one column per step

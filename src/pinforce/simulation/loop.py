@@ -16,9 +16,16 @@ from pinforce.control.base import Controller, ControlOutput
 from pinforce.errors import PinforceError
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.world.environments.base import Environment
-from pinforce.world.trajectories.base import Reference, Trajectory
+from pinforce.world.trajectories.base import Reference, Samples, Trajectory
 
 _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
+
+
+def sample_run(trajectory: Trajectory, times: np.ndarray, dt: float, rk4: bool) -> list[Samples]:
+    """The reference at a run's times (N,) [s]; for RK4 also at t + h/2 and t + h, where its
+    stages evaluate the loop (the last sample of those is past the run, and unused)."""
+    shifts = (0.0, 0.5 * dt, dt) if rk4 else (0.0,)
+    return [trajectory.sample_many(times + shift if shift else times) for shift in shifts]
 
 
 class Evaluation(NamedTuple):

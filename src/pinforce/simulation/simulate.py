@@ -12,15 +12,14 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
 from pinforce.control.base import ControlOutput
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
-from pinforce.simulation.integrators import INTEGRATORS, STEPPERS
-from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, Ahead
+from pinforce.simulation.loop import ClosedLoop, sample_run
 from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
 
@@ -108,19 +107,12 @@ def simulate(
     held: ControlOutput | None = None
     times = np.arange(steps + 1) * dt  # k dt, as the loop computes t
     start = time.perf_counter()
-    grid = loop.trajectory.sample_many(times)
+    grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
     refs = grid.references()
+    ahead: list[Ahead] = (
+        list(zip(*(s.references() for s in stages), strict=True)) if stages else [None] * (steps + 1)
+    )
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
-    ahead: list[Any] = [None] * steps
-    if integrator == "rk4":  # RK4 also evaluates at t + h/2 and t + h
-        within = times[:-1]
-        ahead = list(
-            zip(
-                loop.trajectory.sample_many(within + 0.5 * dt).references(),
-                loop.trajectory.sample_many(within + dt).references(),
-                strict=True,
-            )
-        )
     evaluate, write, bound = loop.evaluate, rec.write, max_joint_speed
     try:
         every = max(steps // 100, 1)
