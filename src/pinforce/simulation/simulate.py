@@ -38,9 +38,13 @@ def steps_of(duration: float, dt: float, what: str = "duration") -> int:
 
 
 def _diverged(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> bool:
-    """Cheap test, in Python floats (numpy reductions cost ~2 us on tiny arrays); NaN fails every bound."""
+    """Cheap test, in Python floats (numpy reductions cost ~2 us on tiny arrays): a NaN or an
+    infinity makes the sum non-finite, min and max bound the speeds."""
+    speeds = v.tolist()
     return not (
-        math.isfinite(sum(q.tolist())) and all(-max_joint_speed <= x <= max_joint_speed for x in v.tolist())
+        math.isfinite(sum(q.tolist()) + sum(speeds))
+        and -max_joint_speed <= min(speeds)
+        and max(speeds) <= max_joint_speed
     )
 
 
