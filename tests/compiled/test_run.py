@@ -137,3 +137,15 @@ def test_a_plug_in_that_opts_in_wrongly_is_refused_with_its_reason() -> None:
     loop = pinforce.ClosedLoop(setup.robot, law, setup.environment, setup.loop.trajectory)
     with pytest.raises(pinforce.PinforceError, match="did not run on CasADi symbols"):
         CompiledRun(loop, duration=0.1, dt=5e-4)
+
+
+def test_without_a_compiler_the_run_is_the_same_in_the_interpreter(monkeypatch, tmp_path, capsys) -> None:
+    from pinforce.compiled import codegen
+
+    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(codegen, "compiler", lambda: None)
+    monkeypatch.setattr(codegen, "_notified", set())
+    setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.2}))
+    result = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
+    assert "no C compiler found" in capsys.readouterr().err and not list(tmp_path.iterdir())
+    np.testing.assert_allclose(result.X, pinforce.run_simulation(setup).X, rtol=0.0, atol=1e-9)
