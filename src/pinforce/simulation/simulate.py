@@ -112,11 +112,9 @@ def simulate(
     times = np.arange(steps + 1) * dt  # k dt, as the loop computes t
     start = time.perf_counter()
     grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
-    refs = grid.references()
-    ahead: list[Ahead] = (
-        list(zip(*(s.references() for s in stages), strict=True)) if stages else [None] * (steps + 1)
-    )
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
+    reference = grid.at
+    mid, end = (stages[0].at, stages[1].at) if stages else (None, None)
     evaluate, write, bound = loop.evaluate, rec.write, max_joint_speed
     try:
         every = max(steps // 100, 1)
@@ -124,7 +122,7 @@ def simulate(
             t = k * dt
             if hold_every and k % hold_every == 0:
                 held = None
-            ev = evaluate(t, q, v, held, refs[k])
+            ev = evaluate(t, q, v, held, reference(k))
             if hold_every and held is None:
                 held = ev.control
             write(q, v, ev)
@@ -132,7 +130,8 @@ def simulate(
                 progress(k, steps)
             if k == steps:
                 break
-            q, v = step(loop, t, q, v, dt, ev, held, ahead[k])
+            ahead: Ahead = (mid(k), end(k)) if mid is not None and end is not None else None
+            q, v = step(loop, t, q, v, dt, ev, held, ahead)
             if _diverged(q, v, bound) and (reason := divergence(q, v, bound)):
                 status, message = DIVERGED, diverged_message(t, dt, reason)
                 break

@@ -111,7 +111,6 @@ def test_sample_many_gives_the_samples_of_sample_one_by_one(trajectory) -> None:
         one = trajectory.sample(float(t))
         for name, got, expected in zip(("Xd", "Xd_dot", "Xd_ddot"), many.at(k), one, strict=True):
             np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-14, err_msg=f"{name} at {t}")
-    assert len(many.references()) == len(times)
 
 
 def test_the_default_sample_many_asks_sample_at_each_time() -> None:

@@ -49,13 +49,9 @@ class Samples(NamedTuple):
         return cls(*arrays)
 
     def at(self, k: int) -> Reference:
-        """Sample k as a :class:`Reference` (views of the rows)."""
-        return Reference(self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k])
-
-    def references(self) -> list[Reference]:
-        """Every sample as a :class:`Reference`, in order."""
-        new = tuple.__new__  # without the NamedTuple's Python-level __new__: half the cost
-        return [new(Reference, row) for row in zip(self.Xd, self.Xd_dot, self.Xd_ddot, strict=True)]
+        """Sample k as a :class:`Reference` (views of the rows; built from a tuple, without the
+        NamedTuple's Python-level ``__new__``: half the cost)."""
+        return tuple.__new__(Reference, (self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k]))
 
 
 class Plane(NamedTuple):
