@@ -159,12 +159,14 @@ def check_memory(scenario: Scenario, robot: Robot, controller: Controller) -> No
 
     Every step is recorded (no decimation: the figures of merit, the viewer and the
     reference comparisons need every sample), so the estimate is exact up to V:
-    samples x (t, V, 3n for q, q̇, U, 5p for X, Ẋ, Xd, Ẋd, F, and the law's terms) x 8 bytes.
+    samples x (t, T, V, 3n for q, q̇, U, 3p for X, Ẋ, F, the law's terms, and the reference
+    sampled ahead: 3p for Xd, Ẋd, Ẍd at t, and again at t + h/2 and t + h for RK4) x 8 bytes.
     """
     sim = scenario.simulation
     n, p = robot.n, robot.p
     sizes = {"n": n, "p": p, "1": 1}
-    per_sample = 2 + 3 * n + 5 * p + sum(sizes[t.size] for t in controller.terms)
+    grids = 3 if sim.integrator == "rk4" else 1
+    per_sample = 3 + 3 * n + 3 * p + 3 * p * grids + sum(sizes[t.size] for t in controller.terms)
     samples = round(sim.duration / sim.dt) + 1
     gib = samples * per_sample * 8 / 2**30
     if gib > sim.memory_budget_gib:

@@ -78,7 +78,9 @@ class Recorder:
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
         """The samples so far; V (17) = T + ½ Yᵀ K1 Y over all of them at once."""
         k = self.count
-        arrays = {name: getattr(self, name)[:k].copy() for name in ARRAYS}
+        arrays = {name: getattr(self, name)[:k] for name in ARRAYS}
+        if not self._writes_reference:  # the sampled reference is read-only and shared: the result's own
+            arrays["Xd"], arrays["Xd_dot"] = arrays["Xd"].copy(), arrays["Xd_dot"].copy()
         terms = {name: array[:k] for name, array in zip(self.term_names, self.terms, strict=True)}
         V = None
         if self.V is not None and self.T is not None and self.lyapunov is not None:
