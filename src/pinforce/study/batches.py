@@ -46,6 +46,7 @@ class Job:
 
     tasks: tuple[RunTask, ...]
     compiled: bool
+    group: str = ""  # the runs' group_key, if the planner knows it
 
 
 def group_key(task: RunTask) -> str:
@@ -89,7 +90,7 @@ def plan(tasks: list[RunTask], backend: str | None, workers: int) -> tuple[list[
             jobs.extend(Job((t,), False) for t in runs)
             continue
         size = min(MAX_BATCH, max(1, math.ceil(len(runs) / (4 * workers))))
-        jobs.extend(Job(tuple(runs[i : i + size]), True) for i in range(0, len(runs), size))
+        jobs.extend(Job(tuple(runs[i : i + size]), True, key) for i in range(0, len(runs), size))
     return jobs, [f"{n}: those runs take the Python path" for n in notices]
 
 
@@ -125,11 +126,12 @@ class Group:
 _groups: dict[str, Group] = {}  # in each worker process: the groups built so far
 
 
-def execute_compiled(task: RunTask) -> dict[str, Any] | None:
-    """The row of one run on the compiled backend; None if it must take the Python path (a robot that
-    cannot compile, or a run refused while built: the Python path gives its error row)."""
+def execute_compiled(task: RunTask, key: str = "") -> dict[str, Any] | None:
+    """The row of one run on the compiled backend (``key``: its :func:`group_key`, if known); None if
+    it must take the Python path (a robot that cannot compile, or a run refused while built: the
+    Python path gives its error row)."""
     start = time.perf_counter()
-    key = group_key(task)
+    key = key or group_key(task)
     try:
         if key not in _groups:
             _groups[key] = Group(task)

@@ -51,7 +51,7 @@ def run_job(job: Job) -> list[dict[str, Any]]:
     """The rows of a job's runs, in order: compiled, or on the Python path (:func:`execute`)."""
     rows = []
     for task in job.tasks:
-        row = execute_compiled(task) if job.compiled else None
+        row = execute_compiled(task, job.group) if job.compiled else None
         rows.append(execute(task) if row is None else row)
     return rows
 
