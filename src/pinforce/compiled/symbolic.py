@@ -227,10 +227,9 @@ class SymbolicRobot:
             parent = self.joints[i].parent
             if parent > 0:
                 R, p = kin.local[i]
-                Ia = IA[i] - (U[i] @ U[i].T) / D[i]
+                Ia = _symmetric(IA[i] - (U[i] @ U[i].T) / D[i])
                 pa = pA[i] + Ia @ c[i] + U[i] * (u[i] / D[i])
-                X = self._motion_matrix(R, p)
-                IA[parent - 1] = IA[parent - 1] + X.T @ Ia @ X
+                IA[parent - 1] = IA[parent - 1] + _congruence(R, p, Ia)
                 pA[parent - 1] = pA[parent - 1] + self._act_force(R, p, pa)
         acc: list[Sym] = []
         qdd: list[Sym] = []
@@ -249,8 +248,35 @@ class SymbolicRobot:
             *(self.forward_dynamics(kin, zero, B[:, j], gravity=False)[0] for j in range(B.shape[1]))
         )
 
-    @staticmethod
-    def _motion_matrix(R: Sym, p: Sym) -> Sym:
-        """The 6×6 matrix of :meth:`_act_inv`: [[Rᵀ, −Rᵀ p̂], [0, Rᵀ]]."""
-        Rt = R.T
-        return ca.vertcat(ca.horzcat(Rt, -Rt @ _skew(p)), ca.horzcat(ca.SX.zeros(3, 3), Rt))
+
+def _symmetric(M: Sym) -> Sym:
+    """The symmetric matrix of M's upper triangle: the entries below are not computed twice."""
+    size = M.shape[0]
+    rows = [[M[min(i, j), max(i, j)] for j in range(size)] for i in range(size)]
+    return ca.vertcat(*(ca.horzcat(*row) for row in rows))
+
+
+def _rotated(R: Sym, S: Sym) -> Sym:
+    """R S Rᵀ of a symmetric S (3, 3): the upper triangle computed, the lower one mirrored."""
+    M = R @ S
+    entries = [[None] * 3 for _ in range(3)]
+    for i in range(3):
+        for j in range(i, 3):
+            entries[i][j] = entries[j][i] = M[i, :] @ R[j, :].T
+    return ca.vertcat(*(ca.horzcat(*row) for row in entries))
+
+
+def _congruence(R: Sym, p: Sym, Ia: Sym) -> Sym:
+    """Xᵀ Ia X (6, 6), X = [[Rᵀ, −Rᵀ p̂], [0, Rᵀ]] the motion transform of the parent into the child
+    (:meth:`SymbolicRobot._act_inv`): an articulated inertia of the child in the parent's frame.
+    With Ia = [[A, B], [Bᵀ, C]], A' = R A Rᵀ, B' = R B Rᵀ, C' = R C Rᵀ and P = p̂:
+
+        [[A', B' − A' P], [(B' − A' P)ᵀ, C' + P B' + (P B')ᵀ − P A' P]].
+    """
+    A, B, C = Ia[:3, :3], Ia[:3, 3:], Ia[3:, 3:]
+    A2, B2, C2 = _rotated(R, A), R @ B @ R.T, _rotated(R, C)
+    P = _skew(p)
+    upper = B2 - A2 @ P
+    Q = P @ B2
+    lower = _symmetric(C2 + Q + Q.T - P @ A2 @ P)
+    return ca.vertcat(ca.horzcat(A2, upper), ca.horzcat(upper.T, lower))
