@@ -259,7 +259,7 @@ def _symmetric(M: Sym) -> Sym:
 def _rotated(R: Sym, S: Sym) -> Sym:
     """R S Rᵀ of a symmetric S (3, 3): the upper triangle computed, the lower one mirrored."""
     M = R @ S
-    entries = [[None] * 3 for _ in range(3)]
+    entries: list[list[Sym]] = [[None] * 3 for _ in range(3)]
     for i in range(3):
         for j in range(i, 3):
             entries[i][j] = entries[j][i] = M[i, :] @ R[j, :].T
