@@ -1,7 +1,7 @@
 """The closed loop of :mod:`pinforce.simulation.loop` on symbols: one step, and a whole run.
 
 One step maps the state x = (q, q̇, U_held, terms_held) and the step's inputs
-r = (resample, Xd, Ẋd at t [, at t + h/2, at t + h for RK4]) to the next state and
+r = (resample, Xd, Ẋd, Ẍd at t [, at t + h/2, at t + h for RK4]) to the next state and
 the sample recorded at t, exactly as :func:`pinforce.simulate` does:
 
     q̈ = ABA(q, q̇, U − Jᵀ F)                         (1), U from the law, F from the environment
@@ -48,7 +48,7 @@ class Layout(NamedTuple):
 
     @property
     def step_input(self) -> int:
-        return 1 + (6 if self.rk4 else 2) * self.p
+        return 1 + (9 if self.rk4 else 3) * self.p
 
     @property
     def sample(self) -> int:
@@ -84,22 +84,23 @@ class SymbolicLoop:
             U, terms = self.law.build(P[: L.law_params], state, ref, L.p, solve)
             terms = [ca.SX(term) for term in terms]
         else:
-            U, terms, start = held[: L.n], [], L.n
-            for size in L.terms:
-                terms.append(held[start : start + size])
-                start += size
+            U, terms = held[: L.n], self._split(held[L.n :])
         F = self.environment.build(P[L.law_params :], X, Xdot, ref, L.p)
         a, T = self.model.forward_dynamics(kin, v, U - J.T @ F)
         return a, X, Xdot, U, F, terms, T
 
     def evaluation(self) -> ca.Function:
-        """(q, q̇, Xd, Ẋd, P) → (q̈, U, F, the terms): one evaluation, to check against the Python path."""
+        """(q, q̇, [Xd; Ẋd; Ẍd], P) → (q̈, U, F, the terms): one evaluation, to check against Python."""
         L = self.layout
         q, v, P = ca.SX.sym("q", L.n), ca.SX.sym("v", L.n), ca.SX.sym("P", L.params)
-        Xd: Sym = ca.SX.sym("Xd", L.p)
-        Xd_dot: Sym = ca.SX.sym("Xd_dot", L.p)
-        a, _, _, U, F, terms, _ = self._evaluate(q, v, Reference(Xd, Xd_dot, Xd[:0]), P, None)
-        return ca.Function("evaluation", [q, v, Xd, Xd_dot, P], [a, U, F, *terms])
+        r: Sym = ca.SX.sym("ref", 3 * L.p)
+        a, _, _, U, F, terms, _ = self._evaluate(q, v, self._reference(r, 0), P, None)
+        return ca.Function("evaluation", [q, v, r, P], [a, U, F, *terms])
+
+    def _reference(self, r: Sym, start: int) -> Reference:
+        """The (Xd, Ẋd, Ẍd) stored from ``start`` in r."""
+        p = self.layout.p
+        return Reference(r[start : start + p], r[start + p : start + 2 * p], r[start + 2 * p : start + 3 * p])
 
     def step(self) -> ca.Function:
         """(x, r, P) → (x⁺, the sample at t)."""
@@ -108,11 +109,7 @@ class SymbolicLoop:
         x, P = ca.SX.sym("x", L.state), ca.SX.sym("P", L.params)
         r: Sym = ca.SX.sym("r", L.step_input)
         q, v, held = x[:n], x[n : 2 * n], x[2 * n :]
-        # (Xd, Ẋd) at t [, t + h/2, t + h]; the laws do not use Ẍd
-        refs = [
-            Reference(r[1 + 2 * p * i : 1 + 2 * p * i + p], r[1 + 2 * p * i + p : 1 + 2 * p * (i + 1)], r[:0])
-            for i in range(3 if L.rk4 else 1)
-        ]
+        refs = [self._reference(r, 1 + 3 * p * i) for i in range(3 if L.rk4 else 1)]  # t [, t + h/2, t + h]
         a1, X, Xdot, U, F, terms, T = self._evaluate(q, v, refs[0], P, None)
         if self.hold:
             fresh = ca.vertcat(U, *terms)

@@ -50,7 +50,7 @@ def _check_plug_in(loop: ClosedLoop, evaluation: ca.Function, P: np.ndarray) -> 
     v = np.linspace(-0.2, 0.2, robot.n)
     ref = loop.trajectory.sample(0.1)
     expected = loop.evaluate(0.1, q, v, None, ref)
-    a, U = (np.array(x).ravel() for x in evaluation(q, v, ref.Xd, ref.Xd_dot, P)[:2])
+    a, U = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref), P)[:2])
     scale = 1.0 + float(np.abs(expected.a).max()) + float(np.abs(expected.control.U).max())
     if not max(np.abs(a - expected.a).max(), np.abs(U - expected.control.U).max()) <= 1e-9 * scale:
         raise ValueError("its compute gives other values on symbols than on numbers")
@@ -98,7 +98,7 @@ class CompiledRun:
         self.reference = grids[0]
         columns = [np.zeros((self.steps + 1, 1))]
         for grid in grids:
-            columns += [grid.Xd, grid.Xd_dot]
+            columns += [grid.Xd, grid.Xd_dot, grid.Xd_ddot]
         if hold_every:
             columns[0][::hold_every] = 1.0
         self.inputs = np.hstack(columns).T  # (r, samples): one column per step
