@@ -11,7 +11,6 @@ only that run's law and environment from their tables. Rows are those of
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import math
@@ -51,12 +50,12 @@ class Job:
 
 def group_key(task: RunTask) -> str:
     """What a run shares with the others of its group: its table without the compiled inputs and the seed."""
-    table = copy.deepcopy(task.table)
+    table = dict(task.table)  # the sections it changes are copied, the others shared
     for section, inputs in INPUTS.items():
         values = table.get(section, {})
-        for key in inputs.get(values.get("type", ""), ()):
-            values.pop(key, None)
-    table.get("uncertainty", {}).pop("seed", None)
+        left_out = inputs.get(values.get("type", ""), ())
+        table[section] = {k: v for k, v in values.items() if k not in left_out}
+    table["uncertainty"] = {k: v for k, v in table.get("uncertainty", {}).items() if k != "seed"}
     text = json.dumps([table, task.scenario_path, task.urdf_text], sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -75,18 +74,19 @@ def python_reason(scenario: Scenario) -> str:
 def plan(tasks: list[RunTask], backend: str | None, workers: int) -> tuple[list[Job], list[str]]:
     """The jobs of a sweep, and the notices to show: ``backend`` None is the compiled backend if every
     run supports it, else the Python path; "compiled" runs the runs that support it compiled."""
+    python = [Job((t,), False) for t in tasks]
+    if backend == "python":
+        return python, []
     groups: dict[str, list[RunTask]] = {}
     for task in tasks:
         groups.setdefault(group_key(task), []).append(task)
-    reasons = {
-        key: python_reason(runs[0].scenario()) if backend != "python" else "" for key, runs in groups.items()
-    }
+    reasons = {key: python_reason(runs[0].scenario()) for key, runs in groups.items()}
     notices = sorted({reason for reason in reasons.values() if reason})
     if backend is None and notices:
-        return [Job((t,), False) for t in tasks], [f"the Python path runs this sweep: {n}" for n in notices]
+        return python, [f"the Python path runs this sweep: {n}" for n in notices]
     jobs: list[Job] = []
     for key, runs in groups.items():
-        if backend == "python" or reasons[key]:
+        if reasons[key]:
             jobs.extend(Job((t,), False) for t in runs)
             continue
         size = min(MAX_BATCH, max(1, math.ceil(len(runs) / (4 * workers))))
