@@ -1,7 +1,8 @@
-"""Shared fixtures: the planar3 arm, the paper's gains, and scenario files with changes."""
+"""Shared fixtures: the planar3 arm, the paper's gains, scenario files with changes, and a compile cache."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -9,6 +10,16 @@ import pytest
 
 import pinforce
 from helpers import PLANAR3, dump_toml, paper_table
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compile_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """The compiled backend's libraries go to a folder of the session (each loop compiles once),
+    never to the user's cache; subprocesses inherit it."""
+    with pytest.MonkeyPatch.context() as patch:
+        folder = tmp_path_factory.mktemp("pinforce-cache")
+        patch.setenv("PINFORCE_CACHE_DIR", str(folder))
+        yield folder
 
 
 @pytest.fixture

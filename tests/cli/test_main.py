@@ -473,10 +473,9 @@ def test_two_runs_into_one_folder_at_once_never_mix(tmp_path: Path) -> None:
     assert not (out / ".pinforce.lock").exists()
 
 
-def test_sweep_takes_the_backend_it_is_told(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_sweep_takes_the_backend_it_is_told(tmp_path: Path) -> None:
     from helpers import TINY_SWEEP
 
-    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path / "cache"))
     spec = tmp_path / "grid.toml"
     spec.write_text(TINY_SWEEP.split('[[part]]\nname = "noise"')[0])
     done = _pinforce("sweep", spec, "--out", tmp_path / "out", "--no-progress", "--backend", "compiled")

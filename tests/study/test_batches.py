@@ -29,11 +29,6 @@ samples = 3
 )
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "pinforce-cache"))
-
-
 def _tasks(tmp_path: Path, text: str):
     path = tmp_path / "spec.toml"
     path.write_text(text)
