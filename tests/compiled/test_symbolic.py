@@ -60,3 +60,12 @@ def test_a_joint_of_more_than_one_axis_is_named() -> None:
     with pytest.raises(ValueError, match="ball"):
         SymbolicRobot(robot)
     assert unsupported(pinforce.Robot.from_urdf(PLANAR3, "tip", "xz")) == ""
+
+
+def test_an_end_effector_fixed_to_the_world_is_named() -> None:
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "hinge")
+    model.appendBodyToJoint(joint, pin.Inertia.Random(), pin.SE3.Identity())
+    model.addFrame(pin.Frame("stand", 0, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    reason = unsupported(pinforce.Robot(model, "stand", "xyz"))
+    assert reason == "the end effector 'stand' is fixed to the world"

@@ -55,6 +55,8 @@ def unsupported(robot: Robot) -> str:
     for i in range(1, model.njoints):
         if _joint(model.joints[i], int(model.parents[i])) is None:
             return f"joint '{model.names[i]}' is a {model.joints[i].shortname()}, not a one-axis joint"
+    if model.frames[robot.frame_id].parentJoint == 0:
+        return f"the end effector '{robot.end_effector}' is fixed to the world"
     return ""
 
 
