@@ -20,6 +20,13 @@ else:  # pragma: no cover
 ROOT = Path(__file__).resolve().parents[1]
 PLANAR3 = ROOT / "robots" / "planar3" / "planar3.urdf"
 PAPER = ROOT / "examples" / "scenarios" / "paper.toml"
+KINOVA = next(  # an arm of example-robot-data that is not in the catalogue; None if not installed
+    Path(sys.prefix).glob(
+        "lib/python*/site-packages/cmeel.prefix/share/example-robot-data/robots/"
+        "kinova_description/robots/kinova.urdf"
+    ),
+    None,
+)
 
 # A sweep of six short runs: a 2 x 2 grid and two Monte-Carlo samples.
 TINY_SWEEP = f"""

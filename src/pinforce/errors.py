@@ -32,6 +32,11 @@ class UnstableGains(PinforceError):
     """The gains break condition (10) and instability was not explicitly allowed."""
 
 
+class UnstableStep(PinforceError):
+    """The time step or the control period is beyond the stable limit of the linearised closed loop,
+    and instability was not explicitly allowed."""
+
+
 class ScenarioError(PinforceError):
     """A scenario file is missing, not valid TOML, or has an unknown or ill-typed key."""
 

@@ -197,3 +197,31 @@ def test_a_ctrl_c_that_a_library_swallows_while_the_run_is_built_still_stops_it(
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 130 and len(err) == 1 and "interrupted (Ctrl-C)" in err[0]
     assert not out.exists()  # nothing was simulated, so nothing is written
+
+
+def test_a_reader_that_leaves_early_costs_the_run_nothing(tmp_path: Path) -> None:
+    """``pinforce run ... | head -1``: the pipe closes after the first line; the run still writes its
+    folder and exits with its own status, without an internal error."""
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pinforce",
+            "run",
+            str(PAPER),
+            "--no-viewer",
+            "--out",
+            str(tmp_path / "r"),
+            "--set",
+            "simulation.duration=0.1",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    assert proc.stdout.readline().startswith("condition (10) holds")
+    proc.stdout.close()
+    stderr = proc.stderr.read()
+    assert proc.wait(timeout=60) == 0, stderr
+    assert "internal error" not in stderr and (tmp_path / "r" / "summary.json").exists()

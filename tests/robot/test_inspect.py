@@ -9,17 +9,9 @@ from pathlib import Path
 import pytest
 
 import pinforce
-from helpers import PLANAR3
+from helpers import KINOVA, PLANAR3
 from pinforce.robot.inspect import inspect_arm, suggest_end_effector
 from pinforce.robot.urdf import model_from_urdf
-
-KINOVA = next(
-    Path(sys.prefix).glob(
-        "lib/python*/site-packages/cmeel.prefix/share/example-robot-data/robots/"
-        "kinova_description/robots/kinova.urdf"
-    ),
-    None,
-)
 
 
 def test_planar3_is_described_as_its_readme_says() -> None:

@@ -13,7 +13,7 @@ import threading
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TextIO
 
 from pinforce import signals
 from pinforce.errors import PinforceError
@@ -44,8 +44,9 @@ def guard() -> Iterator[None]:
     """
     if threading.current_thread() is threading.main_thread():
         signals.install()
-    previous = warnings.showwarning
+    previous, stdout = warnings.showwarning, sys.stdout
     warnings.showwarning = _one_line_warning
+    sys.stdout = ClosedPipeTolerant(stdout)
     try:
         yield
     except PinforceError as exc:
@@ -60,7 +61,41 @@ def guard() -> Iterator[None]:
             EXIT_INTERNAL,
         )
     finally:
-        warnings.showwarning = previous
+        warnings.showwarning, sys.stdout = previous, stdout
+
+
+class ClosedPipeTolerant:
+    """Standard output that drops what it is given once its reader has gone (``pinforce run ... | head``):
+    the run goes on, writes its folder and exits with its own status."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+        self.closed_pipe = False
+
+    def write(self, text: str) -> int:
+        if not self.closed_pipe:
+            try:
+                self.stream.write(text)
+                self.stream.flush()
+            except BrokenPipeError:
+                self._drop()
+        return len(text)
+
+    def flush(self) -> None:
+        if not self.closed_pipe:
+            try:
+                self.stream.flush()
+            except BrokenPipeError:
+                self._drop()
+
+    def _drop(self) -> None:
+        self.closed_pipe = True
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, self.stream.fileno())  # the interpreter's own flush at exit must not fail either
+        os.close(devnull)
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.stream, name)
 
 
 def _one_line_warning(

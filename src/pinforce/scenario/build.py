@@ -2,9 +2,10 @@
 
 robot → trajectory → environment (which may take its geometry from the trajectory,
 and presses the reference into itself) → start posture by inverse kinematics →
-controller (from its own type's ``from_params``) → its preconditions → the
-decorators of [controller.nullspace] and [uncertainty], innermost first: model
-error, the posture term, noise, delay, saturation. Nothing here knows a type.
+controller (from its own type's ``from_params``) → its preconditions → its model
+error and posture term ([controller.nullspace]) → the step-size preflight
+(:mod:`pinforce.scenario.preflight`) → the decorators of [uncertainty], innermost
+first: noise, delay, saturation. Nothing here knows a type.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from pinforce.errors import ScenarioError, UnstableGains
 from pinforce.robot.ik import check_reachable, solve_position_ik
 from pinforce.robot.model import Robot
 from pinforce.scenario.load import Scenario
+from pinforce.scenario.preflight import StepCheck, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.world.environments.base import Environment
 
@@ -36,6 +38,7 @@ class Setup:
     q0: np.ndarray
     preconditions: list[Precondition]
     lyapunov: Lyapunov | None
+    step: StepCheck | None = None  # the step-size preflight, unless instability was allowed
 
     @property
     def environment(self) -> Environment:
@@ -64,7 +67,9 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     """Build the run; refuse it if the chosen law declares itself unstable here.
 
     Raises :class:`UnstableGains` if a precondition of the law (condition (10) for
-    law (8)) is broken, unless allowed here or by ``simulation.allow_unstable``;
+    law (8)) is broken, and :class:`~pinforce.errors.UnstableStep` if the step or the
+    control period is beyond the linearised closed loop's limit, unless allowed here
+    or by ``simulation.allow_unstable``;
     :class:`~pinforce.errors.UnreachableTarget` naming the first point of the
     trajectory out of reach.
     """
@@ -90,18 +95,28 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     if broken and not (allow_unstable or s.simulation.allow_unstable):
         c = broken[0]
         raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
-    controller = decorate(law, s, robot, model, q0)
+    modelled = with_model(law, s, model, q0)
+    step = None
+    if not (allow_unstable or s.simulation.allow_unstable):
+        step = check_step(
+            ClosedLoop(robot, modelled, environment, trajectory),
+            q0,
+            duration=s.simulation.duration,
+            dt=s.simulation.dt,
+            integrator=s.simulation.integrator,
+            control_period=s.simulation.control_period or None,
+        )
+        enforce(step, s.simulation.duration)
+    controller = decorate(modelled, s, robot, model)
     check_memory(s, robot, controller)
     loop = ClosedLoop(robot, controller, environment, trajectory)
-    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment))
+    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), step)
 
 
-def decorate(law: Controller, scenario: Scenario, robot: Robot, model: Robot, q0: np.ndarray) -> Controller:
-    """The law wrapped in what [controller.nullspace] and [uncertainty] ask for, innermost first.
-
-    ``model`` is the controller's model of the robot (its masses scaled under model error);
-    the posture term's posture defaults to the start configuration ``q0``.
-    """
+def with_model(law: Controller, scenario: Scenario, model: Robot, q0: np.ndarray) -> Controller:
+    """The law with what is part of the controller: its model of the robot (``model``, the masses
+    scaled under model error) and the posture term of [controller.nullspace], whose posture
+    defaults to the start configuration ``q0``."""
     u, ns = scenario.uncertainty, scenario.nullspace
     controller = law
     if u.mass_scale != 1.0:
@@ -109,6 +124,13 @@ def decorate(law: Controller, scenario: Scenario, robot: Robot, model: Robot, q0
     if ns.enabled:
         posture = np.array(ns.posture) if ns.posture else q0
         controller = NullSpacePosture(controller, model, posture, ns.Kp, ns.Kv)
+    return controller
+
+
+def decorate(controller: Controller, scenario: Scenario, robot: Robot, model: Robot) -> Controller:
+    """The controller wrapped in what [uncertainty] asks for between it and the arm, innermost first:
+    measurement noise (through the controller's ``model``), delay, saturation."""
+    u = scenario.uncertainty
     if u.noise_q > 0.0 or u.noise_v > 0.0:
         controller = NoisyMeasurement(controller, model, u.noise_q, u.noise_v, u.seed)
     if u.delay_steps > 0:

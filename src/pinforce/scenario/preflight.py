@@ -1,0 +1,137 @@
+"""The step-size preflight of a run: refuse a step or a control period the closed loop cannot take.
+
+Before a run, :func:`check_step` linearises the closed loop along the reference
+(:mod:`pinforce.simulation.stability`) and finds the largest stable step of the
+chosen integrator, or, under a zero-order hold, the largest stable control period
+at the chosen step. Beyond it the run is refused with a step that works; within
+:data:`SAFETY` of it, a warning. The law is linearised with its model error and
+posture term, not with noise, delay or saturation, which a linearisation does not
+capture.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from pinforce.errors import UnstableStep
+from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.stability import largest_hold, largest_step, linearise, reference_states
+
+SAMPLES = 20  # linearisations along the run, beside the start
+SAFETY = 0.7  # a step beyond this fraction of the limit draws a warning
+NICE = (1.0, 2.0, 2.5, 4.0, 5.0)  # the mantissas of a suggested step
+
+
+class StepWarning(UserWarning):
+    """The step or the control period is close to the stable limit."""
+
+
+class StepCheck(NamedTuple):
+    """What the preflight found: the limit of the step (or of the period) and where it binds."""
+
+    integrator: str
+    dt: float  # [s], as asked
+    control_period: float | None  # [s], as asked; None for a continuous law
+    dt_max: float  # [s], the largest stable step of the continuous law (nan under a hold)
+    period_max: float | None  # [s], the largest stable period at dt under a hold
+    t_worst: float  # [s], where the limit binds
+    fastest_mode: float  # [1/s], |λ| of the closed loop's fastest mode there
+
+    @property
+    def limit(self) -> float:
+        """The limit of what was asked: the step, or the control period under a hold [s]."""
+        return self.dt_max if self.control_period is None else float(self.period_max or 0.0)
+
+    @property
+    def asked(self) -> float:
+        return self.dt if self.control_period is None else self.control_period
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "integrator": self.integrator,
+            "dt_max_s": self.dt_max,
+            "control_period_max_s": self.period_max,
+            "binding_at_s": self.t_worst,
+            "fastest_mode_per_s": self.fastest_mode,
+        }
+
+
+def check_step(
+    loop: ClosedLoop,
+    q0: np.ndarray,
+    *,
+    duration: float,
+    dt: float,
+    integrator: str,
+    control_period: float | None,
+) -> StepCheck:
+    """The limit of dt (or of the control period) over the start and :data:`SAMPLES` instants of the run.
+
+    Under a hold the search stops at four times the asked period: a limit reported
+    as that is a lower bound.
+    """
+    hold_every = 0 if control_period is None else round(control_period / dt)
+    limits = []  # (limit, t, |λ|)
+    for t, q, v in reference_states(loop, q0, duration, SAMPLES):
+        lin = linearise(loop, t, q, v)
+        if hold_every:
+            limit = largest_hold(lin, dt, integrator, 4 * hold_every) * dt
+        else:
+            limit = largest_step(lin, integrator, upper=duration)
+        limits.append((limit, t, abs(lin.fastest())))
+    limit, t, lam = min(limits)
+    return StepCheck(
+        integrator,
+        dt,
+        control_period,
+        math.nan if hold_every else limit,
+        limit if hold_every else None,
+        t,
+        lam,
+    )
+
+
+def suggest(limit: float, *spans: float) -> float:
+    """The largest 1, 2, 2.5, 4 or 5 × 10ᵏ s at most :data:`SAFETY` × ``limit`` that divides every span."""
+    target = SAFETY * limit
+    for k in range(math.floor(math.log10(target)), math.floor(math.log10(target)) - 4, -1):
+        for mantissa in reversed(NICE):
+            step = mantissa * 10.0**k
+            whole = all(abs(s / step - round(s / step)) < 1e-9 * max(s / step, 1.0) for s in spans)
+            if step <= target and whole:
+                return step
+    return target
+
+
+def enforce(check: StepCheck, duration: float) -> None:
+    """Raise :class:`UnstableStep` beyond the limit, with a value that works; warn within :data:`SAFETY`."""
+    mode = f"|λ| = {check.fastest_mode:.4g} 1/s"
+    where = f"the closed loop's fastest mode, {mode}, binds at t = {check.t_worst:g} s"
+    if check.control_period is None:
+        what = f"simulation.dt = {check.dt:g} s"
+        limit = f"the largest stable step of {check.integrator} here is about {check.dt_max:.3g} s"
+        fix = f"set simulation.dt = {suggest(check.dt_max, duration):g}"
+    else:
+        period = check.control_period
+        what = f"simulation.control_period = {period:g} s ({1.0 / period:.4g} Hz)"
+        if check.limit > 0.0:
+            limit = f"the largest stable period of the held law at dt = {check.dt:g} s is {check.limit:g} s"
+            steps = max(1, math.floor(SAFETY * check.limit / check.dt + 1e-9))
+            fix = f"set simulation.control_period = {steps * check.dt:g}"
+        else:
+            limit = f"even a command held for one step of dt = {check.dt:g} s is unstable"
+            fix = "lower simulation.dt"
+    if check.asked > check.limit * (1.0 + 1e-9):
+        raise UnstableStep(
+            f"{what} is unstable: {limit} ({where}); {fix}, or pass --allow-unstable to run anyway"
+        )
+    if check.asked > SAFETY * check.limit:
+        warnings.warn(
+            f"{what} is within {1.0 - SAFETY:.0%} of the stable limit: {limit} ({where})",
+            StepWarning,
+            stacklevel=2,
+        )

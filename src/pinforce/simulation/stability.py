@@ -1,0 +1,196 @@
+"""The step-size preflight: the largest stable step of the linearised closed loop, along the reference.
+
+The closed loop ẋ = f(t, x), x = (q, q̇), is linearised at states on the reference
+(the start, then inverse kinematics of Xd(t) with q̇ = J⁺ Ẋd) by central finite
+differences of the loop itself, so that every law, decorator and environment is
+covered without knowing its type:
+
+    δẋ = A_p δx + B δU,    δU = K δx,    A_p = ∂f/∂x |_U,   B = [0; M⁻¹],   K = ∂U/∂x.
+
+A_p holds the arm's dynamics and the environment's stiffness and damping where it
+is in contact (the force Jᵀ F at the held command); K holds the law's stiffness
+and damping (Jᵀ Kp J, Jᵀ Kv J, the robust term, a posture term). The one-step map
+of the integrator on this linear system is
+
+- RK4, law evaluated continuously: Φ = Σₖ₌₀⁴ (h A)ᵏ / k!, A = A_p + B K;
+- semi-implicit Euler: q̇⁺ = q̇ + h (A_q δq + A_v q̇), q⁺ = q + h q̇⁺;
+- a zero-order hold every m steps: Φ_p^m + Σⱼ₌₀^{m−1} Φ_pʲ Ψ K, with Φ_p, Ψ the
+  integrator's map of δẋ = A_p δx + B U for a held U.
+
+A step is stable when the map grows no faster than the continuous closed loop:
+ln ρ(Φ) / T ≤ 1.05 max(0, max Re λ(A)) + 0.1 1/s, with T the time the map spans: a step
+beyond its limit makes a fast mode grow at hundreds per second, while a hold or a
+moving reference shifts the slow modes' growth by a few hundredths.
+The largest stable step is found by bisection on that test, at every sample of
+the reference; the smallest over the samples is the preflight's answer.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.control.base import ControlOutput
+from pinforce.simulation.loop import ClosedLoop
+
+FD_STEP = 1e-6  # [rad] or [rad/s], the central-difference step
+GROWTH_TOLERANCE = 0.1  # [1/s], and 5 %: numerical growth beyond the physical one that still counts as stable
+RELATIVE_PRECISION = 0.01  # of the bisection on the step
+
+
+class Linearisation(NamedTuple):
+    """The closed loop linearised at one state, in tangent coordinates x = (δq, q̇)."""
+
+    t: float  # [s]
+    A_p: np.ndarray  # (2n, 2n): the arm and the environment, at a held command
+    B: np.ndarray  # (2n, n): [0; M⁻¹]
+    K: np.ndarray  # (n, 2n): the law, ∂U/∂x
+
+    @property
+    def A(self) -> np.ndarray:
+        """The continuous closed loop, A_p + B K (2n, 2n)."""
+        return self.A_p + self.B @ self.K
+
+    def growth(self) -> float:
+        """The continuous closed loop's fastest growth rate, max(0, max Re λ(A)) [1/s]."""
+        return max(0.0, float(np.linalg.eigvals(self.A).real.max()))
+
+    def fastest(self) -> complex:
+        """The eigenvalue of A of largest magnitude [1/s]."""
+        lam = np.linalg.eigvals(self.A)
+        return complex(lam[np.argmax(np.abs(lam))])
+
+
+def linearise(loop: ClosedLoop, t: float, q: np.ndarray, v: np.ndarray) -> Linearisation:
+    """A_p, B and K at (t, q, q̇), by central differences of :meth:`ClosedLoop.evaluate` and of the
+    controller, with δq applied on the configuration manifold (``pin.integrate``)."""
+    robot = loop.robot
+    n, model = robot.n, robot.model
+    ref = loop.reference(t)
+    held = loop.controller.compute(robot.update(q, v), ref)
+    held = ControlOutput(held.U.copy(), held.terms)
+    da = np.empty((n, 2 * n))
+    dU = np.empty((n, 2 * n))
+    for i in range(2 * n):
+        sides = []
+        for sign in (1.0, -1.0):
+            dx = np.zeros(2 * n)
+            dx[i] = sign * FD_STEP
+            qi, vi = pin.integrate(model, q, dx[:n]), v + dx[n:]
+            a = loop.evaluate(t, qi, vi, held).a
+            U = loop.controller.compute(robot.update(qi, vi), ref).U
+            sides.append((a, U.copy()))
+        (a_plus, U_plus), (a_minus, U_minus) = sides
+        da[:, i] = (a_plus - a_minus) / (2.0 * FD_STEP)
+        dU[:, i] = (U_plus - U_minus) / (2.0 * FD_STEP)
+    A_p = np.zeros((2 * n, 2 * n))
+    A_p[:n, n:] = np.eye(n)
+    A_p[n:] = da
+    B = np.zeros((2 * n, n))
+    B[n:] = np.linalg.inv(robot.mass_matrix(q))
+    return Linearisation(t, A_p, B, dU)
+
+
+def step_maps(A: np.ndarray, B: np.ndarray, h: float, integrator: str) -> tuple[np.ndarray, np.ndarray]:
+    """(Φ, Ψ): one step of ``integrator`` on δẋ = A δx + B U with U held, δx⁺ = Φ δx + Ψ U."""
+    m = A.shape[0]
+    n = m // 2
+    if integrator == "rk4":
+        hA = h * A
+        Phi, Psi, term = np.eye(m), np.eye(m), np.eye(m)
+        for k in range(1, 5):
+            term = term @ hA / k
+            Phi = Phi + term
+            if k < 4:
+                Psi = Psi + term / (k + 1)
+        return Phi, h * Psi @ B
+    A_q, A_v, M_inv = A[n:, :n], A[n:, n:], B[n:]
+    Phi = np.block([[np.eye(n) + h * h * A_q, h * (np.eye(n) + h * A_v)], [h * A_q, np.eye(n) + h * A_v]])
+    return Phi, np.vstack((h * h * M_inv, h * M_inv))
+
+
+def period_map(lin: Linearisation, h: float, integrator: str, hold_every: int) -> np.ndarray:
+    """The map over one control period: the continuous law's step if ``hold_every`` is 0, else
+    ``hold_every`` steps of the arm at a command sampled at the period's start."""
+    if hold_every == 0:
+        return step_maps(lin.A, lin.B, h, integrator)[0]
+    Phi, Psi = step_maps(lin.A_p, lin.B, h, integrator)
+    total, gain = np.eye(Phi.shape[0]), np.zeros_like(Psi)
+    for _ in range(hold_every):
+        gain = Phi @ gain + Psi
+        total = Phi @ total
+    return total + gain @ lin.K
+
+
+def is_stable(lin: Linearisation, h: float, integrator: str, hold_every: int = 0) -> bool:
+    """Whether the map over a period grows no faster than the continuous loop (module docstring)."""
+    span = h * max(hold_every, 1)
+    with np.errstate(all="ignore"):
+        rho = float(np.abs(np.linalg.eigvals(period_map(lin, h, integrator, hold_every))).max())
+    if not math.isfinite(rho):
+        return False
+    return math.log(max(rho, 1e-300)) / span <= 1.05 * lin.growth() + GROWTH_TOLERANCE
+
+
+def largest_step(lin: Linearisation, integrator: str, upper: float) -> float:
+    """The largest h ≤ ``upper`` [s] with :func:`is_stable` for the continuous law, to 1 %."""
+    lam = max(abs(lin.fastest()), 1e-12)
+    h = min(2.0 / lam, upper)
+    if is_stable(lin, h, integrator):
+        low = h
+        while low < upper and is_stable(lin, min(2.0 * low, upper), integrator):
+            low = min(2.0 * low, upper)
+        if low >= upper:
+            return upper
+        high = min(2.0 * low, upper)
+    else:
+        high = h
+        low = h / 2.0
+        while not is_stable(lin, low, integrator):
+            high, low = low, low / 2.0
+            if low < 1e-12:
+                return 0.0
+    while high - low > RELATIVE_PRECISION * low:
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if is_stable(lin, mid, integrator) else (low, mid)
+    return low
+
+
+def largest_hold(lin: Linearisation, h: float, integrator: str, upper: int) -> int:
+    """The largest number of steps m ≤ ``upper`` a command may be held at step h and stay stable
+    (0 if even m = 1 is not)."""
+    if not is_stable(lin, h, integrator, 1):
+        return 0
+    low = 1
+    while low < upper and is_stable(lin, h, integrator, min(2 * low, upper)):
+        low = min(2 * low, upper)
+    if low >= upper:
+        return upper
+    high = min(2 * low, upper)
+    while high - low > 1:
+        mid = (low + high) // 2
+        low, high = (mid, high) if is_stable(lin, h, integrator, mid) else (low, mid)
+    return low
+
+
+def reference_states(
+    loop: ClosedLoop, q0: np.ndarray, duration: float, samples: int
+) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """(t, q, q̇) at ``samples`` + 1 instants of [0, duration]: q by inverse kinematics of Xd(t) from
+    the previous posture (q0 first), q̇ = J⁺ Ẋd, the least-norm joint speed along the reference."""
+    from pinforce.robot.ik import solve_position_ik
+
+    robot = loop.robot
+    q = np.asarray(q0, dtype=float)
+    states = []
+    for k in range(samples + 1):
+        t = duration * k / samples
+        ref = loop.reference(t)
+        if k:
+            q = solve_position_ik(robot, ref.Xd, q, tolerance=1e-9)
+        v = np.linalg.pinv(robot.jacobian(q)) @ ref.Xd_dot
+        states.append((t, q.copy(), v))
+    return states

@@ -1,0 +1,135 @@
+"""The linearised closed loop and its stable steps, against independent derivations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from helpers import PLANAR3
+from pinforce import Robot
+from pinforce.control.pd import PDController
+from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.stability import (
+    Linearisation,
+    is_stable,
+    largest_hold,
+    largest_step,
+    linearise,
+    period_map,
+    reference_states,
+    step_maps,
+)
+from pinforce.world.environments.free_space import FreeSpace
+from pinforce.world.trajectories.point import FixedPoint
+
+Kp, Kv = np.diag([300.0, 500.0]), np.diag([200.0, 350.0])
+RK4_REAL_LIMIT = 2.785293563405282  # |R(z)| = 1 for real z < 0 (the classical value 2.7853)
+
+
+@pytest.fixture(scope="module")
+def regulation() -> tuple[ClosedLoop, np.ndarray]:
+    """PD regulation of planar3 to the tip's own position at a posture: e = ė = 0 there."""
+    robot = Robot.from_urdf(PLANAR3, "tip", "xz")
+    q = np.array([0.4, -0.9, 0.6])
+    target = FixedPoint(robot.position(q))
+    return ClosedLoop(robot, PDController(Kp, Kv, 2), FreeSpace(2), target), q
+
+
+def test_the_linearisation_is_the_textbook_one_at_rest(regulation: tuple[ClosedLoop, np.ndarray]) -> None:
+    """At rest on the reference, U = Jᵀ(Kp e + Kv ė) + G gives A = [[0, I], [−M⁻¹JᵀKpJ, −M⁻¹JᵀKvJ]]."""
+    loop, q = regulation
+    robot = loop.robot
+    lin = linearise(loop, 0.0, q, np.zeros(3))
+    J, M_inv = robot.jacobian(q), np.linalg.inv(robot.mass_matrix(q))
+    expected = np.block([[np.zeros((3, 3)), np.eye(3)], [-M_inv @ J.T @ Kp @ J, -M_inv @ J.T @ Kv @ J]])
+    np.testing.assert_allclose(lin.A, expected, atol=1e-5 * np.abs(expected).max())
+
+
+def test_the_arm_part_is_pinocchios_aba_derivatives(regulation: tuple[ClosedLoop, np.ndarray]) -> None:
+    """A_p at a moving state against ``pin.computeABADerivatives`` at the held command."""
+    loop, q = regulation
+    robot = loop.robot
+    v = np.array([0.7, -1.1, 0.4])
+    lin = linearise(loop, 0.0, q, v)
+    U = loop.controller.compute(robot.update(q, v), loop.reference(0.0)).U
+    data = robot.model.createData()
+    pin.computeABADerivatives(robot.model, data, q, v, U)
+    np.testing.assert_allclose(lin.A_p[3:, :3], data.ddq_dq, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(lin.A_p[3:, 3:], data.ddq_dv, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(lin.B[3:], np.linalg.inv(robot.mass_matrix(q)), rtol=1e-9)
+
+
+def _oscillator(stiffness: float, damping: float, mass: float = 1.0) -> Linearisation:
+    """m ẍ = U, U = −k x − c ẋ: one joint, the law in K."""
+    A_p = np.array([[0.0, 1.0], [0.0, 0.0]])
+    return Linearisation(0.0, A_p, np.array([[0.0], [1.0 / mass]]), np.array([[-stiffness, -damping]]))
+
+
+def test_rk4s_limit_on_a_fast_real_mode_is_its_stability_interval() -> None:
+    """Overdamped: the fast mode λ ≈ −c/m sets h_max = 2.785/|λ|."""
+    lin = _oscillator(1.0, 1000.0)
+    lam = abs(lin.fastest())
+    assert largest_step(lin, "rk4", upper=1.0) * lam == pytest.approx(RK4_REAL_LIMIT, rel=0.011)
+
+
+def test_semi_implicit_euler_holds_an_undamped_oscillator_up_to_h_omega_2() -> None:
+    """Symplectic Euler on ẍ = −ω²x is stable for h ω < 2 (its map has trace 2 − h²ω²)."""
+    omega = 50.0
+    lin = _oscillator(omega**2, 0.0)
+    assert largest_step(lin, "euler", upper=1.0) * omega == pytest.approx(2.0, rel=0.011)
+
+
+def test_the_maps_are_the_integrators_on_a_linear_system() -> None:
+    """Φ and Ψ against stepping δẋ = A δx + B U by hand with the same formulas as the integrators."""
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(4, 4))
+    A[:2] = np.hstack((np.zeros((2, 2)), np.eye(2)))
+    B = np.vstack((np.zeros((2, 2)), rng.normal(size=(2, 2))))
+    x, U, h = rng.normal(size=4), rng.normal(size=2), 0.01
+
+    def f(y: np.ndarray) -> np.ndarray:
+        return A @ y + B @ U
+
+    k1 = f(x)
+    k2 = f(x + h / 2 * k1)
+    k3 = f(x + h / 2 * k2)
+    k4 = f(x + h * k3)
+    Phi, Psi = step_maps(A, B, h, "rk4")
+    np.testing.assert_allclose(Phi @ x + Psi @ U, x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), rtol=1e-12)
+    v_next = x[2:] + h * f(x)[2:]
+    Phi, Psi = step_maps(A, B, h, "euler")
+    np.testing.assert_allclose(Phi @ x + Psi @ U, np.concatenate((x[:2] + h * v_next, v_next)), rtol=1e-12)
+
+
+def test_a_held_command_is_the_continuous_law_when_held_for_one_evaluation() -> None:
+    """Euler evaluates the law once per step: holding it for one step changes nothing."""
+    lin = _oscillator(400.0, 30.0)
+    np.testing.assert_allclose(
+        period_map(lin, 1e-3, "euler", 1), period_map(lin, 1e-3, "euler", 0), rtol=1e-12
+    )
+
+
+def test_a_longer_hold_is_less_stable_and_the_search_finds_its_edge() -> None:
+    lin = _oscillator(400.0, 30.0)
+    m = largest_hold(lin, 1e-3, "rk4", upper=1000)
+    assert 1 < m < 1000
+    assert is_stable(lin, 1e-3, "rk4", m) and not is_stable(lin, 1e-3, "rk4", m + 1)
+
+
+def test_a_physically_unstable_mode_does_not_count_against_the_step() -> None:
+    """Negative stiffness: the loop itself grows, at every step; the limit is still the fast mode's."""
+    lin = _oscillator(-4.0, 1000.0)
+    assert lin.growth() > 0.0
+    assert largest_step(lin, "rk4", upper=1.0) * abs(lin.fastest()) == pytest.approx(
+        RK4_REAL_LIMIT, rel=0.011
+    )
+
+
+def test_the_reference_states_lie_on_the_reference(regulation: tuple[ClosedLoop, np.ndarray]) -> None:
+    loop, q = regulation
+    states = reference_states(loop, q, 1.0, 4)
+    assert [t for t, _, _ in states] == [0.0, 0.25, 0.5, 0.75, 1.0]
+    for t, qk, v in states:
+        np.testing.assert_allclose(loop.robot.position(qk), loop.reference(t).Xd, atol=1e-8)
+        np.testing.assert_allclose(v, 0.0)
