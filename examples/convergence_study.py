@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import pinforce
+from pinforce.scenario.preflight import check_step
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--quick", action="store_true", help="fewer steps, for a smoke test")
@@ -27,10 +28,17 @@ for environment in ("paper-model", "wall"):
     ref = pinforce.simulate_adaptive(
         setup.loop, setup.q0, duration=sim.duration, dt=GRID, rtol=1e-12, atol=1e-12
     )
-    J, M = setup.robot.jacobian(setup.q0), setup.robot.mass_matrix(setup.q0)
-    fastest = np.abs(np.linalg.eigvals(np.linalg.solve(M, J.T @ setup.loop.controller.gains.Kv @ J))).max()
     print(f"\n### {environment}\n")
-    print(f"fastest mode of the task damping at q0: |eig(M⁻¹ Jᵀ Kv J)| = {fastest:.0f} 1/s\n")
+    for integrator in ("rk4", "euler"):
+        step = check_step(
+            setup.loop, setup.q0, duration=sim.duration, dt=sim.dt, integrator=integrator, control_period=None
+        )
+        print(
+            f"- step-size preflight, {integrator}: largest stable step {1e3 * step.dt_max:.3g} ms "
+            f"(the closed loop's fastest mode, |λ| = {step.fastest_mode:.0f} 1/s, "
+            f"binds at t = {step.t_worst:g} s)"
+        )
+    print()
     print(
         "| integrator | dt [s] | status | max abs(q − q_ref) [rad] | max abs(X − X_ref) [m] "
         "| ratio | wall [s] |"
@@ -53,9 +61,11 @@ for environment in ("paper-model", "wall"):
             previous = q_gap
 
 print("\n### Sampled control (zero-order hold), RK4 at dt = 5e-4 s, paper-model\n")
+setup = pinforce.build(pinforce.load_scenario(PAPER, environment="paper-model"))
+hold = check_step(setup.loop, setup.q0, duration=1.5, dt=5e-4, integrator="rk4", control_period=2e-3)
+print(f"- step-size preflight: largest stable control period at dt = 5e-4 s, {hold.period_max:g} s\n")
 print("| control period [s] | status | max abs(X − X_continuous) [m] |")
 print("|---|---|---|")
-setup = pinforce.build(pinforce.load_scenario(PAPER, environment="paper-model"))
 continuous = pinforce.simulate(setup.loop, setup.q0, duration=1.5, dt=5e-4)
 for period in (5e-4, 1e-3, 2e-3):
     res = pinforce.simulate(setup.loop, setup.q0, duration=1.5, dt=5e-4, control_period=period)

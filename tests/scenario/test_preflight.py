@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import warnings
@@ -105,6 +106,8 @@ def test_the_papers_500_hz_hold_is_refused_and_1_khz_runs_with_a_warning(tmp_pat
     assert "largest stable period of the held law at dt = 0.0005 s is 0.001 s" in refused.stderr
     edge = _run(str(PAPER), "--out", str(tmp_path / "b"), *short, "--set", "simulation.control_period=0.001")
     assert edge.returncode == 0 and "warning: simulation.control_period = 0.001 s" in edge.stderr
+    found = json.loads((tmp_path / "b" / "summary.json").read_text())["step_preflight"]
+    assert found["control_period_max_s"] == pytest.approx(1e-3) and found["integrator"] == "rk4"
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)

@@ -6,9 +6,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from helpers import PLANAR3
+from helpers import PAPER, PLANAR3
 from pinforce import Robot
 from pinforce.control.pd import PDController
+from pinforce.scenario.build import build
+from pinforce.scenario.load import load_scenario
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.stability import (
     Linearisation,
@@ -126,10 +128,18 @@ def test_a_physically_unstable_mode_does_not_count_against_the_step() -> None:
     )
 
 
-def test_the_reference_states_lie_on_the_reference(regulation: tuple[ClosedLoop, np.ndarray]) -> None:
+def test_a_fixed_point_is_linearised_at_the_start_and_the_end(
+    regulation: tuple[ClosedLoop, np.ndarray],
+) -> None:
     loop, q = regulation
-    states = reference_states(loop, q, 1.0, 4)
-    assert [t for t, _, _ in states] == [0.0, 0.25, 0.5, 0.75, 1.0]
-    for t, qk, v in states:
-        np.testing.assert_allclose(loop.robot.position(qk), loop.reference(t).Xd, atol=1e-8)
-        np.testing.assert_allclose(v, 0.0)
+    assert [t for t, _, _ in reference_states(loop, q, 1.0, 4)] == [0.0, 1.0]
+
+
+def test_the_reference_states_follow_the_pressed_reference_and_its_speed() -> None:
+    setup = build(load_scenario(PAPER, overrides={"simulation.duration": 3.0}), allow_unstable=True)
+    states = reference_states(setup.loop, setup.q0, 3.0, 4)
+    assert [t for t, _, _ in states] == [0.0, 0.25, 0.5, 0.75, 1.0, 3.0]  # the motion, then the hold
+    for t, q, v in states:
+        ref = setup.loop.reference(t)
+        np.testing.assert_allclose(setup.robot.position(q), ref.Xd, atol=1e-8)
+        np.testing.assert_allclose(setup.robot.jacobian(q) @ v, ref.Xd_dot, atol=1e-9)

@@ -3,9 +3,8 @@ scenario that runs as is.
 
 The starter circle lies at the end effector's position in a start posture (mid-way
 in the joint limits, else zero), small enough to be reached along its whole length;
-the gains are moderate, and the step is chosen from the closed loop's fastest mode
-|eig(M⁻¹ Jᵀ Kv J)| at the start (RK4 is stable up to |λ| dt ≈ 2.8; the starter keeps
-|λ| dt ≤ 1, a margin of 2.8).
+the gains are moderate, and the step is the one the step-size preflight suggests for
+the starter scenario (:mod:`pinforce.scenario.preflight`), at most 1 ms.
 """
 
 from __future__ import annotations
@@ -189,7 +188,7 @@ def inspect_arm(source: str, end_effector: str = "") -> Inspection:
             radius = round(radius / 2, 4)
     else:
         raise PinforceError(f"found no reachable circle near the tip of '{robot.name}' in its start posture")
-    return Inspection(
+    found = Inspection(
         source=source,
         by_name=by_name,
         name=robot.name,
@@ -205,8 +204,9 @@ def inspect_arm(source: str, end_effector: str = "") -> Inspection:
         tip=tip.tolist(),
         reach=reach,
         circle={"center": center.tolist(), "radius": radius, "normal": normal},
-        dt=_stable_step(robot, q0),
     )
+    found.dt = _stable_step(found)
+    return found
 
 
 def _task_axes(robot: Robot) -> str:
@@ -253,14 +253,20 @@ def _start_posture(robot: Robot) -> tuple[np.ndarray, float]:
     return max(inside, key=manipulability), reach
 
 
-def _stable_step(robot: Robot, q: np.ndarray) -> float:
-    """A step with |λ| dt ≤ 1 for the fastest damping mode λ at q, rounded down to 1, 2 or 5 × 10ᵏ:
-    λ of M⁻¹ (Jᵀ Kv J + Kv_null I), the task damping and, for a redundant arm, the posture term's
-    (whose joint damping on a light wrist is the fastest mode there)."""
-    J, M = robot.jacobian(q), robot.mass_matrix(q)
-    damping = J.T @ (KV * np.eye(robot.p)) @ J + (KV_NULL * np.eye(robot.n) if robot.n > robot.p else 0.0)
-    fastest = float(np.abs(np.linalg.eigvals(np.linalg.solve(M, damping))).max())
-    bound = min(1e-3, 1.0 / max(fastest, 1e-9))
-    exponent = math.floor(math.log10(bound))
-    mantissa = max(m for m in (1, 2, 5) if m * 10**exponent <= bound)
-    return float(f"{mantissa}e{exponent}")
+def _stable_step(found: Inspection) -> float:
+    """The starter's step, at most 1 ms: the step-size preflight's suggestion for the starter
+    scenario itself (:func:`pinforce.scenario.preflight.suggest`, a round step within its safety
+    margin of the largest stable one)."""
+    from pinforce.scenario.build import build
+    from pinforce.scenario.load import parse_scenario
+    from pinforce.scenario.preflight import check_step, suggest
+    from pinforce.scenario.toml import tomllib
+
+    setup = build(
+        parse_scenario(tomllib.loads(found.toml()), Path("starter.toml").resolve()), allow_unstable=True
+    )
+    sim = setup.scenario.simulation
+    step = check_step(
+        setup.loop, setup.q0, duration=sim.duration, dt=sim.dt, integrator=sim.integrator, control_period=None
+    )
+    return min(1e-3, suggest(step.dt_max, sim.duration))

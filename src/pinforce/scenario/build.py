@@ -96,6 +96,8 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
         c = broken[0]
         raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
     modelled = with_model(law, s, model, q0)
+    controller = decorate(modelled, s, robot, model)
+    check_memory(s, robot, controller)
     step = None
     if not (allow_unstable or s.simulation.allow_unstable):
         step = check_step(
@@ -107,8 +109,6 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             control_period=s.simulation.control_period or None,
         )
         enforce(step, s.simulation.duration)
-    controller = decorate(modelled, s, robot, model)
-    check_memory(s, robot, controller)
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), step)
 

@@ -20,7 +20,7 @@ from pinforce.simulation.simulate import simulate, simulate_adaptive
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
     """What the summary says of the set-up: scenario, robot, controller and its terms,
-    environment and its parameters, the law's preconditions, the start.
+    environment and its parameters, the law's preconditions, the step-size preflight, the start.
 
     It also keeps what the viewer needs to rebuild the scene from the run folder
     alone: the absolute ``urdf`` path, ``end_effector``, ``task_axes`` (task
@@ -56,6 +56,7 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "dof": robot.n,
         "trajectory": s.trajectory.name,
         "nullspace_posture_term": bool(s.nullspace.enabled),
+        "step_preflight": setup.step.summary() if setup.step is not None else None,
         **(robot.source.describe() if robot.source is not None else {}),
     }
     if setup.lyapunov is not None:

@@ -177,20 +177,28 @@ def largest_hold(lin: Linearisation, h: float, integrator: str, upper: int) -> i
 
 
 def reference_states(
-    loop: ClosedLoop, q0: np.ndarray, duration: float, samples: int
+    loop: ClosedLoop, q0: np.ndarray, duration: float, samples: int, substeps: int = 4
 ) -> list[tuple[float, np.ndarray, np.ndarray]]:
-    """(t, q, q̇) at ``samples`` + 1 instants of [0, duration]: q by inverse kinematics of Xd(t) from
-    the previous posture (q0 first), q̇ = J⁺ Ẋd, the least-norm joint speed along the reference."""
+    """(t, q, q̇) at ``samples`` + 1 instants of the trajectory's motion within [0, duration], and at
+    ``duration`` if the run holds the end point longer.
+
+    q follows Xd(t) by inverse kinematics, walked from q0 through ``substeps`` intermediate
+    points between samples so that a redundant arm keeps its branch; q̇ = J⁺ Ẋd, the
+    least-norm joint speed along the reference.
+    """
     from pinforce.robot.ik import solve_position_ik
 
     robot = loop.robot
+    moving = min(duration, loop.trajectory.duration)
+    times = [moving * k / samples for k in range(samples + 1)] if moving > 0.0 else [0.0]
+    if duration > moving:
+        times.append(duration)
     q = np.asarray(q0, dtype=float)
-    states = []
-    for k in range(samples + 1):
-        t = duration * k / samples
+    states, previous = [], 0.0
+    for t in times:
+        for k in range(1, substeps + 2) if t > previous else ():
+            q = solve_position_ik(robot, loop.reference(previous + (t - previous) * k / (substeps + 1)).Xd, q)
         ref = loop.reference(t)
-        if k:
-            q = solve_position_ik(robot, ref.Xd, q, tolerance=1e-9)
-        v = np.linalg.pinv(robot.jacobian(q)) @ ref.Xd_dot
-        states.append((t, q.copy(), v))
+        states.append((t, q.copy(), np.linalg.pinv(robot.jacobian(q)) @ ref.Xd_dot))
+        previous = t
     return states
