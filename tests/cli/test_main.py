@@ -310,7 +310,9 @@ def test_allow_unstable_runs_gains_that_break_condition_10(scenario_file, tmp_pa
 
 def test_divergence_writes_partial_results_and_exits_1(scenario_file, tmp_path: Path) -> None:
     out = tmp_path / "out"
-    proc = _pinforce("run", scenario_file({"simulation": {"dt": 4e-3}}), "--no-viewer", "--out", out)
+    proc = _pinforce(
+        "run", scenario_file({"simulation": {"dt": 4e-3}}), "--no-viewer", "--allow-unstable", "--out", out
+    )
     assert proc.returncode == 1, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "diverged at t = " in lines[0] and "Traceback" not in proc.stderr

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import PAPER
 from pinforce.world.trajectories.base import Reference
 
 Q0 = np.array([0.8284, -1.1076, -0.6312])
@@ -63,6 +64,20 @@ def test_switching_term_is_a_sign_or_a_saturation(robot) -> None:
             terms["U_pd"], JT @ (np.diag([300, 500]) @ e + np.diag([200, 350]) @ e_dot)
         )
         np.testing.assert_allclose(out.U, terms["U_pd"] + terms["U_switch"] + s.G, atol=1e-12)
+
+
+def test_the_step_size_preflight_sees_its_pd_part_and_the_run_that_chatters_is_let_run(robot) -> None:
+    """Inside a thin boundary layer the switching term's slope is η/φ: a linearisation would
+    refuse every step, but the term is bounded by η and the run only chatters."""
+    ctrl = pinforce.SlidingModeController(_gains(0.0))
+    s = robot.update(Q0, np.array([0.1, 0.2, -0.1]))
+    ref = Reference(s.X + np.array([0.001, -0.002]), s.Xdot, np.zeros(2))
+    terms = dict(zip([t.name for t in ctrl.terms], ctrl.compute(s, ref).terms, strict=True))
+    np.testing.assert_allclose(ctrl.linear_part().compute(s, ref).U, terms["U_pd"] + s.G, atol=1e-12)
+    scenario = pinforce.load_scenario(
+        PAPER, overrides={"controller.type": "sliding-mode", "controller.boundary_layer": 0.0}
+    )
+    assert pinforce.build(scenario).step is not None  # not refused
 
 
 def test_it_declares_no_precondition_and_no_lyapunov_function() -> None:

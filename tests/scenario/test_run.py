@@ -154,7 +154,7 @@ def test_a_3d_runs_path_is_drawn_in_its_plane(tmp_path: Path, monkeypatch) -> No
 
 def test_a_diverged_run_is_returned_and_written(tmp_path: Path) -> None:
     scenario = pinforce.load_scenario(PAPER, overrides={"simulation.dt": 4e-3, "simulation.duration": 1.0})
-    setup = pinforce.build(scenario)
+    setup = pinforce.build(scenario, allow_unstable=True)  # past the step-size preflight
     result = pinforce.run_simulation(setup)  # never raises on divergence
     assert result.status == "diverged" and 1 < len(result.t) < 251
     out = pinforce.write_outputs(result, setup, tmp_path / "diverged")

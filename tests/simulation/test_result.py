@@ -129,7 +129,7 @@ def test_jsonable_gives_strict_json() -> None:
 
 def test_a_diverged_runs_summary_is_valid_json(tmp_path: Path) -> None:
     scenario = pinforce.load_scenario(PAPER, overrides={"simulation.dt": 4e-3, "simulation.duration": 1.0})
-    result = pinforce.run_simulation(pinforce.build(scenario))
+    result = pinforce.run_simulation(pinforce.build(scenario, allow_unstable=True))
     assert result.status == "diverged"
     result.save(tmp_path)
     text = (tmp_path / "summary.json").read_text()

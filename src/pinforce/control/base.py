@@ -7,6 +7,7 @@ A controller type declares, in its own module:
 - ``TERMS``: the terms and diagnostics it returns beside U, each with a name and a unit;
 - ``from_params(params, context)``: how it is built from its checked table;
 - ``preconditions(environment)``: the stability conditions it needs (law (8): condition (10));
+- optionally ``linear_part()``: what the step-size preflight linearises, if not the law itself;
 
 and registers itself with ``@CONTROLLERS.register("name")``. The loop, the
 recorder, the figures and the summaries ask it for these; none tests its type.
@@ -112,6 +113,13 @@ class Controller(ABC):
     def force_target(self) -> float | None:
         """The normal force [N] this law regulates to, if it regulates one; None by default."""
         return None
+
+    def linear_part(self) -> Controller:
+        """The law the step-size preflight linearises (:mod:`pinforce.scenario.preflight`): the law
+        itself by default. A law with a bounded switching term returns the law without it: a
+        bounded term can make the loop chatter but not diverge, and its slope inside a thin
+        boundary layer would stand for a stiffness it does not have."""
+        return self
 
     def torque_limits(self) -> np.ndarray | None:
         """The actuator limits (n,) [N·m] the command is clipped to, if any."""

@@ -9,6 +9,7 @@ import numpy as np
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Term
 from pinforce.control.gains import KP, KV, LAMBDA
+from pinforce.control.pd import PDController
 from pinforce.errors import InvalidGain
 from pinforce.matrices import as_matrix, check_gain
 from pinforce.robot.model import KinematicState
@@ -96,6 +97,10 @@ class SlidingModeController(Controller):
             context.robot.p, params.Kp, params.Kv, params.Lambda, params.eta, params.boundary_layer
         )
         return cls(gains)
+
+    def linear_part(self) -> Controller:
+        """Its PD part, U = Jᵀ[Kp e + Kv ė] + G: the switching term is bounded by η."""
+        return PDController(self.gains.Kp, self.gains.Kv, self.gains.Kp.shape[0])
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         g = self.gains

@@ -101,7 +101,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     step = None
     if not (allow_unstable or s.simulation.allow_unstable):
         step = check_step(
-            ClosedLoop(robot, modelled, environment, trajectory),
+            ClosedLoop(robot, with_model(law.linear_part(), s, model, q0), environment, trajectory),
             q0,
             duration=s.simulation.duration,
             dt=s.simulation.dt,
