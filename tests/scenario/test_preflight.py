@@ -134,3 +134,7 @@ def test_a_suggested_step_is_round_below_the_safety_margin_and_divides_the_run(
     step = suggest(limit, duration)
     assert step == pytest.approx(expected) and step <= SAFETY * limit
     assert abs(duration / step - round(duration / step)) < 1e-9
+
+
+def test_no_suggestion_below_a_limit_of_zero() -> None:
+    assert suggest(0.0, 1.0) == 0.0

@@ -98,6 +98,8 @@ def check_step(
 def suggest(limit: float, *spans: float) -> float:
     """The largest 1, 2, 2.5, 4 or 5 × 10ᵏ s at most :data:`SAFETY` × ``limit`` that divides every span."""
     target = SAFETY * limit
+    if not target > 0.0:
+        return 0.0
     for k in range(math.floor(math.log10(target)), math.floor(math.log10(target)) - 4, -1):
         for mantissa in reversed(NICE):
             step = mantissa * 10.0**k
@@ -114,7 +116,8 @@ def enforce(check: StepCheck, duration: float) -> None:
     if check.control_period is None:
         what = f"simulation.dt = {check.dt:g} s"
         limit = f"the largest stable step of {check.integrator} here is about {check.dt_max:.3g} s"
-        fix = f"set simulation.dt = {suggest(check.dt_max, duration):g}"
+        step = suggest(check.dt_max, duration)
+        fix = f"set simulation.dt = {step:g}" if step > 0.0 else "lower simulation.dt, or soften the gains"
     else:
         period = check.control_period
         what = f"simulation.control_period = {period:g} s ({1.0 / period:.4g} Hz)"
