@@ -1,0 +1,51 @@
+"""The orientation error on SO(3) and its rate, against finite differences on the manifold."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pinforce.robot.orientation import angle, orientation_error, orientation_error_rate, tool_down
+
+
+def _random_rotation(rng: np.random.Generator, scale: float = np.pi) -> np.ndarray:
+    return np.asarray(pin.exp3(rng.uniform(-1.0, 1.0, 3) * scale / np.sqrt(3.0)))
+
+
+def test_the_error_is_the_rotation_from_the_tool_to_the_target() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        R, R_d = _random_rotation(rng), _random_rotation(rng)
+        e = orientation_error(R_d, R)
+        np.testing.assert_allclose(pin.exp3(e) @ R, R_d, atol=1e-12)
+        assert np.linalg.norm(e) == pytest.approx(angle(R_d, R), abs=1e-9)
+
+
+def test_the_rate_is_the_derivative_along_both_motions() -> None:
+    """ė_R against a central difference of e_R as R and R_d turn at ω and ω_d (world frame)."""
+    rng = np.random.default_rng(1)
+    h = 1e-6
+    for _ in range(20):
+        R, R_d = _random_rotation(rng), _random_rotation(rng, 2.5)
+        omega, omega_d = rng.normal(size=3), rng.normal(size=3)
+
+        after = orientation_error(pin.exp3(h * omega_d) @ R_d, pin.exp3(h * omega) @ R)
+        before = orientation_error(pin.exp3(-h * omega_d) @ R_d, pin.exp3(-h * omega) @ R)
+        fd = (after - before) / (2 * h)
+        np.testing.assert_allclose(orientation_error_rate(R_d, R, omega_d, omega), fd, atol=1e-7)
+
+
+def test_at_a_small_error_the_rate_is_the_difference_of_angular_velocities() -> None:
+    R = _random_rotation(np.random.default_rng(2))
+    omega, omega_d = np.array([0.3, -0.2, 0.5]), np.array([-0.1, 0.4, 0.2])
+    np.testing.assert_allclose(orientation_error_rate(R, R, omega_d, omega), omega_d - omega, atol=1e-12)
+
+
+def test_tool_down_points_the_tool_z_axis_down_and_tilts_about_a_horizontal_axis() -> None:
+    np.testing.assert_allclose(tool_down()[:, 2], [0.0, 0.0, -1.0], atol=1e-15)
+    tilted = tool_down(20.0, (0.0, 1.0, 0.0))
+    assert angle(tilted, tool_down()) == pytest.approx(np.radians(20.0))
+    assert np.degrees(np.arccos(-tilted[2, 2])) == pytest.approx(20.0)
+    with pytest.raises(ValueError, match="horizontal"):
+        tool_down(10.0, (0.0, 0.0, 1.0))
