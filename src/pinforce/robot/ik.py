@@ -85,9 +85,15 @@ def blocking_limit(
 ) -> tuple[str, str, float] | None:
     """The joint held at a position limit that the step toward ``target`` pushes beyond, if one is:
     (joint name, "lower" or "upper", the limit [rad or m]); None if no limit stops the step."""
-    lower, upper = robot.position_limits
     J = robot.jacobian(q)
     dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(robot.p), target - robot.position(q))
+    return held_limit(robot, q, dq)
+
+
+def held_limit(robot: Robot, q: np.ndarray, dq: np.ndarray) -> tuple[str, str, float] | None:
+    """The first joint at a position limit that the step ``dq`` (n,) pushes beyond: (joint name,
+    "lower" or "upper", the limit [rad or m]); None if no limit stops the step."""
+    lower, upper = robot.position_limits
     model = robot.model
     for j in range(1, model.njoints):
         i, v = model.joints[j].idx_q, model.joints[j].idx_v

@@ -1,0 +1,79 @@
+"""Inverse kinematics of the tool's whole pose (position and orientation) by damped least squares.
+
+The error is taken in the world-aligned frame at the tool, as the pose tasks use it:
+
+    e = [p_d − p; log(R_d Rᵀ)] (6,),   J = the LOCAL_WORLD_ALIGNED frame Jacobian (6, n),
+
+and q ← clip(q ⊕ Jᵀ (J Jᵀ + λ² I)⁻¹ e) with the step capped at 0.5 rad, clipped into
+the URDF's joint limits, as :func:`pinforce.robot.ik.solve_position_ik` does for the
+position alone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.errors import IKNotConverged, UnreachableTarget
+from pinforce.robot.ik import BRANCH_HINT, STALL, held_limit
+from pinforce.robot.model import Robot
+from pinforce.robot.orientation import orientation_error
+
+
+def pose_error(robot: Robot, q: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """e = [p_d − p; log(R_d Rᵀ)] (6,) [m, rad] of the end-effector frame at q."""
+    pin.forwardKinematics(robot.model, robot.data, q)
+    placement = pin.updateFramePlacement(robot.model, robot.data, robot.frame_id)
+    return np.concatenate((position - placement.translation, orientation_error(rotation, placement.rotation)))
+
+
+def solve_pose_ik(
+    robot: Robot,
+    position: np.ndarray,
+    rotation: np.ndarray,
+    seed: np.ndarray,
+    *,
+    tolerance: float = 1e-10,
+    damping: float = 1e-4,
+    max_iterations: int = 500,
+) -> np.ndarray:
+    """q with the end-effector frame at ``position`` (3,) [m] and ``rotation`` (3, 3), from ``seed``.
+
+    Raises:
+        UnreachableTarget: the residual |e| stalled above tolerance, with the joint limit
+            that holds it when one does.
+        IKNotConverged: the residual was still shrinking when ``max_iterations`` ran out.
+    """
+    model = robot.model
+    lower, upper = robot.position_limits
+    q = np.clip(np.array(seed, dtype=float), lower, upper)
+    eye = np.eye(6)
+    history: list[float] = []
+    dq = np.zeros(robot.n)
+    for _ in range(max_iterations):
+        e = pose_error(robot, q, position, rotation)
+        residual = float(np.linalg.norm(e))
+        if residual < tolerance:
+            return q
+        history.append(residual)
+        J = pin.computeFrameJacobian(model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * eye, e)
+        norm = float(np.linalg.norm(dq))
+        q = np.clip(pin.integrate(model, q, dq if norm < 0.5 else dq * (0.5 / norm)), lower, upper)
+    e = pose_error(robot, q, position, rotation)
+    target = f"pose at {np.round(position, 4).tolist()} m"
+    if len(history) > STALL and min(history[-STALL:]) > 0.999 * min(history[:-STALL]):  # it may oscillate
+        held = held_limit(robot, q, dq)
+        cause = (
+            f"; joint '{held[0]}' is held at its {held[1]} limit {held[2]:.4g} rad: " + BRANCH_HINT
+            if held
+            else " (within its joint limits): move the target closer or turn the tool less"
+        )
+        raise UnreachableTarget(
+            f"the {target} is out of reach of '{robot.name}': pose inverse kinematics stops "
+            f"{np.linalg.norm(e[:3]):.3g} m and {np.linalg.norm(e[3:]):.3g} rad away{cause}"
+        )
+    raise IKNotConverged(
+        f"pose inverse kinematics of '{robot.name}' did not converge to the {target} in {max_iterations} "
+        "iterations; give a start posture closer to it or raise robot.ik_max_iterations"
+    )
