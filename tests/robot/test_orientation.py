@@ -6,7 +6,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pinforce.robot.orientation import angle, orientation_error, orientation_error_rate, tool_down
+from pinforce.robot.orientation import (
+    angle,
+    orientation_error,
+    orientation_error_jacobian,
+    orientation_error_rate,
+    tool_down,
+)
 
 
 def _random_rotation(rng: np.random.Generator, scale: float = np.pi) -> np.ndarray:
@@ -49,3 +55,29 @@ def test_tool_down_points_the_tool_z_axis_down_and_tilts_about_a_horizontal_axis
     assert np.degrees(np.arccos(-tilted[2, 2])) == pytest.approx(20.0)
     with pytest.raises(ValueError, match="horizontal"):
         tool_down(10.0, (0.0, 0.0, 1.0))
+
+
+def _rotation(robot, q: np.ndarray) -> np.ndarray:
+    pin.framesForwardKinematics(robot.model, robot.data, q)
+    return robot.data.oMf[robot.frame_id].rotation.copy()
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_the_error_jacobian_is_its_derivative_on_the_manifold_at_random_configurations(name: str) -> None:
+    """∂e_R/∂q against central differences q ⊕ ±h eᵢ (``pin.integrate``)."""
+    from pinforce.robot.catalog import load_arm
+
+    robot = load_arm(name, "", "xyz")
+    model, rng, h = robot.model, np.random.default_rng(4), 1e-6
+    for _ in range(5):
+        q, R_d = pin.randomConfiguration(model), _random_rotation(rng, 2.5)
+        J_omega = pin.computeFrameJacobian(model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)[3:]
+        J = orientation_error_jacobian(R_d, _rotation(robot, q), J_omega)
+        fd = np.empty_like(J)
+        for i in range(model.nv):
+            step = np.zeros(model.nv)
+            step[i] = h
+            plus = orientation_error(R_d, _rotation(robot, pin.integrate(model, q, step)))
+            minus = orientation_error(R_d, _rotation(robot, pin.integrate(model, q, -step)))
+            fd[:, i] = (plus - minus) / (2 * h)
+        np.testing.assert_allclose(J, fd, atol=1e-6)

@@ -34,6 +34,12 @@ def orientation_error_rate(
     return np.asarray(pin.Jlog3(E) @ E.T @ (omega_d - E @ omega))
 
 
+def orientation_error_jacobian(R_d: np.ndarray, R: np.ndarray, J_omega: np.ndarray) -> np.ndarray:
+    """∂e_R/∂q = −Jlog3(E) J_ω (3, n) for a fixed R_d, with J_ω (3, n) the angular rows of the
+    LOCAL_WORLD_ALIGNED frame Jacobian (ω = J_ω q̇): the rate above with ω_d = 0, Eᵀ E = I."""
+    return np.asarray(-pin.Jlog3(R_d @ R.T) @ J_omega)
+
+
 def angle(R_d: np.ndarray, R: np.ndarray) -> float:
     """The angle of R_d Rᵀ [rad], in [0, π]: |e_R|."""
     cos = (np.trace(R_d @ R.T) - 1.0) / 2.0
