@@ -138,3 +138,31 @@ def test_a_suggested_step_is_round_below_the_safety_margin_and_divides_the_run(
 
 def test_no_suggestion_below_a_limit_of_zero() -> None:
     assert suggest(0.0, 1.0) == 0.0
+
+
+def test_a_run_whose_posture_leaves_the_references_is_told_its_step_was_the_cause() -> None:
+    """Force/position on the redundant planar3: its self-motion flips the elbow away from the posture
+    inverse kinematics follows, and the real limit (1.5 ms) is below the predicted one (2.1 ms).
+    The preflight only warns at 1.6 ms; the divergence then names the limit along the run."""
+    overrides = {"controller.type": "force-position", "simulation.dt": 1.6e-3, "simulation.duration": 1.6}
+    with pytest.warns(StepWarning):
+        setup = build(load_scenario(PAPER, overrides=overrides))
+    assert setup.step is not None and setup.step.dt_max > 1.6e-3
+    result = pinforce.run_simulation(setup)
+    assert result.status == "diverged"
+    clause = "the closed loop linearised along this run allows a step of at most "
+    assert clause in result.message
+    assert float(result.message.split(clause)[1].split(" s")[0]) < 1.6e-3
+
+
+def test_a_loop_that_is_unstable_by_itself_gets_no_word_about_its_step() -> None:
+    """Model (7) far beyond condition (10) at the shipped step: the divergence is the loop's own."""
+    overrides = {
+        "environment.delta_Ke": [3000.0, 3000.0],
+        "controller.Kv": [20.0, 20.0],
+        "simulation.max_joint_speed": 2.0,
+    }
+    result = pinforce.run_simulation(
+        build(load_scenario(PAPER, "paper-model", overrides), allow_unstable=True)
+    )
+    assert result.status == "diverged" and "linearised along this run" not in result.message

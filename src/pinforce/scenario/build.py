@@ -38,6 +38,7 @@ class Setup:
     q0: np.ndarray
     preconditions: list[Precondition]
     lyapunov: Lyapunov | None
+    linear_loop: ClosedLoop | None = None  # what the step-size preflight linearises
     step: StepCheck | None = None  # the step-size preflight, unless instability was allowed
 
     @property
@@ -98,10 +99,11 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     modelled = with_model(law, s, model, q0)
     controller = decorate(modelled, s, robot, model)
     check_memory(s, robot, controller)
+    linear = ClosedLoop(robot, with_model(law.linear_part(), s, model, q0), environment, trajectory)
     step = None
     if not (allow_unstable or s.simulation.allow_unstable):
         step = check_step(
-            ClosedLoop(robot, with_model(law.linear_part(), s, model, q0), environment, trajectory),
+            linear,
             q0,
             duration=s.simulation.duration,
             dt=s.simulation.dt,
@@ -110,7 +112,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
         )
         enforce(step, s.simulation.duration)
     loop = ClosedLoop(robot, controller, environment, trajectory)
-    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), step)
+    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
 
 
 def with_model(law: Controller, scenario: Scenario, model: Robot, q0: np.ndarray) -> Controller:

@@ -19,9 +19,11 @@ import numpy as np
 
 from pinforce.errors import UnstableStep
 from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.result import Result
 from pinforce.simulation.stability import largest_hold, largest_step, linearise, reference_states
 
 SAMPLES = 20  # linearisations along the run, beside the start
+DIAGNOSED = 10  # linearisations along a diverged run's own states
 SAFETY = 0.7  # a step beyond this fraction of the limit draws a warning
 NICE = (1.0, 2.0, 2.5, 4.0, 5.0)  # the mantissas of a suggested step
 
@@ -138,3 +140,36 @@ def enforce(check: StepCheck, duration: float) -> None:
             StepWarning,
             stacklevel=2,
         )
+
+
+def diagnose(loop: ClosedLoop, result: Result, control_period: float | None) -> str:
+    """Whether a diverged run's step was beyond the limit of the loop linearised along its own states:
+    a clause for its message, or "" if it was not (then the loop itself is unstable).
+
+    The states are :data:`DIAGNOSED` samples spread over the run and as many in the 30
+    steps before the last 10, where a step beyond the limit grows its error, leaving
+    out the last 10, which the divergence has already distorted. A redundant arm's
+    self-motion can take the posture far from the reference's, and with it the limit
+    that :func:`check_step` predicted.
+    """
+    end = len(result.t) - 11
+    if end < 1:
+        return ""
+    hold_every = 0 if control_period is None else round(control_period / result.dt)
+    spread = np.linspace(0, end, DIAGNOSED)
+    late = np.linspace(max(end - 30, 0), end, DIAGNOSED)
+    limits = []
+    for k in np.unique(np.concatenate((spread, late)).astype(int)):
+        lin = linearise(loop, float(result.t[k]), result.q[k], result.v[k])
+        if hold_every:
+            limits.append(largest_hold(lin, result.dt, result.integrator, hold_every) * result.dt)
+        else:
+            limits.append(largest_step(lin, result.integrator, upper=1.0))
+    limit, asked = min(limits), (control_period or result.dt)
+    if asked <= limit:
+        return ""
+    what = "control period" if hold_every else "step"
+    return (
+        f"; the closed loop linearised along this run allows a {what} of at most {limit:.3g} s, "
+        f"below the {asked:g} s asked"
+    )

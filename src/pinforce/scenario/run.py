@@ -12,9 +12,10 @@ import numpy as np
 
 from pinforce.scenario.build import Setup
 from pinforce.scenario.folder import FIGURES
+from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift
 from pinforce.simulation.limits import limit_excess
-from pinforce.simulation.result import Result
+from pinforce.simulation.result import DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
 
@@ -84,6 +85,8 @@ def run_simulation(
             progress=progress,
             **common,
         )
+    if result.status == DIVERGED and not reference and setup.linear_loop is not None:
+        result.message += diagnose(setup.linear_loop, result, sim.control_period or None)
     Xd = result.Xd if len(result.t) else setup.loop.trajectory.sample(0.0).Xd[None]
     result.metadata = describe(setup, Xd)
     result.metadata.update(joint_drift(setup.robot, result))
