@@ -274,7 +274,9 @@ def test_env_switches_the_environment_type(tmp_path: Path) -> None:
     missing = _pinforce(*PAPER_RUN, "--no-viewer", "--env", "plane", "--out", tmp_path / "plane")
     assert_one_line_error(missing, "missing key 'environment.point'")
     unknown = _pinforce(*PAPER_RUN, "--no-viewer", "--env", "nonsense", "--out", tmp_path / "nonsense")
-    assert_one_line_error(unknown, "unknown environment type 'nonsense'", "none, paper-model, plane, wall")
+    assert_one_line_error(
+        unknown, "unknown environment type 'nonsense'", "none, paper-model, paper-model-step, plane, wall"
+    )
     assert not (tmp_path / "plane").exists() and not (tmp_path / "nonsense").exists()
 
 

@@ -6,6 +6,7 @@ import pytest
 
 import pinforce
 from pinforce.control import nullspace, uncertainty
+from pinforce.monitoring.keys import TABLES
 from pinforce.scenario import sections
 from pinforce.scenario.listing import known_kinds, list_types
 
@@ -19,6 +20,7 @@ FIXED = {
     "simulation": sections.SIMULATION,
     "uncertainty": uncertainty.KEYS,
     "controller.nullspace": nullspace.KEYS,
+    **TABLES,
 }
 
 
@@ -54,7 +56,9 @@ def test_a_type_without_keys_says_so() -> None:
 def test_the_fixed_tables_are_listed(kind: str) -> None:
     lines = list_types([kind]).splitlines()
     assert lines[0] == f"[{kind}]"
-    assert lines[1:] == ["  " + key.describe() for key in FIXED[kind]]
+    keys = len(FIXED[kind])
+    assert lines[1 : 1 + keys] == ["  " + key.describe() for key in FIXED[kind]]
+    assert all(line.startswith("  estimator ") for line in lines[1 + keys :])  # [monitor]'s estimators
 
 
 def test_everything_by_default() -> None:

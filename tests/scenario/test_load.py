@@ -129,7 +129,7 @@ def test_unknown_keys_are_refused(overrides: dict[str, Any], fragments: list[str
     ("kind", "name", "registered"),
     [
         ("controller", "lqr", CONTROLLER_TYPES),
-        ("environment", "sponge", ["none", "paper-model", "plane", "wall"]),
+        ("environment", "sponge", ["none", "paper-model", "paper-model-step", "plane", "wall"]),
         ("trajectory", "spiral", ["circle", "circle3d", "point", "segment"]),
     ],
 )

@@ -47,12 +47,12 @@ def test_draws_follow_the_seed(tmp_path: Path) -> None:
     assert other != draws
 
 
-@pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4)])
+@pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4), ("monitor", 81)])
 def test_shipped_specs_expand_into_valid_runs(name: str, runs: int) -> None:
     path = ROOT / "examples" / "sweeps" / f"{name}.toml"
     tasks = expand(load_spec(path))  # each run's scenario is validated on the way
     assert len(tasks) == runs
-    assert {p.stem for p in path.parent.glob("*.toml")} == {"study", "table", "tiny"}
+    assert {p.stem for p in path.parent.glob("*.toml")} == {"study", "table", "tiny", "monitor"}
 
 
 def test_a_base_scenario_that_is_not_toml_is_named(tmp_path: Path) -> None:

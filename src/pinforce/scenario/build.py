@@ -4,8 +4,9 @@ robot → trajectory → environment (which may take its geometry from the traje
 and presses the reference into itself) → start posture by inverse kinematics →
 controller (from its own type's ``from_params``) → its preconditions → its model
 error and posture term ([controller.nullspace]) → the step-size preflight
-(:mod:`pinforce.scenario.preflight`) → the decorators of [uncertainty], innermost
-first: noise, delay, saturation. Nothing here knows a type.
+(:mod:`pinforce.scenario.preflight`) → the decorators of [monitor] and [adaptation],
+[uncertainty] and [passivity], innermost first: the monitor, noise, delay, the
+monitor's force sensor, saturation, the passivity observer. Nothing here knows a type.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from pinforce.control.lyapunov import Lyapunov
 from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
 from pinforce.errors import ScenarioError, UnstableGains
+from pinforce.monitoring.monitor import force_sensor, monitored, observed, sensing
 from pinforce.robot.ik import check_reachable, solve_position_ik
 from pinforce.robot.model import Robot
 from pinforce.scenario.load import Scenario
@@ -96,7 +98,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
         c = broken[0]
         raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
     modelled = with_model(law, s, model, q0)
-    controller = decorate(modelled, s, robot, model)
+    controller = decorate(modelled, s, robot, model, context)
     check_memory(s, robot, controller)
     step = None
     if not (allow_unstable or s.simulation.allow_unstable):
@@ -127,18 +129,27 @@ def with_model(law: Controller, scenario: Scenario, model: Robot, q0: np.ndarray
     return controller
 
 
-def decorate(controller: Controller, scenario: Scenario, robot: Robot, model: Robot) -> Controller:
-    """The controller wrapped in what [uncertainty] asks for between it and the arm, innermost first:
-    measurement noise (through the controller's ``model``), delay, saturation."""
+def decorate(
+    controller: Controller, scenario: Scenario, robot: Robot, model: Robot, context: ControllerContext
+) -> Controller:
+    """The controller wrapped in what [monitor], [adaptation], [uncertainty] and [passivity] ask for
+    between it and the arm, innermost first: the monitor (which sees the measured state),
+    measurement noise (through the controller's ``model``), delay, the monitor's force sensor
+    (the true state's force, delayed alike), saturation, the passivity observer (which sees
+    the applied command)."""
     u = scenario.uncertainty
+    period = scenario.simulation.control_period
+    sensor = force_sensor(scenario, context.environment)
+    controller = monitored(controller, scenario, context, sensor, period)
     if u.noise_q > 0.0 or u.noise_v > 0.0:
         controller = NoisyMeasurement(controller, model, u.noise_q, u.noise_v, u.seed)
     if u.delay_steps > 0:
         controller = Delayed(controller, u.delay_steps)
+    controller = sensing(controller, sensor)
     limits = torque_limits(scenario, robot)
     if limits is not None:
         controller = Saturated(controller, limits)
-    return controller
+    return observed(controller, scenario, context.environment, period)
 
 
 def check_memory(scenario: Scenario, robot: Robot, controller: Controller) -> None:

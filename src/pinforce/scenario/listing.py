@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from pinforce.control import nullspace, uncertainty
+from pinforce.monitoring.estimators import ESTIMATORS
+from pinforce.monitoring.keys import TABLES
 from pinforce.scenario import sections
 from pinforce.scenario.load import DEFAULT_TYPES, KINDS
 from pinforce.schema import Key
@@ -14,6 +16,7 @@ FIXED = {
     "simulation": sections.SIMULATION,
     "uncertainty": uncertainty.KEYS,
     "controller.nullspace": nullspace.KEYS,
+    **TABLES,
 }
 
 
@@ -34,6 +37,10 @@ def list_types(kinds: Sequence[str] = ()) -> str:
         else:
             lines.append(f"[{kind}]")
             lines += _keys(FIXED[kind], "  ")
+            if kind == "monitor":
+                lines += [
+                    f'  estimator "{n}": {c.title}  ({c.__module__}:{c.__qualname__})' for n, c in ESTIMATORS
+                ]
         lines.append("")
     return "\n".join(lines).rstrip()
 

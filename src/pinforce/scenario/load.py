@@ -18,6 +18,8 @@ from typing import Any
 
 from pinforce.control import CONTROLLERS, nullspace, uncertainty
 from pinforce.errors import PinforceError, ScenarioError
+from pinforce.monitoring import keys as monitoring
+from pinforce.monitoring.estimators import ESTIMATORS
 from pinforce.registry import Registry
 from pinforce.robot.model import AXIS_INDEX
 from pinforce.scenario import sections
@@ -37,6 +39,7 @@ TOP_LEVEL = (
     "environment",
     "simulation",
     "uncertainty",
+    *monitoring.TABLES,
 )
 DEFAULT_TYPES = {"trajectory": "circle", "controller": "robust", "environment": "wall"}
 KINDS: dict[str, Registry[Any]] = {
@@ -69,6 +72,9 @@ class Scenario:
     environment: Typed
     simulation: Params
     uncertainty: Params
+    monitor: Params = field(default_factory=lambda: check_table(monitoring.MONITOR, {}, "monitor"))
+    passivity: Params = field(default_factory=lambda: check_table(monitoring.PASSIVITY, {}, "passivity"))
+    adaptation: Params = field(default_factory=lambda: check_table(monitoring.ADAPTATION, {}, "adaptation"))
     description: str = ""
     path: Path = Path("scenario.toml")
     overrides: dict[str, Any] = field(default_factory=dict)
@@ -140,6 +146,9 @@ def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
         environment=_typed(tables["environment"], "environment", path.parent),
         simulation=check_table(sections.SIMULATION, tables["simulation"], "simulation"),
         uncertainty=check_table(uncertainty.KEYS, tables["uncertainty"], "uncertainty"),
+        monitor=check_table(monitoring.MONITOR, tables["monitor"], "monitor"),
+        passivity=check_table(monitoring.PASSIVITY, tables["passivity"], "passivity"),
+        adaptation=check_table(monitoring.ADAPTATION, tables["adaptation"], "adaptation"),
         path=path,
     )
     _check_across(scenario)
@@ -200,3 +209,17 @@ def _check_across(s: Scenario) -> None:
         raise ScenarioError(
             "measurement noise and delay act at control instants; set simulation.control_period > 0"
         )
+    _check_monitoring(s)
+
+
+def _check_monitoring(s: Scenario) -> None:
+    """[monitor], [passivity] and [adaptation]: sampled, and the adaptation on the monitor's estimate."""
+    on = [name for name in monitoring.TABLES if getattr(s, name).enabled]
+    if on and s.simulation.control_period <= 0.0:
+        raise ScenarioError(
+            f"[{on[0]}] acts at control instants; set simulation.control_period > 0 (e.g. = simulation.dt)"
+        )
+    if s.adaptation.enabled and not s.monitor.enabled:
+        raise ScenarioError("[adaptation] schedules the gains on the monitor's estimate; set monitor.enabled")
+    if s.monitor.enabled and s.monitor.estimator != "auto":
+        ESTIMATORS.get(s.monitor.estimator, search=[s.folder])

@@ -10,8 +10,11 @@ from typing import Any
 
 import numpy as np
 
+from pinforce.errors import PinforceError
+from pinforce.monitoring.monitor import summary_params
+from pinforce.monitoring.summary import monitor_summary, warning_lines
 from pinforce.scenario.build import Setup
-from pinforce.scenario.folder import FIGURES
+from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
 from pinforce.simulation.drift import joint_drift
 from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.result import Result
@@ -74,6 +77,11 @@ def run_simulation(
         duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
     )
     if reference:
+        if setup.scenario.monitor.enabled or setup.scenario.passivity.enabled:
+            raise PinforceError(
+                "the monitor and the passivity observer act at control instants; the reference "
+                "solution integrates the continuous law: run without --reference"
+            )
         result = simulate_adaptive(setup.loop, setup.q0, **common)
     else:
         result = simulate(
@@ -88,6 +96,7 @@ def run_simulation(
     result.metadata = describe(setup, Xd)
     result.metadata.update(joint_drift(setup.robot, result))
     result.metadata.update(limit_excess(setup.robot, result))
+    result.metadata.update(monitor_summary(result, summary_params(setup.scenario)))
     return result
 
 
@@ -142,6 +151,10 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
         lower, upper = setup.robot.position_limits
         speeds = self_motion_speed(setup.robot, result) if setup.robot.n > setup.robot.p else None
         plot_joints(result, joint_names, (lower, upper), speeds, out / FIGURES[3], title, end)
+        if "margin_low" in result.terms or "E_observed" in result.terms:
+            from pinforce.monitoring.figure import plot_monitor
+
+            plot_monitor(result, out / MONITOR_FIGURE, f"{setup.scenario.name}: {title}", end)
     return out
 
 
@@ -149,6 +162,7 @@ def format_summary(result: Result) -> str:
     """A few lines for the terminal."""
     s = result.summary()
     limit = s.get("joint_limit_exceeded")
+    lines = [f"\n  {line}" for line in warning_lines(s)]
     warning = (
         f"\n  warning: joint '{limit['joint']}' left its position limits at t = {limit['t_s']:.3f} s "
         f"(by up to {limit['excess_rad']:.3g} rad); the simulation does not enforce them"
@@ -162,5 +176,5 @@ def format_summary(result: Result) -> str:
         f"{s['real_time_factor']:.1f}x real time)\n"
         f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
         f"final {1e3 * s['final_error_m']:.2f} mm; max |U| {s['max_abs_torque_nm']:.2f} N·m; "
-        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning
+        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning + "".join(lines)
     )

@@ -19,7 +19,11 @@ All are computed from the recorded :class:`Result` (one sample per step), beside
   ``preconditions_hold``: every precondition the law declares holds (empty if it declares none);
 - ``diverged``: the simulation blew up (non-finite state or a joint faster than
   ``max_joint_speed``) or the tracking error passed ``divergence_error_m``;
-  ``divergence_time_s`` the first time it did (NaN otherwise).
+  ``divergence_time_s`` the first time it did (NaN otherwise);
+- ``monitor_warning_time_s``, ``monitor_zero_time_s``, ``estimate_converged_s``,
+  ``estimate_final_error``, ``passivity_warning_time_s``, ``Kp_added_n_per_m``: the
+  monitor's summary fields (:mod:`pinforce.monitoring.summary`),
+  empty when its table is off.
 """
 
 from __future__ import annotations
@@ -58,6 +62,12 @@ METRICS = (
     "condition_10_margin",
     "preconditions_hold",
     "duration_s",
+    "monitor_warning_time_s",
+    "monitor_zero_time_s",
+    "estimate_converged_s",
+    "estimate_final_error",
+    "passivity_warning_time_s",
+    "Kp_added_n_per_m",
 )
 
 
@@ -111,6 +121,13 @@ def run_metrics(result: Result, setup: Setup, divergence_error_m: float = 0.2) -
         "preconditions_hold": all(c.holds for c in setup.preconditions) if setup.preconditions else None,
         "duration_s": T,
     }
+    monitor = result.metadata.get("monitor", {})
+    out["monitor_warning_time_s"] = monitor.get("warning_time_s")
+    out["monitor_zero_time_s"] = monitor.get("margin_zero_time_s")
+    out["estimate_converged_s"] = monitor.get("converged_s")
+    out["estimate_final_error"] = monitor.get("final_error")
+    out["passivity_warning_time_s"] = result.metadata.get("passivity", {}).get("warning_time_s")
+    out["Kp_added_n_per_m"] = result.metadata.get("adaptation", {}).get("Kp_added_n_per_m")
     return out
 
 

@@ -33,4 +33,9 @@ def test_every_registered_environment_is_listed() -> None:
     names = dict(pinforce.ENVIRONMENTS)
     assert names["wall"] is pinforce.CircularWall and names["plane"] is pinforce.PlaneWall
     assert names["paper-model"] is pinforce.PaperForceModel and names["none"] is pinforce.FreeSpace
-    assert [name for name, cls in names.items() if not cls.passive] == ["paper-model"]
+    assert [name for name, cls in names.items() if not cls.passive] == ["paper-model", "paper-model-step"]
+
+
+def test_stiffness_at_is_the_constant_stiffness_by_default() -> None:
+    env = pinforce.PaperForceModel(100.0, [20.0, 50.0], 2)
+    np.testing.assert_array_equal(env.stiffness_at(np.zeros(2), None), np.diag([120.0, 150.0]))

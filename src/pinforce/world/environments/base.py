@@ -96,6 +96,11 @@ class Environment(ABC):
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
         """F (p,) [N] at task position X (p,) [m] and velocity Ẋ (p,) [m/s]."""
 
+    def stiffness_at(self, X: np.ndarray, ref: Reference) -> np.ndarray:
+        """The true stiffness Ke + ΔKe (p, p) [N/m] acting at X (p,) [m] and the reference; the
+        constant :attr:`stiffness` unless the environment varies (for monitors to compare against)."""
+        return self.stiffness
+
     def to_params(self) -> dict[str, Any]:
         """The table that rebuilds this environment with ``from_params``, every value explicit."""
         return {"Ke": self.Ke.tolist(), "delta_Ke": self.delta_Ke.tolist()}
