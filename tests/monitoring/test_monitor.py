@@ -69,6 +69,12 @@ def test_the_adaptive_option_keeps_the_run_stable_with_a_positive_margin() -> No
     assert metrics["Kp_added_n_per_m"] == delta[-1]
 
 
+def test_pd_declares_10_and_is_monitored_too() -> None:
+    setup, result, _ = _run(**{"controller.type": "pd", "simulation.duration": 0.7})
+    assert setup.controller.label.startswith("PD control") and "monitored" in setup.controller.label
+    assert 0.5 <= result.metadata["monitor"]["warning_time_s"] < 0.55
+
+
 def test_load_and_build_refuse_what_cannot_be_monitored() -> None:
     with pytest.raises(ScenarioError, match="set simulation"):
         load_scenario(STEP, overrides={"simulation.control_period": 0.0})

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
@@ -200,7 +202,7 @@ class MatrixStiffness(Estimator):
         return self._values
 
 
-def choose(name: str, environment: Environment, search: list[Any]) -> type[Estimator]:
+def choose(name: str, environment: Environment, search: Sequence[Path]) -> type[Estimator]:
     """The estimator type ``name`` names; for ``"auto"``, the first registered one that applies."""
     if name != "auto":
         return ESTIMATORS.get(name, search=search)
