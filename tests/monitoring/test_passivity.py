@@ -71,3 +71,23 @@ def test_window_forgets_old_energy() -> None:
     _, summed, _ = _run(env, Kp, Kv)
     _, forgetting, _ = _run(env, Kp, Kv, window=0.05)
     assert abs(forgetting[-1][0]) < abs(summed[-1][0])
+
+
+def test_every_step_observer_is_the_live_one_when_the_law_runs_every_step() -> None:
+    from helpers import PAPER
+    from pinforce.monitoring.passivity import observed_at_every_step
+    from pinforce.scenario.build import build
+    from pinforce.scenario.load import load_scenario
+    from pinforce.scenario.run import run_simulation
+
+    overrides = {
+        "simulation.duration": 0.1,
+        "simulation.control_period": 5e-4,
+        "passivity.enabled": True,
+        "environment.type": "paper-model",
+    }
+    setup = build(load_scenario(PAPER, overrides=overrides))
+    result = run_simulation(setup)
+    every = observed_at_every_step(result, setup.robot, setup.environment)
+    np.testing.assert_allclose(every, result.terms["E_observed"], rtol=1e-9, atol=1e-12)
+    assert "every_step_warning_time_s" in result.metadata["passivity"]

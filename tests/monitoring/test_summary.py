@@ -41,16 +41,17 @@ def test_times_and_lines() -> None:
         "margin_true": np.full(5, -50.0),
         "E_observed": np.array([0.0, 0.1, 0.05, -0.02, -0.1]),
     }
-    s = monitor_summary(_result(terms), PARAMS)
+    s = monitor_summary(_result(terms), PARAMS, every_step=np.array([0.0, -0.02, -0.03, 0.0, 0.0]))
+    assert s["passivity"]["every_step_warning_time_s"] == 0.1
     assert s["monitor"]["first_estimate_s"] == 0.1
     assert s["monitor"]["warning_time_s"] == 0.2
     assert s["monitor"]["margin_zero_time_s"] == 0.30000000000000004
     assert s["passivity"]["warning_time_s"] == 0.30000000000000004
     assert "adaptation" not in s
     lines = warning_lines(s)
-    assert len(lines) == 2
+    assert len(lines) == 3
     assert "fell below 10 N/m at t = 0.200 s" in lines[0] and "crosses zero at t = 0.300 s" in lines[0]
-    assert "passivity observer" in lines[1]
+    assert "passivity observer" in lines[1] and "every step" in lines[2] and "t = 0.100 s" in lines[2]
 
 
 def test_no_warning_no_line() -> None:

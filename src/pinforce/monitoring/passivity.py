@@ -24,6 +24,9 @@ alone; for an active one (model (7)) the network of controller and environment
 together, whose energy is d/dt(½ eᵀ K1 e) + dissipation with K1 = Kp − Ke − ΔKe,
 non-negative for every motion exactly when condition (10) holds. Its warning is
 E_observed < −``energy_threshold``. This is an observer only (no passivity controller).
+It runs at the control rate; :func:`observed_at_every_step` runs the same observer after
+the run on every recorded step (the integration step, with the command as held), which
+is what an observer in a faster servo loop would see of a held or delayed law.
 
 Summed from the start, dissipation banked early hides energy generated later. With
 ``window`` > 0 [s] the observer forgets, E(n) = λ E(n−1) + Δt f(n)ᵀv(n) with
@@ -38,7 +41,8 @@ import math
 import numpy as np
 
 from pinforce.control.base import Term
-from pinforce.robot.model import KinematicState
+from pinforce.robot.model import KinematicState, Robot
+from pinforce.simulation.result import Result
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Reference
 
@@ -72,3 +76,20 @@ class PassivityObserver:
         self.E_environment = lam * self.E_environment + self.dt * float(F.dot(velocity))
         observed = self.E_controller + (self.E_environment if self.active_environment else 0.0)
         return self.E_controller, self.E_environment, observed
+
+
+def observed_at_every_step(result: Result, robot: Robot, environment: Environment) -> np.ndarray:
+    """E_observed (N,) [J] of :class:`PassivityObserver`, summed at every recorded sample (the
+    integration step) from the recorded command, state, reference and force."""
+    dt = result.dt
+    active = not environment.passive
+    E, out = 0.0, np.empty(len(result.t))
+    for k in range(len(result.t)):
+        state = robot.update(result.q[k], result.v[k])
+        f_c = np.linalg.lstsq(state.J.T, result.U[k] - state.G, rcond=None)[0]
+        e_dot = result.Xd_dot[k] - result.Xdot[k]
+        E += dt * float(f_c.dot(e_dot))
+        if active:
+            E -= dt * float(result.F[k].dot(e_dot))
+        out[k] = E
+    return out

@@ -8,7 +8,8 @@
   ``monitor.threshold``), ``margin_zero_time_s`` (the first instant the estimated
   margin m̂ is ≤ 0), ``min_margin_low``, ``final_margin_hat`` and ``final_margin_true`` [N/m];
 - ``passivity``: ``warning_time_s`` (the first instant E_observed < −``energy_threshold``),
-  ``min_energy_j``;
+  ``min_energy_j``, and ``every_step_warning_time_s``, the same for the observer run on every
+  recorded step (:func:`~pinforce.monitoring.passivity.observed_at_every_step`), if given;
 - ``adaptation``: ``Kp_added_n_per_m`` (the final δ), ``Kv_scale`` (the final s).
 
 Times are NaN when the event does not happen; a section is absent when its table is off.
@@ -62,8 +63,11 @@ def converged_time(t: np.ndarray, error: np.ndarray, tolerance: float = TOLERANC
     return float(t[outside[-1] + 1]) if outside[-1] + 1 < len(t) else math.nan
 
 
-def monitor_summary(result: Result, params: dict[str, dict[str, Any]]) -> dict[str, Any]:
-    """The summary sections of the module (only those whose table is enabled and recorded)."""
+def monitor_summary(
+    result: Result, params: dict[str, dict[str, Any]], every_step: np.ndarray | None = None
+) -> dict[str, Any]:
+    """The summary sections of the module (only those whose table is enabled and recorded);
+    ``every_step`` is E_observed at every recorded step [J], if computed."""
     t, terms, out = result.t, result.terms, {}
     if params["monitor"]["enabled"] and "margin_low" in terms:
         low, hat = terms["margin_low"], terms["margin_hat"]
@@ -81,12 +85,14 @@ def monitor_summary(result: Result, params: dict[str, dict[str, Any]]) -> dict[s
                 "final_margin_true": _last(terms["margin_true"]),
             }
     if params["passivity"]["enabled"] and "E_observed" in terms:
-        E = terms["E_observed"]
+        E, threshold = terms["E_observed"], params["passivity"]["energy_threshold"]
         out["passivity"] = {
-            "energy_threshold_j": params["passivity"]["energy_threshold"],
-            "warning_time_s": first_time(t, E < -params["passivity"]["energy_threshold"]),
+            "energy_threshold_j": threshold,
+            "warning_time_s": first_time(t, E < -threshold),
             "min_energy_j": _min(E),
         }
+        if every_step is not None:
+            out["passivity"]["every_step_warning_time_s"] = first_time(t, every_step < -threshold)
     if params["adaptation"]["enabled"] and "Kp_added" in terms:
         out["adaptation"] = {
             "Kp_added_n_per_m": _last(terms["Kp_added"]),
@@ -95,25 +101,31 @@ def monitor_summary(result: Result, params: dict[str, dict[str, Any]]) -> dict[s
     return out
 
 
+def _happened(time: float | None) -> bool:
+    """Whether an event time is set: not NaN (in memory) nor None (read back from JSON)."""
+    return time is not None and math.isfinite(time)
+
+
 def warning_lines(summary: dict[str, Any]) -> list[str]:
     """The terminal's warning lines for a run's summary (none if nothing was flagged)."""
     lines = []
-    mon = summary.get("monitor")
-    if mon and mon["warning_time_s"] is not None and math.isfinite(mon["warning_time_s"]):
+    mon = summary.get("monitor") or {}
+    if _happened(mon.get("warning_time_s")):
         zero = mon["margin_zero_time_s"]
         crossing = (
             f"; the estimated margin crosses zero at t = {zero:.3f} s"
-            if zero is not None and math.isfinite(zero)
+            if _happened(zero)
             else "; the estimated margin stays positive"
         )
         lines.append(
             f"warning: condition (10) with the estimated stiffness: the margin's lower bound fell below "
             f"{mon['threshold']:g} N/m at t = {mon['warning_time_s']:.3f} s{crossing}"
         )
-    pas = summary.get("passivity")
-    if pas and pas["warning_time_s"] is not None and math.isfinite(pas["warning_time_s"]):
-        lines.append(
-            f"warning: passivity observer: the loop generated more than {pas['energy_threshold_j']:g} J "
-            f"by t = {pas['warning_time_s']:.3f} s (least energy {pas['min_energy_j']:.3g} J)"
-        )
+    pas = summary.get("passivity") or {}
+    for key, what in (("warning_time_s", ""), ("every_step_warning_time_s", " run on every step")):
+        if _happened(pas.get(key)):
+            lines.append(
+                f"warning: passivity observer{what}: the loop generated more than "
+                f"{pas['energy_threshold_j']:g} J by t = {pas[key]:.3f} s"
+            )
     return lines

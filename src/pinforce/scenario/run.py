@@ -12,6 +12,7 @@ import numpy as np
 
 from pinforce.errors import PinforceError
 from pinforce.monitoring.monitor import summary_params
+from pinforce.monitoring.passivity import observed_at_every_step
 from pinforce.monitoring.summary import monitor_summary, warning_lines
 from pinforce.scenario.build import Setup
 from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
@@ -96,7 +97,12 @@ def run_simulation(
     result.metadata = describe(setup, Xd)
     result.metadata.update(joint_drift(setup.robot, result))
     result.metadata.update(limit_excess(setup.robot, result))
-    result.metadata.update(monitor_summary(result, summary_params(setup.scenario)))
+    every_step = (
+        observed_at_every_step(result, setup.robot, setup.environment)
+        if setup.scenario.passivity.enabled
+        else None
+    )
+    result.metadata.update(monitor_summary(result, summary_params(setup.scenario), every_step))
     return result
 
 

@@ -21,7 +21,8 @@ All are computed from the recorded :class:`Result` (one sample per step), beside
   ``max_joint_speed``) or the tracking error passed ``divergence_error_m``;
   ``divergence_time_s`` the first time it did (NaN otherwise);
 - ``monitor_warning_time_s``, ``monitor_zero_time_s``, ``estimate_converged_s``,
-  ``estimate_final_error``, ``passivity_warning_time_s``, ``Kp_added_n_per_m``: the
+  ``estimate_final_error``, ``passivity_warning_time_s``,
+  ``passivity_every_step_warning_time_s``, ``Kp_added_n_per_m``: the
   monitor's summary fields (:mod:`pinforce.monitoring.summary`),
   empty when its table is off.
 """
@@ -67,6 +68,7 @@ METRICS = (
     "estimate_converged_s",
     "estimate_final_error",
     "passivity_warning_time_s",
+    "passivity_every_step_warning_time_s",
     "Kp_added_n_per_m",
 )
 
@@ -126,7 +128,9 @@ def run_metrics(result: Result, setup: Setup, divergence_error_m: float = 0.2) -
     out["monitor_zero_time_s"] = monitor.get("margin_zero_time_s")
     out["estimate_converged_s"] = monitor.get("converged_s")
     out["estimate_final_error"] = monitor.get("final_error")
-    out["passivity_warning_time_s"] = result.metadata.get("passivity", {}).get("warning_time_s")
+    passivity = result.metadata.get("passivity", {})
+    out["passivity_warning_time_s"] = passivity.get("warning_time_s")
+    out["passivity_every_step_warning_time_s"] = passivity.get("every_step_warning_time_s")
     out["Kp_added_n_per_m"] = result.metadata.get("adaptation", {}).get("Kp_added_n_per_m")
     return out
 
