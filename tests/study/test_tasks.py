@@ -47,7 +47,7 @@ def test_draws_follow_the_seed(tmp_path: Path) -> None:
     assert other != draws
 
 
-@pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4), ("monitor", 81)])
+@pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4), ("monitor", 101)])
 def test_shipped_specs_expand_into_valid_runs(name: str, runs: int) -> None:
     path = ROOT / "examples" / "sweeps" / f"{name}.toml"
     tasks = expand(load_spec(path))  # each run's scenario is validated on the way
