@@ -52,3 +52,12 @@ def test_caps_below_the_gains_are_refused() -> None:
         _schedule(Kp_max=250.0)
     with pytest.raises(InvalidGain, match="Kv_max"):
         _schedule(Kv_max=10.0)
+
+
+def test_at_its_cap_the_schedule_holds_the_largest_gains_it_can_reach() -> None:
+    schedule = _schedule()
+    capped = schedule.at_cap()
+    assert capped.delta == pytest.approx(1000.0 - 300.0)  # Kp_max minus Kp's largest eigenvalue
+    assert capped.scale == pytest.approx(min(math.sqrt((200.0 + 700.0) / 200.0), 100.0 / 20.0))
+    assert capped.update(-1e9) == (capped.delta, capped.scale)  # held there
+    assert schedule.delta == 0.0 and schedule.scale == 1.0  # the original untouched

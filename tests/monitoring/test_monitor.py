@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers import ROOT
-from pinforce.errors import ScenarioError
+from pinforce.errors import ScenarioError, UnstableStep
 from pinforce.scenario.build import build
 from pinforce.scenario.load import load_scenario
 from pinforce.scenario.run import format_summary, run_simulation
@@ -113,3 +113,12 @@ def test_the_force_sensor_reads_the_true_force_late_and_noisy() -> None:
         noisy.measure(state, ref)
         samples.append(noisy.F)
     assert np.std(samples) == pytest.approx(0.5, rel=0.05)
+
+
+def test_caps_the_sampled_loop_cannot_hold_are_refused_before_the_run() -> None:
+    """With the paper's Kv = 350, the default Kv_max = 1000 N·s/m is beyond what a 2 kHz hold holds
+    on planar3's wrist; a cap of 500 is not."""
+    overrides = {"environment.type": "wall", "controller.Kv": 350.0, "adaptation.enabled": True}
+    with pytest.raises(UnstableStep, match=r"at the gains \[adaptation\] may reach .*Kv_max = 1000"):
+        build(load_scenario(STEP, overrides=overrides))
+    build(load_scenario(STEP, overrides={**overrides, "adaptation.Kv_max": 500.0}))

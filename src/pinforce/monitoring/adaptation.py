@@ -19,12 +19,15 @@ after some time t*; from t* on the gains are fixed and, if the estimate is right
 (10) holds with margin m*, so the paper's Lyapunov argument (17)/(24) applies with
 K1 = Kp + δ I − Ke − ΔKe from the state at t*. Unproven: that the state at t* is
 still in the region where that argument applies (the growth before t* is bounded
-only through V̇ ≤ ½ ẎᵀΔK̇p Y), that the estimate is right, and anything about the
-sampled loop, whose discrete-time bound Kp_max and Kv_max must respect.
+only through V̇ ≤ ½ ẎᵀΔK̇p Y), and that the estimate is right. The sampled loop at the
+caps Kp_max and Kv_max is checked before the run by the step-size preflight
+(:func:`pinforce.monitoring.monitor.at_cap`); between the scenario's gains and the
+caps it is not.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -83,6 +86,16 @@ class GainSchedule:
             ratio = math.sqrt((self.kp_low + self.delta) / self.kp_low)
             self.scale = min(ratio, self.Kv_max / self.kv_high)
         return self.delta, self.scale
+
+    def at_cap(self) -> GainSchedule:
+        """A copy held at the largest gains the schedule can reach: δ = δ_max and its s."""
+        capped = copy.copy(self)
+        capped.delta, capped.step = self.delta_max, 0.0
+        if self.keep_damping_ratio:
+            capped.scale = min(
+                math.sqrt((self.kp_low + self.delta_max) / self.kp_low), self.Kv_max / self.kv_high
+            )
+        return capped
 
     def command(self, J: np.ndarray, e: np.ndarray, e_dot: np.ndarray) -> np.ndarray:
         """U_adapt (n,) [N·m] for the error e (p,) [m] and its rate ė (p,) [m/s]."""

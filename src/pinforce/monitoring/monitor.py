@@ -186,3 +186,37 @@ def observed(controller: Controller, scenario: Scenario, environment: Environmen
 def summary_params(scenario: Scenario) -> dict[str, Any]:
     """What the summary needs of the three tables."""
     return {name: dict(getattr(scenario, name)) for name in ("monitor", "passivity", "adaptation")}
+
+
+class HeldAtCap(ControllerDecorator):
+    """The law with the schedule's addition U_adapt at its caps, fixed: what the sampled loop
+    must hold when the adaptation has raised the gains as far as it may."""
+
+    def __init__(self, inner: Controller, schedule: GainSchedule) -> None:
+        super().__init__(inner)
+        self.schedule = schedule.at_cap()
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        out = self.inner.compute(state, ref)
+        U_adapt = self.schedule.command(state.J, ref.Xd - state.X, ref.Xd_dot - state.Xdot)
+        return ControlOutput(out.U + U_adapt, out.terms)
+
+
+def at_cap(law: Controller, scenario: Scenario, context: ControllerContext) -> Controller | None:
+    """``law`` with [adaptation]'s gains at their caps (:class:`HeldAtCap`), for the step-size
+    preflight; None if the adaptation is off."""
+    ad = scenario.adaptation
+    if not ad.enabled:
+        return None
+    p, dt = context.robot.p, scenario.simulation.control_period
+    schedule = GainSchedule(
+        _gain(scenario, "Kp", p),
+        _gain(scenario, "Kv", p),
+        ad.margin,
+        ad.Kp_max,
+        ad.Kv_max,
+        ad.rate,
+        ad.keep_damping_ratio,
+        dt,
+    )
+    return HeldAtCap(law, schedule)

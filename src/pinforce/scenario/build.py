@@ -11,6 +11,7 @@ monitor's force sensor, saturation, the passivity observer. Nothing here knows a
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,12 +21,12 @@ from pinforce.control.base import Controller, Precondition
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
-from pinforce.errors import ScenarioError, UnstableGains
-from pinforce.monitoring.monitor import force_sensor, monitored, observed, sensing
+from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
+from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
 from pinforce.robot.ik import check_reachable, solve_position_ik
 from pinforce.robot.model import Robot
 from pinforce.scenario.load import Scenario
-from pinforce.scenario.preflight import StepCheck, check_step, enforce
+from pinforce.scenario.preflight import StepCheck, StepWarning, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.world.environments.base import Environment
 
@@ -113,8 +114,35 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             control_period=s.simulation.control_period or None,
         )
         enforce(step, s.simulation.duration)
+        capped = at_cap(linear.controller, s, context)
+        if capped is not None:
+            check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s)
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
+
+
+def check_cap(loop: ClosedLoop, q0: np.ndarray, scenario: Scenario) -> None:
+    """The step-size preflight at the largest gains [adaptation] may reach: an
+    :class:`~pinforce.errors.UnstableStep` naming the caps if the sampled loop cannot hold them."""
+    sim, ad = scenario.simulation, scenario.adaptation
+    step = check_step(
+        loop,
+        q0,
+        duration=sim.duration,
+        dt=sim.dt,
+        integrator=sim.integrator,
+        control_period=sim.control_period or None,
+    )
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", StepWarning)
+            enforce(step, sim.duration)
+    except UnstableStep as exc:
+        reason = str(exc).removesuffix(", or pass --allow-unstable to run anyway")
+        raise UnstableStep(
+            f"at the gains [adaptation] may reach (Kp_max = {ad.Kp_max:g} N/m, Kv_max = {ad.Kv_max:g} "
+            f"N·s/m), {reason}; or lower adaptation.Kp_max and Kv_max, or pass --allow-unstable"
+        ) from None
 
 
 def with_model(law: Controller, scenario: Scenario, model: Robot, q0: np.ndarray) -> Controller:
