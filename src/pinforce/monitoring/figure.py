@@ -66,7 +66,7 @@ def _estimate(ax: Axes, t: np.ndarray, terms: dict[str, np.ndarray], x: str, z: 
         ax.plot(t, true[:, i], f"C{i}--", lw=1.0, label=f"{label} true")
         ax.plot(t, hat[:, i], f"C{i}", lw=1.4, label=f"{label} estimate")
         ax.fill_between(t, hat[:, i] - z * sd[:, i], hat[:, i] + z * sd[:, i], color=f"C{i}", alpha=0.2, lw=0)
-    ax.set_ylabel(x)
+    ax.set_ylabel(f"{x} [{'N·s/m' if x.startswith('b') else 'N/m'}]")
     ax.set_title(f"Estimate of {x} against the truth (band ±{z:g} sd)", fontsize=9)
 
 
