@@ -274,7 +274,9 @@ def test_env_switches_the_environment_type(tmp_path: Path) -> None:
     missing = _pinforce(*PAPER_RUN, "--no-viewer", "--env", "plane", "--out", tmp_path / "plane")
     assert_one_line_error(missing, "missing key 'environment.point'")
     unknown = _pinforce(*PAPER_RUN, "--no-viewer", "--env", "nonsense", "--out", tmp_path / "nonsense")
-    assert_one_line_error(unknown, "unknown environment type 'nonsense'", "none, paper-model, plane, wall")
+    assert_one_line_error(
+        unknown, "unknown environment type 'nonsense'", "none, paper-model, paper-model-step, plane, wall"
+    )
     assert not (tmp_path / "plane").exists() and not (tmp_path / "nonsense").exists()
 
 
@@ -310,7 +312,9 @@ def test_allow_unstable_runs_gains_that_break_condition_10(scenario_file, tmp_pa
 
 def test_divergence_writes_partial_results_and_exits_1(scenario_file, tmp_path: Path) -> None:
     out = tmp_path / "out"
-    proc = _pinforce("run", scenario_file({"simulation": {"dt": 4e-3}}), "--no-viewer", "--out", out)
+    proc = _pinforce(
+        "run", scenario_file({"simulation": {"dt": 4e-3}}), "--no-viewer", "--allow-unstable", "--out", out
+    )
     assert proc.returncode == 1, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "diverged at t = " in lines[0] and "Traceback" not in proc.stderr

@@ -9,6 +9,7 @@ import pytest
 import pinforce
 from helpers import PAPER, ROOT
 from pinforce.compiled.run import CompiledRun, unsupported
+from pinforce.scenario.run import explain_divergence
 
 SHIPPED = sorted((ROOT / "examples" / "scenarios").glob("*.toml"))
 VARIANTS = {
@@ -29,9 +30,9 @@ VARIANTS = {
 
 
 def _compare(setup: pinforce.Setup) -> float:
-    compiled = CompiledRun.from_setup(setup).run(
-        setup.controller, setup.environment, setup.q0, setup.lyapunov
-    )
+    run = CompiledRun.from_setup(setup)
+    compiled = run.run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
+    explain_divergence(compiled, setup)  # as run_simulation, and a compiled sweep, say it
     python = pinforce.run_simulation(setup)
     assert (compiled.status, compiled.message) == (python.status, python.message)
     got, expected = compiled.arrays(), python.arrays()
@@ -56,8 +57,8 @@ def test_every_shipped_scenario_runs_compiled_as_in_python(path) -> None:
     ("overrides", "reason"),
     [
         ({"controller.type": "impedance"}, "'impedance control' (ImpedanceController)"),
-        ({"uncertainty.noise_q": 1e-4, "simulation.control_period": 1e-3}, "(NoisyMeasurement)"),
-        ({"uncertainty.torque_limit": 40.0}, "'law (8), saturated' (Saturated)"),
+        ({"uncertainty.noise_q": 1e-4, "simulation.control_period": 1e-3}, "wrapped in NoisyMeasurement"),
+        ({"uncertainty.torque_limit": 40.0}, "the law 'law (8)' is wrapped in Saturated"),
     ],
 )
 def test_a_run_without_a_compiled_form_is_refused_naming_what(overrides, reason) -> None:

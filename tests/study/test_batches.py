@@ -48,10 +48,11 @@ def test_the_plan_compiles_what_supports_it_and_says_what_does_not(tmp_path: Pat
     _, tasks = _tasks(tmp_path, TINY)  # its 'noise' part wraps the law in noise and model error
     jobs, notices = batches.plan(tasks, None, 2)
     assert not any(job.compiled for job in jobs) and len(jobs) == len(tasks)
-    assert notices == ["the Python path runs this sweep: the law is wrapped in model error, noise"]
+    wrapped = "the law 'law (8)' is wrapped in NoisyMeasurement, which has no compiled form"
+    assert notices == [f"the Python path runs this sweep: {wrapped}"]
     jobs, notices = batches.plan(tasks, "compiled", 2)
     assert sorted(t.index for job in jobs if job.compiled for t in job.tasks) == [0, 1, 2, 3]
-    assert notices == ["the law is wrapped in model error, noise: those runs take the Python path"]
+    assert notices == [f"{wrapped}: those runs take the Python path"]
     jobs, notices = batches.plan(tasks, "python", 2)
     assert not notices and not any(job.compiled for job in jobs)
     _, grid = _tasks(tmp_path, GRID)

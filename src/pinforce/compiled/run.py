@@ -20,7 +20,7 @@ from pinforce.compiled.codegen import compiled
 from pinforce.compiled.forms import CONTROLLER_FORMS, Form, controller_form, environment_form
 from pinforce.compiled.loop import Layout, SymbolicLoop
 from pinforce.compiled.symbolic import unsupported as unsupported_robot
-from pinforce.control.base import Controller
+from pinforce.control.base import Controller, ControllerDecorator
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
 from pinforce.scenario.build import Setup
@@ -35,8 +35,10 @@ def unsupported(loop: ClosedLoop) -> str:
     """Why the loop cannot be compiled ("" if it can): a law, a wrapper or an environment without a
     compiled form, or a joint that is not a one-axis joint."""
     if controller_form(loop.controller) is None:
-        controller = loop.controller
-        return f"the controller '{controller.label}' ({type(controller).__name__}) has no compiled form"
+        controller, kind = loop.controller, type(loop.controller).__name__
+        if isinstance(controller, ControllerDecorator):
+            return f"the law '{controller.inner.label}' is wrapped in {kind}, which has no compiled form"
+        return f"the controller '{controller.label}' ({kind}) has no compiled form"
     if environment_form(loop.environment) is None:
         return f"the environment '{loop.environment.title}' has no compiled form"
     return unsupported_robot(loop.robot)

@@ -2,13 +2,16 @@
 
 robot → trajectory → environment (which may take its geometry from the trajectory,
 and presses the reference into itself) → start posture by inverse kinematics →
-controller (from its own type's ``from_params``) → its preconditions → the
-decorators of [controller.nullspace] and [uncertainty], innermost first: model
-error, the posture term, noise, delay, saturation. Nothing here knows a type.
+controller (from its own type's ``from_params``) → its preconditions → its model
+error and posture term ([controller.nullspace]) → the step-size preflight
+(:mod:`pinforce.scenario.preflight`) → the decorators of [monitor] and [adaptation],
+[uncertainty] and [passivity], innermost first: the monitor, noise, delay, the
+monitor's force sensor, saturation, the passivity observer. Nothing here knows a type.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,10 +21,12 @@ from pinforce.control.base import Controller, Precondition
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
-from pinforce.errors import ScenarioError, UnstableGains
+from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
+from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
 from pinforce.robot.ik import check_reachable, solve_position_ik
 from pinforce.robot.model import Robot
 from pinforce.scenario.load import Scenario
+from pinforce.scenario.preflight import StepCheck, StepWarning, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Trajectory
@@ -37,6 +42,8 @@ class Setup:
     q0: np.ndarray
     preconditions: list[Precondition]
     lyapunov: Lyapunov | None
+    linear_loop: ClosedLoop | None = None  # what the step-size preflight linearises
+    step: StepCheck | None = None  # the step-size preflight, unless instability was allowed
 
     @property
     def environment(self) -> Environment:
@@ -65,7 +72,9 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     """Build the run; refuse it if the chosen law declares itself unstable here.
 
     Raises :class:`UnstableGains` if a precondition of the law (condition (10) for
-    law (8)) is broken, unless allowed here or by ``simulation.allow_unstable``;
+    law (8)) is broken, and :class:`~pinforce.errors.UnstableStep` if the step or the
+    control period is beyond the linearised closed loop's limit, unless allowed here
+    or by ``simulation.allow_unstable``;
     :class:`~pinforce.errors.UnreachableTarget` naming the first point of the
     trajectory out of reach.
     """
@@ -82,11 +91,28 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=s.robot.ik_max_iterations)
     check_reachable(robot, trajectory, q0, trajectory.duration)
     model = scaled_model(robot, s.uncertainty.mass_scale)
-    law, preconditions = build_law(s, robot, trajectory, environment, model, q0, allow_unstable)
-    controller = decorate(law, s, robot, model, q0)
+    context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
+    law, preconditions = build_law(s, context, allow_unstable)
+    modelled = with_model(law, s, model, q0)
+    controller = decorate(modelled, s, robot, model, context)
     check_memory(s, robot, controller)
+    linear = ClosedLoop(robot, with_model(law.linear_part(), s, model, q0), environment, trajectory)
+    step = None
+    if not (allow_unstable or s.simulation.allow_unstable):
+        step = check_step(
+            linear,
+            q0,
+            duration=s.simulation.duration,
+            dt=s.simulation.dt,
+            integrator=s.simulation.integrator,
+            control_period=s.simulation.control_period or None,
+        )
+        enforce(step, s.simulation.duration)
+        capped = at_cap(linear.controller, s, context)
+        if capped is not None:
+            check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s)
     loop = ClosedLoop(robot, controller, environment, trajectory)
-    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment))
+    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
 
 
 def build_environment(scenario: Scenario, robot: Robot, given: Trajectory) -> Environment:
@@ -96,20 +122,13 @@ def build_environment(scenario: Scenario, robot: Robot, given: Trajectory) -> En
 
 
 def build_law(
-    scenario: Scenario,
-    robot: Robot,
-    trajectory: Trajectory,
-    environment: Environment,
-    model: Robot,
-    q0: np.ndarray,
-    allow_unstable: bool = False,
+    scenario: Scenario, context: ControllerContext, allow_unstable: bool = False
 ) -> tuple[Controller, list[Precondition]]:
     """The scenario's law and its preconditions; :class:`UnstableGains` if one is broken, unless allowed
     here or by ``simulation.allow_unstable``."""
     s = scenario
-    context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
     law: Controller = s.controller.cls.from_params(s.controller.params, context)
-    preconditions = law.preconditions(environment)
+    preconditions = law.preconditions(context.environment)
     broken = [c for c in preconditions if not c.holds]
     if broken and not (allow_unstable or s.simulation.allow_unstable):
         c = broken[0]
@@ -117,41 +136,65 @@ def build_law(
     return law, preconditions
 
 
-def wrappers(scenario: Scenario) -> list[str]:
-    """What [controller.nullspace] and [uncertainty] wrap the law in (:func:`decorate`), innermost first."""
-    u, ns = scenario.uncertainty, scenario.nullspace
-    asked = (
-        ("model error", u.mass_scale != 1.0),
-        ("null-space posture", ns.enabled),
-        ("noise", u.noise_q > 0.0 or u.noise_v > 0.0),
-        ("delay", u.delay_steps > 0),
-        ("saturation", u.use_effort_limits or u.torque_limit > 0.0),
+def check_cap(loop: ClosedLoop, q0: np.ndarray, scenario: Scenario) -> None:
+    """The step-size preflight at the largest gains [adaptation] may reach: an
+    :class:`~pinforce.errors.UnstableStep` naming the caps if the sampled loop cannot hold them."""
+    sim, ad = scenario.simulation, scenario.adaptation
+    step = check_step(
+        loop,
+        q0,
+        duration=sim.duration,
+        dt=sim.dt,
+        integrator=sim.integrator,
+        control_period=sim.control_period or None,
     )
-    return [name for name, on in asked if on]
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", StepWarning)
+            enforce(step, sim.duration)
+    except UnstableStep as exc:
+        reason = str(exc).removesuffix(", or pass --allow-unstable to run anyway")
+        raise UnstableStep(
+            f"at the gains [adaptation] may reach (Kp_max = {ad.Kp_max:g} N/m, Kv_max = {ad.Kv_max:g} "
+            f"N·s/m), {reason}; or lower adaptation.Kp_max and Kv_max, or pass --allow-unstable"
+        ) from None
 
 
-def decorate(law: Controller, scenario: Scenario, robot: Robot, model: Robot, q0: np.ndarray) -> Controller:
-    """The law wrapped in what [controller.nullspace] and [uncertainty] ask for, innermost first.
-
-    ``model`` is the controller's model of the robot (its masses scaled under model error);
-    the posture term's posture defaults to the start configuration ``q0``.
-    """
+def with_model(law: Controller, scenario: Scenario, model: Robot, q0: np.ndarray) -> Controller:
+    """The law with what is part of the controller: its model of the robot (``model``, the masses
+    scaled under model error) and the posture term of [controller.nullspace], whose posture
+    defaults to the start configuration ``q0``."""
     u, ns = scenario.uncertainty, scenario.nullspace
-    asked = wrappers(scenario)
     controller = law
-    if "model error" in asked:
+    if u.mass_scale != 1.0:
         controller = ModelGravity(controller, model)
-    if "null-space posture" in asked:
+    if ns.enabled:
         posture = np.array(ns.posture) if ns.posture else q0
         controller = NullSpacePosture(controller, model, posture, ns.Kp, ns.Kv)
-    if "noise" in asked:
+    return controller
+
+
+def decorate(
+    controller: Controller, scenario: Scenario, robot: Robot, model: Robot, context: ControllerContext
+) -> Controller:
+    """The controller wrapped in what [monitor], [adaptation], [uncertainty] and [passivity] ask for
+    between it and the arm, innermost first: the monitor (which sees the measured state),
+    measurement noise (through the controller's ``model``), delay, the monitor's force sensor
+    (the true state's force, delayed alike), saturation, the passivity observer (which sees
+    the applied command)."""
+    u = scenario.uncertainty
+    period = scenario.simulation.control_period
+    sensor = force_sensor(scenario, context.environment)
+    controller = monitored(controller, scenario, context, sensor, period)
+    if u.noise_q > 0.0 or u.noise_v > 0.0:
         controller = NoisyMeasurement(controller, model, u.noise_q, u.noise_v, u.seed)
-    if "delay" in asked:
+    if u.delay_steps > 0:
         controller = Delayed(controller, u.delay_steps)
+    controller = sensing(controller, sensor)
     limits = torque_limits(scenario, robot)
     if limits is not None:
         controller = Saturated(controller, limits)
-    return controller
+    return observed(controller, scenario, context.environment, period)
 
 
 def check_memory(scenario: Scenario, robot: Robot, controller: Controller) -> None:

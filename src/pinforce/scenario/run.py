@@ -10,17 +10,22 @@ from typing import Any
 
 import numpy as np
 
+from pinforce.errors import PinforceError
+from pinforce.monitoring.monitor import summary_params
+from pinforce.monitoring.passivity import observed_at_every_step
+from pinforce.monitoring.summary import monitor_summary, warning_lines
 from pinforce.scenario.build import Setup
-from pinforce.scenario.folder import FIGURES
+from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
+from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift
 from pinforce.simulation.limits import limit_excess
-from pinforce.simulation.result import Result
+from pinforce.simulation.result import DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
     """What the summary says of the set-up: scenario, robot, controller and its terms,
-    environment and its parameters, the law's preconditions, the start.
+    environment and its parameters, the law's preconditions, the step-size preflight, the start.
 
     It also keeps what the viewer needs to rebuild the scene from the run folder
     alone: the absolute ``urdf`` path, ``end_effector``, ``task_axes`` (task
@@ -56,6 +61,7 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "dof": robot.n,
         "trajectory": s.trajectory.name,
         "nullspace_posture_term": bool(s.nullspace.enabled),
+        "step_preflight": setup.step.summary() if setup.step is not None else None,
         **(robot.source.describe() if robot.source is not None else {}),
     }
     if setup.lyapunov is not None:
@@ -73,6 +79,11 @@ def run_simulation(
         duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
     )
     if reference:
+        if setup.scenario.monitor.enabled or setup.scenario.passivity.enabled:
+            raise PinforceError(
+                "the monitor and the passivity observer act at control instants; the reference "
+                "solution integrates the continuous law: run without --reference"
+            )
         result = simulate_adaptive(setup.loop, setup.q0, **common)
     else:
         result = simulate(
@@ -83,11 +94,28 @@ def run_simulation(
             progress=progress,
             **common,
         )
+    if not reference:
+        explain_divergence(result, setup)
     Xd = result.Xd if len(result.t) else setup.loop.trajectory.sample(0.0).Xd[None]
     result.metadata = describe(setup, Xd)
     result.metadata.update(joint_drift(setup.robot, result))
     result.metadata.update(limit_excess(setup.robot, result))
+    every_step = (
+        observed_at_every_step(result, setup.robot, setup.environment)
+        if setup.scenario.passivity.enabled
+        else None
+    )
+    result.metadata.update(monitor_summary(result, summary_params(setup.scenario), every_step))
     return result
+
+
+def explain_divergence(result: Result, setup: Setup) -> None:
+    """A diverged fixed-step run's message says what the linearised loop predicts of its step
+    (:func:`pinforce.scenario.preflight.diagnose`)."""
+    if result.status == DIVERGED and setup.linear_loop is not None:
+        result.message += diagnose(
+            setup.linear_loop, result, setup.scenario.simulation.control_period or None
+        )
 
 
 @contextmanager
@@ -141,6 +169,10 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
         lower, upper = setup.robot.position_limits
         speeds = self_motion_speed(setup.robot, result) if setup.robot.n > setup.robot.p else None
         plot_joints(result, joint_names, (lower, upper), speeds, out / FIGURES[3], title, end)
+        if "margin_low" in result.terms or "E_observed" in result.terms:
+            from pinforce.monitoring.figure import plot_monitor
+
+            plot_monitor(result, out / MONITOR_FIGURE, f"{setup.scenario.name}: {title}", end)
     return out
 
 
@@ -148,6 +180,7 @@ def format_summary(result: Result) -> str:
     """A few lines for the terminal."""
     s = result.summary()
     limit = s.get("joint_limit_exceeded")
+    lines = [f"\n  {line}" for line in warning_lines(s)]
     warning = (
         f"\n  warning: joint '{limit['joint']}' left its position limits at t = {limit['t_s']:.3f} s "
         f"(by up to {limit['excess_rad']:.3g} rad); the simulation does not enforce them"
@@ -161,5 +194,5 @@ def format_summary(result: Result) -> str:
         f"{s['real_time_factor']:.1f}x real time)\n"
         f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
         f"final {1e3 * s['final_error_m']:.2f} mm; max |U| {s['max_abs_torque_nm']:.2f} N·m; "
-        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning
+        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning + "".join(lines)
     )

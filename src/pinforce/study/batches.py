@@ -21,11 +21,12 @@ from typing import Any
 from pinforce.compiled.codegen import notice
 from pinforce.compiled.forms import CONTROLLER_FORMS, ENVIRONMENT_FORMS
 from pinforce.compiled.run import CompiledRun, unsupported
-from pinforce.context import TrajectoryContext
+from pinforce.context import ControllerContext, TrajectoryContext
 from pinforce.control.uncertainty import scaled_model
 from pinforce.errors import PinforceError
-from pinforce.scenario.build import Setup, build, build_environment, build_law, decorate, wrappers
+from pinforce.scenario.build import Setup, build, build_environment, build_law, decorate, with_model
 from pinforce.scenario.load import Scenario
+from pinforce.scenario.run import explain_divergence
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.metrics import run_metrics
 from pinforce.study.tasks import RunTask
@@ -35,7 +36,6 @@ INPUTS = {
     "controller": {cls.type_name: form.keys for cls, form in CONTROLLER_FORMS.items()},
     "environment": {cls.type_name: form.keys for cls, form in ENVIRONMENT_FORMS.items()},
 }
-COMPILED_WRAPPERS = ("null-space posture",)  # the wrappers of decorate() that have a compiled form
 MAX_BATCH = 64  # runs per job: few enough that the progress bar moves and the workers share the load
 
 
@@ -60,15 +60,13 @@ def group_key(task: RunTask) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def python_reason(scenario: Scenario) -> str:
-    """Why a run of this scenario cannot take the compiled backend ("" if it can, the robot aside)."""
-    controller, environment = scenario.controller.cls, scenario.environment.cls
-    if controller not in CONTROLLER_FORMS and not controller.symbolic:
-        return f"the controller '{scenario.controller.name}' has no compiled form"
-    if environment not in ENVIRONMENT_FORMS:
-        return f"the environment '{scenario.environment.name}' has no compiled form"
-    asked = [name for name in wrappers(scenario) if name not in COMPILED_WRAPPERS]
-    return f"the law is wrapped in {', '.join(asked)}" if asked else ""
+def python_reason(task: RunTask) -> str:
+    """Why the runs of this task's group cannot take the compiled backend ("" if they can, or if its
+    build fails: then each run finds out, and a refused one gets the Python path's error row)."""
+    try:
+        return unsupported(build(task.scenario(), allow_unstable=True).loop)
+    except PinforceError:
+        return ""
 
 
 def plan(tasks: list[RunTask], backend: str | None, workers: int) -> tuple[list[Job], list[str]]:
@@ -80,7 +78,7 @@ def plan(tasks: list[RunTask], backend: str | None, workers: int) -> tuple[list[
     groups: dict[str, list[RunTask]] = {}
     for task in tasks:
         groups.setdefault(group_key(task), []).append(task)
-    reasons = {key: python_reason(runs[0].scenario()) for key, runs in groups.items()}
+    reasons = {key: python_reason(runs[0]) for key, runs in groups.items()}
     notices = sorted({reason for reason in reasons.values() if reason})
     if backend is None and notices:
         return python, [f"the Python path runs this sweep: {n}" for n in notices]
@@ -113,14 +111,19 @@ class Group:
         self.model = scaled_model(robot, 1.0)
 
     def setup_for(self, scenario: Scenario) -> Setup:
-        """The run's own law and environment on the group's robot, reference and start."""
-        base = self.setup
-        robot, trajectory = base.robot, base.loop.trajectory
+        """The run's own law and environment on the group's robot, reference and start, wrapped as
+        :func:`~pinforce.scenario.build.build` wraps them."""
+        base, model = self.setup, self.model
+        robot, trajectory, q0 = base.robot, base.loop.trajectory, base.q0
         environment = build_environment(scenario, robot, self.given)
-        law, preconditions = build_law(scenario, robot, trajectory, environment, self.model, base.q0)
-        controller = decorate(law, scenario, robot, self.model, base.q0)
+        context = ControllerContext(robot, scenario.folder, trajectory, environment, model, q0)
+        law, preconditions = build_law(scenario, context)
+        controller = decorate(with_model(law, scenario, model, q0), scenario, robot, model, context)
+        linear = ClosedLoop(
+            robot, with_model(law.linear_part(), scenario, model, q0), environment, trajectory
+        )
         loop = ClosedLoop(robot, controller, environment, trajectory)
-        return Setup(scenario, robot, loop, base.q0, preconditions, law.lyapunov(environment))
+        return Setup(scenario, robot, loop, q0, preconditions, law.lyapunov(environment), linear)
 
 
 _groups: dict[str, Group] = {}  # in each worker process: the groups built so far
@@ -142,6 +145,7 @@ def execute_compiled(task: RunTask, key: str = "") -> dict[str, Any] | None:
         result = group.compiled.run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
     except PinforceError:
         return None
+    explain_divergence(result, setup)
     row = run_metrics(result, setup, task.divergence_error_m)
     row["message"] = result.message
     row["_wall_time_s"] = time.perf_counter() - start

@@ -157,10 +157,12 @@ def check_dimension(kind: str, need: int, context: TrajectoryContext, hint: str 
         )
 
 
-Law = Callable[[np.ndarray, float, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+Law = Callable[[np.ndarray | float, float, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
-def paper_time_law(t: np.ndarray, duration: float, sweep: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def paper_time_law(
+    t: np.ndarray | float, duration: float, sweep: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The paper's time law, scaled: s(t) = sweep (3τ² − 2τ³), τ = t / duration, at times t (N,) [s].
 
     With sweep = π and duration = 1 s this is Section 4's s(t) = 3πt² − 2πt³;
@@ -176,7 +178,7 @@ def paper_time_law(t: np.ndarray, duration: float, sweep: float) -> tuple[np.nda
 
 
 def quintic_time_law(
-    t: np.ndarray, duration: float, sweep: float
+    t: np.ndarray | float, duration: float, sweep: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The minimum-jerk time law: s(t) = sweep (10τ³ − 15τ⁴ + 6τ⁵), τ = t / duration.
 
