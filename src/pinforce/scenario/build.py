@@ -29,6 +29,7 @@ from pinforce.scenario.load import Scenario
 from pinforce.scenario.preflight import StepCheck, StepWarning, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Trajectory
 
 
 @dataclass
@@ -80,9 +81,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     s = scenario
     robot = load_robot(s)
     given = s.trajectory.cls.from_params(s.trajectory.params, TrajectoryContext(robot, s.folder))
-    environment = s.environment.cls.from_params(
-        s.environment.params, EnvironmentContext(robot, s.folder, given)
-    )
+    environment = build_environment(s, robot, given)
     trajectory = environment.press(given)
     seed = np.array(s.robot.start_posture) if s.robot.start_posture else np.zeros(robot.model.nq)
     if seed.shape != (robot.model.nq,):
@@ -93,12 +92,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     check_reachable(robot, trajectory, q0, trajectory.duration)
     model = scaled_model(robot, s.uncertainty.mass_scale)
     context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
-    law: Controller = s.controller.cls.from_params(s.controller.params, context)
-    preconditions = law.preconditions(environment)
-    broken = [c for c in preconditions if not c.holds]
-    if broken and not (allow_unstable or s.simulation.allow_unstable):
-        c = broken[0]
-        raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
+    law, preconditions = build_law(s, context, allow_unstable)
     modelled = with_model(law, s, model, q0)
     controller = decorate(modelled, s, robot, model, context)
     check_memory(s, robot, controller)
@@ -119,6 +113,27 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s)
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
+
+
+def build_environment(scenario: Scenario, robot: Robot, given: Trajectory) -> Environment:
+    """The scenario's environment, which may take its geometry from the ``given`` trajectory."""
+    e = scenario.environment
+    return e.cls.from_params(e.params, EnvironmentContext(robot, scenario.folder, given))
+
+
+def build_law(
+    scenario: Scenario, context: ControllerContext, allow_unstable: bool = False
+) -> tuple[Controller, list[Precondition]]:
+    """The scenario's law and its preconditions; :class:`UnstableGains` if one is broken, unless allowed
+    here or by ``simulation.allow_unstable``."""
+    s = scenario
+    law: Controller = s.controller.cls.from_params(s.controller.params, context)
+    preconditions = law.preconditions(context.environment)
+    broken = [c for c in preconditions if not c.holds]
+    if broken and not (allow_unstable or s.simulation.allow_unstable):
+        c = broken[0]
+        raise UnstableGains(f"{c.describe()}; {c.hint} or pass --allow-unstable to run anyway")
+    return law, preconditions
 
 
 def check_cap(loop: ClosedLoop, q0: np.ndarray, scenario: Scenario) -> None:
@@ -187,12 +202,14 @@ def check_memory(scenario: Scenario, robot: Robot, controller: Controller) -> No
 
     Every step is recorded (no decimation: the figures of merit, the viewer and the
     reference comparisons need every sample), so the estimate is exact up to V:
-    samples x (t, V, 3n for q, q̇, U, 5p for X, Ẋ, Xd, Ẋd, F, and the law's terms) x 8 bytes.
+    samples x (t, T, V, 3n for q, q̇, U, 3p for X, Ẋ, F, the law's terms, and the reference
+    sampled ahead: 3p for Xd, Ẋd, Ẍd at t, and again at t + h/2 and t + h for RK4) x 8 bytes.
     """
     sim = scenario.simulation
     n, p = robot.n, robot.p
     sizes = {"n": n, "p": p, "1": 1}
-    per_sample = 2 + 3 * n + 5 * p + sum(sizes[t.size] for t in controller.terms)
+    grids = 3 if sim.integrator == "rk4" else 1
+    per_sample = 3 + 3 * n + 3 * p + 3 * p * grids + sum(sizes[t.size] for t in controller.terms)
     samples = round(sim.duration / sim.dt) + 1
     gib = samples * per_sample * 8 / 2**30
     if gib > sim.memory_budget_gib:

@@ -94,8 +94,8 @@ def run_simulation(
             progress=progress,
             **common,
         )
-    if result.status == DIVERGED and not reference and setup.linear_loop is not None:
-        result.message += diagnose(setup.linear_loop, result, sim.control_period or None)
+    if not reference:
+        explain_divergence(result, setup)
     Xd = result.Xd if len(result.t) else setup.loop.trajectory.sample(0.0).Xd[None]
     result.metadata = describe(setup, Xd)
     result.metadata.update(joint_drift(setup.robot, result))
@@ -107,6 +107,15 @@ def run_simulation(
     )
     result.metadata.update(monitor_summary(result, summary_params(setup.scenario), every_step))
     return result
+
+
+def explain_divergence(result: Result, setup: Setup) -> None:
+    """A diverged fixed-step run's message says what the linearised loop predicts of its step
+    (:func:`pinforce.scenario.preflight.diagnose`)."""
+    if result.status == DIVERGED and setup.linear_loop is not None:
+        result.message += diagnose(
+            setup.linear_loop, result, setup.scenario.simulation.control_period or None
+        )
 
 
 @contextmanager

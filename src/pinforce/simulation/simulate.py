@@ -18,8 +18,8 @@ import numpy as np
 from pinforce.control.base import ControlOutput
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
-from pinforce.simulation.integrators import INTEGRATORS, STEPPERS
-from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, Ahead
+from pinforce.simulation.loop import ClosedLoop, sample_run
 from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
 
@@ -38,13 +38,25 @@ def steps_of(duration: float, dt: float, what: str = "duration") -> int:
 
 
 def _diverged(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> bool:
-    """Cheap test, in Python floats (numpy reductions cost ~2 us on tiny arrays); NaN fails every bound."""
+    """Cheap test, in Python floats (numpy reductions cost ~2 us on tiny arrays): a NaN or an
+    infinity makes the sum non-finite, min and max bound the speeds."""
+    speeds = v.tolist()
     return not (
-        math.isfinite(sum(q.tolist())) and all(-max_joint_speed <= x <= max_joint_speed for x in v.tolist())
+        math.isfinite(sum(q.tolist()) + sum(speeds))
+        and -max_joint_speed <= min(speeds)
+        and max(speeds) <= max_joint_speed
     )
 
 
-def _divergence(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> str:
+def diverged_message(t: float, dt: float, reason: str) -> str:
+    """What a run that diverged in the step from t [s] says."""
+    return (
+        f"simulation diverged at t = {t + dt:.4f} s, in the step from {t:.4f} s "
+        f"(the last sample kept): {reason}"
+    )
+
+
+def divergence(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> str:
     """Why the state counts as diverged, or "" if it does not."""
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
         return "the state became non-finite"
@@ -95,31 +107,33 @@ def simulate(
         raise PinforceError(
             f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
         )
-    rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov)
     status, message = COMPLETED, ""
     held: ControlOutput | None = None
+    times = np.arange(steps + 1) * dt  # k dt, as the loop computes t
     start = time.perf_counter()
+    grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
+    rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
+    reference = grid.at
+    mid, end = (stages[0].at, stages[1].at) if stages else (None, None)
+    evaluate, write, bound = loop.evaluate, rec.write, max_joint_speed
     try:
         every = max(steps // 100, 1)
         for k in range(steps + 1):
             t = k * dt
             if hold_every and k % hold_every == 0:
                 held = None
-            ev = loop.evaluate(t, q, v, held)
+            ev = evaluate(t, q, v, held, reference(k))
             if hold_every and held is None:
                 held = ev.control
-            rec.record(t, q, v, ev)
+            write(q, v, ev)
             if progress is not None and k % every == 0:
                 progress(k, steps)
             if k == steps:
                 break
-            q, v = step(loop, t, q, v, dt, ev, held)
-            if _diverged(q, v, max_joint_speed) and (reason := _divergence(q, v, max_joint_speed)):
-                status = DIVERGED
-                message = (
-                    f"simulation diverged at t = {t + dt:.4f} s, in the step from {t:.4f} s "
-                    f"(the last sample kept): {reason}"
-                )
+            ahead: Ahead = (mid(k), end(k)) if mid is not None and end is not None else None
+            q, v = step(loop, t, q, v, dt, ev, held, ahead)
+            if _diverged(q, v, bound) and (reason := divergence(q, v, bound)):
+                status, message = DIVERGED, diverged_message(t, dt, reason)
                 break
     except KeyboardInterrupt:
         status, message = INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"

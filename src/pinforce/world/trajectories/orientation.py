@@ -8,15 +8,14 @@ The turn from R₀ to R₁ follows the same time law s(t) ∈ [0, 1] as the posi
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from pinforce.world.trajectories.base import paper_time_law
+from pinforce.world.trajectories.base import Law, paper_time_law
 
-TimeLaw = Callable[[float, float, float], tuple[float, float, float]]
+TimeLaw = Law  # (t, duration, sweep) -> (s, ṡ, s̈), on floats or arrays
 
 
 class OrientationSample(NamedTuple):

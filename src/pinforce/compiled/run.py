@@ -1,0 +1,200 @@
+"""A closed loop compiled once, then run for any numbers of its law and environment.
+
+:class:`CompiledRun` takes a :class:`~pinforce.simulation.loop.ClosedLoop` (or a built
+scenario, :meth:`CompiledRun.from_setup`): its robot, the reference sampled on the
+run's grid, the integrator, the step and the control period are fixed; the numbers
+of the law and the environment (P) and the start state are inputs.
+:meth:`CompiledRun.run` returns the same :class:`Result` as :func:`pinforce.simulate`
+(to rounding: tests/compiled/test_run.py), cut at the same sample when the run diverges.
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+
+from pinforce.compiled.codegen import compiled
+from pinforce.compiled.forms import CONTROLLER_FORMS, Form, controller_form, environment_form
+from pinforce.compiled.loop import Layout, SymbolicLoop
+from pinforce.compiled.symbolic import unsupported as unsupported_robot
+from pinforce.control.base import Controller, ControllerDecorator
+from pinforce.control.lyapunov import Lyapunov
+from pinforce.errors import PinforceError
+from pinforce.scenario.build import Setup
+from pinforce.simulation.integrators import INTEGRATORS
+from pinforce.simulation.loop import ClosedLoop, sample_run
+from pinforce.simulation.result import COMPLETED, DIVERGED, Result
+from pinforce.simulation.simulate import diverged_message, divergence, steps_of
+from pinforce.world.environments.base import Environment
+
+
+def unsupported(loop: ClosedLoop) -> str:
+    """Why the loop cannot be compiled ("" if it can): a law, a wrapper or an environment without a
+    compiled form, or a joint that is not a one-axis joint."""
+    if controller_form(loop.controller) is None:
+        controller, kind = loop.controller, type(loop.controller).__name__
+        if isinstance(controller, ControllerDecorator):
+            return f"the law '{controller.inner.label}' is wrapped in {kind}, which has no compiled form"
+        return f"the controller '{controller.label}' ({kind}) has no compiled form"
+    if environment_form(loop.environment) is None:
+        return f"the environment '{loop.environment.title}' has no compiled form"
+    return unsupported_robot(loop.robot)
+
+
+def _check_plug_in(loop: ClosedLoop, evaluation: ca.Function, P: np.ndarray) -> None:
+    """Raise ValueError unless the symbolic evaluation gives the Python loop's q̈ and U at a test state
+    (``float()`` of a symbol is NaN in CasADi, silently: this is where such a law is caught)."""
+    robot = loop.robot
+    q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
+    v = np.linspace(-0.2, 0.2, robot.n)
+    ref = loop.trajectory.sample(0.1)
+    expected = loop.evaluate(0.1, q, v, None, ref)
+    a, U = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref), P)[:2])
+    scale = 1.0 + float(np.abs(expected.a).max()) + float(np.abs(expected.control.U).max())
+    if not max(np.abs(a - expected.a).max(), np.abs(U - expected.control.U).max()) <= 1e-9 * scale:
+        raise ValueError("its compute gives other values on symbols than on numbers")
+
+
+class CompiledRun:
+    """The loop as native code (see the module), with the arguments of :func:`pinforce.simulate`;
+    compiled at first use, then loaded from the cache."""
+
+    def __init__(
+        self,
+        loop: ClosedLoop,
+        *,
+        duration: float,
+        dt: float,
+        integrator: str = "rk4",
+        control_period: float | None = None,
+        max_joint_speed: float = 100.0,
+    ) -> None:
+        reason = unsupported(loop)
+        if reason:
+            raise PinforceError(f"cannot compile this run: {reason}")
+        if integrator not in INTEGRATORS:
+            raise PinforceError(f"unknown integrator '{integrator}'; choose one of {', '.join(INTEGRATORS)}")
+        robot, controller = loop.robot, loop.controller
+        self.robot, self.dt, self.integrator = robot, dt, integrator
+        self.max_joint_speed = max_joint_speed
+        self.steps = steps_of(duration, dt)
+        hold_every = steps_of(control_period, dt, "control period") if control_period else 0
+        self.law: Form = controller_form(controller)  # type: ignore[assignment]
+        self.environment: Form = environment_form(loop.environment)  # type: ignore[assignment]
+        n, p = robot.n, robot.p
+        terms = tuple({"n": n, "p": p, "1": 1}[term.size] for term in controller.terms)
+        self.layout = Layout(
+            n,
+            p,
+            terms,
+            len(self.law.pack(controller)),
+            len(self.environment.pack(loop.environment)),
+            integrator == "rk4",
+        )
+        self.terms = controller.terms
+        self.times = np.arange(self.steps + 1) * self.dt
+        grids = sample_run(loop.trajectory, self.times, dt, self.layout.rk4)
+        self.reference = grids[0]
+        columns = [np.zeros((self.steps + 1, 1))]
+        for grid in grids:
+            columns += [grid.Xd, grid.Xd_dot, grid.Xd_ddot]
+        if hold_every:
+            columns[0][::hold_every] = 1.0
+        self.inputs = np.hstack(columns).T  # (r, samples): one column per step
+        symbolic = SymbolicLoop(robot, self.law, self.environment, self.layout, self.dt, bool(hold_every))
+        try:  # a plug-in's compute, if it says symbolic = True, is checked against its numbers
+            function = symbolic.run(self.steps + 1)
+            if type(controller) not in CONTROLLER_FORMS:
+                _check_plug_in(loop, symbolic.evaluation(), self.params(controller, loop.environment))
+        except Exception as exc:
+            raise PinforceError(
+                f"the controller '{controller.label}' did not run on CasADi symbols "
+                f"({type(exc).__name__}: {exc})"
+            ) from None
+        self.function = compiled(function)
+
+    @classmethod
+    def from_setup(cls, setup: Setup) -> CompiledRun:
+        """The run of a built scenario, as :func:`pinforce.run_simulation` simulates it."""
+        sim = setup.scenario.simulation
+        return cls(
+            setup.loop,
+            duration=sim.duration,
+            dt=sim.dt,
+            integrator=sim.integrator,
+            control_period=sim.control_period or None,
+            max_joint_speed=sim.max_joint_speed,
+        )
+
+    def params(self, controller: Controller, environment: Environment) -> np.ndarray:
+        """P: the numbers of this law and environment, of the compiled types."""
+        return np.concatenate((self.law.pack(controller), self.environment.pack(environment)))
+
+    def run(
+        self,
+        controller: Controller,
+        environment: Environment,
+        q0: np.ndarray,
+        lyapunov: Lyapunov | None = None,
+    ) -> Result:
+        """The run from (q0, 0) with this law and environment (of the types it was compiled for)."""
+        L = self.layout
+        x0 = np.concatenate((q0, np.zeros(L.n + L.held)))
+        start = time.perf_counter()
+        recorded, states = self.function(x0, self.inputs, self.params(controller, environment))
+        wall = time.perf_counter() - start
+        samples, after = recorded.T, states.T
+        count, status, message = self._cut(after)
+        return self._result(samples[:count], count, lyapunov, status, message, wall)
+
+    def _cut(self, after: np.ndarray) -> tuple[int, str, str]:
+        """How many samples :func:`simulate` keeps, its status and its message, from the states
+        after each step."""
+        n, bound = self.layout.n, self.max_joint_speed
+        q, v = after[: self.steps, :n], after[: self.steps, n : 2 * n]
+        bad = ~(np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1) & (np.abs(v).max(axis=1) <= bound))
+        if not bad.any():
+            return self.steps + 1, COMPLETED, ""
+        k = int(np.argmax(bad))
+        return k + 1, DIVERGED, diverged_message(k * self.dt, self.dt, divergence(q[k], v[k], bound))
+
+    def _result(
+        self,
+        samples: np.ndarray,
+        count: int,
+        lyapunov: Lyapunov | None,
+        status: str,
+        message: str,
+        wall: float,
+    ) -> Result:
+        L = self.layout
+        n, p = L.n, L.p
+        cuts = np.cumsum([n, n, p, p, n, p, *L.terms, 1])[:-1]
+        q, v, X, Xdot, U, F, *terms, T = np.split(samples, cuts, axis=1)
+        Xd, Xd_dot = self.reference.Xd[:count].copy(), self.reference.Xd_dot[:count].copy()
+        recorded_terms = {
+            term.name: (array[:, 0] if term.size == "1" else array)
+            for term, array in zip(self.terms, terms, strict=True)
+        }
+        V = lyapunov.values(T[:, 0], X - Xd) if lyapunov is not None else None
+        return Result(
+            t=self.times[:count].copy(),
+            q=q,
+            v=v,
+            X=X,
+            Xdot=Xdot,
+            Xd=Xd,
+            Xd_dot=Xd_dot,
+            U=U,
+            F=F,
+            dt=self.dt,
+            integrator=self.integrator,
+            terms=recorded_terms,
+            V=V,
+            status=status,
+            message=message,
+            wall_time_s=wall,
+        )
