@@ -120,7 +120,7 @@ def compiled(function: ca.Function) -> Call:
             return interpreted(function)
         try:
             _build(cc, code, library)
-        except (OSError, subprocess.CalledProcessError) as exc:
+        except (OSError, subprocess.SubprocessError) as exc:  # a failure or a timeout
             notice(f"compiling the closed loop failed ({exc}); it runs in CasADi's interpreter, slower")
             return interpreted(function)
     return Native(function, library)
