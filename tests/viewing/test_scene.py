@@ -125,3 +125,22 @@ def test_a_urdf_that_moved_is_refused(runs: dict[str, Path], tmp_path: Path) -> 
     metadata = dict(pinforce.Result.load(runs["wall"]).metadata, urdf=str(tmp_path / "gone.urdf"))
     with pytest.raises(pinforce.ViewerError, match="no longer at"):
         SceneSpec.from_metadata(metadata)
+
+
+def test_the_scene_draws_the_tool_frame_where_the_end_effector_is_in_every_frame(
+    runs: dict[str, Path],
+) -> None:
+    """The end-effector frame's axes follow the arm: each frame's transform is the frame's placement
+    at that sample's q, so a user sees which way the tool points."""
+    import pinocchio as pin
+
+    result = pinforce.Result.load(runs["wall"])
+    scene = build_scene(result)
+    assert "/meshcat/tool" in _objects(scene)
+    model = pinforce.Robot.from_urdf(result.metadata["urdf"], "tip", "xz").model
+    data, frame = model.createData(), model.getFrameId("tip")
+    samples = np.minimum(np.searchsorted(result.t, result.t[0] + scene.times - 1e-9), len(result.t) - 1)
+    for j in (0, len(scene.frames) // 2, len(scene.frames) - 1):
+        (tool,) = [u.matrix for u in scene.frames[j] if u.path == "/meshcat/tool"]
+        pin.framesForwardKinematics(model, data, result.q[samples[j]])
+        np.testing.assert_allclose(tool, data.oMf[frame].homogeneous, atol=1e-12)

@@ -35,6 +35,7 @@ FPS = 60  # frames per second of simulated time, live and recorded
 ARROW_LENGTH = 0.25  # [m] length of the force arrow at the run's largest |F|
 TRAIL_RADIUS = 0.006  # [m]
 WALL_HEIGHT = 0.2  # [m] extent of a 2-D task's surface across the task plane
+TOOL_AXES = 0.12  # [m] length of the end-effector frame's axes (x red, y green, z blue)
 Command = Any  # a meshcat.commands SetObject, SetTransform or SetProperty
 
 
@@ -174,11 +175,13 @@ class Scene:
             if made is not None:
                 self.commands.append(SetObject(made[0], path=_path(f"/meshcat/arm/{geom.name}")))
                 arm.append((f"/meshcat/arm/{geom.name}", made[1]))
-        placements, tips = [], []
+        placements, tips, tools = [], [], []
         for k in samples:
             pin.forwardKinematics(model, data, result.q[k])
             pin.updateGeometryPlacements(model, data, visuals, vdata)
-            tips.append(pin.updateFramePlacement(model, data, frame_id).translation.copy())
+            tool = pin.updateFramePlacement(model, data, frame_id)
+            tips.append(tool.translation.copy())
+            tools.append(tool.homogeneous.copy())
             placements.append(
                 [
                     vdata.oMg[visuals.getGeometryId(p.rsplit("/", 1)[1])].homogeneous @ offset
@@ -186,6 +189,7 @@ class Scene:
                 ]
             )
         self.tips = np.array(tips)  # (m, 3) [m] end-effector positions
+        self.tools = np.array(tools)  # (m, 4, 4) end-effector frames, world ← tool
         self.plane = self.tips[0]  # world point of the task plane
         self.normal_axis = 3 - sum(self.axes) if len(self.axes) == 2 else 1  # world axis across the plane
         self._add_static(result, spec)
@@ -230,6 +234,9 @@ class Scene:
             add(SetObject(segment, path=_path(f"/meshcat/trail/{j}")))
             middle = tf.translation_matrix((self.tips[j] + self.tips[j - 1]) / 2)
             add(SetTransform(middle @ _aim(self.tips[j] - self.tips[j - 1]), _path(f"/meshcat/trail/{j}")))
+        triad = mg.triad(TOOL_AXES)  # which way the tool points
+        tool = _object(mg.LineSegments, "/meshcat/tool", triad.geometry, triad.material)
+        add(SetObject(tool, path=_path("/meshcat/tool")))
         arrow = mg.MeshLambertMaterial(color=0xE0B000)
         add(
             SetObject(
@@ -287,6 +294,7 @@ class Scene:
         self, j: int, k: int, placements: list[np.ndarray], arm: list[tuple[str, np.ndarray]], result: Result
     ) -> list[Update]:
         updates = [Update(path, matrix) for (path, _), matrix in zip(arm, placements, strict=True)]
+        updates.append(Update("/meshcat/tool", self.tools[j]))
         if j == 0:
             updates += [Update(f"/meshcat/trail/{i}", visible=False) for i in range(1, len(self.tips))]
         else:
