@@ -50,6 +50,7 @@ _EXPORTS = {
     "ImpedanceGains": "pinforce.control",
     "InvalidGain": "pinforce.errors",
     "joint_drift": "pinforce.simulation.drift",
+    "tool_rotation": "pinforce.simulation.drift",
     "Key": "pinforce.schema",
     "KinematicState": "pinforce.robot",
     "known_arms": "pinforce.robot",
@@ -153,7 +154,7 @@ if TYPE_CHECKING:
     from pinforce.scenario.run import format_summary, run_simulation, write_outputs
     from pinforce.schema import Key, Params
     from pinforce.simulation import ClosedLoop, Result, simulate, simulate_adaptive
-    from pinforce.simulation.drift import joint_drift
+    from pinforce.simulation.drift import joint_drift, tool_rotation
     from pinforce.viewing.viewer import show
     from pinforce.world.environments import (
         ENVIRONMENTS,
@@ -270,5 +271,6 @@ __all__ = [
     "simulate",
     "simulate_adaptive",
     "solve_position_ik",
+    "tool_rotation",
     "write_outputs",
 ]

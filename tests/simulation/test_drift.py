@@ -77,3 +77,14 @@ def test_every_run_summary_has_the_drift_figures() -> None:
     }
     assert {k: result.summary()[k] for k in figures} == figures
     assert figures["self_motion_rad"] > 0.0  # planar3 is redundant: law (8) leaves its self-motion free
+
+
+def test_the_tool_rotation_is_the_angle_the_last_joint_turns_it_by() -> None:
+    """The UR5's last joint turns the tool about its own axis: the tool's rotation is that angle."""
+    robot = pinforce.load_arm("ur5", "tool0", "xyz")
+    t = np.linspace(0.0, 1.0, 11)
+    q = np.tile([0.0, -1.2, 1.8, -2.17, -1.57, 0.0], (11, 1))
+    q[:, 5] = 0.6 * np.sin(np.pi * t)  # out and back to 0.6 rad
+    figures = pinforce.tool_rotation(robot, _result(t, q, np.zeros_like(q)))
+    assert figures["tool_rotation_max_rad"] == pytest.approx(0.6, rel=1e-9)
+    assert figures["tool_rotation_final_rad"] == pytest.approx(0.0, abs=1e-9)

@@ -17,7 +17,7 @@ from pinforce.monitoring.summary import monitor_summary, warning_lines
 from pinforce.scenario.build import Setup
 from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
 from pinforce.scenario.preflight import diagnose
-from pinforce.simulation.drift import joint_drift
+from pinforce.simulation.drift import joint_drift, tool_rotation
 from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.result import DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
@@ -99,6 +99,7 @@ def run_simulation(
     Xd = result.Xd if len(result.t) else setup.loop.trajectory.sample(0.0).Xd[None]
     result.metadata = describe(setup, Xd)
     result.metadata.update(joint_drift(setup.robot, result))
+    result.metadata.update(tool_rotation(setup.robot, result))
     result.metadata.update(limit_excess(setup.robot, result))
     every_step = (
         observed_at_every_step(result, setup.robot, setup.environment)

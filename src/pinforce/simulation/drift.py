@@ -1,8 +1,9 @@
-"""How much a redundant arm's joints drift in the null space of J during a run.
+"""How much of the arm drifts where the task does not hold it: the joints in the null space of J,
+and the tool's orientation.
 
 Law (8) acts through Jᵀ only, so for n > p the self-motion q̇_N = (I − J⁺J) q̇
-(J⁺ the Moore-Penrose pseudo-inverse) is neither driven nor damped. These figures
-go into every run's summary.
+(J⁺ the Moore-Penrose pseudo-inverse) is neither driven nor damped; a position task
+leaves the tool free to turn. These figures go into every run's summary.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.robot.model import Robot
+from pinforce.robot.orientation import angle
 from pinforce.simulation.result import Result
 
 
@@ -47,3 +49,22 @@ def joint_drift(robot: Robot, result: Result) -> dict[str, float]:
         "self_motion_rad": float(np.sum(0.5 * (speeds[1:] + speeds[:-1]) * np.diff(result.t))),
         "max_self_motion_speed_rad_s": float(speeds.max()),
     }
+
+
+def tool_rotation(robot: Robot, result: Result) -> dict[str, float]:
+    """How far the end-effector frame turns from its start orientation R(0), which a position task
+    does not hold.
+
+    Returns:
+        tool_rotation_max_rad: max over time of the angle of R(t) R(0)ᵀ.
+        tool_rotation_final_rad: that angle at the end.
+    """
+    if len(result.t) < 2:
+        return {}
+    model, data, frame = robot.model, robot.model.createData(), robot.frame_id
+    rotations = []
+    for q in result.q:
+        pin.framesForwardKinematics(model, data, q)
+        rotations.append(data.oMf[frame].rotation.copy())
+    angles = [angle(R, rotations[0]) for R in rotations]
+    return {"tool_rotation_max_rad": float(max(angles)), "tool_rotation_final_rad": float(angles[-1])}
