@@ -34,6 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.control.base import ControlOutput
+from pinforce.robot.ik import solve_position_ik
 from pinforce.simulation.loop import ClosedLoop
 
 FD_STEP = 1e-6  # [rad] or [rad/s], the central-difference step
@@ -186,8 +187,6 @@ def reference_states(
     points between samples so that a redundant arm keeps its branch; q̇ = J⁺ Ẋd, the
     least-norm joint speed along the reference.
     """
-    from pinforce.robot.ik import solve_position_ik
-
     robot = loop.robot
     moving = min(duration, loop.trajectory.duration)
     times = [moving * k / samples for k in range(samples + 1)] if moving > 0.0 else [0.0]
