@@ -12,6 +12,21 @@ from pinforce.world.trajectories.base import Trajectory
 
 BRANCH_HINT = "give a start posture on another branch (the elbow the other way, say) or shrink the trajectory"
 STALL = 50  # iterations over which a residual that shrank by less than 0.1 % counts as stalled
+MAX_STEP = 0.5  # [rad], the longest step of one iteration
+
+
+def dls_direction(J: np.ndarray, err: np.ndarray, damping: float) -> np.ndarray:
+    """The damped least-squares step Jᵀ (J Jᵀ + λ² I)⁻¹ err (n,) toward a task error ``err``."""
+    return J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(len(err)), err)
+
+
+def dls_step(robot: Robot, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """q ⊕ dq with the step capped at :data:`MAX_STEP`, clipped into the joint position limits."""
+    lower, upper = robot.position_limits
+    norm = float(np.linalg.norm(dq))
+    return np.clip(
+        pin.integrate(robot.model, q, dq if norm < MAX_STEP else dq * (MAX_STEP / norm)), lower, upper
+    )
 
 
 def solve_position_ik(
@@ -38,7 +53,6 @@ def solve_position_ik(
     target = np.asarray(target, dtype=float)
     lower, upper = robot.position_limits
     q = np.clip(np.array(seed, dtype=float), lower, upper)
-    eye = np.eye(robot.p)
     history: list[float] = []
     for _ in range(max_iterations):
         err = target - robot.position(q)
@@ -46,10 +60,7 @@ def solve_position_ik(
         if residual < tolerance:
             return q
         history.append(residual)
-        J = robot.jacobian(q)
-        dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * eye, err)
-        norm = float(np.linalg.norm(dq))
-        q = np.clip(pin.integrate(robot.model, q, dq if norm < 0.5 else dq * (0.5 / norm)), lower, upper)
+        q = dls_step(robot, q, dls_direction(robot.jacobian(q), err, damping))
     residual = float(np.linalg.norm(target - robot.position(q)))
     if residual < tolerance:
         return q
@@ -85,9 +96,7 @@ def blocking_limit(
 ) -> tuple[str, str, float] | None:
     """The joint held at a position limit that the step toward ``target`` pushes beyond, if one is:
     (joint name, "lower" or "upper", the limit [rad or m]); None if no limit stops the step."""
-    J = robot.jacobian(q)
-    dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(robot.p), target - robot.position(q))
-    return held_limit(robot, q, dq)
+    return held_limit(robot, q, dls_direction(robot.jacobian(q), target - robot.position(q), damping))
 
 
 def held_limit(robot: Robot, q: np.ndarray, dq: np.ndarray) -> tuple[str, str, float] | None:
@@ -114,14 +123,16 @@ def check_reachable(
     *,
     samples: int = 100,
     tolerance: float = 1e-6,
-) -> None:
-    """Follow the trajectory by IK from q0 at ``samples`` + 1 instants of [0, duration].
+) -> list[tuple[float, np.ndarray]]:
+    """Follow the trajectory by IK from q0 at ``samples`` + 1 instants of [0, duration]; the
+    postures found, (t [s], q), in order.
 
     Each solve starts from the previous solution, so a redundant arm keeps its
     branch, and stays within the joint position limits. Raises :class:`UnreachableTarget`
     naming the first point that cannot be reached, its time and its index.
     """
     q = np.asarray(q0, dtype=float)
+    path = []
     for k in range(samples + 1):
         t = duration * k / samples
         Xd = trajectory.sample(t).Xd
@@ -141,3 +152,5 @@ def check_reachable(
                 f"Xd = {np.round(Xd, 4).tolist()} m at t = {t:.3f} s (check point {k} of {samples}); "
                 f"inverse kinematics stops {gap:.3g} m short{cause}"
             ) from None
+        path.append((t, q))
+    return path

@@ -5,8 +5,8 @@ The error is taken in the world-aligned frame at the tool, as the pose tasks use
     e = [p_d − p; log(R_d Rᵀ)] (6,),   J = the LOCAL_WORLD_ALIGNED frame Jacobian (6, n),
 
 and q ← clip(q ⊕ Jᵀ (J Jᵀ + λ² I)⁻¹ e) with the step capped at 0.5 rad, clipped into
-the URDF's joint limits, as :func:`pinforce.robot.ik.solve_position_ik` does for the
-position alone.
+the URDF's joint limits: the step of :func:`pinforce.robot.ik.solve_position_ik`
+(:func:`~pinforce.robot.ik.dls_step`) on the whole pose.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import IKNotConverged, UnreachableTarget
-from pinforce.robot.ik import BRANCH_HINT, STALL, held_limit
+from pinforce.robot.ik import BRANCH_HINT, STALL, dls_direction, dls_step, held_limit
 from pinforce.robot.model import Robot
 from pinforce.robot.orientation import orientation_error
 
@@ -44,10 +44,8 @@ def solve_pose_ik(
             that holds it when one does.
         IKNotConverged: the residual was still shrinking when ``max_iterations`` ran out.
     """
-    model = robot.model
     lower, upper = robot.position_limits
     q = np.clip(np.array(seed, dtype=float), lower, upper)
-    eye = np.eye(6)
     history: list[float] = []
     dq = np.zeros(robot.n)
     for _ in range(max_iterations):
@@ -56,10 +54,9 @@ def solve_pose_ik(
         if residual < tolerance:
             return q
         history.append(residual)
-        J = pin.computeFrameJacobian(model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
-        dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * eye, e)
-        norm = float(np.linalg.norm(dq))
-        q = np.clip(pin.integrate(model, q, dq if norm < 0.5 else dq * (0.5 / norm)), lower, upper)
+        J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        dq = dls_direction(J, e, damping)
+        q = dls_step(robot, q, dq)
     e = pose_error(robot, q, position, rotation)
     target = f"pose at {np.round(position, 4).tolist()} m"
     if len(history) > STALL and min(history[-STALL:]) > 0.999 * min(history[:-STALL]):  # it may oscillate
