@@ -26,8 +26,9 @@ from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observe
 from pinforce.robot.ik import check_reachable, solve_position_ik
 from pinforce.robot.model import Robot
 from pinforce.scenario.load import Scenario
-from pinforce.scenario.preflight import StepCheck, StepWarning, check_step, enforce
+from pinforce.scenario.preflight import SAMPLES, StepCheck, StepWarning, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.stability import reference_states
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Trajectory
 
@@ -89,7 +90,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             f"robot.start_posture has {seed.size} entries; the robot has {robot.model.nq} joint coordinates"
         )
     q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=s.robot.ik_max_iterations)
-    check_reachable(robot, trajectory, q0, trajectory.duration)
+    path = check_reachable(robot, trajectory, q0, trajectory.duration)
     model = scaled_model(robot, s.uncertainty.mass_scale)
     context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
     law, preconditions = build_law(s, context, allow_unstable)
@@ -99,18 +100,12 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     linear = ClosedLoop(robot, with_model(law.linear_part(), s, model, q0), environment, trajectory)
     step = None
     if not (allow_unstable or s.simulation.allow_unstable):
-        step = check_step(
-            linear,
-            q0,
-            duration=s.simulation.duration,
-            dt=s.simulation.dt,
-            integrator=s.simulation.integrator,
-            control_period=s.simulation.control_period or None,
-        )
+        states = reference_states(linear, q0, s.simulation.duration, SAMPLES, path=path)
+        step = scenario_step(linear, q0, s, states)
         enforce(step, s.simulation.duration)
         capped = at_cap(linear.controller, s, context)
         if capped is not None:
-            check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s)
+            check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s, states)
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
 
@@ -136,18 +131,30 @@ def build_law(
     return law, preconditions
 
 
-def check_cap(loop: ClosedLoop, q0: np.ndarray, scenario: Scenario) -> None:
-    """The step-size preflight at the largest gains [adaptation] may reach: an
-    :class:`~pinforce.errors.UnstableStep` naming the caps if the sampled loop cannot hold them."""
-    sim, ad = scenario.simulation, scenario.adaptation
-    step = check_step(
+def scenario_step(
+    loop: ClosedLoop, q0: np.ndarray, scenario: Scenario, states: list[tuple[float, np.ndarray, np.ndarray]]
+) -> StepCheck:
+    """The step-size preflight of ``loop`` at the scenario's step, integrator and control period, over
+    the reference ``states``."""
+    sim = scenario.simulation
+    return check_step(
         loop,
         q0,
         duration=sim.duration,
         dt=sim.dt,
         integrator=sim.integrator,
         control_period=sim.control_period or None,
+        states=states,
     )
+
+
+def check_cap(
+    loop: ClosedLoop, q0: np.ndarray, scenario: Scenario, states: list[tuple[float, np.ndarray, np.ndarray]]
+) -> None:
+    """The step-size preflight at the largest gains [adaptation] may reach: an
+    :class:`~pinforce.errors.UnstableStep` naming the caps if the sampled loop cannot hold them."""
+    sim, ad = scenario.simulation, scenario.adaptation
+    step = scenario_step(loop, q0, scenario, states)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", StepWarning)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -70,15 +71,17 @@ def check_step(
     dt: float,
     integrator: str,
     control_period: float | None,
+    states: Sequence[tuple[float, np.ndarray, np.ndarray]] = (),
 ) -> StepCheck:
-    """The limit of dt (or of the control period) over the start and :data:`SAMPLES` instants of the run.
+    """The limit of dt (or of the control period) over the start and :data:`SAMPLES` instants of the run,
+    or over ``states`` (t, q, q̇) if given (:func:`~pinforce.simulation.stability.reference_states`).
 
     Under a hold the search stops at four times the asked period: a limit reported
     as that is a lower bound.
     """
     hold_every = 0 if control_period is None else round(control_period / dt)
     limits = []  # (limit, t, |λ|)
-    for t, q, v in reference_states(loop, q0, duration, SAMPLES):
+    for t, q, v in states or reference_states(loop, q0, duration, SAMPLES):
         lin = linearise(loop, t, q, v)
         if hold_every:
             limit = largest_hold(lin, dt, integrator, 4 * hold_every) * dt

@@ -28,6 +28,7 @@ the reference; the smallest over the samples is the preflight's answer.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -178,14 +179,21 @@ def largest_hold(lin: Linearisation, h: float, integrator: str, upper: int) -> i
 
 
 def reference_states(
-    loop: ClosedLoop, q0: np.ndarray, duration: float, samples: int, substeps: int = 4
+    loop: ClosedLoop,
+    q0: np.ndarray,
+    duration: float,
+    samples: int,
+    substeps: int = 4,
+    path: Sequence[tuple[float, np.ndarray]] = (),
 ) -> list[tuple[float, np.ndarray, np.ndarray]]:
     """(t, q, q̇) at ``samples`` + 1 instants of the trajectory's motion within [0, duration], and at
     ``duration`` if the run holds the end point longer.
 
-    q follows Xd(t) by inverse kinematics, walked from q0 through ``substeps`` intermediate
-    points between samples so that a redundant arm keeps its branch; q̇ = J⁺ Ẋd, the
-    least-norm joint speed along the reference.
+    q follows Xd(t) by inverse kinematics: from the nearest posture of ``path``, (t, q)
+    pairs already found along the reference (:func:`pinforce.robot.ik.check_reachable`),
+    or else walked from q0 through ``substeps`` intermediate points between samples, so
+    that a redundant arm keeps its branch; q̇ = J⁺ Ẋd, the least-norm joint speed along
+    the reference.
     """
     robot = loop.robot
     moving = min(duration, loop.trajectory.duration)
@@ -195,7 +203,10 @@ def reference_states(
     q = np.asarray(q0, dtype=float)
     states, previous = [], 0.0
     for t in times:
-        for k in range(1, substeps + 2) if t > previous else ():
+        if path:
+            seed = min(path, key=lambda found: abs(found[0] - t))[1]
+            q = solve_position_ik(robot, loop.reference(t).Xd, seed)
+        for k in range(1, substeps + 2) if t > previous and not path else ():
             q = solve_position_ik(robot, loop.reference(previous + (t - previous) * k / (substeps + 1)).Xd, q)
         ref = loop.reference(t)
         states.append((t, q.copy(), np.linalg.pinv(robot.jacobian(q)) @ ref.Xd_dot))
