@@ -64,13 +64,13 @@ def test_a_laws_form_is_its_compute(law: pinforce.Controller) -> None:
         state, ref = _state(rng)
         expected = law.compute(state, ref)
         symbols = KinematicState(
-            *(ca.SX.sym(name, *np.shape(x) or (1,)) for name, x in zip(state._fields, state, strict=True))
+            *(ca.SX.sym(name, *np.shape(x) or (1,)) for name, x in zip(state._fields[:6], state[:6], strict=True))
         )
         Xd, Xd_dot = ca.SX.sym("Xd", P), ca.SX.sym("Xd_dot", P)
         Ps = ca.SX.sym("P", len(values))
         got = form.build(Ps, symbols, Reference(Xd, Xd_dot, None), P, None)
-        f = ca.Function("law", [*symbols, Xd, Xd_dot, Ps], [got.U, *got.terms])
-        out = f(*state, ref.Xd, ref.Xd_dot, values)
+        f = ca.Function("law", [*symbols[:6], Xd, Xd_dot, Ps], [got.U, *got.terms])
+        out = f(*state[:6], ref.Xd, ref.Xd_dot, values)
         for value, want in zip(out, (expected.U, *expected.terms), strict=True):
             np.testing.assert_allclose(np.array(value).ravel(), np.ravel(want), rtol=1e-13, atol=1e-12)
 

@@ -35,7 +35,7 @@ def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
     t = 0.3
     q, v = setup.q0 + 0.05, np.array([0.2, -0.4, 0.3])
     refs = [loop.trajectory.sample(t + s) for s in ((0.0, 0.5 * DT, DT) if layout.rk4 else (0.0,))]
-    r = np.concatenate([[1.0], *[np.concatenate(ref) for ref in refs]])
+    r = np.concatenate([[1.0], *[np.concatenate(ref[:3]) for ref in refs]])
     P = np.concatenate((law.pack(setup.controller), env.pack(setup.environment)))
     held = np.zeros(layout.held)
     x_next, sample = (np.array(x).ravel() for x in step(np.concatenate((q, v, held)), r, P))

@@ -84,7 +84,7 @@ def test_it_declares_no_precondition_and_no_lyapunov_function() -> None:
     ctrl = pinforce.SlidingModeController(_gains(0.0))
     assert ctrl.preconditions(pinforce.PaperForceModel([100, 100], [20, 50], 2)) == []
     assert ctrl.lyapunov(pinforce.PaperForceModel([100, 100], [20, 50], 2)) is None
-    assert [(t.name, t.size) for t in ctrl.terms] == [("U_pd", "n"), ("U_switch", "n"), ("s", "p")]
+    assert [(t.name, t.size) for t in ctrl.terms] == [("U_pd", "n"), ("U_switch", "n"), ("s", "task")]
 
 
 def test_gains_are_validated() -> None:

@@ -33,7 +33,9 @@ from pinforce.world.environments.base import Environment
 
 def unsupported(loop: ClosedLoop) -> str:
     """Why the loop cannot be compiled ("" if it can): a law, a wrapper or an environment without a
-    compiled form, or a joint that is not a one-axis joint."""
+    compiled form, a pose task, or a joint that is not a one-axis joint."""
+    if loop.robot.r:
+        return f"a pose task (robot.rotation_axes = '{loop.robot.rotation_axes}') has no compiled form"
     if controller_form(loop.controller) is None:
         controller, kind = loop.controller, type(loop.controller).__name__
         if isinstance(controller, ControllerDecorator):
@@ -52,7 +54,7 @@ def _check_plug_in(loop: ClosedLoop, evaluation: ca.Function, P: np.ndarray) -> 
     v = np.linspace(-0.2, 0.2, robot.n)
     ref = loop.trajectory.sample(0.1)
     expected = loop.evaluate(0.1, q, v, None, ref)
-    a, U = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref), P)[:2])
+    a, U = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P)[:2])
     scale = 1.0 + float(np.abs(expected.a).max()) + float(np.abs(expected.control.U).max())
     if not max(np.abs(a - expected.a).max(), np.abs(U - expected.control.U).max()) <= 1e-9 * scale:
         raise ValueError("its compute gives other values on symbols than on numbers")
@@ -85,7 +87,7 @@ class CompiledRun:
         self.law: Form = controller_form(controller)  # type: ignore[assignment]
         self.environment: Form = environment_form(loop.environment)  # type: ignore[assignment]
         n, p = robot.n, robot.p
-        terms = tuple({"n": n, "p": p, "1": 1}[term.size] for term in controller.terms)
+        terms = tuple({"n": n, "p": p, "task": p, "1": 1}[term.size] for term in controller.terms)
         self.layout = Layout(
             n,
             p,

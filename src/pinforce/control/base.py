@@ -30,13 +30,14 @@ if TYPE_CHECKING:
     from pinforce.control.lyapunov import Lyapunov
     from pinforce.world.environments.base import Environment
 
-SIZES = ("n", "p", "1")  # a term per joint, per task axis, or a scalar
+SIZES = ("n", "p", "task", "1")  # a term per joint, per position axis, per task row, or a scalar
 
 
 class Term(NamedTuple):
     """A term or diagnostic a controller computes beside U: its name (an array of the run's
     ``trajectory.npz``), unit, a one-line doc, and its size: ``"n"`` (per joint),
-    ``"p"`` (per task axis) or ``"1"`` (a scalar)."""
+    ``"p"`` (per position axis), ``"task"`` (per task row, p + r: a pose task's rotation
+    rows too) or ``"1"`` (a scalar)."""
 
     name: str
     unit: str

@@ -9,9 +9,10 @@ import numpy as np
 
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Term
-from pinforce.control.gains import KP, KV
+from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, task_gain
+from pinforce.control.task import task_error
 from pinforce.errors import InvalidGain, PinforceError
-from pinforce.matrices import as_matrix, check_gain
+from pinforce.matrices import check_gain
 from pinforce.robot.model import KinematicState
 from pinforce.schema import Key, Params
 from pinforce.world.environments.base import Environment
@@ -37,12 +38,21 @@ class ForcePositionGains:
 
     @classmethod
     def from_values(
-        cls, p: int, Kp: object, Kv: object, force_setpoint: float, force_gain: float, normal_damping: float
+        cls,
+        p: int,
+        Kp: object,
+        Kv: object,
+        force_setpoint: float,
+        force_gain: float,
+        normal_damping: float,
+        r: int = 0,
+        **rot: object,
     ) -> ForcePositionGains:
-        """Build from per-axis lists, scalars or matrices for a task space of dimension p."""
+        """Build from per-axis lists, scalars or matrices for a task of p position and r rotation rows
+        (:func:`~pinforce.control.gains.task_gain`; ``rot`` holds Kp_rot, Kv_rot)."""
         return cls(
-            as_matrix("Kp", Kp, p),
-            as_matrix("Kv", Kv, p),
+            task_gain("Kp", Kp, rot.get("Kp_rot", []), p, r),
+            task_gain("Kv", Kv, rot.get("Kv_rot", []), p, r),
             float(force_setpoint),
             float(force_gain),
             float(normal_damping),
@@ -81,7 +91,9 @@ class ForcePositionController(Controller):
 
     At rest in contact the normal balance f = f_cmd gives (1 + kf)(Fd − f) = 0:
     the wall force settles at Fd whatever its stiffness; the normal part of the
-    reference is ignored. The force/torque sensor is modelled as
+    reference is ignored. On a pose task S is the identity on the rotation rows, n zero
+    there: the orientation is held by Kp e + Kv ė while the force acts along the
+    normal. The force/torque sensor is modelled as
     F_m = environment.compute_force(X, Ẋ, ref) at the *measured* state. It declares
     no stability precondition (no proof of it is known to pinforce here).
 
@@ -114,6 +126,8 @@ class ForcePositionController(Controller):
             exclusive=True,
             maximum=1e7,
         ),
+        KP_ROT,
+        KV_ROT,
     )
     TERMS = (
         Term("U_motion", "N·m", "Jᵀ S (Kp e + Kv ė), motion along the surface"),
@@ -122,11 +136,10 @@ class ForcePositionController(Controller):
     )
 
     def __init__(self, gains: ForcePositionGains, environment: Environment) -> None:
-        if environment.p != gains.p:
-            raise InvalidGain(
-                f"the environment is {environment.p}-dimensional but the gains are for p = {gains.p}"
-            )
-        if environment.normal(np.zeros(gains.p)) is None:
+        p = environment.p
+        if p > gains.p:
+            raise InvalidGain(f"the environment is {p}-dimensional but the gains are for p = {gains.p}")
+        if environment.normal(np.zeros(p)) is None:
             raise PinforceError(
                 f"force/position control needs a surface to press on, and the environment "
                 f"'{environment.title}' has none; use a wall"
@@ -134,6 +147,7 @@ class ForcePositionController(Controller):
         self.gains = gains
         self.environment = environment
         self._eye = np.eye(gains.p)
+        self._p = p  # the position rows, where the wall acts
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> ForcePositionController:
@@ -144,6 +158,9 @@ class ForcePositionController(Controller):
             params.force_setpoint,
             params.force_gain,
             params.normal_damping,
+            context.robot.r,
+            Kp_rot=params.Kp_rot,
+            Kv_rot=params.Kv_rot,
         )
         return cls(gains, context.environment)
 
@@ -156,18 +173,19 @@ class ForcePositionController(Controller):
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         g = self.gains
-        n = self.push_direction(state.X)
+        normal = self.push_direction(state.X)
         F_m = np.asarray(self.environment.compute_force(state.X, state.Xdot, ref), dtype=float)
-        f = float(n @ F_m)
-        e = ref.Xd - state.X
-        e_dot = ref.Xd_dot - state.Xdot
+        f = float(normal @ F_m)
+        e, e_dot, J = task_error(state, ref)
+        n = np.zeros(g.p)
+        n[: self._p] = normal
         S = self._eye - np.outer(n, n)
         f_cmd = (
             g.force_setpoint
             + g.force_gain * (g.force_setpoint - f)
-            - g.normal_damping * float(n @ state.Xdot)
+            - g.normal_damping * float(normal @ state.Xdot)
         )
-        JT = state.J.T
+        JT = J.T
         U_motion = JT @ (S @ (g.Kp @ e + g.Kv @ e_dot))
         U_force = JT @ (n * f_cmd)
         return ControlOutput(U_motion + U_force + state.G, (U_motion, U_force, f - g.force_setpoint))

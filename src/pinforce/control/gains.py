@@ -18,7 +18,8 @@ class RobustGains:
 
     Kp, Kv, Lambda: (p, p) symmetric [N/m], [N·s/m], [1/s]; Kv and Lambda positive
     definite, Kp positive semidefinite. K: scalar ≥ 0 [N·s²/m²] (K = 0 removes the
-    robust term and leaves the PD law). C: (p,) weights of sigma (9).
+    robust term and leaves the PD law). C: (p,) weights of sigma (9). For a pose task p
+    counts the rotation rows too ([N·m/rad], [N·m·s/rad] there).
     """
 
     Kp: np.ndarray
@@ -28,16 +29,26 @@ class RobustGains:
     C: np.ndarray
 
     @classmethod
-    def from_values(cls, p: int, Kp: object, Kv: object, Lambda: object, K: object, C: object) -> RobustGains:
-        """Build from per-axis lists, scalars or matrices, for a task space of dimension p."""
+    def from_values(
+        cls, p: int, Kp: object, Kv: object, Lambda: object, K: object, C: object, r: int = 0, **rot: object
+    ) -> RobustGains:
+        """Build from per-axis lists, scalars or matrices, for a task of p position and r rotation rows
+        (:func:`task_gain`; ``rot`` holds Kp_rot, Kv_rot, Lambda_rot). σ (9) weighs the position
+        rows unless C has all p + r entries."""
         c = np.asarray(C, dtype=float)
         if c.ndim == 0:
             c = np.full(p, float(c))
+        if r and c.shape == (p,):
+            c = np.concatenate((c, np.zeros(r)))
         k = np.asarray(K, dtype=float)
         if k.ndim != 0:
             raise InvalidGain(f"gain K must be a scalar, got shape {k.shape}")
         return cls(
-            as_matrix("Kp", Kp, p), as_matrix("Kv", Kv, p), as_matrix("Lambda", Lambda, p), float(k), c
+            task_gain("Kp", Kp, rot.get("Kp_rot", []), p, r),
+            task_gain("Kv", Kv, rot.get("Kv_rot", []), p, r),
+            task_gain("Lambda", Lambda, rot.get("Lambda_rot", []), p, r, same_units=True),
+            float(k),
+            c,
         )
 
     def __post_init__(self) -> None:
@@ -53,6 +64,55 @@ class RobustGains:
     @property
     def p(self) -> int:
         return int(self.Kp.shape[0])
+
+
+def task_gain(
+    name: str, value: object, rotation: object, p: int, r: int, same_units: bool = False
+) -> np.ndarray:
+    """A gain (p + r, p + r) of a task with p position rows and r rotation rows.
+
+    ``value`` is the whole task's (p + r entries, or a matrix), or, with ``rotation`` the
+    gain ``{name}_rot`` of the rotation rows, the position block's (p entries, a matrix
+    or a scalar): the gain is then block-diagonal. ``rotation`` is ``[]`` when not given;
+    a gain whose rows share one unit (``same_units``, Λ [1/s]) then has the mean of the
+    position block's diagonal on the rotation rows. Raises :class:`InvalidGain` saying
+    which to give.
+    """
+    given = np.size(rotation) > 0
+    if r == 0:
+        if given:
+            raise InvalidGain(
+                f"gain {name}_rot is for the rotation rows of a pose task; set robot.rotation_axes "
+                f"(e.g. 'xyz') or remove {name}_rot"
+            )
+        return as_matrix(name, value, p)
+    a = np.asarray(value, dtype=float)
+    if a.shape in ((p + r,), (p + r, p + r)):
+        if given:
+            raise InvalidGain(f"gain {name} has all {p + r} task rows already; remove {name}_rot")
+        return as_matrix(name, a, p + r)
+    if not given and same_units:
+        rotation = float(np.mean(np.diag(as_matrix(name, a, p))))
+    elif not given:
+        raise InvalidGain(
+            f"gain {name} is for the {p} position rows; give {name}_rot for the {r} rotation rows too, "
+            f"or {p + r} entries in {name}"
+        )
+    out = np.zeros((p + r, p + r))
+    out[:p, :p] = as_matrix(name, a, p)
+    out[p:, p:] = as_matrix(f"{name}_rot", rotation, r)
+    return out
+
+
+def padded(K: np.ndarray, size: int) -> np.ndarray:
+    """The environment's (p, p) stiffness as a (size, size) task matrix: zero on the rotation rows,
+    where no environment acts."""
+    p = K.shape[0]
+    if p == size:
+        return K
+    out = np.zeros((size, size))
+    out[:p, :p] = K
+    return out
 
 
 def stiffness_condition(
@@ -76,13 +136,16 @@ def stiffness_condition(
 def condition_10(Kp: np.ndarray, Kv: np.ndarray, Ke: np.ndarray, delta_Ke: np.ndarray) -> Precondition:
     """Condition (10): ΔKe − Kp + Ke < 0 (i.e. K1 = Kp − Ke − ΔKe positive definite) and Kv > 0.
 
-    The margin is the smallest eigenvalue of K1 [N/m].
+    The margin is the smallest eigenvalue of K1 [N/m]. For a pose task Kp and Kv have rotation
+    rows too, where the environment has no stiffness (:func:`padded`): there (10) asks that
+    the rotation block of Kp be positive definite (docs/pose.md).
     """
     kv_min = min_eigenvalue(Kv)
+    size = Kp.shape[0]
     return stiffness_condition(
         "condition_10",
         "condition (10)",
-        Kp - Ke - delta_Ke,
+        Kp - padded(Ke, size) - padded(delta_Ke, size),
         "Kp - Ke - dKe",
         "raise Kp",
         also=kv_min > 0.0,
@@ -96,6 +159,22 @@ DAMPING_MAX = 1e7  # [N·s/m]
 KP = Key("Kp", "gain", unit="N/m", doc="task-space stiffness", minimum=0.0, maximum=STIFFNESS_MAX)
 KV = Key(
     "Kv", "gain", unit="N·s/m", doc="task-space damping", minimum=0.0, exclusive=True, maximum=DAMPING_MAX
+)
+KP_ROT = Key(
+    "Kp_rot", "gain", [], "N·m/rad", "rotational stiffness of a pose task", minimum=0.0, maximum=1e7
+)
+KV_ROT = Key(
+    "Kv_rot", "gain", [], "N·m·s/rad", "rotational damping of a pose task", minimum=0.0, maximum=1e6
+)
+LAMBDA_ROT = Key(
+        "Lambda_rot",
+    "gain",
+    [],
+    "1/s",
+    "Λ of a pose task's rotation rows; the mean of Lambda's diagonal if empty",
+    minimum=0.0,
+    exclusive=True,
+    maximum=1e6,
 )
 LAMBDA = Key(
     "Lambda",

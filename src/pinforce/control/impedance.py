@@ -9,9 +9,10 @@ import pinocchio as pin
 
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
-from pinforce.control.gains import KP, KV, stiffness_condition
+from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, padded, stiffness_condition, task_gain
+from pinforce.control.task import task_acceleration, task_error
 from pinforce.errors import InvalidGain
-from pinforce.matrices import as_matrix, check_gain
+from pinforce.matrices import check_gain
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.schema import Key, Params
 from pinforce.world.environments.base import Environment
@@ -32,9 +33,16 @@ class ImpedanceGains:
     Md: np.ndarray
 
     @classmethod
-    def from_values(cls, p: int, stiffness: object, damping: object, inertia: object) -> ImpedanceGains:
-        """Build from per-axis lists, scalars or matrices for a task space of dimension p."""
-        return cls(as_matrix("Kd", stiffness, p), as_matrix("Dd", damping, p), as_matrix("Md", inertia, p))
+    def from_values(
+        cls, p: int, stiffness: object, damping: object, inertia: object, r: int = 0, **rot: object
+    ) -> ImpedanceGains:
+        """Build from per-axis lists, scalars or matrices for a task of p position and r rotation rows
+        (:func:`~pinforce.control.gains.task_gain`; ``rot`` holds Kp_rot, Kv_rot, inertia_rot)."""
+        return cls(
+            task_gain("Kd", stiffness, rot.get("Kp_rot", []), p, r),
+            task_gain("Dd", damping, rot.get("Kv_rot", []), p, r),
+            task_gain("Md", inertia, rot.get("inertia_rot", []), p, r),
+        )
 
     def __post_init__(self) -> None:
         p = self.Kd.shape[0]
@@ -48,11 +56,15 @@ class ImpedanceGains:
 
 
 def task_bias_acceleration(robot: Robot, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """J̇ q̇ of (4): the task acceleration at q̈ = 0, shape (p,) [m/s²]."""
+    """J̇ q̇ of (4): the task acceleration at q̈ = 0, shape (p + r,) [m/s², rad/s²]; a pose task's
+    rotation rows are those of the tool's angular acceleration ω̇ (world-aligned)."""
     model, data = robot.model, robot.data
     pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
     acc = pin.getFrameClassicalAcceleration(model, data, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
-    return np.asarray(acc.linear)[robot.axes].copy()
+    linear = np.asarray(acc.linear)[robot.axes]
+    if not robot.r:
+        return linear.copy()
+    return np.concatenate((linear, np.asarray(acc.angular)[robot.rotation_rows]))
 
 
 @CONTROLLERS.register("impedance")
@@ -68,6 +80,9 @@ class ImpedanceController(Controller):
     With an exact model, (1) and (4) give Ẍ = a, i.e. the closed loop is the
     target impedance Md ë + Dd ė + Kd e = F: at rest against a wall, F = Kd e.
     Without force feedback the arm's own Λx replaces Md in contact.
+
+    On a pose task e, ė, J and Ẍd have the rotation rows too, Λx is the 6-D
+    operational-space inertia, and F_m has zero torque rows.
 
     Precondition: against a passive environment (a wall) the target impedance is
     passive and needs nothing beyond Kd ≥ 0, Dd > 0, Md > 0. Under force model (7),
@@ -98,6 +113,18 @@ class ImpedanceController(Controller):
             maximum=1e6,
         ),
         Key("force_feedback", "bool", True, doc="measure F (sensor model) to shape the inertia in contact"),
+        KP_ROT,
+        KV_ROT,
+        Key(
+            "inertia_rot",
+            "gain",
+            [],
+            "kg·m²",
+            "target rotational inertia of a pose task",
+            minimum=0.0,
+            exclusive=True,
+            maximum=1e6,
+        ),
     )
     TERMS = (
         Term("U_task", "N·m", "Jᵀ[Λx (a − J̇q̇) + F_m], the task-space command"),
@@ -105,8 +132,10 @@ class ImpedanceController(Controller):
     )
 
     def __init__(self, gains: ImpedanceGains, model: Robot, environment: Environment | None = None) -> None:
-        if gains.p != model.p:
-            raise InvalidGain(f"impedance gains are {gains.p}x{gains.p} but the task space has p = {model.p}")
+        if gains.p != model.task_dim:
+            raise InvalidGain(
+                f"impedance gains are {gains.p}x{gains.p} but the task space has {model.task_dim} rows"
+            )
         self.gains = gains
         self.model = model
         self.environment = environment
@@ -114,14 +143,17 @@ class ImpedanceController(Controller):
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> ImpedanceController:
-        gains = ImpedanceGains.from_values(context.robot.p, params.Kp, params.Kv, params.inertia)
+        robot = context.robot
+        rot = {key: params[key] for key in ("Kp_rot", "Kv_rot", "inertia_rot")}
+        gains = ImpedanceGains.from_values(robot.p, params.Kp, params.Kv, params.inertia, robot.r, **rot)
         return cls(gains, context.model, context.environment if params.force_feedback else None)
 
     def preconditions(self, environment: Environment) -> list[Precondition]:
         """None against a passive environment; Kd − Ke − ΔKe > 0 against one that is not (model (7))."""
         if environment.passive:
             return []
-        K = self.gains.Kd - environment.Ke - environment.delta_Ke
+        size = self.gains.p
+        K = self.gains.Kd - padded(environment.Ke, size) - padded(environment.delta_Ke, size)
         return [
             stiffness_condition(
                 "impedance_stiffness",
@@ -134,17 +166,14 @@ class ImpedanceController(Controller):
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         g, model = self.gains, self.model
-        q, v, J = state.q, state.v, state.J
-        e = ref.Xd - state.X
-        e_dot = ref.Xd_dot - state.Xdot
-        F_m = (
-            np.zeros(model.p)
-            if self.environment is None
-            else np.asarray(self.environment.compute_force(state.X, state.Xdot, ref), dtype=float)
-        )
+        q, v = state.q, state.v
+        e, e_dot, J = task_error(state, ref)
+        F_m = np.zeros(g.p)
+        if self.environment is not None:
+            F_m[: model.p] = self.environment.compute_force(state.X, state.Xdot, ref)
         M = model.mass_matrix(q)
         Lambda_x = np.linalg.inv(J @ np.linalg.solve(M, J.T))
-        a = ref.Xd_ddot + self._Md_inv @ (g.Kd @ e + g.Dd @ e_dot - F_m)
+        a = task_acceleration(ref, state) + self._Md_inv @ (g.Kd @ e + g.Dd @ e_dot - F_m)
         Fx = Lambda_x @ (a - task_bias_acceleration(model, q, v)) + F_m
         G = model.gravity(q)
         H = model.nonlinear_effects(q, v) - G

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pinforce.control.gains import padded
 from pinforce.world.environments.base import Environment
 
 
@@ -16,13 +17,20 @@ class Lyapunov:
     (24) holds exactly for a fixed target (Ẋd = 0) under model (7); in tracking,
     or against a wall, V is still recorded but is no Lyapunov function.
 
+    On a pose task Y has the rotation rows too, Y_R = −log(R_d Rᵀ)_r, and K1 there is the
+    rotation block of Kp (no environment stiffness acts on it). ½ Y_RᵀKp_R Y_R is then the
+    potential of the law's torque Jωᵀ Kp_R e_R exactly when Kp_R is a multiple of the
+    identity (d/dt ½|e_R|² = −e_Rᵀω at a fixed R_d): V̇ ≤ 0 at a fixed pose holds for
+    such gains (docs/pose.md).
+
     Args:
         Kp, Kv: (p, p) gains of law (8) [N/m], [N·s/m]. K: its robust gain (0 for PD).
         environment: gives Ke and ΔKe.
     """
 
     def __init__(self, Kp: np.ndarray, Kv: np.ndarray, K: float, environment: Environment) -> None:
-        self.K1 = Kp - environment.Ke - environment.delta_Ke
+        size = Kp.shape[0]
+        self.K1 = Kp - padded(environment.Ke, size) - padded(environment.delta_Ke, size)
         self.Kv = Kv
         self.K = K
 

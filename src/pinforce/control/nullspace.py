@@ -80,9 +80,9 @@ class NullSpacePosture(ControllerDecorator):
         self._eye = np.eye(n)
 
     def null_torque(self, state: KinematicState) -> np.ndarray:
-        """τ_null = (I − Jᵀ J̄ᵀ) τ₀ at the state, (n,) [N·m]."""
+        """τ_null = (I − Jᵀ J̄ᵀ) τ₀ at the state, (n,) [N·m]; J is the whole task's, rotation rows too."""
         tau0 = self.Kp @ pin.difference(self.robot.model, state.q, self.posture) - self.Kv @ state.v
-        J = state.J
+        J = state.J if state.pose is None else state.pose.J_task
         M = self.robot.mass_matrix(state.q)
         Minv_JT = np.linalg.solve(M, J.T)  # (n, p)
         Jbar = Minv_JT @ np.linalg.inv(J @ Minv_JT)  # (n, p)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
-from pinforce.control.gains import KP, KV, condition_10
+from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, condition_10, task_gain
 from pinforce.control.lyapunov import Lyapunov
+from pinforce.control.task import task_error
 from pinforce.matrices import as_matrix, check_gain
 from pinforce.robot.model import KinematicState
 from pinforce.schema import Params
@@ -20,12 +21,14 @@ class PDController(Controller):
     The paper's proof holds with K = 0 ((24) loses its K term), so condition (10)
     is this law's precondition too, and V (17) its Lyapunov function.
 
+    On a pose task e, ė and J have the rotation rows too (:func:`~pinforce.control.task.task_error`).
+
     Args:
         Kp: (p, p) symmetric positive semidefinite [N/m]. Kv: (p, p) symmetric positive definite [N·s/m].
     """
 
     title = "PD control (law (8) with K = 0)"
-    KEYS = (KP, KV)
+    KEYS = (KP, KV, KP_ROT, KV_ROT)
     TERMS = (Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė]"),)
 
     def __init__(self, Kp: object, Kv: object, p: int) -> None:
@@ -35,7 +38,9 @@ class PDController(Controller):
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> PDController:
-        return cls(params.Kp, params.Kv, context.robot.p)
+        p, r = context.robot.p, context.robot.r
+        Kp, Kv = task_gain("Kp", params.Kp, params.Kp_rot, p, r), task_gain("Kv", params.Kv, params.Kv_rot, p, r)
+        return cls(Kp, Kv, p + r)
 
     def preconditions(self, environment: Environment) -> list[Precondition]:
         return [condition_10(self.Kp, self.Kv, environment.Ke, environment.delta_Ke)]
@@ -44,7 +49,6 @@ class PDController(Controller):
         return Lyapunov(self.Kp, self.Kv, 0.0, environment)
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        e = ref.Xd - state.X
-        e_dot = ref.Xd_dot - state.Xdot
-        U_pd = (self.Kp.dot(e) + self.Kv.dot(e_dot)).dot(state.J)
+        e, e_dot, J = task_error(state, ref)
+        U_pd = (self.Kp.dot(e) + self.Kv.dot(e_dot)).dot(J)
         return ControlOutput(U_pd + state.G, (U_pd,))

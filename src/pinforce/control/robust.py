@@ -6,8 +6,9 @@ import numpy as np
 
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
-from pinforce.control.gains import KP, KV, LAMBDA, RobustGains, condition_10
+from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, LAMBDA, LAMBDA_ROT, RobustGains, condition_10
 from pinforce.control.lyapunov import Lyapunov
+from pinforce.control.task import task_error
 from pinforce.errors import InvalidGain
 from pinforce.robot.model import KinematicState
 from pinforce.schema import Key, Params
@@ -27,7 +28,9 @@ class RobustTrackingController(Controller):
     σ is a scalar, so σ sign(σ) = |σ| and the robust term is the nonlinear
     task-space damping K |σ| Jᵀ ė: continuous in the state, no chattering.
     The law uses neither Ke nor ΔKe: the environment's stiffness is unknown to it.
-    Its precondition is condition (10); V (17) is recorded along the run.
+    Its precondition is condition (10); V (17) is recorded along the run. On a pose
+    task e, ė and J have the rotation rows too (:func:`~pinforce.control.task.task_error`);
+    σ weighs the position rows unless C has an entry for every task row.
     """
 
     title = "law (8)"
@@ -37,6 +40,9 @@ class RobustTrackingController(Controller):
         LAMBDA,
         Key("K", "number", 0.0, "N·s²/m²", "gain of the robust term K|σ|Jᵀė", minimum=0.0, maximum=1e9),
         Key("C", "gain", 1.0, "", "weights of σ (9), one per task axis", minimum=-1e6, maximum=1e6),
+        KP_ROT,
+        KV_ROT,
+        LAMBDA_ROT,
     )
     TERMS = (
         Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė], the PD part of (8)"),
@@ -50,7 +56,18 @@ class RobustTrackingController(Controller):
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> RobustTrackingController:
         return cls(
-            RobustGains.from_values(context.robot.p, params.Kp, params.Kv, params.Lambda, params.K, params.C)
+            RobustGains.from_values(
+                context.robot.p,
+                params.Kp,
+                params.Kv,
+                params.Lambda,
+                params.K,
+                params.C,
+                context.robot.r,
+                Kp_rot=params.Kp_rot,
+                Kv_rot=params.Kv_rot,
+                Lambda_rot=params.Lambda_rot,
+            )
         )
 
     @property
@@ -84,9 +101,8 @@ class RobustTrackingController(Controller):
         ``f.dot(J)`` is Jᵀ f: on arrays this small the method costs half of ``J.T @ f``
         or ``np.dot`` (no dispatch, no transposed view); see docs/performance.md.
         """
-        J, p = state.J, self._p
-        e = ref.Xd - state.X  # (p,) [m]
-        e_dot = ref.Xd_dot - state.Xdot  # (p,) [m/s]
+        p = self._p
+        e, e_dot, J = task_error(state, ref)  # (p,) [m], (p,) [m/s], (p, n)
         w = self._on_e.dot(e) + self._on_e_dot.dot(e_dot)  # (p + 1,): [Kp e + Kv ė; σ]
         sigma = float(w[p])  # (9)
         U_pd = w[:p].dot(J)  # Jᵀ [Kp e + Kv ė]

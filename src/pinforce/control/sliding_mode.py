@@ -8,10 +8,11 @@ import numpy as np
 
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Term
-from pinforce.control.gains import KP, KV, LAMBDA
+from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, LAMBDA, LAMBDA_ROT, task_gain
 from pinforce.control.pd import PDController
+from pinforce.control.task import task_error
 from pinforce.errors import InvalidGain
-from pinforce.matrices import as_matrix, check_gain
+from pinforce.matrices import check_gain
 from pinforce.robot.model import KinematicState
 from pinforce.schema import Key, Params
 from pinforce.world.trajectories.base import Reference
@@ -35,14 +36,23 @@ class SlidingModeGains:
 
     @classmethod
     def from_values(
-        cls, p: int, Kp: object, Kv: object, Lambda: object, eta: object, boundary_layer: float
+        cls,
+        p: int,
+        Kp: object,
+        Kv: object,
+        Lambda: object,
+        eta: object,
+        boundary_layer: float,
+        r: int = 0,
+        **rot: object,
     ) -> SlidingModeGains:
-        """Build from per-axis lists, scalars or matrices for a task space of dimension p."""
+        """Build from per-axis lists, scalars or matrices for a task of p position and r rotation rows
+        (:func:`~pinforce.control.gains.task_gain`; ``rot`` holds Kp_rot, Kv_rot, Lambda_rot, eta_rot)."""
         return cls(
-            as_matrix("Kp", Kp, p),
-            as_matrix("Kv", Kv, p),
-            as_matrix("Lambda", Lambda, p),
-            as_matrix("eta", eta, p),
+            task_gain("Kp", Kp, rot.get("Kp_rot", []), p, r),
+            task_gain("Kv", Kv, rot.get("Kv_rot", []), p, r),
+            task_gain("Lambda", Lambda, rot.get("Lambda_rot", []), p, r, same_units=True),
+            task_gain("eta", eta, rot.get("eta_rot", []), p, r),
             float(boundary_layer),
         )
 
@@ -81,11 +91,15 @@ class SlidingModeController(Controller):
         LAMBDA,
         Key("eta", "gain", 10.0, "N", "switching amplitude η", minimum=0.0, maximum=1e6),
         Key("boundary_layer", "number", 0.0, "m/s", "φ of sat(s/φ); 0 for sign(s)", minimum=0.0, maximum=1e3),
+        KP_ROT,
+        KV_ROT,
+        LAMBDA_ROT,
+        Key("eta_rot", "gain", [], "N·m", "switching amplitude of a pose task's rotation rows", minimum=0.0, maximum=1e6),
     )
     TERMS = (
         Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė]"),
         Term("U_switch", "N·m", "Jᵀ η sat(s/φ), the switching term"),
-        Term("s", "m/s", "the sliding surface s = ė + Λ e, per axis", "p"),
+        Term("s", "m/s", "the sliding surface s = ė + Λ e, per task row", "task"),
     )
 
     def __init__(self, gains: SlidingModeGains) -> None:
@@ -93,8 +107,16 @@ class SlidingModeController(Controller):
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> SlidingModeController:
+        rot = {key: params[key] for key in ("Kp_rot", "Kv_rot", "Lambda_rot", "eta_rot")}
         gains = SlidingModeGains.from_values(
-            context.robot.p, params.Kp, params.Kv, params.Lambda, params.eta, params.boundary_layer
+            context.robot.p,
+            params.Kp,
+            params.Kv,
+            params.Lambda,
+            params.eta,
+            params.boundary_layer,
+            context.robot.r,
+            **rot,
         )
         return cls(gains)
 
@@ -104,11 +126,10 @@ class SlidingModeController(Controller):
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         g = self.gains
-        e = ref.Xd - state.X
-        e_dot = ref.Xd_dot - state.Xdot
+        e, e_dot, J = task_error(state, ref)
         s = e_dot + g.Lambda @ e
         switch = np.sign(s) if g.boundary_layer == 0.0 else np.clip(s / g.boundary_layer, -1.0, 1.0)
-        JT = state.J.T
+        JT = J.T
         U_pd = JT @ (g.Kp @ e + g.Kv @ e_dot)
         U_switch = JT @ (g.eta @ switch)
         return ControlOutput(U_pd + U_switch + state.G, (U_pd, U_switch, s))

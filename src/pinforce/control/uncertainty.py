@@ -87,7 +87,7 @@ def scaled_model(robot: Robot, mass_scale: float) -> Robot:
             mass_scale * inertia.mass, inertia.lever.copy(), mass_scale * inertia.inertia
         )
     name = robot.name if mass_scale == 1.0 else f"{robot.name} (masses x{mass_scale:g})"
-    return Robot(model, robot.end_effector, robot.task_axes, name=name)
+    return Robot(model, robot.end_effector, robot.task_axes, name=name, rotation_axes=robot.rotation_axes)
 
 
 class ModelGravity(ControllerDecorator):
@@ -148,7 +148,7 @@ class Delayed(ControllerDecorator):
         self._states: deque[KinematicState] = deque(maxlen=self.steps + 1)
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        self._states.append(KinematicState(*(np.array(a, copy=True) for a in state)))
+        self._states.append(state.copy())
         return self.inner.compute(self._states[0], ref)
 
 

@@ -129,15 +129,19 @@ def check_reachable(
 
     Each solve starts from the previous solution, so a redundant arm keeps its
     branch, and stays within the joint position limits. Raises :class:`UnreachableTarget`
-    naming the first point that cannot be reached, its time and its index.
+    naming the first point that cannot be reached, its time and its index. A pose task's
+    postures reach the reference's orientation too.
     """
+    from pinforce.robot.pose_ik import solve_task_ik  # it builds on this module
+
     q = np.asarray(q0, dtype=float)
     path = []
     for k in range(samples + 1):
         t = duration * k / samples
-        Xd = trajectory.sample(t).Xd
+        ref = trajectory.sample(t)
+        Xd = ref.Xd
         try:
-            q = solve_position_ik(robot, Xd, q, tolerance=tolerance)
+            q = solve_task_ik(robot, ref, q, tolerance=tolerance)
         except (UnreachableTarget, IKNotConverged) as exc:  # either way, this point is not reached
             gap = float(getattr(exc, "residual", float("nan")))
             blocked = getattr(exc, "blocked", None)

@@ -10,6 +10,11 @@ pass per evaluation (:meth:`Robot.update`):
     G(q)                    gravity torque, shape (n,)   [N·m]
 
 and forward dynamics of (1), q̈ = M⁻¹ (U − Jᵀ F − H − G), by Pinocchio's ABA.
+
+A pose task adds rotation rows (``rotation_axes``, r ≤ 3 of them): the tool's
+orientation R and the world-aligned angular rows of the frame Jacobian, ω = J_ω q̇
+(:class:`Pose`), so that the task has p + r rows (:mod:`pinforce.control.task`).
+X, Ẋ and J stay the position rows: the environment acts on them only.
 """
 
 from __future__ import annotations
@@ -29,8 +34,20 @@ _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __ne
 LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+class Pose(NamedTuple):
+    """The rotation rows of a pose task at one state (world-aligned frame at the tool)."""
+
+    R: np.ndarray  # (3, 3) the tool's orientation, world ← tool
+    omega: np.ndarray  # (r,) [rad/s] the task's rows of the tool's angular velocity ω
+    J_task: np.ndarray  # (p + r, n) the position rows J, then the rotation rows J_ω
+    rows: slice | np.ndarray  # which of ω's three world axes the task has
+
+
 class KinematicState(NamedTuple):
-    """What one kinematics pass yields at (q, q̇); arrays belong to the caller after return."""
+    """What one kinematics pass yields at (q, q̇); arrays belong to the caller after return.
+
+    X, Ẋ and J are the task's position rows; ``pose`` has its rotation rows, or is None
+    for a position task."""
 
     q: np.ndarray  # (n,) [rad]
     v: np.ndarray  # (n,) [rad/s]
@@ -38,6 +55,14 @@ class KinematicState(NamedTuple):
     Xdot: np.ndarray  # (p,) [m/s]
     J: np.ndarray  # (p, n) [m/rad]
     G: np.ndarray  # (n,) [N·m]
+    pose: Pose | None = None
+
+    def copy(self) -> KinematicState:
+        """A copy whose arrays are its own."""
+        pose = self.pose
+        if pose is not None:
+            pose = Pose(pose.R.copy(), pose.omega.copy(), pose.J_task.copy(), pose.rows)
+        return KinematicState(*(np.array(a, copy=True) for a in self[:6]), pose)
 
 
 def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
@@ -46,6 +71,12 @@ def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
     if len(steps) == 1 and (step := steps.pop()) > 0:
         return slice(int(axes[0]), int(axes[-1]) + 1, step)
     return axes
+
+
+def check_axes(what: str, axes: str, example: str) -> None:
+    """Raise :class:`PinforceError` unless ``axes`` are distinct letters among x, y, z."""
+    if not axes or any(a not in AXIS_INDEX for a in axes) or len(set(axes)) != len(axes):
+        raise PinforceError(f"{what} '{axes}' are not valid; use distinct letters among x, y, z, e.g. {example}")
 
 
 class Robot:
@@ -58,6 +89,8 @@ class Robot:
             planar arm in the x-z plane (p = 2) or ``"xyz"`` (p = 3).
         name: a label for summaries.
         source: the files the model was built from (URDF, mesh package dirs), if known.
+        rotation_axes: world axes of the tool's rotation the task holds too: ``"xyz"`` for
+            the whole pose, ``""`` (default) for a position task.
     """
 
     def __init__(
@@ -67,17 +100,18 @@ class Robot:
         task_axes: str = "xyz",
         name: str = "",
         source: RobotSource | None = None,
+        rotation_axes: str = "",
     ) -> None:
         if not model.existFrame(end_effector):
             raise FrameNotFound(end_effector, [f.name for f in model.frames])
-        if (
-            not task_axes
-            or any(a not in AXIS_INDEX for a in task_axes)
-            or len(set(task_axes)) != len(task_axes)
-        ):
-            raise PinforceError(
-                f"task axes '{task_axes}' are not valid; use distinct letters among x, y, z, e.g. 'xz'"
-            )
+        check_axes("task axes", task_axes, "'xz'")
+        if rotation_axes:
+            check_axes("rotation axes", rotation_axes, "'xyz'")
+            if len(task_axes) != 3:
+                raise PinforceError(
+                    f"a pose task (rotation axes '{rotation_axes}') needs the whole position, task_axes "
+                    f"'xyz'; got '{task_axes}'"
+                )
         self.model = model
         self.data = model.createData()
         self.name = name or model.name
@@ -88,6 +122,17 @@ class Robot:
         self._rows = _as_slice(self.axes)
         self._strided = not (isinstance(self._rows, slice) and self._rows.step == 1)  # J rows to copy
         self.source = source
+        self.rotation_axes = rotation_axes
+        rotation = np.array([AXIS_INDEX[a] for a in rotation_axes], dtype=int)
+        self.rotation_rows = _as_slice(rotation) if rotation_axes else rotation
+        self.task_rows = np.concatenate((self.axes, 3 + rotation))
+        if rotation_axes:
+            self.update = self._update_pose  # type: ignore[method-assign]
+
+    def with_rotation(self, rotation_axes: str) -> Robot:
+        """The same arm, model and source with the rotation rows ``rotation_axes`` in its task
+        (its own data)."""
+        return Robot(self.model, self.end_effector, self.task_axes, self.name, self.source, rotation_axes)
 
     @classmethod
     def from_urdf(
@@ -125,8 +170,18 @@ class Robot:
 
     @property
     def p(self) -> int:
-        """Task-space dimension p."""
+        """Dimension p of the task's position, the space the environment acts in."""
         return len(self.axes)
+
+    @property
+    def r(self) -> int:
+        """Number of the task's rotation rows (0 for a position task)."""
+        return len(self.rotation_axes)
+
+    @property
+    def task_dim(self) -> int:
+        """Rows of the whole task, p + r: the dimension of the controller's gains."""
+        return len(self.axes) + len(self.rotation_axes)
 
     @property
     def effort_limit(self) -> np.ndarray:
@@ -163,7 +218,18 @@ class Robot:
             J = np.ascontiguousarray(J)
         X = pin.updateFramePlacement(model, data, frame).translation[rows]  # a view of a new array
         G = pin.computeGeneralizedGravity(model, data, q)  # a new array (checked in tests/test_robot.py)
-        return _new(KinematicState, (q, v, X, J.dot(v), J, G))
+        return _new(KinematicState, (q, v, X, J.dot(v), J, G, None))
+
+    def _update_pose(self, q: np.ndarray, v: np.ndarray) -> KinematicState:
+        """:meth:`update` of a pose task: one frame Jacobian gives the position rows and the
+        rotation rows, J_task = J₆[rows] (p + r, n), and J_task q̇ = [Ẋ; ω]."""
+        model, data, frame, p = self.model, self.data, self.frame_id, len(self.axes)
+        J = pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[self.task_rows]
+        placement = pin.updateFramePlacement(model, data, frame)
+        G = pin.computeGeneralizedGravity(model, data, q)
+        velocity = J.dot(v)
+        pose = _new(Pose, (placement.rotation, velocity[p:], J, self.rotation_rows))
+        return _new(KinematicState, (q, v, placement.translation[self._rows], velocity[:p], J[:p], G, pose))
 
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²].
@@ -177,11 +243,21 @@ class Robot:
         pin.forwardKinematics(self.model, self.data, q)
         return pin.updateFramePlacement(self.model, self.data, self.frame_id).translation[self.axes].copy()
 
+    def orientation(self, q: np.ndarray) -> np.ndarray:
+        """The end-effector frame's orientation R (3, 3), world ← tool."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id).rotation.copy()
+
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Task Jacobian J(q), shape (p, n) [m/rad]."""
         return pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[
             self.axes
         ].copy()
+
+    def task_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """The whole task's Jacobian (p + r, n): the position rows, then a pose task's rotation rows."""
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, LOCAL_WORLD_ALIGNED)
+        return np.ascontiguousarray(J[self.task_rows])
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia M(q) by CRBA, symmetric, shape (n, n) [kg·m²]."""

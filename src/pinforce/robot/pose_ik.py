@@ -1,9 +1,10 @@
-"""Inverse kinematics of the tool's whole pose (position and orientation) by damped least squares.
+"""Inverse kinematics of the tool's pose (position and orientation) by damped least squares.
 
 The error is taken in the world-aligned frame at the tool, as the pose tasks use it:
 
     e = [p_d − p; log(R_d Rᵀ)] (6,),   J = the LOCAL_WORLD_ALIGNED frame Jacobian (6, n),
 
+both on the task's rows (a pose task may hold some rotation axes only), and
 and q ← clip(q ⊕ Jᵀ (J Jᵀ + λ² I)⁻¹ e) with the step capped at 0.5 rad, clipped into
 the URDF's joint limits: the step of :func:`pinforce.robot.ik.solve_position_ik`
 (:func:`~pinforce.robot.ik.dls_step`) on the whole pose.
@@ -16,15 +17,25 @@ import pinocchio as pin
 
 from pinforce.errors import IKNotConverged, UnreachableTarget
 from pinforce.robot.ik import BRANCH_HINT, STALL, dls_direction, dls_step, held_limit
+from pinforce.robot.ik import solve_position_ik
 from pinforce.robot.model import Robot
 from pinforce.robot.orientation import orientation_error
+from pinforce.world.trajectories.base import Reference
 
 
 def pose_error(robot: Robot, q: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """e = [p_d − p; log(R_d Rᵀ)] (6,) [m, rad] of the end-effector frame at q."""
+    """e = [p_d − p; log(R_d Rᵀ)] (6,) [m, rad] of the end-effector frame at q; ``position`` (3,)."""
     pin.forwardKinematics(robot.model, robot.data, q)
     placement = pin.updateFramePlacement(robot.model, robot.data, robot.frame_id)
     return np.concatenate((position - placement.translation, orientation_error(rotation, placement.rotation)))
+
+
+def solve_task_ik(robot: Robot, ref: Reference, seed: np.ndarray, **options: float) -> np.ndarray:
+    """q at the reference ``ref``: its position, and for a pose task its orientation R_d too."""
+    if not robot.r:
+        return solve_position_ik(robot, ref.Xd, seed, **options)  # type: ignore[arg-type]
+    assert ref.R_d is not None
+    return solve_pose_ik(robot, ref.Xd, ref.R_d, seed, **options)  # type: ignore[arg-type]
 
 
 def solve_pose_ik(
@@ -37,7 +48,8 @@ def solve_pose_ik(
     damping: float = 1e-4,
     max_iterations: int = 500,
 ) -> np.ndarray:
-    """q with the end-effector frame at ``position`` (3,) [m] and ``rotation`` (3, 3), from ``seed``.
+    """q with the end-effector frame at ``position`` (3,) [m] and ``rotation`` (3, 3), from ``seed``:
+    the whole pose, or a pose task's rows of it (:attr:`Robot.task_rows`).
 
     Raises:
         UnreachableTarget: the residual |e| stalled above tolerance, with the joint limit
@@ -45,19 +57,20 @@ def solve_pose_ik(
         IKNotConverged: the residual was still shrinking when ``max_iterations`` ran out.
     """
     lower, upper = robot.position_limits
+    rows = robot.task_rows if robot.r else np.arange(6)
     q = np.clip(np.array(seed, dtype=float), lower, upper)
     history: list[float] = []
     dq = np.zeros(robot.n)
     for _ in range(max_iterations):
-        e = pose_error(robot, q, position, rotation)
+        e = pose_error(robot, q, position, rotation)[rows]
         residual = float(np.linalg.norm(e))
         if residual < tolerance:
             return q
         history.append(residual)
-        J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)[rows]
         dq = dls_direction(J, e, damping)
         q = dls_step(robot, q, dq)
-    e = pose_error(robot, q, position, rotation)
+    e = pose_error(robot, q, position, rotation)[rows]
     target = f"pose at {np.round(position, 4).tolist()} m"
     if len(history) > STALL and min(history[-STALL:]) > 0.999 * min(history[:-STALL]):  # it may oscillate
         held = held_limit(robot, q, dq)

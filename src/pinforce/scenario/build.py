@@ -23,14 +23,16 @@ from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
 from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
 from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
-from pinforce.robot.ik import check_reachable, solve_position_ik
+from pinforce.robot.ik import check_reachable
 from pinforce.robot.model import Robot
+from pinforce.robot.pose_ik import solve_task_ik
 from pinforce.scenario.load import Scenario
 from pinforce.scenario.preflight import SAMPLES, StepCheck, StepWarning, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.stability import reference_states
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Trajectory
+from pinforce.world.trajectories.oriented import Oriented, orientation_of
 
 
 @dataclass
@@ -62,11 +64,21 @@ def load_robot(scenario: Scenario) -> Robot:
 
     rs = scenario.robot
     if rs.name:
-        return load_arm(rs.name, rs.end_effector, rs.task_axes)
-    if scenario.urdf_text is not None:
-        return Robot.from_urdf_text(scenario.urdf_text, rs.end_effector, rs.task_axes or "xyz", rs.urdf)
-    package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
-    return Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
+        robot = load_arm(rs.name, rs.end_effector, rs.task_axes or ("xyz" if rs.rotation_axes else ""))
+    elif scenario.urdf_text is not None:
+        robot = Robot.from_urdf_text(scenario.urdf_text, rs.end_effector, rs.task_axes or "xyz", rs.urdf)
+    else:
+        package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
+        robot = Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
+    return robot.with_rotation(rs.rotation_axes) if rs.rotation_axes else robot
+
+
+def task_trajectory(scenario: Scenario, robot: Robot, pressed: Trajectory, given: Trajectory) -> Trajectory:
+    """The reference of the run: the ``pressed`` position, and for a pose task the orientation of
+    [trajectory.orientation] along the ``given`` motion's time law."""
+    if not robot.r:
+        return pressed
+    return Oriented(pressed, orientation_of(scenario.orientation, given))
 
 
 def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
@@ -83,13 +95,13 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     robot = load_robot(s)
     given = s.trajectory.cls.from_params(s.trajectory.params, TrajectoryContext(robot, s.folder))
     environment = build_environment(s, robot, given)
-    trajectory = environment.press(given)
+    trajectory = task_trajectory(s, robot, environment.press(given), given)
     seed = np.array(s.robot.start_posture) if s.robot.start_posture else np.zeros(robot.model.nq)
     if seed.shape != (robot.model.nq,):
         raise ScenarioError(
             f"robot.start_posture has {seed.size} entries; the robot has {robot.model.nq} joint coordinates"
         )
-    q0 = solve_position_ik(robot, trajectory.sample(0.0).Xd, seed, max_iterations=s.robot.ik_max_iterations)
+    q0 = solve_task_ik(robot, trajectory.sample(0.0), seed, max_iterations=s.robot.ik_max_iterations)
     path = check_reachable(robot, trajectory, q0, trajectory.duration)
     model = scaled_model(robot, s.uncertainty.mass_scale)
     context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
@@ -214,7 +226,7 @@ def check_memory(scenario: Scenario, robot: Robot, controller: Controller) -> No
     """
     sim = scenario.simulation
     n, p = robot.n, robot.p
-    sizes = {"n": n, "p": p, "1": 1}
+    sizes = {"n": n, "p": p, "task": robot.task_dim, "1": 1}
     grids = 3 if sim.integrator == "rk4" else 1
     per_sample = 3 + 3 * n + 3 * p + 3 * p * grids + sum(sizes[t.size] for t in controller.terms)
     samples = round(sim.duration / sim.dt) + 1

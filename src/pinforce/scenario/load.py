@@ -29,6 +29,7 @@ from pinforce.schema import Params, check_table
 from pinforce.simulation.simulate import steps_of
 from pinforce.world.environments import ENVIRONMENTS
 from pinforce.world.trajectories import TRAJECTORIES
+from pinforce.world.trajectories import oriented
 
 TOP_LEVEL = (
     "name",
@@ -47,7 +48,7 @@ KINDS: dict[str, Registry[Any]] = {
     "controller": CONTROLLERS,
     "environment": ENVIRONMENTS,
 }
-SUBTABLES = {"controller": ("nullspace",)}
+SUBTABLES = {"controller": ("nullspace",), "trajectory": ("orientation",)}
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,7 @@ class Scenario:
     environment: Typed
     simulation: Params
     uncertainty: Params
+    orientation: Params = field(default_factory=lambda: check_table(oriented.KEYS, {}, "trajectory.orientation"))
     monitor: Params = field(default_factory=lambda: check_table(monitoring.MONITOR, {}, "monitor"))
     passivity: Params = field(default_factory=lambda: check_table(monitoring.PASSIVITY, {}, "passivity"))
     adaptation: Params = field(default_factory=lambda: check_table(monitoring.ADAPTATION, {}, "adaptation"))
@@ -144,6 +146,11 @@ def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
             nullspace.KEYS, _table(tables["controller"], "nullspace", "controller."), "controller.nullspace"
         ),
         environment=_typed(tables["environment"], "environment", path.parent),
+        orientation=check_table(
+            oriented.KEYS,
+            _table(tables["trajectory"], "orientation", "trajectory."),
+            "trajectory.orientation",
+        ),
         simulation=check_table(sections.SIMULATION, tables["simulation"], "simulation"),
         uncertainty=check_table(uncertainty.KEYS, tables["uncertainty"], "uncertainty"),
         monitor=check_table(monitoring.MONITOR, tables["monitor"], "monitor"),
@@ -151,6 +158,11 @@ def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
         adaptation=check_table(monitoring.ADAPTATION, tables["adaptation"], "adaptation"),
         path=path,
     )
+    if "orientation" in tables["trajectory"] and not scenario.robot.rotation_axes:
+        raise ScenarioError(
+            "[trajectory.orientation] is the tool's orientation of a pose task; set robot.rotation_axes "
+            "(e.g. 'xyz') or remove the table"
+        )
     _check_across(scenario)
     return scenario
 
@@ -187,11 +199,18 @@ def _check_across(s: Scenario) -> None:
         )
     if r.urdf and not r.end_effector:
         raise ScenarioError("missing key 'robot.end_effector' (a robot given by urdf needs its frame)")
-    axes = r.task_axes
-    if axes and (any(a not in AXIS_INDEX for a in axes) or len(set(axes)) != len(axes)):
+    for key, example in (("task_axes", "'xz'"), ("rotation_axes", "'xyz'")):
+        axes = r[key]
+        if axes and (any(a not in AXIS_INDEX for a in axes) or len(set(axes)) != len(axes)):
+            raise ScenarioError(
+                f"robot.{key} '{axes}' is not valid; use distinct letters among x, y, z, e.g. {example}"
+            )
+    if r.rotation_axes and r.task_axes not in ("", "xyz"):
         raise ScenarioError(
-            f"robot.task_axes '{axes}' is not valid; use distinct letters among x, y, z, e.g. 'xz'"
+            f"a pose task (robot.rotation_axes '{r.rotation_axes}') needs the whole position: set "
+            f"robot.task_axes = 'xyz' (it is '{r.task_axes}')"
         )
+
     try:
         steps_of(sim.duration, sim.dt, "simulation.duration")
         if sim.control_period > sim.duration:

@@ -16,6 +16,12 @@ ROBOT = (
     Key("end_effector", "string", "", doc="the frame whose position is X; required with urdf"),
     Key("task_axes", "string", "", doc='world axes of the task space, e.g. "xz"; "xyz" by default with urdf'),
     Key(
+        "rotation_axes",
+        "string",
+        "",
+        doc='world axes of the tool\'s rotation the task holds too: "xyz" for the pose; "" for position only',
+    ),
+    Key(
         "start_posture",
         "vector",
         [],

@@ -50,6 +50,11 @@ class ClosedLoop:
                     f"the {what} is {p}-dimensional but the robot's task axes "
                     f"'{robot.task_axes}' give p = {robot.p}"
                 )
+        if robot.r and trajectory.sample(0.0).R_d is None:
+            raise PinforceError(
+                f"the robot's task holds the tool's rotation ('{robot.rotation_axes}') but the trajectory "
+                "has no orientation; give it one ([trajectory.orientation], or wrap it in Oriented)"
+            )
         self.robot = robot
         self.controller = controller
         self.environment = environment

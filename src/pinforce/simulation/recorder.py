@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 from pinforce.control.base import Term
 from pinforce.control.lyapunov import Lyapunov
@@ -42,9 +43,12 @@ class Recorder:
         else:
             self.t, grid = reference[0], reference[1]
             self.Xd, self.Xd_dot = grid.Xd, grid.Xd_dot
-        shapes = {"n": (samples, n), "p": (samples, p), "1": (samples,)}
+        shapes = {"n": (samples, n), "p": (samples, p), "task": (samples, robot.task_dim), "1": (samples,)}
         self.term_names = tuple(term.name for term in terms)
         self.terms = tuple(np.zeros(shapes[term.size]) for term in terms)
+        self.orientation_error = np.zeros((samples, 3)) if robot.r else None
+        if robot.r:
+            self.write = self._write_pose  # type: ignore[method-assign]
         self.V = np.full(samples, np.nan) if lyapunov is not None else None
         self.T = np.zeros(samples) if lyapunov is not None else None  # ½ q̇ᵀ M q̇ [J], for V
         self._energy = robot.last_kinetic_energy
@@ -75,6 +79,12 @@ class Recorder:
             self.T[k] = self._energy()
         self.count = k + 1
 
+    def _write_pose(self, q: np.ndarray, v: np.ndarray, ev: Evaluation) -> None:
+        """:meth:`write` for a pose task, with the orientation error log(R_d Rᵀ) (3,) [rad]."""
+        assert self.orientation_error is not None and ev.state.pose is not None and ev.ref.R_d is not None
+        self.orientation_error[self.count] = pin.log3(ev.ref.R_d.dot(ev.state.pose.R.T))
+        Recorder.write(self, q, v, ev)
+
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
         """The samples so far; V (17) = T + ½ Yᵀ K1 Y over all of them at once."""
         k = self.count
@@ -82,9 +92,13 @@ class Recorder:
         if not self._writes_reference:  # the sampled reference is read-only and shared: the result's own
             arrays["Xd"], arrays["Xd_dot"] = arrays["Xd"].copy(), arrays["Xd_dot"].copy()
         terms = {name: array[:k] for name, array in zip(self.term_names, self.terms, strict=True)}
+        rotation = None if self.orientation_error is None else self.orientation_error[:k]
         V = None
         if self.V is not None and self.T is not None and self.lyapunov is not None:
-            self.V[:k] = self.lyapunov.values(self.T[:k], arrays["X"] - arrays["Xd"])
+            Y = arrays["X"] - arrays["Xd"]
+            if rotation is not None:
+                Y = np.hstack((Y, -rotation[:, self.robot.rotation_rows]))
+            self.V[:k] = self.lyapunov.values(self.T[:k], Y)
             V = self.V[:k]
         return Result(
             **arrays,
@@ -92,6 +106,7 @@ class Recorder:
             integrator=integrator,
             terms=terms,
             V=V,
+            orientation_error=rotation,
             status=status,
             message=message,
             wall_time_s=wall,

@@ -19,6 +19,8 @@ SUMMARY, ARRAYS_FILE = "summary.json", "trajectory.npz"  # a run's files
 # The arrays every run records; the controller's named terms and V (17) come beside them.
 ARRAYS = ("t", "q", "v", "X", "Xdot", "Xd", "Xd_dot", "U", "F")
 
+OPTIONAL = ("V", "orientation_error")  # arrays some runs record
+
 # Metadata keys read back by Result.load: the labels, the controller's terms, and what the scene needs.
 METADATA = (
     *("scenario", "robot", "environment", "controller", "controller_title", "terms", "surface"),
@@ -34,7 +36,8 @@ class Result:
     Shapes: t (N,) [s]; q, v (N, n) [rad], [rad/s]; X, Xdot, Xd, Xd_dot (N, p) [m], [m/s];
     U (N, n) [N·m]; F (N, p) [N]. ``terms``: the controller's named terms by name,
     (N, n), (N, p) or (N,) in the units its ``terms`` metadata gives; V (N,) [J] is
-    the Lyapunov function (17) for the laws that have it, else None.
+    the Lyapunov function (17) for the laws that have it, else None. ``orientation_error``
+    (N, 3) [rad] is log(R_d Rᵀ) of a pose task (world-aligned), else None.
     """
 
     t: np.ndarray
@@ -50,6 +53,7 @@ class Result:
     integrator: str
     terms: dict[str, np.ndarray] = field(default_factory=dict)
     V: np.ndarray | None = None
+    orientation_error: np.ndarray | None = None
     status: str = COMPLETED
     message: str = ""
     wall_time_s: float = 0.0
@@ -70,12 +74,20 @@ class Result:
         """|F| per sample, shape (N,) [N]."""
         return np.linalg.norm(self.F, axis=1)
 
+    @property
+    def orientation_angle(self) -> np.ndarray | None:
+        """The angle of R_d Rᵀ per sample (N,) [rad] of a pose task, else None."""
+        e_R = self.orientation_error
+        return None if e_R is None else np.linalg.norm(e_R, axis=1)
+
     def arrays(self) -> dict[str, np.ndarray]:
-        """Every recorded array by name: :data:`ARRAYS`, the terms, and V if recorded."""
+        """Every recorded array by name: :data:`ARRAYS`, the terms, V and the orientation error if
+        recorded."""
         out = {name: getattr(self, name) for name in ARRAYS}
         out.update(self.terms)
-        if self.V is not None:
-            out["V"] = self.V
+        for name in OPTIONAL:
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
         return out
 
     def summary(self) -> dict[str, Any]:
@@ -98,10 +110,21 @@ class Result:
             max_force_n=_max(force),
             rms_force_n=_rms(force),
             final_force_n=float(force[-1]) if len(force) else float("nan"),
+            **self._orientation_summary(),
             wall_time_s=self.wall_time_s,
             real_time_factor=duration / self.wall_time_s if self.wall_time_s > 0 else float("inf"),
         )
         return out
+
+    def _orientation_summary(self) -> dict[str, float]:
+        angle = self.orientation_angle
+        if angle is None or not len(angle):
+            return {}
+        return {
+            "rms_orientation_error_rad": _rms(angle),
+            "max_orientation_error_rad": _max(angle),
+            "final_orientation_error_rad": float(angle[-1]),
+        }
 
     def save(self, out_dir: Path) -> None:
         """Write ``trajectory.npz`` and ``summary.json`` into out_dir (created if needed)."""
@@ -128,8 +151,8 @@ class Result:
         try:
             with np.load(npz_path, allow_pickle=False) as npz:
                 arrays = {name: npz[name] for name in ARRAYS}
-                terms = {name: npz[name] for name in npz.files if name not in (*ARRAYS, "V")}
-                V = npz["V"] if "V" in npz else None
+                terms = {name: npz[name] for name in npz.files if name not in (*ARRAYS, *OPTIONAL)}
+                V, orientation_error = (npz[name] if name in npz else None for name in OPTIONAL)
         except KeyError as exc:
             raise PinforceError(f"{npz_path} lacks the array {exc}") from None
         except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
@@ -143,6 +166,7 @@ class Result:
             integrator=summary["integrator"],
             terms=terms,
             V=V,
+            orientation_error=orientation_error,
             status=summary["status"],
             message=summary["message"],
             wall_time_s=summary["wall_time_s"],

@@ -35,7 +35,8 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.control.base import ControlOutput
-from pinforce.robot.ik import solve_position_ik
+from pinforce.control.task import task_velocity
+from pinforce.robot.pose_ik import solve_task_ik
 from pinforce.simulation.loop import ClosedLoop
 
 FD_STEP = 1e-6  # [rad] or [rad/s], the central-difference step
@@ -193,7 +194,7 @@ def reference_states(
     pairs already found along the reference (:func:`pinforce.robot.ik.check_reachable`),
     or else walked from q0 through ``substeps`` intermediate points between samples, so
     that a redundant arm keeps its branch; q̇ = J⁺ Ẋd, the least-norm joint speed along
-    the reference.
+    the reference (a pose task's J and Ẋd have the rotation rows, ω_d, too).
     """
     robot = loop.robot
     moving = min(duration, loop.trajectory.duration)
@@ -205,10 +206,10 @@ def reference_states(
     for t in times:
         if path:
             seed = min(path, key=lambda found: abs(found[0] - t))[1]
-            q = solve_position_ik(robot, loop.reference(t).Xd, seed)
+            q = solve_task_ik(robot, loop.reference(t), seed)
         for k in range(1, substeps + 2) if t > previous and not path else ():
-            q = solve_position_ik(robot, loop.reference(previous + (t - previous) * k / (substeps + 1)).Xd, q)
+            q = solve_task_ik(robot, loop.reference(previous + (t - previous) * k / (substeps + 1)), q)
         ref = loop.reference(t)
-        states.append((t, q.copy(), np.linalg.pinv(robot.jacobian(q)) @ ref.Xd_dot))
+        states.append((t, q.copy(), np.linalg.pinv(robot.task_jacobian(q)) @ task_velocity(robot, ref)))
         previous = t
     return states

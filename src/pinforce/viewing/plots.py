@@ -99,7 +99,7 @@ def plot_error_force(
     """Tracking error |Xd − X|, contact force |F| against the force the run should press with
     (dashed: the law's setpoint, or nominal stiffness × depth), and each scalar or per-axis term
     of the law; the settling after the motion shaded."""
-    shown = [t for t in terms if t.size in ("1", "p") and t.name in result.terms]
+    shown = [t for t in terms if t.size in ("1", "p", "task") and t.name in result.terms]
     fig = Figure(figsize=(6.4, 4.0 + 2.0 * len(shown)))
     axs = fig.subplots(2 + len(shown), 1, sharex=True)
     axs[0].plot(result.t, 1e3 * result.error, "C3")

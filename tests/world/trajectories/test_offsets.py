@@ -62,7 +62,7 @@ def test_a_circle_about_the_centre_becomes_the_circle_of_radius_r_plus_depth(dep
     offset = RadialOffset(CircleArc(radius=0.5, **kwargs), np.array([0.1, -0.2]), depth)
     bigger = CircleArc(radius=0.5 + depth, **kwargs)
     for t in np.linspace(-0.1, 0.9, 101):
-        for a, b in zip(offset.sample(t), bigger.sample(t), strict=True):
+        for a, b in zip(offset.sample(t)[:3], bigger.sample(t)[:3], strict=True):
             _close(a, b)
     center, radius = offset.circle()
     np.testing.assert_array_equal(center, [0.1, -0.2])
@@ -74,7 +74,7 @@ def test_radial_offset_of_a_3d_circle_about_its_centre_stays_in_its_plane() -> N
     offset = RadialOffset(circle, circle.center, 0.02)
     bigger = Circle3D([0.4, 0.1, 0.2], [0.3, -0.5, 0.8], 0.17, start_angle=0.3, duration=2.0)
     for t in np.linspace(0.0, 2.0, 41):
-        for a, b in zip(offset.sample(t), bigger.sample(t), strict=True):
+        for a, b in zip(offset.sample(t)[:3], bigger.sample(t)[:3], strict=True):
             _close(a, b)
     assert offset.circle()[1] == pytest.approx(0.17, abs=1e-16)
 

@@ -23,11 +23,14 @@ if TYPE_CHECKING:
 
 
 class Reference(NamedTuple):
-    """One sample of the desired motion."""
+    """One sample of the desired motion; a pose task's also has the tool's orientation."""
 
     Xd: np.ndarray  # (p,) [m]
     Xd_dot: np.ndarray  # (p,) [m/s]
     Xd_ddot: np.ndarray  # (p,) [m/s²]
+    R_d: np.ndarray | None = None  # (3, 3), world ← tool
+    omega_d: np.ndarray | None = None  # (3,) [rad/s], world frame
+    omega_d_dot: np.ndarray | None = None  # (3,) [rad/s²], world frame
 
 
 class Samples(NamedTuple):
@@ -37,6 +40,9 @@ class Samples(NamedTuple):
     Xd: np.ndarray  # (N, p) [m]
     Xd_dot: np.ndarray  # (N, p) [m/s]
     Xd_ddot: np.ndarray  # (N, p) [m/s²]
+    R_d: np.ndarray | None = None  # (N, 3, 3)
+    omega_d: np.ndarray | None = None  # (N, 3) [rad/s]
+    omega_d_dot: np.ndarray | None = None  # (N, 3) [rad/s²]
 
     @classmethod
     def of(cls, Xd: np.ndarray, Xd_dot: np.ndarray, Xd_ddot: np.ndarray, n: int) -> Samples:
@@ -51,7 +57,13 @@ class Samples(NamedTuple):
     def at(self, k: int) -> Reference:
         """Sample k as a :class:`Reference` (views of the rows; built from a tuple, without the
         NamedTuple's Python-level ``__new__``: half the cost)."""
-        return tuple.__new__(Reference, (self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k]))
+        if self.R_d is None:
+            return tuple.__new__(Reference, (self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k], None, None, None))
+        assert self.omega_d is not None and self.omega_d_dot is not None
+        return tuple.__new__(
+            Reference,
+            (self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k], self.R_d[k], self.omega_d[k], self.omega_d_dot[k]),
+        )
 
 
 class Plane(NamedTuple):
@@ -100,6 +112,13 @@ class Trajectory(ABC):
         n, p = len(refs), self.p
         Xd, Xd_dot, Xd_ddot = (np.array([r[i] for r in refs], dtype=float).reshape(n, p) for i in range(3))
         return Samples.of(Xd, Xd_dot, Xd_ddot, n)
+
+    @property
+    def time_law(self) -> Law:
+        """The time law of its motion, which a turn of the tool's orientation follows: the type's
+        own (``_time_law``) or the paper's cubic."""
+        law: Law = getattr(self, "_time_law", paper_time_law)
+        return law
 
     def _one(self, t: float) -> Reference:
         """:meth:`sample` through :meth:`sample_many`, for the types that vectorise it."""

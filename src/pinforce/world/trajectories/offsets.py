@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pinforce.world.trajectories.base import Plane, Reference, Samples, Trajectory
+from pinforce.world.trajectories.base import Law, Plane, Reference, Samples, Trajectory
 
 
 class Shifted(Trajectory):
@@ -29,6 +29,10 @@ class Shifted(Trajectory):
     @property
     def p(self) -> int:
         return self.inner.p
+
+    @property
+    def time_law(self) -> Law:
+        return self.inner.time_law
 
     def sample(self, t: float) -> Reference:
         ref = self.inner.sample(t)
@@ -72,6 +76,10 @@ class RadialOffset(Trajectory):
     @property
     def p(self) -> int:
         return self.inner.p
+
+    @property
+    def time_law(self) -> Law:
+        return self.inner.time_law
 
     def sample(self, t: float) -> Reference:
         return self._one(t)

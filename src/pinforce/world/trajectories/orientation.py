@@ -46,6 +46,19 @@ class Slerp:
         self.duration = float(duration)
         self.time_law = time_law
 
+    def sample_many(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """R_d (N, 3, 3), ω_d (N, 3), ω̇_d (N, 3) at the times t (N,) [s]: the turn about one fixed
+        axis by Rodrigues' formula, exp(φ[a]×) = I + sin φ [a]× + (1 − cos φ) [a]×², in arrays."""
+        s, s_dot, s_ddot = (np.broadcast_to(x, np.shape(t)) for x in self.time_law(t, self.duration, 1.0))
+        theta = float(np.linalg.norm(self._turn))
+        if theta == 0.0:
+            zeros = np.zeros((len(t), 3))
+            return np.broadcast_to(self.R0, (len(t), 3, 3)).copy(), zeros, zeros.copy()
+        A = pin.skew(self._turn / theta)
+        phi = (s * theta)[:, None, None]
+        turn = np.eye(3) + np.sin(phi) * A + (1.0 - np.cos(phi)) * (A @ A)
+        return self.R0 @ turn, s_dot[:, None] * self._world_axis, s_ddot[:, None] * self._world_axis
+
     def sample(self, t: float) -> OrientationSample:
         s, s_dot, s_ddot = self.time_law(t, self.duration, 1.0)
         R_d = self.R0 @ pin.exp3(s * self._turn)
