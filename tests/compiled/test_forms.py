@@ -64,7 +64,10 @@ def test_a_laws_form_is_its_compute(law: pinforce.Controller) -> None:
         state, ref = _state(rng)
         expected = law.compute(state, ref)
         symbols = KinematicState(
-            *(ca.SX.sym(name, *np.shape(x) or (1,)) for name, x in zip(state._fields[:6], state[:6], strict=True))
+            *(
+                ca.SX.sym(name, *np.shape(x) or (1,))
+                for name, x in zip(state._fields[:6], state[:6], strict=True)
+            )
         )
         Xd, Xd_dot = ca.SX.sym("Xd", P), ca.SX.sym("Xd_dot", P)
         Ps = ca.SX.sym("P", len(values))

@@ -120,13 +120,17 @@ def test_fig2_plots_one_line_per_declared_per_joint_term(draw, law: str) -> None
 @pytest.mark.parametrize("law", sorted(LAWS))
 def test_fig3_has_a_panel_per_scalar_or_per_axis_term(draw, law: str) -> None:
     setup, result, figures = draw(overrides={"controller.type": law})
-    shown = [term for term in setup.controller.terms if term.size in ("1", "p")]
+    shown = [term for term in setup.controller.terms if term.size in ("1", "p", "task")]
     fig3 = figures["fig3_error_force.png"]
     assert fig3.ylabels[:2] == ["|Xd − X| [mm]", "|F| [N]"]
     assert fig3.ylabels[2:] == [f"{t.name} [{t.unit}]" if t.unit else t.name for t in shown]
     for term, ydata in zip(shown, fig3.ydata[2:], strict=True):
         values = result.terms[term.name].reshape(len(result.t), -1)
-        assert len(ydata) == values.shape[1] == (setup.robot.p if term.size == "p" else 1)
+        assert (
+            len(ydata)
+            == values.shape[1]
+            == {"p": setup.robot.p, "task": setup.robot.task_dim}.get(term.size, 1)
+        )
         for j, line in enumerate(ydata):
             np.testing.assert_array_equal(line, values[:, j])
 

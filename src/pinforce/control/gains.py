@@ -78,7 +78,7 @@ def task_gain(
     position block's diagonal on the rotation rows. Raises :class:`InvalidGain` saying
     which to give.
     """
-    given = np.size(rotation) > 0
+    given = np.size(np.asarray(rotation, dtype=float)) > 0
     if r == 0:
         if given:
             raise InvalidGain(
@@ -160,14 +160,10 @@ KP = Key("Kp", "gain", unit="N/m", doc="task-space stiffness", minimum=0.0, maxi
 KV = Key(
     "Kv", "gain", unit="N·s/m", doc="task-space damping", minimum=0.0, exclusive=True, maximum=DAMPING_MAX
 )
-KP_ROT = Key(
-    "Kp_rot", "gain", [], "N·m/rad", "rotational stiffness of a pose task", minimum=0.0, maximum=1e7
-)
-KV_ROT = Key(
-    "Kv_rot", "gain", [], "N·m·s/rad", "rotational damping of a pose task", minimum=0.0, maximum=1e6
-)
+KP_ROT = Key("Kp_rot", "gain", [], "N·m/rad", "rotational stiffness of a pose task", minimum=0.0, maximum=1e7)
+KV_ROT = Key("Kv_rot", "gain", [], "N·m·s/rad", "rotational damping of a pose task", minimum=0.0, maximum=1e6)
 LAMBDA_ROT = Key(
-        "Lambda_rot",
+    "Lambda_rot",
     "gain",
     [],
     "1/s",

@@ -39,7 +39,10 @@ class PDController(Controller):
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> PDController:
         p, r = context.robot.p, context.robot.r
-        Kp, Kv = task_gain("Kp", params.Kp, params.Kp_rot, p, r), task_gain("Kv", params.Kv, params.Kv_rot, p, r)
+        Kp, Kv = (
+            task_gain("Kp", params.Kp, params.Kp_rot, p, r),
+            task_gain("Kv", params.Kv, params.Kv_rot, p, r),
+        )
         return cls(Kp, Kv, p + r)
 
     def preconditions(self, environment: Environment) -> list[Precondition]:

@@ -94,7 +94,15 @@ class SlidingModeController(Controller):
         KP_ROT,
         KV_ROT,
         LAMBDA_ROT,
-        Key("eta_rot", "gain", [], "N·m", "switching amplitude of a pose task's rotation rows", minimum=0.0, maximum=1e6),
+        Key(
+            "eta_rot",
+            "gain",
+            [],
+            "N·m",
+            "switching amplitude of a pose task's rotation rows",
+            minimum=0.0,
+            maximum=1e6,
+        ),
     )
     TERMS = (
         Term("U_pd", "N·m", "Jᵀ[Kp e + Kv ė]"),

@@ -2,8 +2,9 @@
 and inverse kinematics."""
 
 from pinforce.robot.catalog import known_arms, load_arm, load_visual_model
-from pinforce.robot.ik import check_reachable, solve_position_ik
+from pinforce.robot.ik import solve_position_ik
 from pinforce.robot.model import KinematicState, Robot
+from pinforce.robot.reach import check_reachable
 from pinforce.robot.sources import RobotSource
 
 __all__ = [

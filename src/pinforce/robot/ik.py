@@ -1,5 +1,4 @@
-"""Inverse kinematics of the task position by damped least squares, and the
-reachability check of a whole trajectory before a run."""
+"""Inverse kinematics of the task position by damped least squares."""
 
 from __future__ import annotations
 
@@ -8,7 +7,6 @@ import pinocchio as pin
 
 from pinforce.errors import IKNotConverged, UnreachableTarget
 from pinforce.robot.model import Robot
-from pinforce.world.trajectories.base import Trajectory
 
 BRANCH_HINT = "give a start posture on another branch (the elbow the other way, say) or shrink the trajectory"
 STALL = 50  # iterations over which a residual that shrank by less than 0.1 % counts as stalled
@@ -113,48 +111,3 @@ def held_limit(robot: Robot, q: np.ndarray, dq: np.ndarray) -> tuple[str, str, f
         if q[i] >= upper[i] - 1e-9 and dq[v] > 0.0:
             return model.names[j], "upper", float(upper[i])
     return None
-
-
-def check_reachable(
-    robot: Robot,
-    trajectory: Trajectory,
-    q0: np.ndarray,
-    duration: float,
-    *,
-    samples: int = 100,
-    tolerance: float = 1e-6,
-) -> list[tuple[float, np.ndarray]]:
-    """Follow the trajectory by IK from q0 at ``samples`` + 1 instants of [0, duration]; the
-    postures found, (t [s], q), in order.
-
-    Each solve starts from the previous solution, so a redundant arm keeps its
-    branch, and stays within the joint position limits. Raises :class:`UnreachableTarget`
-    naming the first point that cannot be reached, its time and its index. A pose task's
-    postures reach the reference's orientation too.
-    """
-    from pinforce.robot.pose_ik import solve_task_ik  # it builds on this module
-
-    q = np.asarray(q0, dtype=float)
-    path = []
-    for k in range(samples + 1):
-        t = duration * k / samples
-        ref = trajectory.sample(t)
-        Xd = ref.Xd
-        try:
-            q = solve_task_ik(robot, ref, q, tolerance=tolerance)
-        except (UnreachableTarget, IKNotConverged) as exc:  # either way, this point is not reached
-            gap = float(getattr(exc, "residual", float("nan")))
-            blocked = getattr(exc, "blocked", None)
-            cause = (
-                f", held by joint '{blocked[0]}' at its {blocked[1]} limit {blocked[2]:.4g} rad; "
-                + BRANCH_HINT
-                if blocked
-                else "; shrink or move the trajectory"
-            )
-            raise UnreachableTarget(
-                f"the trajectory leaves the reach of '{robot.name}': its first unreachable point is "
-                f"Xd = {np.round(Xd, 4).tolist()} m at t = {t:.3f} s (check point {k} of {samples}); "
-                f"inverse kinematics stops {gap:.3g} m short{cause}"
-            ) from None
-        path.append((t, q))
-    return path

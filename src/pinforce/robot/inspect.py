@@ -148,7 +148,7 @@ def suggest_end_effector(model: pin.Model) -> str:
 def inspect_arm(source: str, end_effector: str = "") -> Inspection:
     """Inspect a URDF file (a path) or a catalogue arm (a name)."""
     from pinforce.robot.catalog import ARMS, load_arm
-    from pinforce.robot.ik import check_reachable
+    from pinforce.robot.reach import check_reachable
     from pinforce.world.trajectories.circle import CircleArc
     from pinforce.world.trajectories.circle3d import Circle3D
 

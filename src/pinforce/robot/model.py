@@ -62,7 +62,8 @@ class KinematicState(NamedTuple):
         pose = self.pose
         if pose is not None:
             pose = Pose(pose.R.copy(), pose.omega.copy(), pose.J_task.copy(), pose.rows)
-        return KinematicState(*(np.array(a, copy=True) for a in self[:6]), pose)
+        q, v, X, Xdot, J, G = (np.array(a, copy=True) for a in self[:6])
+        return KinematicState(q, v, X, Xdot, J, G, pose)
 
 
 def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
@@ -76,7 +77,9 @@ def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
 def check_axes(what: str, axes: str, example: str) -> None:
     """Raise :class:`PinforceError` unless ``axes`` are distinct letters among x, y, z."""
     if not axes or any(a not in AXIS_INDEX for a in axes) or len(set(axes)) != len(axes):
-        raise PinforceError(f"{what} '{axes}' are not valid; use distinct letters among x, y, z, e.g. {example}")
+        raise PinforceError(
+            f"{what} '{axes}' are not valid; use distinct letters among x, y, z, e.g. {example}"
+        )
 
 
 class Robot:

@@ -17,10 +17,8 @@ import pinocchio as pin
 
 from pinforce.errors import IKNotConverged, UnreachableTarget
 from pinforce.robot.ik import BRANCH_HINT, STALL, dls_direction, dls_step, held_limit
-from pinforce.robot.ik import solve_position_ik
 from pinforce.robot.model import Robot
 from pinforce.robot.orientation import orientation_error
-from pinforce.world.trajectories.base import Reference
 
 
 def pose_error(robot: Robot, q: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
@@ -28,14 +26,6 @@ def pose_error(robot: Robot, q: np.ndarray, position: np.ndarray, rotation: np.n
     pin.forwardKinematics(robot.model, robot.data, q)
     placement = pin.updateFramePlacement(robot.model, robot.data, robot.frame_id)
     return np.concatenate((position - placement.translation, orientation_error(rotation, placement.rotation)))
-
-
-def solve_task_ik(robot: Robot, ref: Reference, seed: np.ndarray, **options: float) -> np.ndarray:
-    """q at the reference ``ref``: its position, and for a pose task its orientation R_d too."""
-    if not robot.r:
-        return solve_position_ik(robot, ref.Xd, seed, **options)  # type: ignore[arg-type]
-    assert ref.R_d is not None
-    return solve_pose_ik(robot, ref.Xd, ref.R_d, seed, **options)  # type: ignore[arg-type]
 
 
 def solve_pose_ik(
@@ -67,7 +57,9 @@ def solve_pose_ik(
         if residual < tolerance:
             return q
         history.append(residual)
-        J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)[rows]
+        J = pin.computeFrameJacobian(robot.model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)[
+            rows
+        ]
         dq = dls_direction(J, e, damping)
         q = dls_step(robot, q, dq)
     e = pose_error(robot, q, position, rotation)[rows]

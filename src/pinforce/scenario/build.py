@@ -23,9 +23,8 @@ from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
 from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
 from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
-from pinforce.robot.ik import check_reachable
 from pinforce.robot.model import Robot
-from pinforce.robot.pose_ik import solve_task_ik
+from pinforce.robot.reach import check_reachable, solve_task_ik
 from pinforce.scenario.load import Scenario
 from pinforce.scenario.preflight import SAMPLES, StepCheck, StepWarning, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop
@@ -69,7 +68,9 @@ def load_robot(scenario: Scenario) -> Robot:
         robot = Robot.from_urdf_text(scenario.urdf_text, rs.end_effector, rs.task_axes or "xyz", rs.urdf)
     else:
         package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
-        robot = Robot.from_urdf(scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs)
+        robot = Robot.from_urdf(
+            scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs
+        )
     return robot.with_rotation(rs.rotation_axes) if rs.rotation_axes else robot
 
 

@@ -28,8 +28,7 @@ from pinforce.scenario.toml import read_toml, set_dotted
 from pinforce.schema import Params, check_table
 from pinforce.simulation.simulate import steps_of
 from pinforce.world.environments import ENVIRONMENTS
-from pinforce.world.trajectories import TRAJECTORIES
-from pinforce.world.trajectories import oriented
+from pinforce.world.trajectories import TRAJECTORIES, oriented
 
 TOP_LEVEL = (
     "name",
@@ -73,7 +72,9 @@ class Scenario:
     environment: Typed
     simulation: Params
     uncertainty: Params
-    orientation: Params = field(default_factory=lambda: check_table(oriented.KEYS, {}, "trajectory.orientation"))
+    orientation: Params = field(
+        default_factory=lambda: check_table(oriented.KEYS, {}, "trajectory.orientation")
+    )
     monitor: Params = field(default_factory=lambda: check_table(monitoring.MONITOR, {}, "monitor"))
     passivity: Params = field(default_factory=lambda: check_table(monitoring.PASSIVITY, {}, "passivity"))
     adaptation: Params = field(default_factory=lambda: check_table(monitoring.ADAPTATION, {}, "adaptation"))

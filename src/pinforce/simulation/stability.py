@@ -36,7 +36,7 @@ import pinocchio as pin
 
 from pinforce.control.base import ControlOutput
 from pinforce.control.task import task_velocity
-from pinforce.robot.pose_ik import solve_task_ik
+from pinforce.robot.reach import solve_task_ik
 from pinforce.simulation.loop import ClosedLoop
 
 FD_STEP = 1e-6  # [rad] or [rad/s], the central-difference step

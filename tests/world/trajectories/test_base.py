@@ -105,11 +105,11 @@ def test_sample_many_gives_the_samples_of_sample_one_by_one(trajectory) -> None:
     """Inside the motion, at its ends and beyond (held), the arrays are the scalar samples."""
     times = np.array([-0.1, 0.0, 0.013, 0.37, 0.5, 0.81, 1.0, 1.4])
     many = trajectory.sample_many(times)
-    for name, array in zip(("Xd", "Xd_dot", "Xd_ddot"), many, strict=True):
+    for name, array in zip(("Xd", "Xd_dot", "Xd_ddot"), many[:3], strict=True):
         assert array.shape == (len(times), trajectory.p) and not array.flags.writeable, name
     for k, t in enumerate(times):
         one = trajectory.sample(float(t))
-        for name, got, expected in zip(("Xd", "Xd_dot", "Xd_ddot"), many.at(k), one, strict=True):
+        for name, got, expected in zip(("Xd", "Xd_dot", "Xd_ddot"), many.at(k)[:3], one[:3], strict=True):
             np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-14, err_msg=f"{name} at {t}")
 
 

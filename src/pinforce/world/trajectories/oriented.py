@@ -25,15 +25,30 @@ from pinforce.schema import Key, Params
 from pinforce.world.trajectories.base import Plane, Reference, Samples, Trajectory
 from pinforce.world.trajectories.orientation import Slerp
 
-_ANGLE = {"minimum": -3600.0, "maximum": 3600.0}
 KEYS = (
-    Key("tilt_deg", "number", 0.0, "deg", "tilt of the tool's z axis away from world −z", **_ANGLE),
+    Key(
+        "tilt_deg",
+        "number",
+        0.0,
+        "deg",
+        "tilt of the tool's z axis away from world −z",
+        minimum=-3600.0,
+        maximum=3600.0,
+    ),
     Key("tilt_axis", "vector", [1.0, 0.0, 0.0], "", "horizontal world axis of the tilt", length=3),
-    Key("yaw_deg", "number", 0.0, "deg", "turn of the tool about world z", **_ANGLE),
+    Key("yaw_deg", "number", 0.0, "deg", "turn of the tool about world z", minimum=-3600.0, maximum=3600.0),
     Key("turn", "bool", False, doc="turn to the end_* orientation along the motion (slerp)"),
-    Key("end_tilt_deg", "number", 0.0, "deg", "tilt at the end of the motion, with turn", **_ANGLE),
+    Key(
+        "end_tilt_deg",
+        "number",
+        0.0,
+        "deg",
+        "tilt at the end of the motion, with turn",
+        minimum=-3600.0,
+        maximum=3600.0,
+    ),
     Key("end_tilt_axis", "vector", [1.0, 0.0, 0.0], "", "tilt axis at the end, with turn", length=3),
-    Key("end_yaw_deg", "number", 0.0, "deg", "yaw at the end, with turn", **_ANGLE),
+    Key("end_yaw_deg", "number", 0.0, "deg", "yaw at the end, with turn", minimum=-3600.0, maximum=3600.0),
 )
 
 
