@@ -9,15 +9,21 @@ import pytest
 
 import pinforce
 from helpers import PLANAR3
+from pinforce.robot.orientation import tool_down
 from pinforce.world.trajectories import Circle3D
+from pinforce.world.trajectories.orientation import Slerp
+from pinforce.world.trajectories.oriented import Oriented
 
 
 def _loops(robot: pinforce.Robot, q_posture: np.ndarray):
-    p = robot.p
-    gains = pinforce.RobustGains.from_values(p, 2000.0, 200.0, 10.0, 30.0, 1.0)
+    p, r = robot.p, robot.r
+    rotation = {"Kp_rot": 80.0, "Kv_rot": 8.0} if r else {}
+    gains = pinforce.RobustGains.from_values(p, 2000.0, 200.0, 10.0, 30.0, 1.0, r, **rotation)
     law = pinforce.RobustTrackingController(gains)
     if p == 3:
         trajectory: pinforce.Trajectory = Circle3D([0.45, 0.1, 0.2], [0, 0, 1], 0.15, duration=2.0)
+        if r:
+            trajectory = Oriented(trajectory, Slerp(tool_down(), tool_down(20.0), 2.0))
         env: pinforce.Environment = pinforce.PlaneWall([0, 0, 0.2], [0, 0, 1], 1000.0, 500.0, 5.0)
     else:
         trajectory, env = pinforce.CircleArc(), pinforce.PaperForceModel([100, 100], [20, 50], 2)
@@ -32,6 +38,7 @@ def _loops(robot: pinforce.Robot, q_posture: np.ndarray):
 ROBOTS = {
     "ur5": lambda: pinforce.load_arm("ur5"),
     "panda": lambda: pinforce.load_arm("panda"),
+    "panda, 6-D pose task": lambda: pinforce.load_arm("panda").with_rotation("xyz"),
     "planar3": lambda: pinforce.Robot.from_urdf(PLANAR3, "tip", "xz"),
 }
 
@@ -48,7 +55,7 @@ def test_task_space_acceleration_is_unchanged(name: str) -> None:
         q, v = pin.randomConfiguration(robot.model, lo, hi), rng.normal(size=robot.n)
         t = float(rng.uniform(0.0, 1.0))
         a0, a1 = plain.evaluate(t, q, v), projected.evaluate(t, q, v)
-        J = a0.state.J
+        J = a0.state.J if a0.state.pose is None else a0.state.pose.J_task  # the whole task's rows
         # Ẍ = J̇q̇ + J q̈, and J̇q̇ is the same at the same state: compare J q̈.
         scale = max(1.0, float(np.abs(J @ a0.a).max()))
         worst_task = max(worst_task, float(np.abs(J @ a1.a - J @ a0.a).max()) / scale)
