@@ -9,7 +9,7 @@ import pytest
 from pinforce.errors import UnreachableTarget
 from pinforce.robot.catalog import load_arm
 from pinforce.robot.orientation import angle, tool_down
-from pinforce.robot.pose_ik import pose_error, solve_pose_ik
+from pinforce.robot.pose_ik import solve_pose_ik
 
 UR5_SEED = np.array([0.0, -1.2, 1.8, -2.17, -1.57, 0.0])  # examples/scenarios/ur5_table.toml
 
@@ -31,7 +31,7 @@ def test_the_ur5_reaches_the_table_circles_start_with_the_tool_down_or_tilted(ur
     placement = data.oMf[ur5.frame_id]
     np.testing.assert_allclose(placement.translation, target, atol=1e-9)
     assert angle(R_d, placement.rotation) < 1e-9
-    assert np.linalg.norm(pose_error(ur5, q, target, R_d)) < 1e-10
+    assert np.linalg.norm(ur5.pose_error(q, target, R_d)) < 1e-10
 
 
 def test_a_pose_beyond_the_reach_is_refused_in_one_line(ur5) -> None:

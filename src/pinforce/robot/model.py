@@ -251,6 +251,13 @@ class Robot:
         pin.forwardKinematics(self.model, self.data, q)
         return pin.updateFramePlacement(self.model, self.data, self.frame_id).rotation.copy()
 
+    def pose_error(self, q: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+        """e = [p_d − p; log(R_d Rᵀ)] (6,) [m, rad] of the end-effector frame at q, world-aligned;
+        ``position`` (3,) [m], ``rotation`` (3, 3)."""
+        pin.forwardKinematics(self.model, self.data, q)
+        placement = pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        return np.concatenate((position - placement.translation, pin.log3(rotation @ placement.rotation.T)))
+
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Task Jacobian J(q), shape (p, n) [m/rad]."""
         return pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[

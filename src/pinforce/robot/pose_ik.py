@@ -18,14 +18,7 @@ import pinocchio as pin
 from pinforce.errors import IKNotConverged, UnreachableTarget
 from pinforce.robot.ik import BRANCH_HINT, STALL, dls_direction, dls_step, held_limit
 from pinforce.robot.model import Robot
-from pinforce.robot.orientation import orientation_error
-
-
-def pose_error(robot: Robot, q: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """e = [p_d − p; log(R_d Rᵀ)] (6,) [m, rad] of the end-effector frame at q; ``position`` (3,)."""
-    pin.forwardKinematics(robot.model, robot.data, q)
-    placement = pin.updateFramePlacement(robot.model, robot.data, robot.frame_id)
-    return np.concatenate((position - placement.translation, orientation_error(rotation, placement.rotation)))
+from pinforce.robot.pink_ik import solve_pose_ik_pink
 
 
 def solve_pose_ik(
@@ -37,9 +30,12 @@ def solve_pose_ik(
     tolerance: float = 1e-10,
     damping: float = 1e-4,
     max_iterations: int = 500,
+    fallback: bool = True,
 ) -> np.ndarray:
     """q with the end-effector frame at ``position`` (3,) [m] and ``rotation`` (3, 3), from ``seed``:
-    the whole pose, or a pose task's rows of it (:attr:`Robot.task_rows`).
+    the whole pose, or a pose task's rows of it (:attr:`Robot.task_rows`). Where the damped
+    least squares fail, pink's QP with the limits as constraints tries next (``fallback``,
+    :mod:`~pinforce.robot.pink_ik`), and the error is the damped least squares' if it fails too.
 
     Raises:
         UnreachableTarget: the residual |e| stalled above tolerance, with the joint limit
@@ -52,7 +48,7 @@ def solve_pose_ik(
     history: list[float] = []
     dq = np.zeros(robot.n)
     for _ in range(max_iterations):
-        e = pose_error(robot, q, position, rotation)[rows]
+        e = robot.pose_error(q, position, rotation)[rows]
         residual = float(np.linalg.norm(e))
         if residual < tolerance:
             return q
@@ -62,7 +58,13 @@ def solve_pose_ik(
         ]
         dq = dls_direction(J, e, damping)
         q = dls_step(robot, q, dq)
-    e = pose_error(robot, q, position, rotation)[rows]
+    if fallback:
+        found = solve_pose_ik_pink(
+            robot, position, rotation, seed, tolerance=tolerance, max_iterations=max_iterations
+        )
+        if found is not None:
+            return found
+    e = robot.pose_error(q, position, rotation)[rows]
     target = f"pose at {np.round(position, 4).tolist()} m"
     if len(history) > STALL and min(history[-STALL:]) > 0.999 * min(history[:-STALL]):  # it may oscillate
         held = held_limit(robot, q, dq)
