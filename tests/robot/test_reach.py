@@ -3,6 +3,8 @@ orientation too for a pose task, and the first unreachable point named."""
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 import pytest
 
@@ -10,8 +12,8 @@ import pinforce
 from pinforce.robot.orientation import angle
 from pinforce.robot.reach import check_reachable, solve_task_ik
 from pinforce.world.trajectories import Circle3D
-from pinforce.world.trajectories.oriented import Oriented, rotation
 from pinforce.world.trajectories.orientation import Slerp
+from pinforce.world.trajectories.oriented import Oriented, rotation
 
 SEED = np.array([0.0, -1.2, 1.8, -2.17, -1.57, 0.0])  # ur5_table.toml's start posture
 
@@ -40,7 +42,7 @@ def test_a_pose_tasks_path_follows_xd_and_turns_with_rd() -> None:
         ref = trajectory.sample(t)
         np.testing.assert_allclose(robot.position(q), ref.Xd, atol=1e-6)
         assert angle(ref.R_d, robot.orientation(q)) < 1e-6
-    steps = [np.abs(b - a).max() for (_, a), (_, b) in zip(path, path[1:], strict=False)]
+    steps = [np.abs(b - a).max() for (_, a), (_, b) in pairwise(path)]
     print(f"largest joint step between check points: {max(steps):.3f} rad")
     assert max(steps) < 1.0  # one branch all along (a flip of the elbow or wrist is ~π)
 
