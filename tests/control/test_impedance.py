@@ -159,3 +159,50 @@ def test_gains_are_validated() -> None:
         pinforce.ImpedanceGains.from_values(2, 300, 50, [1.0, 0.0])
     with pytest.raises(pinforce.InvalidGain, match="Dd"):
         pinforce.ImpedanceGains.from_values(2, 300, [[1, 2], [0, 1]], 1.0)
+
+
+def test_in_a_pose_task_the_6d_acceleration_is_the_target_impedance() -> None:
+    """[Ẍ; ω̇] = J q̈ + J̇q̇ equals [Ẍd; ω̇_d] + Md⁻¹(Kd e + Dd ė − [F; 0]) with the exact model,
+    e and ė those of :func:`~pinforce.control.task.task_error` (6-D operational-space inertia)."""
+    from pinforce.control.task import task_error
+
+    robot = pinforce.load_arm("ur5").with_rotation("xyz")
+    gains = pinforce.ImpedanceGains.from_values(
+        3, 800.0, 80.0, 2.0, 3, Kp_rot=30.0, Kv_rot=3.0, inertia_rot=0.05
+    )
+    env = pinforce.PaperForceModel(500.0, 100.0, 3)
+    ctrl = pinforce.ImpedanceController(gains, scaled_model(robot, 1.0), env)
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q, v = np.array([0.1, -1.2, 1.8, -2.1, -1.5, 0.2]) + rng.normal(scale=0.2, size=6), rng.normal(size=6)
+        s = robot.update(q, v)
+        assert s.pose is not None
+        R_d = pinforce_rotation(rng) @ s.pose.R
+        ref = Reference(
+            s.X + rng.normal(scale=0.02, size=3), *rng.normal(size=(2, 3)), R_d, *rng.normal(size=(2, 3))
+        )
+        F = env.compute_force(s.X, s.Xdot, ref)
+        a = robot.forward_dynamics(q, v, ctrl.compute(s, ref).U - s.J.T @ F)
+        acceleration = s.pose.J_task @ a + task_bias_acceleration(robot, q, v)
+        e, e_dot, _ = task_error(s, ref)
+        wrench = np.concatenate((F, np.zeros(3)))
+        assert ref.omega_d_dot is not None
+        reference = np.concatenate((ref.Xd_ddot, ref.omega_d_dot))
+        target = reference + np.linalg.solve(gains.Md, gains.Kd @ e + gains.Dd @ e_dot - wrench)
+        np.testing.assert_allclose(acceleration, target, atol=1e-7)
+
+
+def test_the_rotation_rows_of_the_bias_acceleration_are_the_derivative_of_j_omega() -> None:
+    robot = pinforce.load_arm("ur5").with_rotation("xyz")
+    q, v = np.array([0.3, -1.0, 1.5, -2.0, -1.2, 0.4]), np.array([0.7, -0.4, 1.1, 0.5, -0.9, 0.3])
+    h = 1e-6
+    J_plus, J_minus = (robot.task_jacobian(pinforce_integrate(robot, q, v, s * h)) for s in (1.0, -1.0))
+    np.testing.assert_allclose(
+        task_bias_acceleration(robot, q, v), (J_plus - J_minus) / (2 * h) @ v, atol=1e-6
+    )
+
+
+def pinforce_rotation(rng: np.random.Generator) -> np.ndarray:
+    import pinocchio as pin
+
+    return np.asarray(pin.exp3(rng.normal(scale=0.3, size=3)))

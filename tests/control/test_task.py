@@ -112,3 +112,39 @@ def test_regulation_to_a_pose_converges_and_v_with_the_rotational_term_never_ris
     assert rises.max() < 1e-9 * result.V[0]  # RK4 at 0.25 ms: the rises are integration error
     assert result.V[-1] < 1e-3 * result.V[0]
     assert result.error[-1] < 0.01 * result.error[0] and angle[-1] < 0.01 * angle[0]
+
+
+LAWS = {  # each law's own keys on the UR5 pose table scenario; Kp_rot and Kv_rot come from the file
+    "robust": {},
+    "pd": {},
+    "impedance": {"controller.inertia": 2.0, "controller.inertia_rot": 0.05},
+    "sliding-mode": {"controller.eta": 2.0, "controller.eta_rot": 0.2, "controller.boundary_layer": 0.05},
+    "force-position": {"controller.force_setpoint": 6.0},
+}
+
+
+@pytest.mark.parametrize("law", sorted(LAWS))
+def test_every_law_holds_the_tool_in_6d_while_drawing_on_the_table(law: str) -> None:
+    from helpers import ROOT
+
+    overrides = {
+        "controller.type": law,
+        "trajectory.duration": 1.5,
+        "trajectory.sweep_deg": 90.0,
+        "simulation.duration": 1.5,
+        **LAWS[law],
+    }
+    scenario = pinforce.load_scenario(
+        ROOT / "examples" / "scenarios" / "ur5_table_pose.toml", overrides=overrides
+    )
+    setup = pinforce.build(scenario)
+    result = pinforce.run_simulation(setup)
+    angle = result.orientation_angle
+    assert result.status == "completed" and angle is not None
+    force = result.force_magnitude[result.t > 0.5]
+    print(
+        f"{law}: position max {1e3 * result.error.max():.2f} mm, orientation max {angle.max():.4f} rad, "
+        f"force {force.mean():.2f} ± {force.std():.2f} N"
+    )
+    assert angle.max() < 0.05  # about 3°: the tool stays perpendicular
+    assert result.error.max() < 0.02 and 2.0 < force.mean() < 12.0
