@@ -88,3 +88,18 @@ def test_a_broken_precondition_is_reported(scenario_file) -> None:
     m = run_metrics(res, setup)
     assert m["condition_10_holds"] is False and m["condition_10_margin"] == pytest.approx(-50.0)
     assert m["preconditions_hold"] is False
+
+
+def test_a_pose_task_adds_its_orientation_error_and_a_position_task_leaves_it_empty(scenario_file) -> None:
+    setup, res = _run(scenario_file, {})
+    m = run_metrics(res, setup)
+    assert m["rms_orientation_error_rad"] is None and m["max_orientation_error_rad"] is None
+    path = ROOT / "examples" / "scenarios" / "ur5_table_pose.toml"
+    pose = pinforce.build(pinforce.load_scenario(path, overrides={"simulation.duration": 0.3}))
+    res = run_simulation(pose)
+    m = run_metrics(res, pose)
+    assert res.orientation_error is not None
+    angle = np.linalg.norm(res.orientation_error, axis=1)
+    assert angle.max() > 0.0
+    assert m["rms_orientation_error_rad"] == pytest.approx(np.sqrt(np.mean(angle**2)), rel=1e-12)
+    assert m["max_orientation_error_rad"] == pytest.approx(angle.max(), rel=1e-12)

@@ -4,6 +4,8 @@ All are computed from the recorded :class:`Result` (one sample per step), beside
 ``controller_title``, the law that ran (with what wraps it):
 
 - ``rms_error_m``, ``max_error_m``, ``final_error_m``: of |Xd − X| [m];
+- ``rms_orientation_error_rad``, ``max_orientation_error_rad``: of the angle of R_d Rᵀ
+  [rad] of a pose task (empty for a position task);
 - ``force_target_n``: the force the run should press with [N]: the controller's
   own target if it regulates a force (force/position control), else the force the
   environment says a designer who knows only Ke expects (a wall: nᵀ Ke n × depth).
@@ -49,6 +51,8 @@ METRICS = (
     "rms_error_m",
     "max_error_m",
     "final_error_m",
+    "rms_orientation_error_rad",
+    "max_orientation_error_rad",
     "force_target_n",
     "rms_force_n",
     "max_force_n",
@@ -84,7 +88,7 @@ def force_target(result: Result, setup: Setup) -> np.ndarray:
 
 def run_metrics(result: Result, setup: Setup, divergence_error_m: float = 0.2) -> dict[str, Any]:
     """The figures of merit of one run (see the module), in the order of :data:`METRICS`."""
-    err = result.error
+    err, angle = result.error, result.orientation_angle
     force = result.force_magnitude
     target = force_target(result, setup)
     force_err = force - target
@@ -108,6 +112,8 @@ def run_metrics(result: Result, setup: Setup, divergence_error_m: float = 0.2) -
         "rms_error_m": _rms(err),
         "max_error_m": float(err.max()),
         "final_error_m": float(err[-1]),
+        "rms_orientation_error_rad": None if angle is None else _rms(angle),
+        "max_orientation_error_rad": None if angle is None else float(angle.max()),
         "force_target_n": float(np.nanmean(target)) if has_force else math.nan,
         "rms_force_n": _rms(force),
         "max_force_n": float(force.max()),
