@@ -52,3 +52,16 @@ def test_the_first_unreachable_point_is_named() -> None:
     trajectory = Circle3D([0.45, 0.11, 0.15], [0, 0, 1], 0.9, sweep=360.0, duration=4.0)
     with pytest.raises(pinforce.UnreachableTarget, match=r"first unreachable point is Xd = .* at t = "):
         check_reachable(robot, trajectory, SEED, 4.0, samples=20)
+
+
+def test_a_pose_out_of_reach_along_the_trajectory_names_the_point_its_gap_and_its_turn() -> None:
+    robot = pinforce.load_arm("ur5").with_rotation("xyz")
+    trajectory = Oriented(
+        Circle3D([0.45, 0.11, 0.15], [0, 0, 1], 0.9, sweep=360.0, duration=4.0), Slerp(np.eye(3))
+    )
+    with pytest.raises(pinforce.UnreachableTarget) as info:
+        check_reachable(robot, trajectory, SEED, 4.0, samples=20)
+    message = str(info.value)
+    print(message)
+    assert "\n" not in message and "first unreachable point is Xd = " in message
+    assert " m and " in message and " rad short" in message

@@ -275,3 +275,33 @@ def test_a_gain_of_the_wrong_shape_is_refused_when_built() -> None:
 def test_an_unreachable_trajectory_is_refused_when_built() -> None:
     with pytest.raises(pinforce.UnreachableTarget):
         _build(**{"trajectory.radius": 2.0})
+
+
+UR5_POSE = SCENARIOS / "ur5_table_pose.toml"
+
+
+@pytest.mark.parametrize(
+    ("path", "overrides", "words"),
+    [
+        (UR5, {"controller.Kp_rot": 50.0}, "gain Kp_rot is for the rotation rows of a pose task"),
+        (UR5_POSE, {"controller.Kv_rot": []}, "give Kv_rot for the 3 rotation rows too, or 6 entries in Kv"),
+        (UR5_POSE, {"controller.Kp": [2000.0] * 6}, "gain Kp has all 6 task rows already; remove Kp_rot"),
+        (UR5_POSE, {"trajectory.orientation.tilt_axis": [0.0, 0.0, 1.0]}, "the tilt axis must be horizontal"),
+        (UR5_POSE, {"controller.Kp_rot": -5.0}, "Kp_rot"),
+    ],
+)
+def test_a_pose_task_with_wrong_gains_or_axes_is_refused_in_one_line(path, overrides, words) -> None:
+    with pytest.raises(pinforce.PinforceError) as info:
+        pinforce.build(pinforce.load_scenario(path, overrides=overrides))
+    message = str(info.value)
+    print(message)
+    assert words in message and "\n" not in message
+
+
+def test_a_pose_tasks_robot_and_reference_carry_the_orientation() -> None:
+    setup = pinforce.build(pinforce.load_scenario(UR5_POSE, overrides={"simulation.duration": 0.1}))
+    assert (setup.robot.p, setup.robot.r, setup.robot.task_dim) == (3, 3, 6)
+    ref = setup.loop.trajectory.sample(0.0)
+    assert ref.R_d is not None
+    np.testing.assert_allclose(setup.robot.orientation(setup.q0), ref.R_d, atol=1e-8)  # the start holds R_d
+    np.testing.assert_allclose(setup.robot.position(setup.q0), ref.Xd, atol=1e-8)

@@ -89,7 +89,9 @@ def test_keys_of_other_environment_types_are_tolerated_but_not_unknown_ones() ->
     assert set(scenario.environment.params) == {"Ke", "delta_Ke"}
     message = _refused({"controller.type": "impedance", "controller.phi": 0.1})
     assert "unknown key 'controller.phi'; the keys allowed in [controller] are: " in message
-    assert "Kp, Kv, inertia, force_feedback, nullspace" in message  # impedance's own keys
+    assert (
+        "Kp, Kv, inertia, force_feedback, Kp_rot, Kv_rot, inertia_rot, nullspace" in message
+    )  # its own keys
 
 
 def test_an_unknown_key_is_refused_listing_the_allowed_ones() -> None:
@@ -334,3 +336,21 @@ def test_parse_scenario_checks_a_table_as_if_read_from_a_file(tmp_path: Path) ->
     table["controller"]["Kp"] = -1.0
     with pytest.raises(pinforce.ScenarioError, match=r"controller\.Kp must be >= 0"):
         parse_scenario(table, tmp_path / "mine.toml")
+
+
+UR5_POSE = ROOT / "examples" / "scenarios" / "ur5_table_pose.toml"
+UR5 = ROOT / "examples" / "scenarios" / "ur5_table.toml"
+
+
+@pytest.mark.parametrize(
+    ("path", "overrides", "words"),
+    [
+        (UR5_POSE, {"robot.rotation_axes": "xq"}, "robot.rotation_axes 'xq' is not valid"),
+        (UR5_POSE, {"robot.task_axes": "xz"}, "needs the whole position: set robot.task_axes = 'xyz'"),
+        (UR5_POSE, {"trajectory.orientation.roll_deg": 3.0}, "unknown key 'trajectory.orientation.roll_deg'"),
+        (UR5_POSE, {"trajectory.orientation.tilt_axis": [1.0, 0.0]}, "tilt_axis"),
+        (UR5, {"trajectory.orientation.tilt_deg": 20.0}, "[trajectory.orientation] is the tool's"),
+    ],
+)
+def test_a_pose_task_with_wrong_keys_is_refused_at_load(path, overrides, words) -> None:
+    assert words in _refused(overrides, path)

@@ -66,6 +66,9 @@ def solve_pose_ik(
             return found
     e = robot.pose_error(q, position, rotation)[rows]
     target = f"pose at {np.round(position, 4).tolist()} m"
+    gap, turn = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+    error: UnreachableTarget | IKNotConverged
+    held = None
     if len(history) > STALL and min(history[-STALL:]) > 0.999 * min(history[:-STALL]):  # it may oscillate
         held = held_limit(robot, q, dq)
         cause = (
@@ -73,11 +76,14 @@ def solve_pose_ik(
             if held
             else " (within its joint limits): move the target closer or turn the tool less"
         )
-        raise UnreachableTarget(
+        error = UnreachableTarget(
             f"the {target} is out of reach of '{robot.name}': pose inverse kinematics stops "
-            f"{np.linalg.norm(e[:3]):.3g} m and {np.linalg.norm(e[3:]):.3g} rad away{cause}"
+            f"{gap:.3g} m and {turn:.3g} rad away{cause}"
         )
-    raise IKNotConverged(
-        f"pose inverse kinematics of '{robot.name}' did not converge to the {target} in {max_iterations} "
-        "iterations; give a start posture closer to it or raise robot.ik_max_iterations"
-    )
+    else:
+        error = IKNotConverged(
+            f"pose inverse kinematics of '{robot.name}' did not converge to the {target} in {max_iterations} "
+            "iterations; give a start posture closer to it or raise robot.ik_max_iterations"
+        )
+    error.residual, error.turn, error.blocked = gap, turn, held  # type: ignore[union-attr]
+    raise error

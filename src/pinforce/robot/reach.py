@@ -48,6 +48,8 @@ def check_reachable(
             q = solve_task_ik(robot, ref, q, tolerance=tolerance)
         except (UnreachableTarget, IKNotConverged) as exc:  # either way, this point is not reached
             gap = float(getattr(exc, "residual", float("nan")))
+            turn = getattr(exc, "turn", None)
+            short = f"{gap:.3g} m" if turn is None else f"{gap:.3g} m and {turn:.3g} rad"
             blocked = getattr(exc, "blocked", None)
             cause = (
                 f", held by joint '{blocked[0]}' at its {blocked[1]} limit {blocked[2]:.4g} rad; "
@@ -58,7 +60,7 @@ def check_reachable(
             raise UnreachableTarget(
                 f"the trajectory leaves the reach of '{robot.name}': its first unreachable point is "
                 f"Xd = {np.round(Xd, 4).tolist()} m at t = {t:.3f} s (check point {k} of {samples}); "
-                f"inverse kinematics stops {gap:.3g} m short{cause}"
+                f"inverse kinematics stops {short} short{cause}"
             ) from None
         path.append((t, q))
     return path
