@@ -212,6 +212,27 @@ def test_out_holding_another_run_needs_overwrite(tmp_path: Path) -> None:
     assert json.loads((out / "summary.json").read_text())["controller"] == "pd"
 
 
+def test_a_pose_tasks_run_reports_and_draws_its_orientation_error(tmp_path: Path) -> None:
+    """The terminal line gives the orientation error's rms and max in degrees beside the position error's,
+    and the folder holds fig6_orientation.png; a position run written over it with --overwrite leaves
+    neither."""
+    pytest.importorskip("example_robot_data")
+    out = tmp_path / "out"
+    short = ("--no-viewer", "--set", "simulation.duration=0.2", "--out", out)
+    pose = _pinforce("run", "examples/scenarios/ur5_table_pose.toml", *short)
+    assert pose.returncode == 0, pose.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    rms, worst = (np.degrees(summary[f"{k}_orientation_error_rad"]) for k in ("rms", "max"))
+    (line,) = [ln for ln in pose.stdout.splitlines() if "error rms" in ln]
+    assert f"mm; orientation rms {rms:.2f}°, max {worst:.2f}°; max |U|" in line, line
+    assert 0.0 < rms <= worst < 1.0  # degrees: the tool is held down
+    assert FILES | {"fig6_orientation.png"} <= {p.name for p in out.iterdir()}
+    position = _pinforce(*PAPER_RUN, *short, "--overwrite")
+    assert position.returncode == 0, position.stderr
+    assert "orientation" not in position.stdout
+    assert {p.name for p in out.iterdir()} == FILES
+
+
 def test_malformed_urdf_through_the_command_line(scenario_file, tmp_path: Path) -> None:
     urdf = tmp_path / "broken.urdf"
     urdf.write_text("<robot name='broken'><link name='a'>")

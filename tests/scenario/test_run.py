@@ -98,6 +98,22 @@ def test_format_summary_names_the_law_actually_run(runs) -> None:
     assert impedance.startswith("paper: impedance control on planar3 against circular wall: completed")
     assert "law (8)" not in impedance
     assert len(robust.splitlines()) == 2 and "error rms" in robust.splitlines()[1]
+    assert "orientation" not in robust + impedance  # position tasks
+
+
+def test_format_summary_gives_a_pose_tasks_orientation_error_in_degrees() -> None:
+    """rms and max of the angle of R_d Rᵀ, after the position error, on the same line."""
+    t = np.linspace(0.0, 1.0, 5)
+    zeros = np.zeros((len(t), 3))
+    e_R = np.radians([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, -3.0], [0.0, 0.0, 0.0]])
+    result = pinforce.Result(
+        t, zeros, zeros, zeros, zeros, zeros, zeros, zeros, zeros, 0.25, "rk4", orientation_error=e_R
+    )
+    result.metadata = {"scenario": "pose", "controller": "robust", "robot": "ur5", "environment": "none"}
+    lines = pinforce.format_summary(result).splitlines()
+    assert len(lines) == 2
+    rms = np.sqrt((1.0 + 4.0 + 9.0) / 5)
+    assert f"final 0.00 mm; orientation rms {rms:.2f}°, max 3.00°; max |U| 0.00 N·m" in lines[1], lines[1]
 
 
 def _titles(monkeypatch) -> dict[str, list[str]]:

@@ -1,5 +1,6 @@
 """The figures of a run, as write_outputs draws them: titled with the law actually run, Fig. 2 with one
-line per declared per-joint term, Fig. 3 with a panel per scalar or per-axis term.
+line per declared per-joint term, Fig. 3 with a panel per scalar or per-axis term, and a pose task's
+orientation error (fig6_orientation.png) only for a pose task.
 
 Figure.savefig is replaced by a recorder, so the figures are inspected and never rendered.
 """
@@ -14,8 +15,10 @@ import pytest
 from matplotlib.figure import Figure
 
 import pinforce
-from helpers import PAPER, ROOT
+from helpers import PAPER, POSE_TURN, ROOT, UR5_POSE
+from pinforce.scenario.folder import ORIENTATION_FIGURE
 from pinforce.scenario.run import FIGURES
+from pinforce.viewing import plots
 
 LAWS = {  # controller type: the title its figures carry
     "robust": "law (8)",
@@ -57,7 +60,7 @@ def _drawn(fig: Figure) -> Drawn:
 @pytest.fixture
 def draw(monkeypatch: pytest.MonkeyPatch, tmp_path: Path):
     """``draw(path, environment, overrides)``: the first 0.05 s of a scenario through write_outputs;
-    returns its set-up, its result and the figures it saved, by file name."""
+    returns its set-up, its result and the figures it saved, by file name (FIGURES and any other)."""
 
     def run(
         path: Path = PAPER, environment: str | None = None, overrides: dict[str, object] | None = None
@@ -75,8 +78,8 @@ def draw(monkeypatch: pytest.MonkeyPatch, tmp_path: Path):
         result = pinforce.run_simulation(setup)
         assert result.status == "completed", result.message
         out = pinforce.write_outputs(result, setup, tmp_path / "out")
-        assert len(drawn) == len(FIGURES)
-        saved = {name: drawn[int((out / name).read_text())] for name in FIGURES}
+        saved = {p.name: drawn[int(p.read_text())] for p in out.glob("*.png")}
+        assert len(saved) == len(drawn) and set(FIGURES) <= set(saved)
         return setup, result, saved
 
     return run
@@ -202,3 +205,70 @@ def test_a_3d_tasks_path_is_drawn_in_its_plane(draw) -> None:
     fig1 = figures["fig1_path.png"]
     assert fig1.titles[0] == "Path in its plane (Fig. 1) under law (8) with the null-space posture term"
     assert "plane wall (solid)" in fig1.legends[1]
+
+
+@pytest.mark.parametrize(
+    ("path", "overrides"),
+    [(UR5_POSE, {}), (UR5_POSE, POSE_TURN)],  # R_d held; R_d turning, the tool lagging
+    ids=["held", "turning"],
+)
+def test_a_pose_task_draws_its_orientation_error(draw, path: Path, overrides: dict[str, object]) -> None:
+    """fig6_orientation.png: the angle of R_d Rᵀ as recorded, and its three world-aligned components of
+    log(R_d Rᵀ), in degrees."""
+    pytest.importorskip("example_robot_data")
+    setup, result, figures = draw(path, overrides=overrides)
+    assert setup.robot.rotation_axes == "xyz" and result.orientation_error is not None
+    assert set(figures) == {*FIGURES, ORIENTATION_FIGURE}
+    fig6 = figures[ORIENTATION_FIGURE]
+    assert fig6.title == f"Orientation error (pose task) of ur5_table_pose: {setup.controller.label}"
+    assert fig6.ylabels == ["∠(R_d Rᵀ) [deg]", "log(R_d Rᵀ) [deg]"]
+    (angle,) = fig6.ydata[0]
+    np.testing.assert_array_equal(angle, np.degrees(result.orientation_angle))
+    assert fig6.lines[1][:3] == ["about world x", "about world y", "about world z"]
+    assert fig6.legends[1] == fig6.lines[1][:3]
+    for i, line in enumerate(fig6.ydata[1][:3]):
+        np.testing.assert_array_equal(line, np.degrees(result.orientation_error[:, i]))
+    if overrides:
+        assert angle.max() > 0.5  # the turning tool lags by half a degree or more
+
+
+@pytest.mark.parametrize("scenario", ["paper.toml", "ur5_table.toml"])
+def test_a_position_task_draws_no_orientation_figure(draw, scenario: str) -> None:
+    """Position-only runs, the 6-joint UR5's too, record no orientation error and draw figures 1 to 4."""
+    if scenario.startswith("ur5"):
+        pytest.importorskip("example_robot_data")
+    setup, result, figures = draw(ROOT / "examples" / "scenarios" / scenario)
+    assert setup.robot.rotation_axes == "" and result.orientation_error is None
+    assert set(figures) == set(FIGURES)
+
+
+def test_the_orientation_figure_dots_the_axes_not_held_and_shades_the_settling(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """A task holding only some rotation axes: the others' components dotted and named so; the time after
+    the motion shaded as in Fig. 3."""
+    saved: list[Figure] = []
+    monkeypatch.setattr(plots, "_save", lambda fig, path: saved.append(fig))
+    t = np.linspace(0.0, 1.0, 11)
+    e_R = np.stack([0.01 * t, -0.02 * t, 0.03 * t], axis=1)
+    zeros = np.zeros((len(t), 3))
+    result = pinforce.Result(
+        t, zeros, zeros, zeros, zeros, zeros, zeros, zeros, zeros, 0.1, "euler", orientation_error=e_R
+    )
+    plots.plot_orientation(result, "xy", tmp_path / ORIENTATION_FIGURE, "a pose task", motion_end=0.6)
+    (fig,) = saved
+    top, bottom = fig.get_axes()
+    labels = [line.get_label() for line in bottom.get_lines()][:3]
+    assert labels == ["about world x", "about world y", "about world z (not held)"]
+    assert [line.get_linestyle() for line in bottom.get_lines()][:3] == ["-", "-", ":"]
+    np.testing.assert_allclose(top.get_lines()[0].get_ydata(), np.degrees(np.linalg.norm(e_R, axis=1)))
+    for ax in (top, bottom):
+        (span,) = ax.patches
+        assert span.get_x() == pytest.approx(0.6) and span.get_width() == pytest.approx(0.4)
+
+
+def test_the_orientation_figure_needs_a_pose_task(tmp_path: Path) -> None:
+    t, zeros = np.linspace(0.0, 1.0, 3), np.zeros((3, 3))
+    result = pinforce.Result(t, zeros, zeros, zeros, zeros, zeros, zeros, zeros, zeros, 0.1, "euler")
+    with pytest.raises(ValueError, match="not a pose task"):
+        plots.plot_orientation(result, "xyz", tmp_path / ORIENTATION_FIGURE, "a position task")

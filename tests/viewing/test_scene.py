@@ -1,5 +1,6 @@
-"""The viewer's scene, rebuilt from a run folder alone: the robot, and the environment's surface as the
-run saved it (``metadata["surface"]``, task coordinates), whatever the environment's type."""
+"""The viewer's scene, rebuilt from a run folder alone: the robot, the environment's surface as the
+run saved it (``metadata["surface"]``, task coordinates), whatever the environment's type, the tool
+frame and, for a pose task, the desired frame (Xd, R_d)."""
 
 from __future__ import annotations
 
@@ -10,9 +11,9 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER, ROOT
+from helpers import PAPER, POSE_TURN, ROOT, UR5_POSE
 from pinforce.viewing.recording import build_scene
-from pinforce.viewing.scene import WALL_HEIGHT, Scene, SceneSpec
+from pinforce.viewing.scene import DESIRED_AXES, DESIRED_OPACITY, TOOL_AXES, WALL_HEIGHT, Scene, SceneSpec
 
 SEGMENT = ROOT / "examples" / "scenarios" / "double_pendulum_segment.toml"
 RUNS = {  # name: scenario file, environment type (None: the file's)
@@ -144,3 +145,54 @@ def test_the_scene_draws_the_tool_frame_where_the_end_effector_is_in_every_frame
         (tool,) = [u.matrix for u in scene.frames[j] if u.path == "/meshcat/tool"]
         pin.framesForwardKinematics(model, data, result.q[samples[j]])
         np.testing.assert_allclose(tool, data.oMf[frame].homogeneous, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def pose_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[pinforce.Setup, Path]:
+    """The UR5 pose task with its tool turning (POSE_TURN, 0.4 s), written as a run folder."""
+    pytest.importorskip("example_robot_data")
+    setup = pinforce.build(pinforce.load_scenario(UR5_POSE, overrides=POSE_TURN))
+    out = tmp_path_factory.mktemp("pose")
+    pinforce.write_outputs(pinforce.run_simulation(setup), setup, out)
+    return setup, out
+
+
+def _samples(result: pinforce.Result, scene: Scene) -> np.ndarray:
+    """The sample of the run that each frame of the scene shows."""
+    return np.minimum(np.searchsorted(result.t, result.t[0] + scene.times - 1e-9), len(result.t) - 1)
+
+
+def test_a_pose_tasks_scene_draws_the_desired_frame_at_xd_and_r_d(
+    pose_run: tuple[pinforce.Setup, Path],
+) -> None:
+    """From the run folder alone (R_d = exp(log(R_d Rᵀ)) R): in every frame, the desired frame's transform
+    is the reference's (Xd, R_d) at that frame's time, while the tool's frame lags behind it."""
+    setup, out = pose_run
+    result = pinforce.Result.load(out)
+    scene = build_scene(result)
+    objects = _objects(scene)
+    desired, tool = objects["/meshcat/tool_desired"], objects["/meshcat/tool"]
+    assert desired.material.opacity == DESIRED_OPACITY and desired.material.transparent
+    np.testing.assert_allclose(np.abs(desired.geometry.position).max(), DESIRED_AXES, rtol=1e-6)
+    np.testing.assert_allclose(np.abs(tool.geometry.position).max(), TOOL_AXES, rtol=1e-6)
+    samples = _samples(result, scene)
+    reference = setup.loop.trajectory.sample_many(result.t[samples])
+    assert reference.R_d is not None
+    lag = []
+    for j, updates in enumerate(scene.frames):
+        (frame,) = [u.matrix for u in updates if u.path == "/meshcat/tool_desired"]
+        (tool_frame,) = [u.matrix for u in updates if u.path == "/meshcat/tool"]
+        np.testing.assert_allclose(frame[:3, :3], reference.R_d[j], atol=1e-12)
+        np.testing.assert_allclose(frame[:3, 3], reference.Xd[j], atol=1e-12)
+        np.testing.assert_array_equal(frame[3], [0.0, 0.0, 0.0, 1.0])
+        lag.append(np.linalg.norm(frame[:3, :3] - tool_frame[:3, :3]))
+    assert max(lag) > 0.01  # the tool lags: the desired frame is not the tool's
+    turned = reference.R_d[-1] @ reference.R_d[0].T
+    assert np.degrees(np.arccos((np.trace(turned) - 1) / 2)) > 10.0  # and R_d moved
+
+
+@pytest.mark.parametrize("name", ["wall", "plane"])
+def test_a_position_tasks_scene_has_no_desired_frame(runs: dict[str, Path], name: str) -> None:
+    scene = build_scene(pinforce.Result.load(runs[name]))
+    assert scene.desired is None and "/meshcat/tool_desired" not in _objects(scene)
+    assert not any(u.path == "/meshcat/tool_desired" for updates in scene.frames for u in updates)

@@ -27,8 +27,9 @@ from pinforce.viewing.recording import RECORDING
 LOCK = ".pinforce.lock"
 FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_joints.png")
 MONITOR_FIGURE = "fig5_monitor.png"  # with [monitor] or [passivity] on
+ORIENTATION_FIGURE = "fig6_orientation.png"  # for a pose task ([robot] rotation_axes)
 # What a run writes; --overwrite removes these and nothing else.
-RUN_FILES = (SUMMARY, ARRAYS_FILE, *FIGURES, MONITOR_FIGURE, RECORDING)
+RUN_FILES = (SUMMARY, ARRAYS_FILE, *FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE, RECORDING)
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 
 

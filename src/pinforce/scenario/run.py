@@ -15,7 +15,7 @@ from pinforce.monitoring.monitor import summary_params
 from pinforce.monitoring.passivity import observed_at_every_step
 from pinforce.monitoring.summary import monitor_summary, warning_lines
 from pinforce.scenario.build import Setup
-from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
+from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE
 from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift, tool_rotation
 from pinforce.simulation.limits import limit_excess
@@ -139,12 +139,15 @@ def progress_bar(setup: Setup, delay: float = 2.0) -> Iterator[Callable[[int, in
 
 
 def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
-    """Write summary.json, trajectory.npz and the figures into out_dir; returns it."""
+    """Write summary.json, trajectory.npz and the figures into out_dir; returns it. Figures 1 to 4
+    always, fig5_monitor.png with the monitor or the passivity observer, fig6_orientation.png for a
+    pose task."""
     from pinforce.simulation.drift import self_motion_speed
     from pinforce.simulation.metrics import force_target
     from pinforce.viewing.plots import (
         plot_error_force,
         plot_joints,
+        plot_orientation,
         plot_path,
         plot_path_in_plane,
         plot_torques,
@@ -170,6 +173,11 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
         lower, upper = setup.robot.position_limits
         speeds = self_motion_speed(setup.robot, result) if setup.robot.n > setup.robot.p else None
         plot_joints(result, joint_names, (lower, upper), speeds, out / FIGURES[3], title, end)
+        if result.orientation_error is not None:  # a pose task
+            rotation_axes = setup.robot.rotation_axes
+            plot_orientation(
+                result, rotation_axes, out / ORIENTATION_FIGURE, f"{setup.scenario.name}: {title}", end
+            )
         if "margin_low" in result.terms or "E_observed" in result.terms:
             from pinforce.monitoring.figure import plot_monitor
 
@@ -178,7 +186,7 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
 
 
 def format_summary(result: Result) -> str:
-    """A few lines for the terminal."""
+    """A few lines for the terminal; a pose task's orientation error beside the position error."""
     s = result.summary()
     limit = s.get("joint_limit_exceeded")
     lines = [f"\n  {line}" for line in warning_lines(s)]
@@ -194,6 +202,15 @@ def format_summary(result: Result) -> str:
         f"({s['steps']} steps of {s['dt_s']:g} s, {s['wall_time_s']:.2f} s wall, "
         f"{s['real_time_factor']:.1f}x real time)\n"
         f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
-        f"final {1e3 * s['final_error_m']:.2f} mm; max |U| {s['max_abs_torque_nm']:.2f} N·m; "
+        f"final {1e3 * s['final_error_m']:.2f} mm;{_orientation(s)} "
+        f"max |U| {s['max_abs_torque_nm']:.2f} N·m; "
         f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning + "".join(lines)
     )
+
+
+def _orientation(summary: dict[str, Any]) -> str:
+    """A pose task's orientation error (rms, max) for the terminal, in degrees; "" for any other run."""
+    if "rms_orientation_error_rad" not in summary:
+        return ""
+    rms, worst = (np.degrees(summary[f"{k}_orientation_error_rad"]) for k in ("rms", "max"))
+    return f" orientation rms {rms:.2f}°, max {worst:.2f}°;"

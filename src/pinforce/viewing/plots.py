@@ -1,4 +1,5 @@
-"""Figures of a run: the paper's Fig. 1 (path) and Fig. 2 (torques), and error/force with the law's terms.
+"""Figures of a run: the paper's Fig. 1 (path) and Fig. 2 (torques), error/force with the law's terms,
+the joints, and a pose task's orientation error.
 
 Figures are made with matplotlib's object interface (``Figure``), so no backend is
 chosen and importing pinforce has no side effect. They ask the environment what to
@@ -150,6 +151,34 @@ def plot_joints(
     if self_motion is not None:
         axs[2].plot(result.t, self_motion, "C7")
         axs[2].set_ylabel("|(I − J⁺J) q̇|\n[rad/s]")
+    axs[-1].set_xlabel("t [s]")
+    for ax in axs:
+        ax.grid(alpha=0.3)
+        _mark_end(ax, motion_end, float(result.t[-1]))
+    _save(fig, path)
+
+
+def plot_orientation(
+    result: Result, rotation_axes: str, path: Path, title: str, motion_end: float | None = None
+) -> None:
+    """A pose task's orientation error in degrees: the angle of R_d Rᵀ, and the three world-aligned
+    components of log(R_d Rᵀ), the ones the task does not hold (not in ``rotation_axes``) dotted;
+    the settling after the motion shaded."""
+    e_R, angle = result.orientation_error, result.orientation_angle
+    if e_R is None or angle is None:
+        raise ValueError("the run recorded no orientation error (not a pose task)")
+    fig = Figure(figsize=(6.4, 5.2))
+    axs = fig.subplots(2, 1, sharex=True)
+    axs[0].plot(result.t, np.degrees(angle), "C3", label="∠(R_d Rᵀ)")
+    axs[0].set_ylabel("∠(R_d Rᵀ) [deg]")
+    axs[0].set_title(f"Orientation error (pose task)\nof {title}", fontsize=10)
+    for i, axis in enumerate("xyz"):
+        held = axis in rotation_axes
+        label = f"about world {axis}" + ("" if held else " (not held)")
+        axs[1].plot(result.t, np.degrees(e_R[:, i]), f"C{i}", ls="-" if held else ":", lw=1.2, label=label)
+    axs[1].axhline(0.0, color="0.4", lw=0.8)
+    axs[1].set_ylabel("log(R_d Rᵀ) [deg]")
+    axs[1].legend(fontsize=8, loc="best", ncol=3)
     axs[-1].set_xlabel("t [s]")
     for ax in axs:
         ax.grid(alpha=0.3)

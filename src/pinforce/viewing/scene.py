@@ -2,7 +2,9 @@
 
 The arm from its URDF visuals, the desired path Xd as a line, the wall as a
 translucent surface (the environment's, as the run folder keeps it), the
-end-effector trail and the contact force F as an arrow scaled by |F|. A scene is
+end-effector trail, the tool frame's axes (and, for a pose task, the desired
+frame (Xd, R_d) as longer, translucent axes) and the contact force F as an arrow
+scaled by |F|. A scene is
 built from a :class:`Result` and the metadata its run folder keeps (see
 :func:`pinforce.scenario.run.describe`), never from a live simulation, so the
 same run always gives the same commands (object ids are derived from names).
@@ -36,6 +38,8 @@ ARROW_LENGTH = 0.25  # [m] length of the force arrow at the run's largest |F|
 TRAIL_RADIUS = 0.006  # [m]
 WALL_HEIGHT = 0.2  # [m] extent of a 2-D task's surface across the task plane
 TOOL_AXES = 0.12  # [m] length of the end-effector frame's axes (x red, y green, z blue)
+DESIRED_AXES = 0.18  # [m] length of a pose task's desired frame's axes, beyond the tool's
+DESIRED_OPACITY = 0.45  # the desired frame's axes are translucent
 Command = Any  # a meshcat.commands SetObject, SetTransform or SetProperty
 
 
@@ -192,6 +196,7 @@ class Scene:
         self.tools = np.array(tools)  # (m, 4, 4) end-effector frames, world ← tool
         self.plane = self.tips[0]  # world point of the task plane
         self.normal_axis = 3 - sum(self.axes) if len(self.axes) == 2 else 1  # world axis across the plane
+        self.desired = self._desired(result, samples)  # (m, 4, 4) a pose task's (Xd, R_d), else None
         self._add_static(result, spec)
         bodies = np.array(placements)[..., :3, 3].reshape(-1, 3)  # every visual's origin in every frame
         self._add_camera(np.concatenate([self.world(result.Xd), bodies]))
@@ -201,6 +206,18 @@ class Scene:
                 self.commands.append(SetTransform(u.matrix, _path(u.path)))
             if u.visible is not None:
                 self.commands.append(SetProperty("visible", u.visible, _path(u.path)))
+
+    def _desired(self, result: Result, samples: np.ndarray) -> np.ndarray | None:
+        """The desired frames (m, 4, 4) of a pose task at the frames' samples, world ← desired tool:
+        R_d = exp(log(R_d Rᵀ)) R from the recorded orientation error and the tool's rotation R, at Xd.
+        None for a position task."""
+        if result.orientation_error is None:
+            return None
+        desired = np.tile(np.eye(4), (len(samples), 1, 1))
+        for j, k in enumerate(samples):
+            desired[j, :3, :3] = pin.exp3(result.orientation_error[k]) @ self.tools[j, :3, :3]
+        desired[:, :3, 3] = self.world(result.Xd[samples])
+        return desired
 
     def world(self, X: np.ndarray) -> np.ndarray:
         """Task points (k, p) to world points (k, 3) in the task plane through the first tip position."""
@@ -237,6 +254,11 @@ class Scene:
         triad = mg.triad(TOOL_AXES)  # which way the tool points
         tool = _object(mg.LineSegments, "/meshcat/tool", triad.geometry, triad.material)
         add(SetObject(tool, path=_path("/meshcat/tool")))
+        if self.desired is not None:  # which way the tool should point: longer, translucent axes
+            axes = mg.triad(DESIRED_AXES)
+            material = mg.LineBasicMaterial(vertexColors=True, opacity=DESIRED_OPACITY, transparent=True)
+            frame = _object(mg.LineSegments, "/meshcat/tool_desired", axes.geometry, material)
+            add(SetObject(frame, path=_path("/meshcat/tool_desired")))
         arrow = mg.MeshLambertMaterial(color=0xE0B000)
         add(
             SetObject(
@@ -295,6 +317,8 @@ class Scene:
     ) -> list[Update]:
         updates = [Update(path, matrix) for (path, _), matrix in zip(arm, placements, strict=True)]
         updates.append(Update("/meshcat/tool", self.tools[j]))
+        if self.desired is not None:
+            updates.append(Update("/meshcat/tool_desired", self.desired[j]))
         if j == 0:
             updates += [Update(f"/meshcat/trail/{i}", visible=False) for i in range(1, len(self.tips))]
         else:
