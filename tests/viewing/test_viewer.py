@@ -22,8 +22,9 @@ from PIL import Image
 
 import pinforce
 from browser import find_chromium, screenshot, screenshots_around
-from helpers import ROOT
+from helpers import POSE_TURN, ROOT, UR5_POSE
 from pinforce.cli.main import main
+from pinforce.viewing.recording import write_recording
 from pinforce.viewing.scene import SceneSpec
 
 EXAMPLE = ROOT / "examples" / "circle_track.py"
@@ -170,6 +171,25 @@ def test_browser_renders_the_ur5s_meshes(tmp_path: Path, chromium: str) -> None:
     print(f"screenshot: {shot}; hiding the arm changes {100 * changed:.1f} % of the pixels")
     assert not _blank(_rgb(before)), f"the screenshot {shot} is blank"
     assert changed > 0.03, f"the UR5's meshes do not show in {shot}"
+
+
+def test_browser_renders_a_pose_tasks_desired_frame(tmp_path: Path, chromium: str) -> None:
+    """The UR5 pose task with its tool turning (POSE_TURN, 0.4 s): hiding the desired frame's translucent
+    axes in the page changes the picture beside the tool.
+
+    Measured: 432 pixels (of 800 x 600) change by more than 20 levels.
+    """
+    pytest.importorskip("example_robot_data")
+    setup = pinforce.build(pinforce.load_scenario(UR5_POSE, overrides=POSE_TURN))
+    page = write_recording(pinforce.run_simulation(setup), tmp_path).as_uri()
+    hide = HIDE_ARM.replace("/meshcat/arm", "/meshcat/tool_desired")
+    before, after = screenshots_around(chromium, page, hide, lambda png: not _blank(_rgb(png)))
+    shot = tmp_path / "ur5_table_pose.png"
+    shot.write_bytes(before)
+    changed = int((np.abs(_rgb(before) - _rgb(after)).max(axis=2) > 20).sum())
+    print(f"screenshot: {shot}; hiding the desired frame changes {changed} pixels")
+    assert not _blank(_rgb(before)), f"the screenshot {shot} is blank"
+    assert changed > 100, f"the desired frame does not show in {shot}"
 
 
 def _get(url: str) -> bytes:
