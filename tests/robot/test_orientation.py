@@ -8,6 +8,7 @@ import pytest
 
 from pinforce.robot.orientation import (
     angle,
+    desired_frames,
     orientation_error,
     orientation_error_jacobian,
     orientation_error_rate,
@@ -26,6 +27,22 @@ def test_the_error_is_the_rotation_from_the_tool_to_the_target() -> None:
         e = orientation_error(R_d, R)
         np.testing.assert_allclose(pin.exp3(e) @ R, R_d, atol=1e-12)
         assert np.linalg.norm(e) == pytest.approx(angle(R_d, R), abs=1e-9)
+
+
+def test_desired_frames_undo_the_error() -> None:
+    """(Xd, R_d) back from e_R = log(R_d Rᵀ) and the tool's frames, sample by sample."""
+    rng = np.random.default_rng(1)
+    R_d = np.array([_random_rotation(rng) for _ in range(8)])
+    tools = np.tile(np.eye(4), (8, 1, 1))
+    tools[:, :3, :3] = [_random_rotation(rng) for _ in range(8)]
+    tools[:, :3, 3] = rng.normal(size=(8, 3))
+    Xd = rng.normal(size=(8, 3))
+    errors = np.array([orientation_error(a, tool[:3, :3]) for a, tool in zip(R_d, tools, strict=True)])
+    frames = desired_frames(errors, tools, Xd)
+    assert frames.shape == (8, 4, 4)
+    np.testing.assert_allclose(frames[:, :3, :3], R_d, atol=1e-12)
+    np.testing.assert_array_equal(frames[:, :3, 3], Xd)
+    np.testing.assert_array_equal(frames[:, 3], np.tile([0.0, 0.0, 0.0, 1.0], (8, 1)))
 
 
 def test_the_rate_is_the_derivative_along_both_motions() -> None:

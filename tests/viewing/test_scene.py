@@ -13,7 +13,8 @@ import pytest
 import pinforce
 from helpers import PAPER, POSE_TURN, ROOT, UR5_POSE
 from pinforce.viewing.recording import build_scene
-from pinforce.viewing.scene import DESIRED_AXES, DESIRED_OPACITY, TOOL_AXES, WALL_HEIGHT, Scene, SceneSpec
+from pinforce.viewing.scene import DESIRED_AXES, DESIRED_OPACITY, TOOL_AXES, WALL_HEIGHT, Scene
+from pinforce.viewing.spec import SceneSpec
 
 SEGMENT = ROOT / "examples" / "scenarios" / "double_pendulum_segment.toml"
 RUNS = {  # name: scenario file, environment type (None: the file's)
@@ -117,17 +118,6 @@ def test_the_same_run_gives_the_same_scene(runs: dict[str, Path]) -> None:
     assert [c.lower() for c in first.commands] == [c.lower() for c in second.commands]
 
 
-def test_scene_metadata_must_name_the_robot() -> None:
-    with pytest.raises(pinforce.ViewerError, match="urdf, end_effector, task_axes"):
-        SceneSpec.from_metadata({"scenario": "paper"})
-
-
-def test_a_urdf_that_moved_is_refused(runs: dict[str, Path], tmp_path: Path) -> None:
-    metadata = dict(pinforce.Result.load(runs["wall"]).metadata, urdf=str(tmp_path / "gone.urdf"))
-    with pytest.raises(pinforce.ViewerError, match="no longer at"):
-        SceneSpec.from_metadata(metadata)
-
-
 def test_the_scene_draws_the_tool_frame_where_the_end_effector_is_in_every_frame(
     runs: dict[str, Path],
 ) -> None:
@@ -172,7 +162,10 @@ def test_a_pose_tasks_scene_draws_the_desired_frame_at_xd_and_r_d(
     scene = build_scene(result)
     objects = _objects(scene)
     desired, tool = objects["/meshcat/tool_desired"], objects["/meshcat/tool"]
-    assert desired.material.opacity == DESIRED_OPACITY and desired.material.transparent
+    assert (
+        desired.material.lower({})["opacity"] == DESIRED_OPACITY and desired.material.lower({})["transparent"]
+    )
+    assert tool.material.lower({})["opacity"] == 1.0 and not tool.material.lower({})["transparent"]
     np.testing.assert_allclose(np.abs(desired.geometry.position).max(), DESIRED_AXES, rtol=1e-6)
     np.testing.assert_allclose(np.abs(tool.geometry.position).max(), TOOL_AXES, rtol=1e-6)
     samples = _samples(result, scene)

@@ -25,7 +25,7 @@ from browser import find_chromium, screenshot, screenshots_around
 from helpers import POSE_TURN, ROOT, UR5_POSE
 from pinforce.cli.main import main
 from pinforce.viewing.recording import write_recording
-from pinforce.viewing.scene import SceneSpec
+from pinforce.viewing.spec import SceneSpec
 
 EXAMPLE = ROOT / "examples" / "circle_track.py"
 OUTPUTS = ("summary.json", "trajectory.npz", "fig1_path.png", "fig2_control.png", "animation.html")

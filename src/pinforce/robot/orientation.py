@@ -40,6 +40,17 @@ def orientation_error_jacobian(R_d: np.ndarray, R: np.ndarray, J_omega: np.ndarr
     return np.asarray(-pin.Jlog3(R_d @ R.T) @ J_omega)
 
 
+def desired_frames(errors: np.ndarray, tools: np.ndarray, Xd: np.ndarray) -> np.ndarray:
+    """The desired frames (k, 4, 4), world ← (Xd, R_d), of k samples of a pose task, from their
+    orientation errors e_R = log(R_d Rᵀ) (k, 3), the tool's frames (k, 4, 4) (R their rotations) and
+    Xd (k, 3) [m]: R_d = exp(e_R) R, :func:`orientation_error` undone."""
+    frames = np.tile(np.eye(4), (len(Xd), 1, 1))
+    rotations = [pin.exp3(e) @ tool[:3, :3] for e, tool in zip(errors, tools, strict=True)]
+    frames[:, :3, :3] = np.reshape(rotations, (-1, 3, 3))
+    frames[:, :3, 3] = Xd
+    return frames
+
+
 def angle(R_d: np.ndarray, R: np.ndarray) -> float:
     """The angle of R_d Rᵀ [rad], in [0, π]: |e_R|."""
     cos = (np.trace(R_d @ R.T) - 1.0) / 2.0

@@ -46,7 +46,8 @@ def require_meshcat() -> Any:
 def build_scene(result: Result) -> Any:
     """The :class:`pinforce.viewing.scene.Scene` of a run, from its arrays and metadata."""
     require_meshcat()
-    from pinforce.viewing.scene import Scene, SceneSpec
+    from pinforce.viewing.scene import Scene
+    from pinforce.viewing.spec import SceneSpec
 
     return Scene(result, SceneSpec.from_metadata(result.metadata))
 

@@ -1,13 +1,11 @@
 """The viewer's scene of a recorded run, as Meshcat commands.
 
-The arm from its URDF visuals, the desired path Xd as a line, the wall as a
-translucent surface (the environment's, as the run folder keeps it), the
-end-effector trail, the tool frame's axes (and, for a pose task, the desired
-frame (Xd, R_d) as longer, translucent axes) and the contact force F as an arrow
-scaled by |F|. A scene is
-built from a :class:`Result` and the metadata its run folder keeps (see
-:func:`pinforce.scenario.run.describe`), never from a live simulation, so the
-same run always gives the same commands (object ids are derived from names).
+The arm from its URDF visuals, the desired path Xd as a line, the wall as a translucent
+surface (the environment's, as the run folder keeps it), the end-effector trail, the tool
+frame (and a pose task's desired frame) and the contact force F as an arrow scaled by |F|.
+A scene is built from a :class:`Result` and the metadata its run folder keeps (see
+:func:`pinforce.scenario.run.describe`), never from a live simulation, so the same run
+always gives the same commands (object ids are derived from names).
 
 Importing this module imports meshcat; :mod:`pinforce.viewing.viewer` does so only when
 a viewer is asked for.
@@ -15,7 +13,6 @@ a viewer is asked for.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -29,8 +26,9 @@ from meshcat.path import Path as MeshcatPath
 from pinforce.errors import URDFError, ViewerError
 from pinforce.robot.catalog import build_model, visual_geometry
 from pinforce.robot.model import AXIS_INDEX
-from pinforce.robot.sources import AddedFrame, RobotSource
+from pinforce.robot.orientation import desired_frames
 from pinforce.simulation.result import Result
+from pinforce.viewing.spec import SceneSpec
 from pinforce.world.environments.base import Surface
 
 FPS = 60  # frames per second of simulated time, live and recorded
@@ -38,7 +36,7 @@ ARROW_LENGTH = 0.25  # [m] length of the force arrow at the run's largest |F|
 TRAIL_RADIUS = 0.006  # [m]
 WALL_HEIGHT = 0.2  # [m] extent of a 2-D task's surface across the task plane
 TOOL_AXES = 0.12  # [m] length of the end-effector frame's axes (x red, y green, z blue)
-DESIRED_AXES = 0.18  # [m] length of a pose task's desired frame's axes, beyond the tool's
+DESIRED_AXES = 0.18  # [m] length of a pose task's desired frame's axes (Xd, R_d), beyond the tool's
 DESIRED_OPACITY = 0.45  # the desired frame's axes are translucent
 Command = Any  # a meshcat.commands SetObject, SetTransform or SetProperty
 
@@ -49,51 +47,6 @@ class Update(NamedTuple):
     path: str
     matrix: np.ndarray | None = None
     visible: bool | None = None
-
-
-@dataclass(frozen=True)
-class SceneSpec:
-    """What the scene needs beyond the recorded arrays, read from a run's metadata."""
-
-    urdf: Path
-    end_effector: str
-    task_axes: str  # task coordinate i is world axis task_axes[i]
-    surface: Surface | None = None  # the environment's, in task coordinates
-    # How the run built its model from the URDF (scenario.run.describe, RobotSource.describe):
-    package_dirs: tuple[str, ...] = ()
-    locked_joints: tuple[tuple[str, float], ...] = ()
-    added_frames: tuple[AddedFrame, ...] = ()
-
-    def source(self) -> RobotSource:
-        """The robot's source, with the URDF's own folder as a last package dir."""
-        dirs = (*self.package_dirs, str(self.urdf.parent))
-        return RobotSource(str(self.urdf), dirs, "", self.locked_joints, self.added_frames)
-
-    @classmethod
-    def from_metadata(cls, metadata: dict[str, Any]) -> SceneSpec:
-        missing = [k for k in ("urdf", "end_effector", "task_axes") if k not in metadata]
-        if missing:
-            raise ViewerError(
-                f"the run's summary.json lacks {', '.join(missing)} (an older pinforce wrote it); rerun it"
-            )
-        urdf = Path(metadata["urdf"])
-        if not urdf.is_file():
-            raise ViewerError(f"the run's URDF is no longer at {urdf}; run the scenario again")
-        surface = metadata.get("surface")
-        return cls(
-            urdf,
-            metadata["end_effector"],
-            metadata["task_axes"],
-            Surface.from_json(surface) if surface else None,
-            tuple(metadata.get("robot_package_dirs") or ()),
-            tuple(
-                (name, float(value)) for name, value in (metadata.get("robot_locked_joints") or {}).items()
-            ),
-            tuple(
-                AddedFrame(f["name"], f["parent"], tuple(f["offset_m"]))
-                for f in metadata.get("robot_added_frames") or ()
-            ),
-        )
 
 
 def _path(name: str) -> MeshcatPath:
@@ -196,7 +149,10 @@ class Scene:
         self.tools = np.array(tools)  # (m, 4, 4) end-effector frames, world ← tool
         self.plane = self.tips[0]  # world point of the task plane
         self.normal_axis = 3 - sum(self.axes) if len(self.axes) == 2 else 1  # world axis across the plane
-        self.desired = self._desired(result, samples)  # (m, 4, 4) a pose task's (Xd, R_d), else None
+        self.desired = None  # a pose task's desired frames (m, 4, 4), world ← (Xd, R_d)
+        if result.orientation_error is not None:  # R_d = exp(log(R_d Rᵀ)) R
+            Xd = self.world(result.Xd[samples])
+            self.desired = desired_frames(result.orientation_error[samples], self.tools, Xd)
         self._add_static(result, spec)
         bodies = np.array(placements)[..., :3, 3].reshape(-1, 3)  # every visual's origin in every frame
         self._add_camera(np.concatenate([self.world(result.Xd), bodies]))
@@ -206,18 +162,6 @@ class Scene:
                 self.commands.append(SetTransform(u.matrix, _path(u.path)))
             if u.visible is not None:
                 self.commands.append(SetProperty("visible", u.visible, _path(u.path)))
-
-    def _desired(self, result: Result, samples: np.ndarray) -> np.ndarray | None:
-        """The desired frames (m, 4, 4) of a pose task at the frames' samples, world ← desired tool:
-        R_d = exp(log(R_d Rᵀ)) R from the recorded orientation error and the tool's rotation R, at Xd.
-        None for a position task."""
-        if result.orientation_error is None:
-            return None
-        desired = np.tile(np.eye(4), (len(samples), 1, 1))
-        for j, k in enumerate(samples):
-            desired[j, :3, :3] = pin.exp3(result.orientation_error[k]) @ self.tools[j, :3, :3]
-        desired[:, :3, 3] = self.world(result.Xd[samples])
-        return desired
 
     def world(self, X: np.ndarray) -> np.ndarray:
         """Task points (k, p) to world points (k, 3) in the task plane through the first tip position."""
@@ -251,14 +195,13 @@ class Scene:
             add(SetObject(segment, path=_path(f"/meshcat/trail/{j}")))
             middle = tf.translation_matrix((self.tips[j] + self.tips[j - 1]) / 2)
             add(SetTransform(middle @ _aim(self.tips[j] - self.tips[j - 1]), _path(f"/meshcat/trail/{j}")))
-        triad = mg.triad(TOOL_AXES)  # which way the tool points
-        tool = _object(mg.LineSegments, "/meshcat/tool", triad.geometry, triad.material)
-        add(SetObject(tool, path=_path("/meshcat/tool")))
-        if self.desired is not None:  # which way the tool should point: longer, translucent axes
-            axes = mg.triad(DESIRED_AXES)
-            material = mg.LineBasicMaterial(vertexColors=True, opacity=DESIRED_OPACITY, transparent=True)
-            frame = _object(mg.LineSegments, "/meshcat/tool_desired", axes.geometry, material)
-            add(SetObject(frame, path=_path("/meshcat/tool_desired")))
+        triads = [("/meshcat/tool", TOOL_AXES, 1.0)]  # which way the tool points, and should (pose task)
+        if self.desired is not None:
+            triads.append(("/meshcat/tool_desired", DESIRED_AXES, DESIRED_OPACITY))
+        for name, length, opacity in triads:  # translucent where opacity < 1
+            material = mg.LineBasicMaterial(vertexColors=True, opacity=opacity)
+            axes = _object(mg.LineSegments, name, mg.triad(length).geometry, material)
+            add(SetObject(axes, path=_path(name)))
         arrow = mg.MeshLambertMaterial(color=0xE0B000)
         add(
             SetObject(
