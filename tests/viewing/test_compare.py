@@ -81,3 +81,27 @@ def test_a_corrupt_run_folder_is_one_line(
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and str(broken / name) in lines[0] and fragment in lines[0], lines
     assert not (broken / "animation.html").exists()
+
+
+def test_a_pose_run_adds_the_orientation_columns_and_a_position_run_shows_a_dash(
+    two_runs: list[Path], tmp_path: Path, capsys
+) -> None:
+    from helpers import ROOT
+
+    scenario = pinforce.load_scenario(
+        ROOT / "examples" / "scenarios" / "ur5_table_pose.toml", overrides={"simulation.duration": 0.2}
+    )
+    setup = pinforce.build(scenario)
+    pose = tmp_path / "pose"
+    pinforce.write_outputs(pinforce.run_simulation(setup), setup, pose)
+    assert main(["compare", str(two_runs[0]), str(pose), "--out", str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    print(printed)
+    head, position, oriented = printed.splitlines()[:3]
+    assert "rms orientation [rad]" in head and "max orientation [rad]" in head
+    assert position.split()[-2:] == ["-", "-"]
+    summary = json.loads((pose / "summary.json").read_text())
+    assert float(oriented.split()[-1]) == pytest.approx(summary["max_orientation_error_rad"], abs=1e-4)
+    with (tmp_path / "out" / "compare.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert float(rows[1]["rms_orientation_error_rad"]) == pytest.approx(summary["rms_orientation_error_rad"])

@@ -9,6 +9,7 @@ recomputed from the recorded arrays.
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,10 @@ COLUMNS = (  # summary key, heading, scale, unit
     ("max_abs_torque_nm", "max |U|", 1.0, "N·m"),
     ("rms_force_n", "rms |F|", 1.0, "N"),
     ("final_force_n", "final |F|", 1.0, "N"),
+)
+ORIENTATION_COLUMNS = (  # beside them when a run is a pose task; "-" for the position tasks
+    ("rms_orientation_error_rad", "rms orientation", 1.0, "rad"),
+    ("max_orientation_error_rad", "max orientation", 1.0, "rad"),
 )
 
 
@@ -46,26 +51,38 @@ def labels_of(run_dirs: list[Path]) -> list[str]:
 def comparison_rows(labels: list[str], results: list[Result]) -> list[dict[str, Any]]:
     """One row per run: its label, what it ran, its status and the :data:`COLUMNS` figures (SI)."""
     rows = []
+    columns = columns_of(results)
     for label, result in zip(labels, results, strict=True):
         s = result.summary()
         row = {"run": label, **{k: s.get(k, "") for k in ("scenario", "controller", "environment", "status")}}
-        row.update({key: s[key] for key, *_ in COLUMNS})
+        row.update({key: s.get(key, math.nan) for key, *_ in columns})
         rows.append(row)
     return rows
 
 
+def columns_of(results: list[Result]) -> tuple[tuple[str, str, float, str], ...]:
+    """:data:`COLUMNS`, and :data:`ORIENTATION_COLUMNS` if one of the runs holds the tool's orientation."""
+    pose = any(result.orientation_error is not None for result in results)
+    return COLUMNS + ORIENTATION_COLUMNS if pose else COLUMNS
+
+
 def format_table(rows: list[dict[str, Any]]) -> str:
     """The rows as an aligned text table, in the units of :data:`COLUMNS`."""
-    head = ["run", "controller", "status"] + [f"{name} [{unit}]" for _, name, _, unit in COLUMNS]
+    columns = COLUMNS + tuple(c for c in ORIENTATION_COLUMNS if rows and c[0] in rows[0])
+    head = ["run", "controller", "status"] + [f"{name} [{unit}]" for _, name, _, unit in columns]
     body = [
         [str(r["run"]), str(r["controller"]), str(r["status"])]
-        + [f"{scale * r[key]:.2f}" for key, _, scale, _ in COLUMNS]
+        + [_cell(r[key], scale, 4 if unit == "rad" else 2) for key, _, scale, unit in columns]
         for r in rows
     ]
     lines = [head, *body]
     widths = [max(len(line[i]) for line in lines) for i in range(len(head))]
     text = ("  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in lines)
     return "\n".join(text)
+
+
+def _cell(value: float, scale: float, digits: int) -> str:
+    return "-" if math.isnan(value) else f"{scale * value:.{digits}f}"
 
 
 def plot_comparison(labels: list[str], results: list[Result], path: Path) -> None:
