@@ -10,6 +10,8 @@ import pytest
 import pinforce
 from helpers import PAPER
 from pinforce.control.base import ControlOutput
+from pinforce.simulation.integrators import STEPPERS
+from pinforce.simulation.loop import sample_run
 from pinforce.simulation.result import ARRAYS, COMPLETED, DIVERGED, INTERRUPTED
 from pinforce.simulation.simulate import steps_of
 
@@ -145,3 +147,40 @@ def test_progress_is_reported_a_hundred_times_and_ends_at_the_last_step() -> Non
     result = pinforce.run_simulation(setup, progress=lambda done, steps: calls.append((done, steps)))
     assert len(calls) == 101 and calls[-1] == (result.steps, result.steps) == (1000, 1000)
     assert [done for done, _ in calls] == sorted(done for done, _ in calls)
+
+
+def _by_the_seams(loop, q, v, dt: float, steps: int, integrator: str, hold_every: int = 0) -> list:
+    """The run :func:`simulate` records, step by step through ClosedLoop.evaluate and the steppers."""
+    step = STEPPERS[integrator]
+    times = np.arange(steps + 1) * dt
+    grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
+    rows, held = [], None
+    for k in range(steps + 1):
+        if hold_every and k % hold_every == 0:
+            held = None
+        ev = loop.evaluate(times[k], q, v, held, grid.at(k))
+        if hold_every and held is None:
+            held = ev.control
+        rows.append((q, v, ev.state.X, ev.state.Xdot, ev.control.U, ev.F, *ev.control.terms))
+        if k < steps:
+            ahead = (stages[0].at(k), stages[1].at(k)) if stages else None
+            q, v = step(loop, times[k], q, v, dt, ev, held, ahead)
+    return rows
+
+
+@pytest.mark.parametrize(("integrator", "hold_every"), [("euler", 0), ("rk4", 0), ("euler", 2), ("rk4", 2)])
+def test_the_loop_is_the_seams_bit_for_bit(integrator: str, hold_every: int) -> None:
+    """simulate() writes ClosedLoop.evaluate and semi-implicit Euler out: the same numbers, to the bit
+    (the paper scenario, in contact with its wall)."""
+    setup = pinforce.build(pinforce.load_scenario(PAPER))
+    dt, steps = 5e-4, 80
+    period = hold_every * dt if hold_every else None
+    res = pinforce.simulate(
+        setup.loop, setup.q0, duration=steps * dt, dt=dt, integrator=integrator, control_period=period
+    )
+    assert res.status == COMPLETED and np.abs(res.F).max() > 1.0  # pressed into the wall
+    expected = _by_the_seams(setup.loop, setup.q0.copy(), np.zeros(3), dt, steps, integrator, hold_every)
+    got = zip(res.q, res.v, res.X, res.Xdot, res.U, res.F, *res.terms.values(), strict=True)
+    for k, (want, have) in enumerate(zip(expected, got, strict=True)):
+        for name, a, b in zip(("q", "v", "X", "Xdot", "U", "F", *res.terms), want, have, strict=True):
+            np.testing.assert_array_equal(b, a, err_msg=f"{name} at sample {k}")

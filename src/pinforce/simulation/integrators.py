@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from pinforce.control.base import ControlOutput
@@ -9,6 +11,11 @@ from pinforce.simulation.loop import ClosedLoop, Evaluation
 from pinforce.world.trajectories.base import Reference
 
 Ahead = tuple[Reference, Reference] | None  # the references at t + h/2 and t + h, if sampled ahead
+# (loop, t, q, q̇, h, the evaluation at (t, q, q̇), the held command or None, ahead) -> (q⁺, q̇⁺)
+Stepper = Callable[
+    [ClosedLoop, float, np.ndarray, np.ndarray, float, Evaluation, ControlOutput | None, Ahead],
+    tuple[np.ndarray, np.ndarray],
+]
 
 
 def rk4_step(
@@ -50,5 +57,5 @@ def euler_step(
     return q + h * v_next, v_next
 
 
-STEPPERS = {"rk4": rk4_step, "euler": euler_step}
+STEPPERS: dict[str, Stepper] = {"rk4": rk4_step, "euler": euler_step}
 INTEGRATORS = tuple(STEPPERS)

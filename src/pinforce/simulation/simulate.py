@@ -18,10 +18,13 @@ import numpy as np
 from pinforce.control.base import ControlOutput
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
-from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, Ahead
-from pinforce.simulation.loop import ClosedLoop, sample_run
+from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, Ahead, Stepper, euler_step
+from pinforce.simulation.loop import ClosedLoop, Evaluation, sample_run
 from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+from pinforce.world.trajectories.base import Samples
+
+_new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__
 
 
 def steps_of(duration: float, dt: float, what: str = "duration") -> int:
@@ -35,17 +38,6 @@ def steps_of(duration: float, dt: float, what: str = "duration") -> int:
     if steps < 1 or abs(steps * dt - duration) > 1e-9 * max(duration, 1.0):
         raise PinforceError(f"{what} {duration} s is not a whole number of steps of dt = {dt} s")
     return steps
-
-
-def _diverged(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> bool:
-    """Cheap test, in Python floats (numpy reductions cost ~2 us on tiny arrays): a NaN or an
-    infinity makes the sum non-finite, min and max bound the speeds."""
-    speeds = v.tolist()
-    return not (
-        math.isfinite(sum(q.tolist()) + sum(speeds))
-        and -max_joint_speed <= min(speeds)
-        and max(speeds) <= max_joint_speed
-    )
 
 
 def diverged_message(t: float, dt: float, reason: str) -> str:
@@ -107,37 +99,88 @@ def simulate(
         raise PinforceError(
             f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
         )
-    status, message = COMPLETED, ""
-    held: ControlOutput | None = None
     times = np.arange(steps + 1) * dt  # k dt, as the loop computes t
     start = time.perf_counter()
     grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
+    status, message = _run(loop, rec, q, v, dt, grid, stages, step, hold_every, max_joint_speed, progress)
+    return rec.result(dt, integrator, status, message, time.perf_counter() - start)
+
+
+def _run(
+    loop: ClosedLoop,
+    rec: Recorder,
+    q: np.ndarray,
+    v: np.ndarray,
+    dt: float,
+    grid: Samples,
+    stages: list[Samples],
+    step: Stepper,
+    hold_every: int,
+    bound: float,
+    progress: Callable[[int, int], None] | None,
+) -> tuple[str, str]:
+    """The steps of :func:`simulate` from (q, v), recorded into ``rec``; returns (status, message).
+
+    Each step is :meth:`ClosedLoop.evaluate` written out (the same calls in the same order:
+    ``tests/simulation/test_simulate.py`` checks the runs against it bit for bit), the
+    recording, the step, and the divergence test, with every method bound once: on arrays
+    of 2-9 entries the cost is a count of Python operations, whatever they compute
+    (docs/performance.md). Semi-implicit Euler is written out too, into the recorder's next
+    rows: the step's q and q̇ are those rows, which are therefore not written again.
+    """
+    robot = loop.robot
+    update, dynamics, energy = robot.update, robot.forward_dynamics, robot.last_kinetic_energy
+    law, force = loop.controller.compute, loop.environment.compute_force
     reference = grid.at
     mid, end = (stages[0].at, stages[1].at) if stages else (None, None)
-    evaluate, write, bound = loop.evaluate, rec.write, max_joint_speed
+    Q, V, X, Xdot, U, F, T, terms = rec.q, rec.v, rec.X, rec.Xdot, rec.U, rec.F, rec.T, rec.terms
+    euler = step is euler_step
+    h = np.full(robot.n, dt)  # an array times an array costs less than a float times one; same products
+    steps = len(Q) - 1
+    every = max(steps // 100, 1) if progress is not None else 0
+    Q[0], V[0] = q, v
+    q, v = Q[0], V[0]
+    held: ControlOutput | None = None
+    isfinite = math.isfinite
     try:
-        every = max(steps // 100, 1)
         for k in range(steps + 1):
-            t = k * dt
-            if hold_every and k % hold_every == 0:
-                held = None
-            ev = evaluate(t, q, v, held, reference(k))
-            if hold_every and held is None:
-                held = ev.control
-            write(q, v, ev)
-            if progress is not None and k % every == 0:
+            ref = reference(k)
+            state = update(q, v)
+            if not hold_every:
+                control = law(state, ref)
+            elif k % hold_every == 0:
+                control = held = law(state, ref)
+            else:
+                control = held  # type: ignore[assignment]
+            f = force(state.X, state.Xdot, ref)
+            a = dynamics(q, v, control.U - f.dot(state.J))  # U − Jᵀ F
+            X[k], Xdot[k], U[k], F[k] = state.X, state.Xdot, control.U, f
+            for array, value in zip(terms, control.terms, strict=True):
+                array[k] = value
+            if T is not None:
+                T[k] = energy()
+            rec.count = k + 1
+            if every and k % every == 0 and progress is not None:
                 progress(k, steps)
             if k == steps:
                 break
-            ahead: Ahead = (mid(k), end(k)) if mid is not None and end is not None else None
-            q, v = step(loop, t, q, v, dt, ev, held, ahead)
-            if _diverged(q, v, bound) and (reason := divergence(q, v, bound)):
-                status, message = DIVERGED, diverged_message(t, dt, reason)
-                break
+            if euler:  # euler_step: q̇⁺ = q̇ + h q̈, q⁺ = q + h q̇⁺
+                v = np.add(v, h * a, V[k + 1])
+                q = np.add(q, h * v, Q[k + 1])
+            else:
+                first = _new(Evaluation, (a, state, ref, control, f))
+                ahead: Ahead = (mid(k), end(k)) if mid is not None and end is not None else None
+                q, v = step(loop, k * dt, q, v, dt, first, held, ahead)
+                Q[k + 1], V[k + 1] = q, v
+            speeds = v.tolist()  # a NaN or an infinity makes the sum non-finite; min and max bound the speeds
+            if not (
+                isfinite(sum(q.tolist()) + sum(speeds)) and -bound <= min(speeds) and max(speeds) <= bound
+            ) and (reason := divergence(q, v, bound)):
+                return DIVERGED, diverged_message(k * dt, dt, reason)
     except KeyboardInterrupt:
-        status, message = INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"
-    return rec.result(dt, integrator, status, message, time.perf_counter() - start)
+        return INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"
+    return COMPLETED, ""
 
 
 def simulate_adaptive(
