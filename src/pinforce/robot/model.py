@@ -27,6 +27,9 @@ from pinforce.robot.urdf import check_urdf, check_urdf_text, model_from_urdf_tex
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
 LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+# the Pinocchio calls of the hot path, bound once (a module attribute costs a lookup per call)
+_frame_jacobian, _frame_placement = pin.computeFrameJacobian, pin.updateFramePlacement
+_gravity, _aba, _kinetic_energy = pin.computeGeneralizedGravity, pin.aba, pin.computeKineticEnergy
 
 
 class KinematicState(NamedTuple):
@@ -38,6 +41,11 @@ class KinematicState(NamedTuple):
     Xdot: np.ndarray  # (p,) [m/s]
     J: np.ndarray  # (p, n) [m/rad]
     G: np.ndarray  # (n,) [N·m]
+
+
+# the defaults of fields after the six above, if any: a state built from a tuple keeps them
+_STATE_FIELDS: tuple[str, ...] = KinematicState._fields
+_STATE_DEFAULTS = tuple(KinematicState._field_defaults[name] for name in _STATE_FIELDS[6:])
 
 
 def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
@@ -87,6 +95,7 @@ class Robot:
         self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
         self._rows = _as_slice(self.axes)
         self._strided = not (isinstance(self._rows, slice) and self._rows.step == 1)  # J rows to copy
+        self._some_rows = self.task_axes != "xyz"  # X is the translation's rows, not all of it
         self.source = source
 
     @classmethod
@@ -158,19 +167,21 @@ class Robot:
         strided view cost twice as much.
         """
         model, data, frame, rows = self.model, self.data, self.frame_id, self._rows
-        J = pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows]
+        J = _frame_jacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[rows]
         if self._strided:
-            J = np.ascontiguousarray(J)
-        X = pin.updateFramePlacement(model, data, frame).translation[rows]  # a view of a new array
-        G = pin.computeGeneralizedGravity(model, data, q)  # a new array (checked in tests/test_robot.py)
-        return _new(KinematicState, (q, v, X, J.dot(v), J, G))
+            J = J.copy()  # C-contiguous; a third of np.ascontiguousarray's cost
+        X = _frame_placement(model, data, frame).translation  # a view of a new array
+        if self._some_rows:
+            X = X[rows]
+        G = _gravity(model, data, q)  # a new array (checked in tests/test_robot.py)
+        return _new(KinematicState, (q, v, X, J.dot(v), J, G) + _STATE_DEFAULTS)  # noqa: RUF005 (faster)
 
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Model (1) solved for q̈ by ABA: q̈ = M⁻¹ (tau − H − G), tau = U − Jᵀ F; (n,) [rad/s²].
 
         The array is new (Pinocchio returns by value; checked in tests/test_robot.py).
         """
-        return pin.aba(self.model, self.data, q, v, tau)
+        return _aba(self.model, self.data, q, v, tau)
 
     def position(self, q: np.ndarray) -> np.ndarray:
         """Task position X = h(q) (2), shape (p,) [m]."""
@@ -203,7 +214,7 @@ class Robot:
     def last_kinetic_energy(self) -> float:
         """T = ½ q̇ᵀ M q̇ [J] at the (q, q̇) of the last :meth:`forward_dynamics` call: ABA leaves
         each body's velocity in the data, so this is a sum over the bodies, no kinematics pass."""
-        return float(pin.computeKineticEnergy(self.model, self.data))
+        return float(_kinetic_energy(self.model, self.data))
 
     def potential_energy(self, q: np.ndarray) -> float:
         """Gravitational potential energy [J], zero at the world origin height."""

@@ -135,6 +135,8 @@ def _run(
     reference = grid.at
     mid, end = (stages[0].at, stages[1].at) if stages else (None, None)
     Q, V, X, Xdot, U, F, T, terms = rec.q, rec.v, rec.X, rec.Xdot, rec.U, rec.F, rec.T, rec.terms
+    three = len(terms) == 3
+    T0, T1, T2 = terms if three else (U, U, U)  # (U: any array; unused unless three)
     euler = step is euler_step
     h = np.full(robot.n, dt)  # an array times an array costs less than a float times one; same products
     steps = len(Q) - 1
@@ -156,8 +158,11 @@ def _run(
             f = force(state.X, state.Xdot, ref)
             a = dynamics(q, v, control.U - f.dot(state.J))  # U − Jᵀ F
             X[k], Xdot[k], U[k], F[k] = state.X, state.Xdot, control.U, f
-            for array, value in zip(terms, control.terms, strict=True):
-                array[k] = value
+            if three:  # law (8), sliding mode, force/position: unpacked, a third of zip's cost
+                T0[k], T1[k], T2[k] = control.terms
+            else:
+                for array, value in zip(terms, control.terms, strict=True):
+                    array[k] = value
             if T is not None:
                 T[k] = energy()
             rec.count = k + 1

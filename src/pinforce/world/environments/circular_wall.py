@@ -156,7 +156,9 @@ class CircularWall(Environment):
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
         """F = n max(0, kₙ δ + b δ̇) (+ friction) inside the wall, 0 outside; in plain floats (hot path)."""
-        dx, dy = float(X[0]) - self._c[0], float(X[1]) - self._c[1]
+        x, y = X.tolist()  # one call for both floats
+        cx, cy = self._c
+        dx, dy = x - cx, y - cy
         r = math.hypot(dx, dy)
         depth = r - self.radius
         if depth <= 0.0:
@@ -164,7 +166,8 @@ class CircularWall(Environment):
         nx, ny = dx / r, dy / r
         (s00, s01), (s10, s11) = self._S
         k_normal = nx * (s00 * nx + s01 * ny) + ny * (s10 * nx + s11 * ny)  # nᵀ(Ke + ΔKe)n
-        magnitude = k_normal * depth + self.damping * (nx * float(Xdot[0]) + ny * float(Xdot[1]))
+        x_dot, y_dot = Xdot.tolist()
+        magnitude = k_normal * depth + self.damping * (nx * x_dot + ny * y_dot)
         if magnitude <= 0.0:
             return self._zero
         F = np.array([nx * magnitude, ny * magnitude])

@@ -30,6 +30,11 @@ class Reference(NamedTuple):
     Xd_ddot: np.ndarray  # (p,) [m/s²]
 
 
+# the defaults of fields after the three above, if any: a reference built from a tuple keeps them
+_REFERENCE_FIELDS: tuple[str, ...] = Reference._fields
+_REFERENCE_DEFAULTS = tuple(Reference._field_defaults[name] for name in _REFERENCE_FIELDS[3:])
+
+
 class Samples(NamedTuple):
     """Samples of the desired motion at N times, read-only arrays (N, p): what
     :meth:`Trajectory.sample_many` returns and the loop reads one row of per evaluation."""
@@ -51,7 +56,8 @@ class Samples(NamedTuple):
     def at(self, k: int) -> Reference:
         """Sample k as a :class:`Reference` (views of the rows; built from a tuple, without the
         NamedTuple's Python-level ``__new__``: half the cost)."""
-        return tuple.__new__(Reference, (self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k]))
+        rows = (self[0][k], self[1][k], self[2][k])
+        return tuple.__new__(Reference, rows + _REFERENCE_DEFAULTS)
 
 
 class Plane(NamedTuple):
