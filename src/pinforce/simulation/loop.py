@@ -24,8 +24,15 @@ _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __ne
 def sample_run(trajectory: Trajectory, times: np.ndarray, dt: float, rk4: bool) -> list[Samples]:
     """The reference at a run's times (N,) [s]; for RK4 also at t + h/2 and t + h, where its
     stages evaluate the loop (the last sample of those is past the run, and unused)."""
-    shifts = (0.0, 0.5 * dt, dt) if rk4 else (0.0,)
-    return [trajectory.sample_many(times + shift if shift else times) for shift in shifts]
+    if not rk4:
+        return [trajectory.sample_many(times)]
+    # one call for the three grids: a trajectory's fixed cost per call is most of it on a short run
+    n = len(times)
+    every = trajectory.sample_many(np.concatenate((times, times + 0.5 * dt, times + dt)))
+    return [
+        Samples._make(None if field is None else field[i * n : (i + 1) * n] for field in every)
+        for i in range(3)
+    ]
 
 
 class Evaluation(NamedTuple):
