@@ -214,7 +214,7 @@ class Robot:
     def last_kinetic_energy(self) -> float:
         """T = ½ q̇ᵀ M q̇ [J] at the (q, q̇) of the last :meth:`forward_dynamics` call: ABA leaves
         each body's velocity in the data, so this is a sum over the bodies, no kinematics pass."""
-        return float(_kinetic_energy(self.model, self.data))
+        return _kinetic_energy(self.model, self.data)  # a float already
 
     def potential_energy(self, q: np.ndarray) -> float:
         """Gravitational potential energy [J], zero at the world origin height."""

@@ -144,7 +144,7 @@ def _run(
     Q[0], V[0] = q, v
     q, v = Q[0], V[0]
     held: ControlOutput | None = None
-    isfinite = math.isfinite
+    isfinite, low = math.isfinite, -bound
     try:
         for k in range(steps + 1):
             ref = reference(k)
@@ -180,7 +180,7 @@ def _run(
                 Q[k + 1], V[k + 1] = q, v
             speeds = v.tolist()  # a NaN or an infinity makes the sum non-finite; min and max bound the speeds
             if not (
-                isfinite(sum(q.tolist()) + sum(speeds)) and -bound <= min(speeds) and max(speeds) <= bound
+                isfinite(sum(q.tolist()) + sum(speeds)) and low <= min(speeds) and max(speeds) <= bound
             ) and (reason := divergence(q, v, bound)):
                 return DIVERGED, diverged_message(k * dt, dt, reason)
     except KeyboardInterrupt:
