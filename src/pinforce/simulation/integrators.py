@@ -28,18 +28,37 @@ def rk4_step(
     held: ControlOutput | None,
     ahead: Ahead = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Classical 4th-order Runge-Kutta on (q, q̇); ``first`` is the evaluation at (t, q, q̇)."""
-    a1, half, sixth = first.a, 0.5 * h, h / 6.0
+    """Classical 4th-order Runge-Kutta on (q, q̇); ``first`` is the evaluation at (t, q, q̇).
+
+    The step's factors h/2, h and h/6 are arrays of q's length and 2x is x + x: on arrays this
+    small an array times an array costs less than a float times one, for the same products.
+    """
+    a1, evaluate = first.a, loop.evaluate
+    half, whole, sixth = _factors(h, len(v))
     mid, end = ahead if ahead is not None else (None, None)
     q2, v2 = q + half * v, v + half * a1
-    a2 = loop.evaluate(t + half, q2, v2, held, mid).a
+    a2 = evaluate(t + 0.5 * h, q2, v2, held, mid).a
     q3, v3 = q + half * v2, v + half * a2
-    a3 = loop.evaluate(t + half, q3, v3, held, mid).a
-    q4, v4 = q + h * v3, v + h * a3
-    a4 = loop.evaluate(t + h, q4, v4, held, end).a
-    q_next = q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
-    v_next = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    a3 = evaluate(t + 0.5 * h, q3, v3, held, mid).a
+    q4, v4 = q + whole * v3, v + whole * a3
+    a4 = evaluate(t + h, q4, v4, held, end).a
+    q_next = q + sixth * (v + (v2 + v2) + (v3 + v3) + v4)
+    v_next = v + sixth * (a1 + (a2 + a2) + (a3 + a3) + a4)
     return q_next, v_next
+
+
+_FACTORS: dict[tuple[float, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _factors(h: float, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """h/2, h and h/6 as read-only arrays (n,), made once per step size and length."""
+    key = (h, n)
+    if key not in _FACTORS:
+        half, whole, sixth = (np.full(n, x) for x in (0.5 * h, h, h / 6.0))
+        for a in (half, whole, sixth):
+            a.flags.writeable = False
+        _FACTORS[key] = (half, whole, sixth)
+    return _FACTORS[key]
 
 
 def euler_step(
