@@ -184,3 +184,31 @@ def test_the_loop_is_the_seams_bit_for_bit(integrator: str, hold_every: int) -> 
     for k, (want, have) in enumerate(zip(expected, got, strict=True)):
         for name, a, b in zip(("q", "v", "X", "Xdot", "U", "F", *res.terms), want, have, strict=True):
             np.testing.assert_array_equal(b, a, err_msg=f"{name} at sample {k}")
+
+
+def test_a_recorder_with_its_own_write_is_given_every_evaluation(monkeypatch) -> None:
+    """The loop writes Recorder.write out, but a recorder whose write is another gets each sample."""
+    import importlib
+
+    from pinforce.simulation.recorder import Recorder
+
+    module = importlib.import_module("pinforce.simulation.simulate")
+
+    setup = pinforce.build(pinforce.load_scenario(PAPER))
+    seen: list[float] = []
+
+    class Counting(Recorder):
+        def __init__(self, *args, **kwargs) -> None:
+            super().__init__(*args, **kwargs)
+            self.write = self._counted  # type: ignore[method-assign]
+
+        def _counted(self, q, v, ev) -> None:
+            seen.append(float(ev.a[0]))
+            Recorder.write(self, q, v, ev)
+
+    plain = pinforce.simulate(setup.loop, setup.q0, duration=0.02, dt=5e-4, integrator="euler")
+    monkeypatch.setattr(module, "Recorder", Counting)
+    counted = pinforce.simulate(setup.loop, setup.q0, duration=0.02, dt=5e-4, integrator="euler")
+    assert len(seen) == 41
+    for name in ("q", "v", "X", "Xdot", "U", "F"):
+        np.testing.assert_array_equal(getattr(counted, name), getattr(plain, name), err_msg=name)

@@ -127,7 +127,8 @@ def _run(
     recording, the step, and the divergence test, with every method bound once: on arrays
     of 2-9 entries the cost is a count of Python operations, whatever they compute
     (docs/performance.md). Semi-implicit Euler is written out too, into the recorder's next
-    rows: the step's q and q̇ are those rows, which are therefore not written again.
+    rows: the step's q and q̇ are those rows, which are therefore not written again. So is
+    :meth:`Recorder.write`, unless the recorder's is another.
     """
     robot = loop.robot
     update, dynamics, energy = robot.update, robot.forward_dynamics, robot.last_kinetic_energy
@@ -135,6 +136,8 @@ def _run(
     reference = grid.at
     mid, end = (stages[0].at, stages[1].at) if stages else (None, None)
     Q, V, X, Xdot, U, F, T, terms = rec.q, rec.v, rec.X, rec.Xdot, rec.U, rec.F, rec.T, rec.terms
+    # a recorder whose write is its own (a subclass's, or one set on the instance) writes each sample
+    plain = type(rec).write is Recorder.write and "write" not in vars(rec)
     three = len(terms) == 3
     T0, T1, T2 = terms if three else (U, U, U)  # (U: any array; unused unless three)
     euler = step is euler_step
@@ -157,15 +160,18 @@ def _run(
                 control = held  # type: ignore[assignment]
             f = force(state.X, state.Xdot, ref)
             a = dynamics(q, v, control.U - f.dot(state.J))  # U − Jᵀ F
-            X[k], Xdot[k], U[k], F[k] = state.X, state.Xdot, control.U, f
-            if three:  # law (8), sliding mode, force/position: unpacked, a third of zip's cost
-                T0[k], T1[k], T2[k] = control.terms
+            if plain:  # Recorder.write written out
+                X[k], Xdot[k], U[k], F[k] = state.X, state.Xdot, control.U, f
+                if three:  # law (8), sliding mode, force/position: unpacked, a third of zip's cost
+                    T0[k], T1[k], T2[k] = control.terms
+                else:
+                    for array, value in zip(terms, control.terms, strict=True):
+                        array[k] = value
+                if T is not None:
+                    T[k] = energy()
+                rec.count = k + 1
             else:
-                for array, value in zip(terms, control.terms, strict=True):
-                    array[k] = value
-            if T is not None:
-                T[k] = energy()
-            rec.count = k + 1
+                rec.write(q, v, _new(Evaluation, (a, state, ref, control, f)))
             if every and k % every == 0 and progress is not None:
                 progress(k, steps)
             if k == steps:
