@@ -2,7 +2,8 @@
 
 Every shipped scenario, and the paper's scenario under each controller, environment,
 integrator and uncertainty decorator. The first five were recorded before the loop
-was optimised (issue 6), the others before the seams were opened (issue 9), each
+was optimised (issue 6), the others before the seams were opened (issue 9), the pose
+tasks' (ur5_table_pose ... kinova_table_pose) when they were shipped (issue 12), each
 from the code of its day: do not re-record to make a failing comparison pass.
 
 Usage: python tests/data/record_reference.py LABEL ...  (adds or replaces those runs
@@ -46,6 +47,11 @@ RUNS: dict[str, tuple[str, dict[str, Any], int]] = {
     "ur5_table": ("ur5_table.toml", {}, 10),
     "panda_table": ("panda_table.toml", {}, 10),
     "double_pendulum_segment": ("double_pendulum_segment.toml", {}, 10),
+    "ur5_table_pose": ("ur5_table_pose.toml", {}, 20),
+    "ur5_table_tilted": ("ur5_table_tilted.toml", {}, 20),
+    "ur5_table_turning": ("ur5_table_turning.toml", {}, 20),
+    "panda_table_pose": ("panda_table_pose.toml", {}, 20),
+    "kinova_table_pose": ("kinova_table_pose.toml", {}, 40),
     "paper_none": (PAPER, {"environment.type": "none", "simulation.duration": 0.5}, 10),
     "paper_pd": (PAPER, {"controller.type": "pd"}, 10),
     "paper_impedance": (PAPER, {"controller.type": "impedance"}, 10),

@@ -10,7 +10,14 @@ import pinocchio as pin
 import pytest
 
 import pinforce
-from pinforce.robot.catalog import ARMS, describe_arms, known_arms, load_arm, load_visual_model
+from pinforce.robot.catalog import (
+    ARMS,
+    describe_arms,
+    example_robot_data_file,
+    known_arms,
+    load_arm,
+    load_visual_model,
+)
 from pinforce.robot.sources import missing_meshes
 
 
@@ -84,3 +91,24 @@ def test_listing_gives_dof_and_frame() -> None:
     rows = {r["name"]: r for r in describe_arms()}
     assert rows["panda"]["dof"] == 7 and rows["panda"]["end_effector"] == "panda_hand_tcp"
     assert rows["ur5"]["dof"] == 6 and rows["double_pendulum"]["dof"] == 2
+
+
+def test_a_file_of_example_robot_data_is_found_in_its_robots_folder(arms) -> None:
+    """The file of ``urdf = "example-robot-data:PATH"``, in the folder the catalogue's arms come from."""
+    found = example_robot_data_file("kinova_description/robots/kinova.urdf")
+    assert found is not None
+    urdf, package_dirs = found
+    ur5 = arms["ur5"].source
+    assert (
+        ur5 is not None and package_dirs == ur5.package_dirs
+    )  # share/, where package://example-robot-data/ is
+    assert urdf.is_file() and urdf.parents[2] == Path(ur5.urdf).parents[2]  # .../example-robot-data/robots
+    assert missing_meshes(urdf, package_dirs) == []
+    for missing in (
+        "kinova_description/robots/nope.urdf",
+        "kinova_description",
+        "../robots/ur5.urdf",
+        "/etc/hosts",
+        "",
+    ):
+        assert example_robot_data_file(missing) is None

@@ -16,10 +16,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import pinforce
 from helpers import ROOT, assert_one_line_error, dump_toml
+from pinforce.world.trajectories.oriented import Oriented, rotation
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -28,11 +30,19 @@ else:  # pragma: no cover
 
 SCENARIOS = ROOT / "examples" / "scenarios"
 
-# name: error rms, max, final [m]; force rms and final ranges [N]; max |U| [N·m]; self-motion [rad].
+# name: error rms, max, final [m]; force rms and final ranges [N]; max |U| [N·m]; self-motion [rad];
+# for a pose task the orientation error's rms and max [rad] too.
 # Measured: ur5_table 3.01/7.25/2.25 mm, |F| rms 5.67 N, final 5.63 N, 32.7 N·m, 0.14 rad;
 # panda_table 2.24/2.40/2.25 mm, 5.68 N, 5.63 N, 36.0 N·m, 0.19 rad;
 # double_pendulum_segment 1.50/1.64/1.50 mm, 0.75 N, 0.75 N, 0.59 N·m, 0 rad (n = p);
-# paper_nullspace 11.38/16.10/13.76 mm, 5.66 N, 4.55 N, 28.5 N·m, 0.31 rad.
+# paper_nullspace 11.38/16.10/13.76 mm, 5.66 N, 4.55 N, 28.5 N·m, 0.31 rad;
+# ur5_table_pose 2.42/4.78/2.25 mm, 5.78 N, 5.63 N, 32.6 N·m, 1.69 rad, orientation 0.39/1.01 mrad;
+# ur5_table_tilted 2.45/5.04/2.25 mm, 5.77 N, 5.63 N, 32.3 N·m, 1.83 rad, 0.43/0.91 mrad;
+# ur5_table_turning 2.46/5.02/2.25 mm, 5.76 N, 5.63 N, 32.6 N·m, 2.11 rad, 0.41/0.90 mrad;
+# panda_table_pose 2.23/3.28/2.25 mm, 5.86 N, 5.63 N, 34.9 N·m, 1.84 rad, 1.36/4.12 mrad;
+# kinova_table_pose 2.24/2.32/2.25 mm, 5.66 N, 5.63 N, 14.0 N·m, 2.41 rad, 1.24/3.08 mrad.
+# The self-motion of a pose task is the wrist's turning that holds the tool: no null space is left
+# on the 6-joint arms, one on the Panda, which its posture term holds.
 BOUNDS: dict[str, dict[str, Any]] = {
     "ur5_table": dict(error=(0.0035, 0.008, 0.0026), force=((5.0, 6.3), (5.3, 5.9)), torque=36.0, self=0.2),
     "panda_table": dict(
@@ -44,7 +54,43 @@ BOUNDS: dict[str, dict[str, Any]] = {
     "paper_nullspace": dict(
         error=(0.013, 0.018, 0.0155), force=((5.0, 6.3), (4.0, 5.0)), torque=32.0, self=0.4
     ),
+    "ur5_table_pose": dict(
+        error=(0.0026, 0.0052, 0.0026),
+        force=((5.5, 6.1), (5.5, 5.8)),
+        torque=36.0,
+        self=2.0,
+        orientation=(0.0006, 0.0015),
+    ),
+    "ur5_table_tilted": dict(
+        error=(0.0027, 0.0055, 0.0026),
+        force=((5.5, 6.1), (5.5, 5.8)),
+        torque=36.0,
+        self=2.1,
+        orientation=(0.0006, 0.0014),
+    ),
+    "ur5_table_turning": dict(
+        error=(0.0027, 0.0055, 0.0026),
+        force=((5.5, 6.1), (5.5, 5.8)),
+        torque=36.0,
+        self=2.4,
+        orientation=(0.0006, 0.0014),
+    ),
+    "panda_table_pose": dict(
+        error=(0.0024, 0.0036, 0.0026),
+        force=((5.5, 6.2), (5.5, 5.8)),
+        torque=40.0,
+        self=2.1,
+        orientation=(0.002, 0.0055),
+    ),
+    "kinova_table_pose": dict(
+        error=(0.0024, 0.0025, 0.0026),
+        force=((5.5, 5.9), (5.5, 5.8)),
+        torque=16.0,
+        self=2.7,
+        orientation=(0.0018, 0.0045),
+    ),
 }
+POSE = sorted(name for name, b in BOUNDS.items() if "orientation" in b)
 
 
 def test_every_shipped_scenario_is_covered() -> None:
@@ -87,12 +133,24 @@ def test_scenario_meets_its_bounds(runs, name: str) -> None:
     assert s["max_abs_torque_nm"] < b["torque"]
     assert s["self_motion_rad"] < b["self"]
     assert s["wall_time_s"] < 30.0
+    if "orientation" in b:
+        print(
+            f"{name}: orientation error rms {1e3 * s['rms_orientation_error_rad']:.2f} mrad, "
+            f"max {1e3 * s['max_orientation_error_rad']:.2f} mrad"
+        )
+        assert s["rms_orientation_error_rad"] < b["orientation"][0]
+        assert s["max_orientation_error_rad"] < b["orientation"][1]
+        assert s["final_orientation_error_rad"] < 1e-6
+    else:
+        assert "max_orientation_error_rad" not in s
 
 
-@pytest.mark.parametrize("name", ["ur5_table", "panda_table"])
+@pytest.mark.parametrize("name", ["ur5_table", "panda_table", *POSE])
 def test_the_tool_stays_on_the_table_and_draws_the_circle(runs, name: str) -> None:
     setup, res = runs[name]
     wall, pressed = setup.environment, setup.loop.trajectory
+    if isinstance(pressed, Oriented):  # a pose task: the pressed position, with R_d beside it
+        pressed = pressed.position
     assert isinstance(wall, pinforce.PlaneWall) and isinstance(pressed, pinforce.Shifted)
     circle = pressed.inner  # the circle on the table; the reference is pressed 6 mm into it
     assert isinstance(circle, pinforce.Circle3D)
@@ -104,6 +162,93 @@ def test_the_tool_stays_on_the_table_and_draws_the_circle(runs, name: str) -> No
     angle = np.unwrap(np.arctan2(*circle.in_plane(res.X).T[::-1]))
     assert angle[-1] - angle[0] == pytest.approx(2 * np.pi, abs=0.05)  # the whole circle
     np.testing.assert_allclose(res.F[:, :2], 0.0)  # a frictionless table pushes along z only
+
+
+def _normal_force_spread(res: pinforce.Result) -> float:
+    """The std of the table's normal force [N] over the drawing once the first contact has settled
+    (0.5 s to the end of the circle, 4 s)."""
+    drawing = (res.t >= 0.5) & (res.t <= 4.0)
+    return float(np.std(res.F[drawing, 2]))
+
+
+def _tool_rotations(setup: pinforce.Setup, res: pinforce.Result, stride: int = 50) -> np.ndarray:
+    """The end effector's orientation R (k, 3, 3) along the run, by forward kinematics."""
+    model, frame = setup.robot.model, setup.robot.model.getFrameId(setup.robot.end_effector)
+    data = model.createData()
+    out = []
+    for q in res.q[::stride]:
+        pin.framesForwardKinematics(model, data, q)
+        out.append(data.oMf[frame].rotation.copy())
+    return np.array(out)
+
+
+# pose task: (its position-only run, margin on the max error [m], bound on the normal force's std [N]).
+# Measured (same machine): ur5 pose 2.42/4.78 mm, std 0.94 N against ur5_table's 3.01/7.25 mm, 1.03 N;
+# panda pose 2.23/3.28 mm, 0.54 N against panda_table's 2.24/2.40 mm, 0.12 N: held, the Panda's hand
+# cannot lag, and with Kp_z fixed (the same press) no gain tried won back its max or its force's
+# steadiness (Kp_xy 10000 N/m, Kv_z 2000 N·s/m: 3.08 mm, 0.50 N). kinova_table_pose has no
+# shipped position-only run (its figures are in the report of the change).
+AGAINST_POSITION_ONLY = {
+    "ur5_table_pose": ("ur5_table", 0.0, None),
+    "panda_table_pose": ("panda_table", 0.0009, 0.6),
+}
+
+
+@pytest.mark.parametrize("name", sorted(AGAINST_POSITION_ONLY))
+def test_a_perpendicular_pose_task_tracks_and_presses_as_well_as_the_position_task(runs, name: str) -> None:
+    """The tool held perpendicular to the table (the position-only run lets it turn by 0.43 and
+    0.56 rad), the position tracked at least as well (rms; max within the stated margin), the
+    same press, a normal force at least as steady (within the stated bound)."""
+    other, margin, spread_bound = AGAINST_POSITION_ONLY[name]
+    (_, pose), (_, position) = runs[name], runs[other]
+    s, o = pose.summary(), position.summary()
+    spread, spread_o = _normal_force_spread(pose), _normal_force_spread(position)
+    print(
+        f"{name}: tool rotation {s['tool_rotation_max_rad']:.4f} rad "
+        f"against {o['tool_rotation_max_rad']:.4f}; "
+        f"std of f_n {spread:.3f} N against {spread_o:.3f} N"
+    )
+    print(_line(name, s))
+    print(_line(other, o))
+    assert s["tool_rotation_max_rad"] < 0.005 and o["tool_rotation_max_rad"] > 0.4
+    assert s["rms_error_m"] <= o["rms_error_m"] and s["max_error_m"] <= o["max_error_m"] + margin
+    assert s["final_force_n"] == pytest.approx(o["final_force_n"], abs=0.01)  # Kp_z unchanged: the same press
+    assert s["rms_force_n"] == pytest.approx(o["rms_force_n"], rel=0.04)
+    assert spread <= (spread_o if spread_bound is None else spread_bound)
+    if name == "panda_table_pose":  # n = 7 > 6: the posture term holds the elbow's swing
+        assert s["nullspace_posture_term"] is True and s["final_posture_change_rad"] < 0.02
+
+
+# name: the tool's tilt from world -z at the start and at the end [deg]; the end's (tilt, axis, yaw)
+TURNS = {
+    "ur5_table_pose": (0.0, 0.0, (0.0, (1.0, 0.0, 0.0), -90.0)),
+    "ur5_table_tilted": (20.0, 20.0, (20.0, (1.0, 0.0, 0.0), -90.0)),
+    "ur5_table_turning": (0.0, 20.0, (20.0, (1.0, 0.0, 0.0), 0.0)),
+}
+
+
+@pytest.mark.parametrize("name", sorted(TURNS))
+def test_the_tool_follows_its_orientation(runs, name: str) -> None:
+    """Measured by forward kinematics: tilted, 19.97 to 20.04 deg all along; turning, from 0 to
+    20.000 deg and a quarter turn of yaw; the angle of R_d Rᵀ below 1.0 mrad; the final R the end
+    orientation to 1e-7 rad."""
+    setup, res = runs[name]
+    start, end, (tilt, axis, yaw) = TURNS[name]
+    R = _tool_rotations(setup, res)
+    tilt_deg = np.degrees(np.arccos(np.clip(-R[:, 2, 2], -1.0, 1.0)))  # tool z against world -z
+    final = pin.log3(rotation(tilt, axis, yaw) @ R[-1].T)
+    print(
+        f"{name}: tilt {tilt_deg[0]:.3f} to {tilt_deg[-1]:.3f} deg (min {tilt_deg.min():.3f}, max "
+        f"{tilt_deg.max():.3f}); angle of R_d Rᵀ max {res.orientation_angle.max():.2e} rad; final "
+        f"against the end orientation {np.linalg.norm(final):.1e} rad"
+    )
+    assert tilt_deg[0] == pytest.approx(start, abs=1e-3) and tilt_deg[-1] == pytest.approx(end, abs=1e-3)
+    if start == end:
+        assert np.abs(tilt_deg - start).max() < 0.1
+    else:  # the turn goes one way, along the circle's time law
+        assert np.all(np.diff(tilt_deg) > -0.05)
+    assert res.orientation_angle.max() < 0.0012
+    assert np.linalg.norm(final) < 1e-6
 
 
 @pytest.mark.parametrize("name", ["ur5_table", "panda_table", "paper_nullspace"])
@@ -245,6 +390,10 @@ BAD_ARM_INPUTS = {
         {"robot": {"start_posture": [0.0] * 6, "ik_max_iterations": 4}},
         ["did not converge", "in 4 iterations", "ik_max_iterations"],
     ),
+    "URDF not in example-robot-data": (
+        {"robot": {"name": "", "urdf": "example-robot-data:ur_description/urdf/ur6_robot.urdf"}},
+        ["'example-robot-data:ur_description/urdf/ur6_robot.urdf' is not a file of the installed"],
+    ),
     "circle in a 2-D task space": (
         {
             "robot": {"task_axes": "xz"},
@@ -277,9 +426,10 @@ print(json.dumps({"paths": paths, "frames": len(scene.frames), "tips": scene.tip
 """
 
 
-@pytest.mark.parametrize("name", ["ur5_table", "panda_table", "double_pendulum_segment"])
+@pytest.mark.parametrize("name", ["ur5_table", "panda_table", "double_pendulum_segment", "kinova_table_pose"])
 def test_the_run_folder_lets_the_viewer_show_the_arm_and_its_wall(runs, tmp_path: Path, name: str) -> None:
-    """From summary.json alone: the same model (locked joints, added frames), its meshes, the plane wall.
+    """From summary.json alone: the same model (locked joints, added frames), its meshes, the plane wall;
+    the Kinova's meshes found from a URDF named inside example-robot-data.
 
     The scene is built in a child process: meshcat stays out of the test process.
     """

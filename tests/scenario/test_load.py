@@ -9,6 +9,7 @@ import pytest
 
 import pinforce
 from helpers import PAPER, ROOT, dump_toml, paper_table
+from pinforce.scenario.build import load_robot
 from pinforce.scenario.load import Typed, parse_scenario
 
 SHIPPED = sorted((ROOT / "examples" / "scenarios").glob("*.toml"))
@@ -92,6 +93,28 @@ def test_keys_of_other_environment_types_are_tolerated_but_not_unknown_ones() ->
     assert (
         "Kp, Kv, inertia, force_feedback, Kp_rot, Kv_rot, inertia_rot, nullspace" in message
     )  # its own keys
+
+
+def test_a_urdf_of_example_robot_data_is_named_without_a_machine_path() -> None:
+    """``urdf = "example-robot-data:PATH"`` is PATH in the installed example-robot-data's robots
+    folder, meshes found from there; a PATH with no file is refused at load, in one line."""
+    path = ROOT / "examples" / "scenarios" / "kinova_table_pose.toml"
+    scenario = pinforce.load_scenario(path)
+    assert scenario.robot.urdf == "example-robot-data:kinova_description/robots/kinova.urdf"
+    urdf = scenario.resolve(scenario.robot.urdf)
+    assert urdf.is_file() and urdf.parts[-5:] == (
+        "example-robot-data",
+        "robots",
+        "kinova_description",
+        "robots",
+        "kinova.urdf",
+    )
+    robot = load_robot(scenario)
+    assert robot.n == 6 and robot.source is not None and Path(robot.source.urdf) == urdf
+    assert robot.source.describe()["robot_missing_meshes"] == []  # package://example-robot-data/... found
+    for missing in ("kinova_description/robots/nope.urdf", "../robots/kinova.urdf", ""):
+        message = _refused({"robot.urdf": f"example-robot-data:{missing}"}, path)
+        assert f"'example-robot-data:{missing}' is not a file of the installed example-robot-data" in message
 
 
 def test_an_unknown_key_is_refused_listing_the_allowed_ones() -> None:

@@ -84,6 +84,25 @@ def _example_robot_data_urdf(name: str) -> tuple[Path, tuple[str, ...]]:
     return (model_dir / relative).resolve(), (str((model_dir / ".." / "..").resolve()),)
 
 
+EXAMPLE_ROBOT_DATA = "example-robot-data:"  # [robot] urdf = "example-robot-data:PATH"
+
+
+def example_robot_data_file(relative: str) -> tuple[Path, tuple[str, ...]] | None:
+    """The file ``relative`` (e.g. ``kinova_description/robots/kinova.urdf``) of the installed
+    example-robot-data's robots folder and its package dirs, or None if there is no such file
+    (or ``relative`` climbs out of the folder)."""
+    from example_robot_data import robots_loader
+
+    if Path(relative).is_absolute() or ".." in Path(relative).parts or not relative.strip("/"):
+        return None
+    try:
+        model_dir = Path(robots_loader.getModelPath(relative))
+    except OSError:
+        return None
+    path = (model_dir / relative).resolve()
+    return (path, (str((model_dir / ".." / "..").resolve()),)) if path.is_file() else None
+
+
 def build_model(source: RobotSource) -> pin.Model:
     """The Pinocchio model of a source: URDF, then added frames, then locked joints."""
     model = model_from_urdf(source.urdf)

@@ -21,6 +21,7 @@ from pinforce.errors import PinforceError, ScenarioError
 from pinforce.monitoring import keys as monitoring
 from pinforce.monitoring.estimators import ESTIMATORS
 from pinforce.registry import Registry
+from pinforce.robot.catalog import EXAMPLE_ROBOT_DATA, example_robot_data_file
 from pinforce.robot.model import AXIS_INDEX
 from pinforce.scenario import sections
 from pinforce.scenario.folder import check_name
@@ -88,9 +89,25 @@ class Scenario:
         return self.path.parent
 
     def resolve(self, relative: str) -> Path:
-        """A path from the file, relative to the scenario's folder."""
+        """A path from the file, relative to the scenario's folder; ``example-robot-data:PATH`` is
+        PATH in the installed example-robot-data's robots folder (a :class:`ScenarioError` if it
+        has no such file), so that a scenario on one of its robots holds no machine's path."""
+        if relative.startswith(EXAMPLE_ROBOT_DATA):
+            return example_robot_data_path(relative)
         p = Path(relative).expanduser()
         return p if p.is_absolute() else (self.folder / p)
+
+
+def example_robot_data_path(written: str) -> Path:
+    """The file ``example-robot-data:PATH`` names in the installed example-robot-data; a one-line
+    :class:`ScenarioError` if it has none."""
+    found = example_robot_data_file(written[len(EXAMPLE_ROBOT_DATA) :])
+    if found is None:
+        raise ScenarioError(
+            f"'{written}' is not a file of the installed example-robot-data; give a path under its "
+            "robots folder, e.g. 'example-robot-data:kinova_description/robots/kinova.urdf'"
+        )
+    return found[0]
 
 
 def load_scenario(
@@ -200,6 +217,8 @@ def _check_across(s: Scenario) -> None:
         )
     if r.urdf and not r.end_effector:
         raise ScenarioError("missing key 'robot.end_effector' (a robot given by urdf needs its frame)")
+    if r.urdf.startswith(EXAMPLE_ROBOT_DATA):
+        example_robot_data_path(r.urdf)  # refused at load, not when the run is built
     for key, example in (("task_axes", "'xz'"), ("rotation_axes", "'xyz'")):
         axes = r[key]
         if axes and (any(a not in AXIS_INDEX for a in axes) or len(set(axes)) != len(axes)):

@@ -11,7 +11,12 @@ from pinforce.schema import Key
 from pinforce.simulation.integrators import INTEGRATORS
 
 ROBOT = (
-    Key("urdf", "string", "", doc="a URDF file (relative to the scenario); or give name"),
+    Key(
+        "urdf",
+        "string",
+        "",
+        doc='a URDF file (relative to the scenario, or "example-robot-data:PATH"); or give name',
+    ),
     Key("name", "string", "", doc="an arm of example-robot-data (see `pinforce robots`)"),
     Key("end_effector", "string", "", doc="the frame whose position is X; required with urdf"),
     Key("task_axes", "string", "", doc='world axes of the task space, e.g. "xz"; "xyz" by default with urdf'),
