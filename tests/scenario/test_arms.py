@@ -21,6 +21,7 @@ import pytest
 
 import pinforce
 from helpers import ROOT, assert_one_line_error, dump_toml
+from pinforce.scenario.load import parse_scenario
 from pinforce.world.trajectories.oriented import Oriented, rotation
 
 if sys.version_info >= (3, 11):
@@ -217,6 +218,34 @@ def test_a_perpendicular_pose_task_tracks_and_presses_as_well_as_the_position_ta
     assert spread <= (spread_o if spread_bound is None else spread_bound)
     if name == "panda_table_pose":  # n = 7 > 6: the posture term holds the elbow's swing
         assert s["nullspace_posture_term"] is True and s["final_posture_change_rad"] < 0.02
+
+
+def test_the_kinova_holding_its_hand_tracks_as_well_as_without() -> None:
+    """kinova_table_pose against its position-only variant with the table scenarios' gains
+    (Kp = diag(2000, 2000, 2500) N/m, Kv = 200 N·s/m, the posture term on), started hand down
+    from the pose run's start; at 0.25 ms, within the position task's step limit (0.54 ms).
+    Measured: 2.24/2.32 mm against 2.25/2.36 mm, f_n std 0.068 against 0.013 N (both within
+    1.2 % of the 5.63 N press), the hand within 3.1 mrad against 430 mrad of turning."""
+    path = SCENARIOS / "kinova_table_pose.toml"
+    setup = pinforce.build(pinforce.load_scenario(path))
+    pose = pinforce.run_simulation(setup)
+    table = tomllib.loads(path.read_text())
+    del table["trajectory"]["orientation"], table["controller"]["Kp_rot"], table["controller"]["Kv_rot"]
+    table["robot"]["rotation_axes"] = ""
+    table["robot"]["start_posture"] = setup.q0.tolist()
+    table["controller"].update(Kp=[2000.0, 2000.0, 2500.0], Kv=[200.0, 200.0, 200.0])
+    table["controller"]["nullspace"] = {"enabled": True, "Kp": 20.0, "Kv": 4.0}
+    table["simulation"]["dt"] = 2.5e-4
+    position = pinforce.run_simulation(pinforce.build(parse_scenario(table, path)))
+    s, o = pose.summary(), position.summary()
+    spread, spread_o = _normal_force_spread(pose), _normal_force_spread(position)
+    print(_line("kinova_table_pose", s) + f"; std of f_n {spread:.4f} N")
+    print(_line("kinova, position only", o) + f"; std of f_n {spread_o:.4f} N")
+    assert position.status == "completed" and o["tool_rotation_max_rad"] > 0.3
+    assert s["max_orientation_error_rad"] < 0.0045
+    assert s["rms_error_m"] <= o["rms_error_m"] and s["max_error_m"] <= o["max_error_m"]
+    assert s["final_force_n"] == pytest.approx(o["final_force_n"], abs=0.01)
+    assert spread < 0.1 and spread_o < 0.1
 
 
 # name: the tool's tilt from world -z at the start and at the end [deg]; the end's (tilt, axis, yaw)
