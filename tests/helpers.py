@@ -22,13 +22,16 @@ PLANAR3 = ROOT / "robots" / "planar3" / "planar3.urdf"
 PAPER = ROOT / "examples" / "scenarios" / "paper.toml"
 UR5_POSE = ROOT / "examples" / "scenarios" / "ur5_table_pose.toml"  # a pose task: position and orientation
 # The UR5 pose task's first 0.4 s, its tool turning 22 degrees (yaw -90 to -30 degrees, tilt to 20 degrees
-# over 1 s) while the tool lags by up to 1.5 degrees: R_d and R differ, and R_d moves.
+# over 1 s) while the tool lags by up to 1.5 degrees: R_d and R differ, and R_d moves. The soft rotation
+# gains ur5_table_pose had before its retuning keep the lag visible (with its own, 500 and 20, 0.46 degrees).
 POSE_TURN = {
     "simulation.duration": 0.4,
     "trajectory.duration": 1.0,
     "trajectory.orientation.turn": True,
     "trajectory.orientation.end_yaw_deg": -30.0,
     "trajectory.orientation.end_tilt_deg": 20.0,
+    "controller.Kp_rot": 60.0,
+    "controller.Kv_rot": 6.0,
 }
 KINOVA = next(  # an arm of example-robot-data that is not in the catalogue; None if not installed
     Path(sys.prefix).glob(

@@ -86,8 +86,13 @@ def test_the_error_jacobian_is_its_derivative_on_the_manifold_at_random_configur
 
     robot = load_arm(name, "", "xyz")
     model, rng, h = robot.model, np.random.default_rng(4), 1e-6
-    for _ in range(5):
+    pin.seed(4)  # pin.randomConfiguration's generator: the same configurations whatever ran before
+    tested = 0
+    while tested < 5:
         q, R_d = pin.randomConfiguration(model), _random_rotation(rng, 2.5)
+        if np.linalg.norm(pin.log3(R_d @ _rotation(robot, q).T)) > np.pi - 0.1:
+            continue  # log's branch cut at π: e_R jumps there, and differences across it mean nothing
+        tested += 1
         J_omega = pin.computeFrameJacobian(model, robot.data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)[3:]
         J = orientation_error_jacobian(R_d, _rotation(robot, q), J_omega)
         fd = np.empty_like(J)
