@@ -67,3 +67,14 @@ def test_it_keeps_the_position_trajectorys_geometry() -> None:
     assert trajectory.p == 3 and trajectory.duration == circle.duration
     assert trajectory.plane() == circle.plane() and trajectory.circle() is not None
     np.testing.assert_array_equal(trajectory.sample(0.7).Xd, circle.sample(0.7).Xd)
+
+
+@pytest.mark.parametrize("axis", ["z", "-z", "x", "-x", "y", "-y"])
+def test_the_tool_axis_is_the_frames_axis_that_points_down(axis: str) -> None:
+    local = np.zeros(3)
+    local["xyz".index(axis[-1])] = -1.0 if axis.startswith("-") else 1.0
+    for tilt, yaw in ((0.0, 0.0), (20.0, 35.0)):
+        R = rotation(tilt, [0.0, 1.0, 0.0], yaw, axis)
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+        assert np.degrees(np.arccos(-(R @ local)[2])) == pytest.approx(tilt)

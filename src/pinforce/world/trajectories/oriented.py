@@ -2,11 +2,13 @@
 
 The scenario's ``[trajectory.orientation]`` table gives the orientation (:data:`KEYS`);
 it is added after the environment has pressed the position into itself, which
-leaves the orientation alone. The tool's "down" is its frame's z axis along the
-world's −z (:func:`~pinforce.robot.orientation.tool_down`), turned by ``yaw_deg``
-about the world's z, tilted by ``tilt_deg`` about the horizontal ``tilt_axis``:
+leaves the orientation alone. The tool's "down" is the end-effector frame's
+``tool_axis`` (z by default: UR5's tool0, the Panda's TCP; x for the Kinova's
+end effector) along the world's −z (:func:`~pinforce.robot.orientation.tool_down`),
+turned by ``yaw_deg`` about the world's z, tilted by ``tilt_deg`` about the
+horizontal ``tilt_axis``:
 
-    R(tilt, a, yaw) = exp(tilt [a]×) R_z(yaw) R_x(π).
+    R(tilt, a, yaw) = exp(tilt [a]×) R_z(yaw) R_x(π) Q,   Q ``tool_axis`` → z.
 
 With ``turn = true`` the orientation turns from that one to the ``end_*`` one along
 the trajectory's own time law and duration (:class:`~.orientation.Slerp`).
@@ -25,7 +27,23 @@ from pinforce.schema import Key, Params
 from pinforce.world.trajectories.base import Plane, Reference, Samples, Trajectory
 from pinforce.world.trajectories.orientation import Slerp
 
+# Q taking the tool's approach axis to its frame's z: R = R_down Q points that axis down.
+APPROACH = {
+    "z": np.eye(3),
+    "-z": np.diag([1.0, -1.0, -1.0]),
+    "x": np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]),  # R_y(−90°)
+    "-x": np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]),  # R_y(90°)
+    "y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),  # R_x(90°)
+    "-y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]),  # R_x(−90°)
+}
 KEYS = (
+    Key(
+        "tool_axis",
+        "string",
+        "z",
+        doc="the end-effector frame's axis the tool points along (the Kinova's: x)",
+        choices=tuple(APPROACH),
+    ),
     Key(
         "tilt_deg",
         "number",
@@ -52,21 +70,23 @@ KEYS = (
 )
 
 
-def rotation(tilt_deg: float, tilt_axis: Any, yaw_deg: float) -> np.ndarray:
-    """R(tilt, a, yaw) = exp(tilt [a]×) R_z(yaw) R_x(π) (3, 3); a :class:`PinforceError` for a tilt
-    axis that is not horizontal."""
+def rotation(tilt_deg: float, tilt_axis: Any, yaw_deg: float, tool_axis: str = "z") -> np.ndarray:
+    """R(tilt, a, yaw) = exp(tilt [a]×) R_z(yaw) R_x(π) Q (3, 3), Q taking ``tool_axis`` to z (so that
+    axis of the frame points down); a :class:`PinforceError` for a tilt axis that is not horizontal."""
     try:
         down = tool_down(tilt_deg, tuple(tilt_axis))
     except ValueError as exc:
         raise PinforceError(f"trajectory.orientation: {exc}") from None
     tilt = down @ np.diag([1.0, -1.0, -1.0])  # exp(tilt [a]×)
-    return np.asarray(tilt @ pin.exp3(np.array([0.0, 0.0, np.radians(yaw_deg)])) @ np.diag([1.0, -1.0, -1.0]))
+    yaw = pin.exp3(np.array([0.0, 0.0, np.radians(yaw_deg)]))
+    return np.asarray(tilt @ yaw @ np.diag([1.0, -1.0, -1.0]) @ APPROACH[tool_axis])
 
 
 def orientation_of(params: Params, trajectory: Trajectory) -> Slerp:
     """The desired orientation of a ``[trajectory.orientation]`` table along ``trajectory``."""
-    R0 = rotation(params.tilt_deg, params.tilt_axis, params.yaw_deg)
-    R1 = rotation(params.end_tilt_deg, params.end_tilt_axis, params.end_yaw_deg) if params.turn else R0
+    axis = params.tool_axis
+    R0 = rotation(params.tilt_deg, params.tilt_axis, params.yaw_deg, axis)
+    R1 = rotation(params.end_tilt_deg, params.end_tilt_axis, params.end_yaw_deg, axis) if params.turn else R0
     return Slerp(R0, R1, max(trajectory.duration, 1e-9), trajectory.time_law)
 
 
