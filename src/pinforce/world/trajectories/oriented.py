@@ -36,6 +36,12 @@ APPROACH = {
     "y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),  # R_x(90°)
     "-y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]),  # R_x(−90°)
 }
+
+
+def _angle(name: str, doc: str) -> Key:
+    return Key(name, "number", 0.0, "deg", doc, minimum=-3600.0, maximum=3600.0)
+
+
 KEYS = (
     Key(
         "tool_axis",
@@ -44,29 +50,13 @@ KEYS = (
         doc="the end-effector frame's axis the tool points along (the Kinova's: x)",
         choices=tuple(APPROACH),
     ),
-    Key(
-        "tilt_deg",
-        "number",
-        0.0,
-        "deg",
-        "tilt of the tool's z axis away from world −z",
-        minimum=-3600.0,
-        maximum=3600.0,
-    ),
+    _angle("tilt_deg", "tilt of the tool's axis away from world −z"),
     Key("tilt_axis", "vector", [1.0, 0.0, 0.0], "", "horizontal world axis of the tilt", length=3),
-    Key("yaw_deg", "number", 0.0, "deg", "turn of the tool about world z", minimum=-3600.0, maximum=3600.0),
+    _angle("yaw_deg", "turn of the tool about world z"),
     Key("turn", "bool", False, doc="turn to the end_* orientation along the motion (slerp)"),
-    Key(
-        "end_tilt_deg",
-        "number",
-        0.0,
-        "deg",
-        "tilt at the end of the motion, with turn",
-        minimum=-3600.0,
-        maximum=3600.0,
-    ),
+    _angle("end_tilt_deg", "tilt at the end of the motion, with turn"),
     Key("end_tilt_axis", "vector", [1.0, 0.0, 0.0], "", "tilt axis at the end, with turn", length=3),
-    Key("end_yaw_deg", "number", 0.0, "deg", "yaw at the end, with turn", minimum=-3600.0, maximum=3600.0),
+    _angle("end_yaw_deg", "yaw at the end, with turn"),
 )
 
 
