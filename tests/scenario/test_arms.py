@@ -187,8 +187,10 @@ def _tool_rotations(setup: pinforce.Setup, res: pinforce.Result, stride: int = 5
 # Measured (same machine): ur5 pose 2.42/4.78 mm, std 0.94 N against ur5_table's 3.01/7.25 mm, 1.03 N;
 # panda pose 2.23/3.28 mm, 0.54 N against panda_table's 2.24/2.40 mm, 0.12 N: held, the Panda's hand
 # cannot lag, and with Kp_z fixed (the same press) no gain tried won back its max or its force's
-# steadiness (Kp_xy 10000 N/m, Kv_z 2000 N·s/m: 3.08 mm, 0.50 N). kinova_table_pose has no
-# shipped position-only run (its figures are in the report of the change).
+# steadiness (Kp_xy 10000 N/m, Kv_z 2000 N·s/m: 3.08 mm, 0.50 N). Law (8) compensates G only: the
+# Coriolis and centrifugal torques H at the circle's fastest point (t = 2.15 s) push the held hand
+# 0.8 mm deeper; impedance control, which compensates H and feeds Ẍd forward, meets the bounds
+# (test below). kinova_table_pose is compared with a position-only variant further down.
 AGAINST_POSITION_ONLY = {
     "ur5_table_pose": ("ur5_table", 0.0, None),
     "panda_table_pose": ("panda_table", 0.0009, 0.6),
@@ -218,6 +220,30 @@ def test_a_perpendicular_pose_task_tracks_and_presses_as_well_as_the_position_ta
     assert spread <= (spread_o if spread_bound is None else spread_bound)
     if name == "panda_table_pose":  # n = 7 > 6: the posture term holds the elbow's swing
         assert s["nullspace_posture_term"] is True and s["final_posture_change_rad"] < 0.02
+
+
+def test_the_pandas_pose_task_under_impedance_control_tracks_and_presses_as_well_as_panda_table(runs) -> None:
+    """panda_table_pose with impedance control (H compensated, Ẍd fed forward, the 6-D
+    operational-space inertia): what law (8) misses at the fastest point is H. Measured:
+    2.23/2.25 mm against panda_table's 2.24/2.40 mm, f_n std below 0.01 N against 0.12 N, the
+    hand within 1e-4 rad."""
+    overrides = {
+        "controller.type": "impedance",
+        "controller.inertia": 2.0,
+        "controller.inertia_rot": 0.05,
+        "controller.Kv": [600.0, 600.0, 300.0],
+    }
+    setup = pinforce.build(pinforce.load_scenario(SCENARIOS / "panda_table_pose.toml", overrides=overrides))
+    pose = pinforce.run_simulation(setup)
+    position = runs["panda_table"][1]
+    s, o = pose.summary(), position.summary()
+    spread, spread_o = _normal_force_spread(pose), _normal_force_spread(position)
+    print(_line("panda_table_pose, impedance", s) + f"; std of f_n {spread:.4f} N")
+    print(_line("panda_table", o) + f"; std of f_n {spread_o:.4f} N")
+    assert s["max_orientation_error_rad"] < 1e-3
+    assert s["rms_error_m"] <= o["rms_error_m"] and s["max_error_m"] <= o["max_error_m"]
+    assert s["final_force_n"] == pytest.approx(o["final_force_n"], abs=0.02)
+    assert spread <= spread_o
 
 
 def test_the_kinova_holding_its_hand_tracks_as_well_as_without() -> None:
