@@ -187,3 +187,14 @@ def test_last_kinetic_energy_is_that_of_the_last_dynamics_call(robot) -> None:
         v = np.linspace(-1.0, 1.5, robot.n)
         robot.forward_dynamics(q, v, np.zeros(robot.n))
         assert robot.last_kinetic_energy() == pytest.approx(robot.kinetic_energy(q, v), rel=1e-13)
+
+
+def test_orientations_are_the_orientation_at_each_configuration_and_leave_the_data_alone() -> None:
+    ur5 = pinforce.load_arm("ur5")
+    qs = np.random.default_rng(4).uniform(-np.pi, np.pi, size=(5, 6))
+    ur5.update(qs[0], np.zeros(6))
+    before = ur5.data.oMf[ur5.frame_id].copy()
+    R = ur5.orientations(qs)
+    assert ur5.data.oMf[ur5.frame_id] == before  # its own data: the last evaluation's stay
+    for q, Rk in zip(qs, R, strict=True):
+        np.testing.assert_array_equal(Rk, ur5.orientation(q))

@@ -257,6 +257,16 @@ class Robot:
         pin.forwardKinematics(self.model, self.data, q)
         return pin.updateFramePlacement(self.model, self.data, self.frame_id).rotation.copy()
 
+    def orientations(self, q: np.ndarray) -> np.ndarray:
+        """R at each of N configurations q (N, nq): (N, 3, 3), world ← tool; in data of its own, so the
+        robot's data keep what the last evaluation left."""
+        model, data, frame = self.model, self.model.createData(), self.frame_id
+        out = np.empty((len(q), 3, 3))
+        for k, qk in enumerate(q):
+            pin.framesForwardKinematics(model, data, qk)
+            out[k] = data.oMf[frame].rotation
+        return out
+
     def pose_error(self, q: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
         """e = [p_d − p; log(R_d Rᵀ)] (6,) [m, rad] of the end-effector frame at q, world-aligned;
         ``position`` (3,) [m], ``rotation`` (3, 3)."""

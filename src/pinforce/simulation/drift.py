@@ -61,10 +61,6 @@ def tool_rotation(robot: Robot, result: Result) -> dict[str, float]:
     """
     if len(result.t) < 2:
         return {}
-    model, data, frame = robot.model, robot.model.createData(), robot.frame_id
-    rotations = []
-    for q in result.q:
-        pin.framesForwardKinematics(model, data, q)
-        rotations.append(data.oMf[frame].rotation.copy())
+    rotations = robot.orientations(result.q)
     angles = [angle(R, rotations[0]) for R in rotations]
     return {"tool_rotation_max_rad": float(max(angles)), "tool_rotation_final_rad": float(angles[-1])}

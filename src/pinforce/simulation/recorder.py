@@ -46,9 +46,8 @@ class Recorder:
         shapes = {"n": (samples, n), "p": (samples, p), "task": (samples, robot.task_dim), "1": (samples,)}
         self.term_names = tuple(term.name for term in terms)
         self.terms = tuple(np.zeros(shapes[term.size]) for term in terms)
-        self.orientation_error = np.zeros((samples, 3)) if robot.r else None
-        if robot.r:
-            self.write = self._write_pose  # type: ignore[method-assign]
+        # a pose task's R_d per sample, for its orientation error (computed once, in result)
+        self.R_d = None if not robot.r else np.zeros((samples, 3, 3)) if reference is None else grid.R_d
         self.V = np.full(samples, np.nan) if lyapunov is not None else None
         self.T = np.zeros(samples) if lyapunov is not None else None  # ½ q̇ᵀ M q̇ [J], for V
         self._energy = robot.last_kinetic_energy
@@ -63,6 +62,8 @@ class Recorder:
             k = self.count
             self.t[k] = t
             self.Xd[k], self.Xd_dot[k] = ev.ref.Xd, ev.ref.Xd_dot
+            if self.R_d is not None:
+                self.R_d[k] = ev.ref.R_d
         self.write(q, v, ev)
 
     def write(self, q: np.ndarray, v: np.ndarray, ev: Evaluation) -> None:
@@ -79,12 +80,6 @@ class Recorder:
             self.T[k] = self._energy()
         self.count = k + 1
 
-    def _write_pose(self, q: np.ndarray, v: np.ndarray, ev: Evaluation) -> None:
-        """:meth:`write` for a pose task, with the orientation error log(R_d Rᵀ) (3,) [rad]."""
-        assert self.orientation_error is not None and ev.state.pose is not None and ev.ref.R_d is not None
-        self.orientation_error[self.count] = pin.log3(ev.ref.R_d.dot(ev.state.pose.R.T))
-        Recorder.write(self, q, v, ev)
-
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
         """The samples so far; V (17) = T + ½ Yᵀ K1 Y over all of them at once."""
         k = self.count
@@ -92,7 +87,11 @@ class Recorder:
         if not self._writes_reference:  # the sampled reference is read-only and shared: the result's own
             arrays["Xd"], arrays["Xd_dot"] = arrays["Xd"].copy(), arrays["Xd_dot"].copy()
         terms = {name: array[:k] for name, array in zip(self.term_names, self.terms, strict=True)}
-        rotation = None if self.orientation_error is None else self.orientation_error[:k]
+        rotation = None
+        if self.R_d is not None:  # log(R_d Rᵀ) of each sample, R from its q
+            R = self.robot.orientations(arrays["q"])
+            errors = [pin.log3(R_d.dot(Rk.T)) for R_d, Rk in zip(self.R_d[:k], R, strict=True)]
+            rotation = np.reshape(errors, (k, 3))
         V = None
         if self.V is not None and self.T is not None and self.lyapunov is not None:
             Y = arrays["X"] - arrays["Xd"]
