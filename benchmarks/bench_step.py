@@ -7,6 +7,8 @@ Measured in one process and one run, after a warm-up, as medians over repeats:
     dynamics, integration and recording) for semi-implicit Euler and RK4, on
     planar3 (the paper scenario) and on UR5 and Panda (a fixed target in 3-D
     under force model (7)) when ``example_robot_data`` has them;
+(b') the same Euler step with every seam written out (bench_inlined.py), bit for bit the same
+    samples: the floor of a Python loop over the same calls;
 (c) the paper scenario's wall time and real-time factor;
 (d) sweep throughput: short copies of the paper scenario, each built and run
     from its file, in a pool of 1 and of 2 worker processes;
@@ -40,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 import bench_compiled as compiled
+import bench_inlined as inlined
 import numpy as np
 import pinocchio as pin
 
@@ -280,10 +283,13 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
             "floor": pinocchio_floor_timer(loop.robot, settings.aba_calls // 4),
             "euler": step_timer(loop, q0, lyapunov, "euler", dt, settings.step_duration),
             "rk4": step_timer(loop, q0, lyapunov, "rk4", dt, settings.step_duration / 2),
+            "inlined": inlined.inlined_timer(loop, q0, lyapunov, dt, settings.step_duration),
             "compiled": compiled.compiled_eval_timer(loop, q0, setup.scenario.simulation.duration, dt, "rk4"),
         }
         medians = interleaved_medians(timers, settings.repeats)
-        aba, floor, euler, rk4, native = (medians[k] for k in ("aba", "floor", "euler", "rk4", "compiled"))
+        aba, floor, euler, rk4, native, lean = (
+            medians[k] for k in ("aba", "floor", "euler", "rk4", "compiled", "inlined")
+        )
         robots[name] = {
             "n": loop.robot.n,
             "p": loop.robot.p,
@@ -293,6 +299,8 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
             "euler_step_us": 1e6 * euler,
             "rk4_step_us": 1e6 * rk4,
             "euler_ratio": euler / aba,
+            "inlined_step_us": 1e6 * lean,
+            "inlined_ratio": lean / aba,
             "rk4_ratio_per_eval": rk4 / 4.0 / aba,
             "compiled_eval_us": 1e6 * native,
             "compiled_eval_ratio": native / aba,
@@ -373,17 +381,20 @@ def format_table(r: dict[str, Any]) -> str:
         f"Python {r['machine']['python']}, Pinocchio {r['machine']['pinocchio']}, dt = {r['dt_s']:g} s",
         "",
         f"{'robot':<8} {'n':>2} {'aba [us]':>9} {'pin/eval':>9} {'euler step [us]':>16} {'euler/aba':>10} "
+        f"{'inlined/aba':>12} "
         f"{'rk4 step [us]':>14} {'rk4/4/aba':>10} {'compiled eval [us]':>19} {'comp/aba':>9}",
     ]
     for name, row in r["robots"].items():
         lines.append(
             f"{name:<8} {row['n']:>2} {row['aba_us']:>9.2f} {row['pinocchio_per_eval_ratio']:>8.2f}x "
-            f"{row['euler_step_us']:>16.2f} {row['euler_ratio']:>10.2f} {row['rk4_step_us']:>14.2f} "
+            f"{row['euler_step_us']:>16.2f} {row['euler_ratio']:>10.2f} {row['inlined_ratio']:>12.2f} "
+            f"{row['rk4_step_us']:>14.2f} "
             f"{row['rk4_ratio_per_eval']:>10.2f} {row['compiled_eval_us']:>19.3f} "
             f"{row['compiled_eval_ratio']:>9.3f}"
         )
     lines.append(
         "pin/eval: the Pinocchio calls one evaluation needs (frame Jacobian, placement, G, ABA) over one ABA;"
+        " inlined: the Euler step with its seams written out (bench_inlined.py);"
         " compiled eval: one RK4 evaluation of the compiled closed loop"
     )
     lines += [

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
+import numpy as np
 import pytest
 
 import pinforce
@@ -32,6 +33,7 @@ PLANAR3_KEYS = (
     "mc_runs_per_s_2proc",
     "mc_python_runs_per_s_2proc",
     "compile_first_use_s",
+    "inlined_ratio",
 )
 
 
@@ -44,6 +46,12 @@ def bench() -> ModuleType:
     finally:
         sys.path.remove(str(SCRIPT.parent))
     return bench_step
+
+
+@pytest.fixture(scope="module")
+def inlined(bench: ModuleType) -> ModuleType:
+    """benchmarks/bench_inlined.py, which bench_step imports."""
+    return sys.modules["bench_inlined"]
 
 
 @pytest.fixture(scope="module")
@@ -115,3 +123,30 @@ def test_a_sweep_run_of_the_benchmark_is_as_short_as_asked(
 def test_the_script_says_its_flags() -> None:
     done = subprocess.run([sys.executable, str(SCRIPT), "--help"], capture_output=True, text=True, check=True)
     assert "--json" in done.stdout and "--quick" in done.stdout
+
+
+@pytest.mark.parametrize("arm", ["planar3", "ur5"])
+def test_the_inlined_loop_is_simulate_bit_for_bit(bench: ModuleType, inlined: ModuleType, arm: str) -> None:
+    """The floor the benchmark measures does the same work: the same samples, V and terms, to the bit;
+    on planar3's strided rows ("xz") and circular wall, and on the UR5's three rows under model (7)."""
+    if arm == "planar3":
+        setup = pinforce.build(pinforce.load_scenario(bench.PAPER_SCENARIO))
+        loop, q0, lyapunov = setup.loop, setup.q0, setup.lyapunov
+    else:
+        case = bench.arm_loop(arm)
+        if case is None:
+            pytest.skip("example_robot_data has no UR5")
+        loop, q0, lyapunov = case
+    run = inlined.inlined_run(loop, q0, lyapunov, 5e-4, 0.05)
+    reference = pinforce.simulate(loop, q0, duration=0.05, dt=5e-4, integrator="euler", lyapunov=lyapunov)
+    inlined.check_same(run, reference)
+    assert run.steps == 100 and np.count_nonzero(run.F) > 0
+    reference.U[50, 0] += 1e-12
+    with pytest.raises(AssertionError, match="U differs"):
+        inlined.check_same(run, reference)
+
+
+def test_the_inlined_loop_is_law_8_on_a_position_task_only(bench: ModuleType, inlined: ModuleType) -> None:
+    setup = pinforce.build(pinforce.load_scenario(bench.PAPER_SCENARIO, overrides={"controller.type": "pd"}))
+    with pytest.raises(ValueError, match="law \\(8\\) on a position task"):
+        inlined.inlined_run(setup.loop, setup.q0, setup.lyapunov, 5e-4, 0.01)

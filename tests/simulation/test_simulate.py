@@ -78,6 +78,38 @@ def test_divergence_stops_the_run_and_keeps_the_samples(robot, paper_gains) -> N
     assert 0 < len(res.t) < 251 and np.all(np.isfinite(res.q))
 
 
+def test_speeds_within_the_bound_are_not_divergence_however_large_their_norm(robot, paper_gains) -> None:
+    """The loop's first test bounds |q̇|; a run whose speeds stay under the bound while |q̇| passes it
+    completes, and one whose fastest joint passes it stops, at the step it does."""
+    loop = _paper_loop(robot, paper_gains)
+    free = pinforce.simulate(loop, Q0, duration=0.3, dt=5e-4)
+    fastest, norm = np.abs(free.v).max(axis=1), np.linalg.norm(free.v, axis=1)
+    bound = 0.5 * (fastest.max() + norm.max())
+    assert fastest.max() < bound < norm.max()  # |q̇| passes the bound, no joint does
+    assert pinforce.simulate(loop, Q0, duration=0.3, dt=5e-4, max_joint_speed=bound).status == COMPLETED
+    bound = 0.99 * fastest.max()
+    stopped = pinforce.simulate(loop, Q0, duration=0.3, dt=5e-4, max_joint_speed=bound)
+    first = int(np.argmax(fastest > bound))
+    assert stopped.status == DIVERGED and "beyond the bound" in stopped.message
+    assert len(stopped.t) == first  # the samples before the step that passed it
+    np.testing.assert_array_equal(stopped.q, free.q[:first])
+
+
+@pytest.mark.filterwarnings("error")  # and says so in its message alone, no numpy warning
+@pytest.mark.parametrize(("position", "speed"), [(np.inf, 0.0), (-np.inf, 0.1), (np.nan, 0.0)])
+def test_a_non_finite_position_is_divergence_even_at_rest(
+    robot, paper_gains, monkeypatch: pytest.MonkeyPatch, position: float, speed: float
+) -> None:
+    """A step that leaves q non-finite and q̇ finite, even zero, stops the run."""
+
+    def broken(loop, t, q, v, h, first, held, ahead):
+        return np.full_like(q, position), np.full_like(v, speed)
+
+    monkeypatch.setitem(STEPPERS, "rk4", broken)
+    res = pinforce.simulate(_paper_loop(robot, paper_gains), Q0, duration=0.1, dt=5e-4)
+    assert res.status == DIVERGED and "non-finite" in res.message and len(res.t) == 1
+
+
 def test_ctrl_c_keeps_what_was_recorded(robot, paper_gains) -> None:
     circle = pinforce.CircleArc()
     loop = pinforce.ClosedLoop(robot, InterruptAt(paper_gains, 0.3, circle), pinforce.FreeSpace(2), circle)

@@ -39,8 +39,9 @@ class Lyapunov:
         return kinetic_energy + 0.5 * float(Y.dot(self.K1).dot(Y))
 
     def values(self, kinetic_energy: np.ndarray, Y: np.ndarray) -> np.ndarray:
-        """V (17) [J] at N samples, from T (N,) [J] and Y (N, p) [m]."""
-        return kinetic_energy + 0.5 * np.einsum("ij,jk,ik->i", Y, self.K1, Y)
+        """V (17) [J] at N samples, from T (N,) [J] and Y (N, p) [m]; (Y K1)·Y row by row costs half of
+        one three-operand einsum."""
+        return kinetic_energy + 0.5 * np.einsum("ij,ij->i", Y.dot(self.K1), Y)
 
     def rate(self, Y_dot: np.ndarray, sigma: float) -> float:
         """V̇ (24) [W] from Ẏ = Ẋ − Ẋd (p,) [m/s] and σ (9)."""

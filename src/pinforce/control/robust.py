@@ -80,7 +80,7 @@ class RobustTrackingController(Controller):
         # [Kp e + Kv ė; σ] = [Kp; C Λ] e + [Kv; C] ė: the PD force and σ (9) in two products
         self._on_e = np.vstack((gains.Kp, gains.C.dot(gains.Lambda)))  # (p + 1, p)
         self._on_e_dot = np.vstack((gains.Kv, gains.C))  # (p + 1, p)
-        self._p = gains.p
+        self._p, self._K = gains.p, gains.K
 
     def check_dimension(self, p: int) -> None:
         """Raise :class:`InvalidGain` if the gains are not for a task space of dimension p."""
@@ -104,7 +104,7 @@ class RobustTrackingController(Controller):
         p = self._p
         e, e_dot, J = task_error(state, ref)  # (p,) [m], (p,) [m/s], (p, n)
         w = self._on_e.dot(e) + self._on_e_dot.dot(e_dot)  # (p + 1,): [Kp e + Kv ė; σ]
-        sigma = float(w[p])  # (9)
+        sigma = w.item(p)  # (9), a float
         U_pd = w[:p].dot(J)  # Jᵀ [Kp e + Kv ė]
-        U_robust = (self._gains.K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
+        U_robust = (self._K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
         return ControlOutput(U_pd + U_robust + state.G, (U_pd, U_robust, sigma))

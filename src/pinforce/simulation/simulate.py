@@ -133,7 +133,6 @@ def _run(
     robot = loop.robot
     update, dynamics, energy = robot.update, robot.forward_dynamics, robot.last_kinetic_energy
     law, force = loop.controller.compute, loop.environment.compute_force
-    reference = grid.at
     mid, end = (stages[0].at, stages[1].at) if stages else (None, None)
     Q, V, X, Xdot, U, F, T, terms = rec.q, rec.v, rec.X, rec.Xdot, rec.U, rec.F, rec.T, rec.terms
     # a recorder whose write is its own (a subclass's, or one set on the instance) writes each sample
@@ -147,10 +146,9 @@ def _run(
     Q[0], V[0] = q, v
     q, v = Q[0], V[0]
     held: ControlOutput | None = None
-    isfinite, low = math.isfinite, -bound
+    isfinite, bound2 = math.isfinite, bound * bound
     try:
-        for k in range(steps + 1):
-            ref = reference(k)
+        for k, ref in zip(range(steps + 1), grid.references(), strict=True):
             state = update(q, v)
             if not hold_every:
                 control = law(state, ref)
@@ -184,10 +182,9 @@ def _run(
                 ahead: Ahead = (mid(k), end(k)) if mid is not None and end is not None else None
                 q, v = step(loop, k * dt, q, v, dt, first, held, ahead)
                 Q[k + 1], V[k + 1] = q, v
-            speeds = v.tolist()  # a NaN or an infinity makes the sum non-finite; min and max bound the speeds
-            if not (
-                isfinite(sum(q.tolist()) + sum(speeds)) and low <= min(speeds) and max(speeds) <= bound
-            ) and (reason := divergence(q, v, bound)):
+            # |q̇|² ≤ bound² bounds every speed and fails on a NaN; |q|² is non-finite if q is. Past them
+            # divergence() decides: speeds within √n of the bound fail the first and are no divergence.
+            if not (v.dot(v) <= bound2 and isfinite(q.dot(q))) and (reason := divergence(q, v, bound)):
                 return DIVERGED, diverged_message(k * dt, dt, reason)
     except KeyboardInterrupt:
         return INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"

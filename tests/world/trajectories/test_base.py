@@ -1,4 +1,5 @@
-"""What the trajectories share: the paper's time law, and the answers of a trajectory that lies on nothing."""
+"""What the trajectories share: the paper's time law, the samples the loop reads, and the answers of a
+trajectory that lies on nothing."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import pytest
 
 import pinforce
 from helpers import PAPER
-from pinforce.world.trajectories.base import check_circle, check_dimension, paper_time_law
+from pinforce.world.trajectories.base import Reference, Samples, check_circle, check_dimension, paper_time_law
 
 
 def test_time_law_is_the_papers_and_rest_to_rest() -> None:
@@ -123,3 +124,18 @@ def test_the_default_sample_many_asks_sample_at_each_time() -> None:
     many = Ramp().sample_many(np.array([0.0, 0.5, 1.0]))
     np.testing.assert_array_equal(many.Xd[:, 0], [0.0, 1.0, 2.0])
     np.testing.assert_array_equal(many.Xd_dot[:, 0], [2.0, 2.0, 2.0])
+
+
+def test_references_are_the_samples_in_order() -> None:
+    """Samples.references() gives what at(k) gives, for position and pose samples."""
+    circle = pinforce.CircleArc()
+    t = np.linspace(0.0, 1.2, 9)
+    samples = circle.sample_many(t)
+    pose = Samples(*samples[:3], np.tile(np.eye(3), (9, 1, 1)), np.ones((9, 3)), np.zeros((9, 3)))
+    for grid in (samples, pose):
+        references = list(grid.references())
+        assert len(references) == 9
+        for k, ref in enumerate(references):
+            assert type(ref) is Reference
+            for got, want in zip(ref, grid.at(k), strict=True):
+                assert (got is None and want is None) or np.array_equal(got, want)

@@ -9,7 +9,9 @@ A trajectory type declares the keys of its ``[trajectory]`` table (``KEYS``), a
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from functools import partial
+from itertools import repeat
 from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
 import numpy as np
@@ -49,10 +51,20 @@ class Samples(NamedTuple):
         """From arrays that broadcast to (n, p), made contiguous and read-only."""
         arrays = []
         for a in (Xd, Xd_dot, Xd_ddot):
-            a = np.ascontiguousarray(np.broadcast_to(a, (n, np.shape(a)[-1])), dtype=float)
-            a.flags.writeable = False
-            arrays.append(a)
+            own = np.empty((n, np.shape(a)[-1]))
+            own[...] = a  # broadcast and copied in one pass (a quarter of broadcast_to's cost)
+            own.flags.writeable = False
+            arrays.append(own)
         return cls(*arrays)
+
+    def references(self) -> Iterator[Reference]:
+        """The samples in order, each as :meth:`at` gives it, made as the loop takes them: the
+        rows and tuples are built by C iterators (two thirds of :meth:`at`'s cost per sample)."""
+        rows = self.Xd, self.Xd_dot, self.Xd_ddot
+        if self.R_d is None:
+            return map(_reference, zip(*rows, repeat(None), repeat(None), repeat(None), strict=False))
+        assert self.omega_d is not None and self.omega_d_dot is not None
+        return map(_reference, zip(*rows, self.R_d, self.omega_d, self.omega_d_dot, strict=True))
 
     def at(self, k: int) -> Reference:
         """Sample k as a :class:`Reference` (views of the rows; built from a tuple, without the
@@ -64,6 +76,9 @@ class Samples(NamedTuple):
             Reference,
             (self.Xd[k], self.Xd_dot[k], self.Xd_ddot[k], self.R_d[k], self.omega_d[k], self.omega_d_dot[k]),
         )
+
+
+_reference = partial(tuple.__new__, Reference)  # a Reference from a tuple of its six fields
 
 
 class Plane(NamedTuple):
@@ -189,9 +204,10 @@ def paper_time_law(
     Returns (s, ṡ, s̈) in [rad], [rad/s], [rad/s²].
     """
     t = np.asarray(t, dtype=float)
-    tau = np.clip(t / duration, 0.0, 1.0)
-    s = sweep * (3.0 * tau**2 - 2.0 * tau**3)
-    s_dot = sweep * (6.0 * tau - 6.0 * tau**2) / duration
+    tau = np.minimum(np.maximum(t / duration, 0.0), 1.0)  # clipped, at half np.clip's cost
+    tau2 = tau * tau
+    s = sweep * (3.0 * tau2 - 2.0 * tau2 * tau)
+    s_dot = sweep * (6.0 * tau - 6.0 * tau2) / duration
     s_ddot = np.where((t > 0.0) & (t < duration), sweep * (6.0 - 12.0 * tau) / duration**2, 0.0)
     return s, s_dot, s_ddot
 
