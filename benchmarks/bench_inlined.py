@@ -3,8 +3,8 @@
 :func:`inlined_run` does the work of :func:`pinforce.simulate` with semi-implicit Euler,
 a continuous law (8) on a position task, and V (17) recorded, and nothing else: the
 kinematics, the law, the recording, the step and the divergence test are written out
-in one function, the reference is read row by row, and only the environment is called
-through its seam (its cost there is measured as nil). It allocates the same recorder
+in one function, and only the environment is called through its seam (its cost there is
+measured as nil), with the reference rows it takes. It allocates the same recorder
 and ends with the same :meth:`Recorder.result`, so the two differ by the per-step cost
 of the seams alone, and it returns the same samples bit for bit (checked before it is
 timed, and in tests/benchmarks/test_bench_step.py).
@@ -47,7 +47,8 @@ def inlined_run(
     on_e, on_e_dot = np.vstack((g.Kp, g.C.dot(g.Lambda))), np.vstack((g.Kv, g.C))
     p, K = g.p, g.K
     spacing = set(np.diff(axes).tolist()) or {1}  # the rows as a slice where they allow it, as Robot does
-    rows = slice(int(axes[0]), int(axes[-1]) + 1, spacing.pop()) if len(spacing) == 1 else axes
+    step = spacing.pop() if len(spacing) == 1 else 0
+    rows = slice(int(axes[0]), int(axes[-1]) + 1, step) if step > 0 else axes
     strided, some = not (isinstance(rows, slice) and rows.step == 1), robot.task_axes != "xyz"
     jacobian, place, gravity, aba, energy = (
         pin.computeFrameJacobian,
@@ -57,13 +58,13 @@ def inlined_run(
         pin.computeKineticEnergy,
     )
     world = pin.LOCAL_WORLD_ALIGNED
-    force, Xd_all, Xd_dot_all, reference = loop.environment.compute_force, grid.Xd, grid.Xd_dot, grid.at
+    force = loop.environment.compute_force
     h = np.full(n, dt)
     Q[0] = q0
     q, v = Q[0], V[0]
     isfinite, bound2 = math.isfinite, bound * bound
-    for k in range(steps + 1):
-        Xd, Xd_dot = Xd_all[k], Xd_dot_all[k]
+    for k, ref in zip(range(steps + 1), grid.references(), strict=True):  # the environment takes a Reference
+        Xd, Xd_dot = ref.Xd, ref.Xd_dot
         J = jacobian(model, data, q, frame, world)[rows]
         if strided:
             J = J.copy()
@@ -78,7 +79,7 @@ def inlined_run(
         U_pd = w[:p].dot(J)
         U_robust = (K * abs(sigma)) * e_dot.dot(J)
         u = U_pd + U_robust + G
-        f = force(x, x_dot, reference(k))
+        f = force(x, x_dot, ref)
         a = aba(model, data, q, v, u - f.dot(J))
         X[k], Xdot[k], U[k], F[k], T0[k], T1[k], T2[k] = x, x_dot, u, f, U_pd, U_robust, sigma
         T[k] = energy(model, data)
