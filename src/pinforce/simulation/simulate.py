@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from itertools import repeat
 
 import numpy as np
 
@@ -133,8 +134,11 @@ def _run(
     robot = loop.robot
     update, dynamics, energy = robot.update, robot.forward_dynamics, robot.last_kinetic_energy
     law, force = loop.controller.compute, loop.environment.compute_force
-    mid, end = (stages[0].at, stages[1].at) if stages else (None, None)
     Q, V, X, Xdot, U, F, T, terms = rec.q, rec.v, rec.X, rec.Xdot, rec.U, rec.F, rec.T, rec.terms
+    # RK4's references at t + h/2 and t + h, read as the run's own are; none for Euler
+    aheads: Iterator[Ahead] = (
+        zip(stages[0].references(), stages[1].references(), strict=True) if stages else repeat(None, len(Q))
+    )
     # a recorder whose write is its own (a subclass's, or one set on the instance) writes each sample
     plain = type(rec).write is Recorder.write and "write" not in vars(rec)
     three = len(terms) == 3
@@ -148,7 +152,7 @@ def _run(
     held: ControlOutput | None = None
     isfinite, bound2 = math.isfinite, bound * bound
     try:
-        for k, ref in zip(range(steps + 1), grid.references(), strict=True):
+        for k, ref, ahead in zip(range(steps + 1), grid.references(), aheads, strict=True):
             state = update(q, v)
             if not hold_every:
                 control = law(state, ref)
@@ -179,7 +183,6 @@ def _run(
                 q = np.add(q, h * v, Q[k + 1])
             else:
                 first = _new(Evaluation, (a, state, ref, control, f))
-                ahead: Ahead = (mid(k), end(k)) if mid is not None and end is not None else None
                 q, v = step(loop, k * dt, q, v, dt, first, held, ahead)
                 Q[k + 1], V[k + 1] = q, v
             # |q̇|² ≤ bound² bounds every speed and fails on a NaN; |q|² is non-finite if q is. Past them
