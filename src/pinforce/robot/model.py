@@ -77,9 +77,14 @@ def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
     return axes
 
 
+def valid_axes(axes: str) -> bool:
+    """Whether ``axes`` are distinct letters among x, y, z (at least one)."""
+    return bool(axes) and all(a in AXIS_INDEX for a in axes) and len(set(axes)) == len(axes)
+
+
 def check_axes(what: str, axes: str, example: str) -> None:
     """Raise :class:`PinforceError` unless ``axes`` are distinct letters among x, y, z."""
-    if not axes or any(a not in AXIS_INDEX for a in axes) or len(set(axes)) != len(axes):
+    if not valid_axes(axes):
         raise PinforceError(
             f"{what} '{axes}' are not valid; use distinct letters among x, y, z, e.g. {example}"
         )

@@ -22,7 +22,7 @@ from pinforce.monitoring import keys as monitoring
 from pinforce.monitoring.estimators import ESTIMATORS
 from pinforce.registry import Registry
 from pinforce.robot.catalog import EXAMPLE_ROBOT_DATA, example_robot_data_file
-from pinforce.robot.model import AXIS_INDEX
+from pinforce.robot.model import valid_axes
 from pinforce.scenario import sections
 from pinforce.scenario.folder import check_name
 from pinforce.scenario.toml import read_toml, set_dotted
@@ -221,7 +221,7 @@ def _check_across(s: Scenario) -> None:
         example_robot_data_path(r.urdf)  # refused at load, not when the run is built
     for key, example in (("task_axes", "'xz'"), ("rotation_axes", "'xyz'")):
         axes = r[key]
-        if axes and (any(a not in AXIS_INDEX for a in axes) or len(set(axes)) != len(axes)):
+        if axes and not valid_axes(axes):
             raise ScenarioError(
                 f"robot.{key} '{axes}' is not valid; use distinct letters among x, y, z, e.g. {example}"
             )
