@@ -198,3 +198,11 @@ def test_orientations_are_the_orientation_at_each_configuration_and_leave_the_da
     assert ur5.data.oMf[ur5.frame_id] == before  # its own data: the last evaluation's stay
     for q, Rk in zip(qs, R, strict=True):
         np.testing.assert_array_equal(Rk, ur5.orientation(q))
+
+
+def test_pose_ik_solves_a_pose_tasks_rows_or_the_whole_pose() -> None:
+    """The rows of the 6-D pose error [position; rotation] that pose IK drives to zero."""
+    ur5 = pinforce.load_arm("ur5")
+    np.testing.assert_array_equal(ur5.pose_rows, np.arange(6))
+    np.testing.assert_array_equal(ur5.with_rotation("xyz").pose_rows, np.arange(6))
+    np.testing.assert_array_equal(ur5.with_rotation("z").pose_rows, [0, 1, 2, 5])

@@ -196,6 +196,12 @@ class Robot:
         return len(self.axes) + len(self.rotation_axes)
 
     @property
+    def pose_rows(self) -> np.ndarray:
+        """The rows of a pose error [position; rotation] (6,) that pose inverse kinematics solves for:
+        a pose task's rows, all six for a position task."""
+        return self.task_rows if self.rotation_axes else np.arange(6)
+
+    @property
     def effort_limit(self) -> np.ndarray:
         """Joint effort limits from the URDF, shape (n,) [N·m]."""
         return np.array(self.model.effortLimit, dtype=float)
@@ -238,9 +244,9 @@ class Robot:
         """:meth:`update` of a pose task: one frame Jacobian gives the position rows and the
         rotation rows, J_task = J₆[rows] (p + r, n), and J_task q̇ = [Ẋ; ω]."""
         model, data, frame, p = self.model, self.data, self.frame_id, len(self.axes)
-        J = pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[self.task_rows]
-        placement = pin.updateFramePlacement(model, data, frame)
-        G = pin.computeGeneralizedGravity(model, data, q)
+        J = _frame_jacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)[self.task_rows]
+        placement = _frame_placement(model, data, frame)
+        G = _gravity(model, data, q)
         velocity = J.dot(v)
         pose = _new(Pose, (placement.rotation, velocity[p:], J, self.rotation_rows))
         return _new(KinematicState, (q, v, placement.translation[self._rows], velocity[:p], J[:p], G, pose))

@@ -40,7 +40,7 @@ def solve_pose_ik_pink(
     from pink.exceptions import NoSolutionFound
     from pink.tasks import FrameTask, PostureTask
 
-    rows = robot.task_rows if robot.r else np.arange(6)
+    rows = robot.pose_rows
     solver = "proxqp" if "proxqp" in qpsolvers.available_solvers else qpsolvers.available_solvers[0]
     lower, upper = robot.position_limits
     q_seed = np.clip(np.asarray(seed, dtype=float), lower, upper)

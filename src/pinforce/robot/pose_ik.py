@@ -33,7 +33,7 @@ def solve_pose_ik(
     fallback: bool = True,
 ) -> np.ndarray:
     """q with the end-effector frame at ``position`` (3,) [m] and ``rotation`` (3, 3), from ``seed``:
-    the whole pose, or a pose task's rows of it (:attr:`Robot.task_rows`). Where the damped
+    the whole pose, or a pose task's rows of it (:attr:`Robot.pose_rows`). Where the damped
     least squares fail, pink's QP with the limits as constraints tries next (``fallback``,
     :mod:`~pinforce.robot.pink_ik`), and the error is the damped least squares' if it fails too.
 
@@ -43,7 +43,7 @@ def solve_pose_ik(
         IKNotConverged: the residual was still shrinking when ``max_iterations`` ran out.
     """
     lower, upper = robot.position_limits
-    rows = robot.task_rows if robot.r else np.arange(6)
+    rows = robot.pose_rows
     q = np.clip(np.array(seed, dtype=float), lower, upper)
     history: list[float] = []
     dq = np.zeros(robot.n)
