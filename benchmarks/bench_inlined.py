@@ -34,7 +34,7 @@ def inlined_run(
     robot, law = loop.robot, loop.controller
     if not isinstance(law, RobustTrackingController) or robot.r:
         raise ValueError("the inlined loop is law (8) on a position task")
-    model, data, frame, axes, n = robot.model, robot.data, robot.frame_id, robot.axes, robot.n
+    model, data, frame, n = robot.model, robot.data, robot.frame_id, robot.n
     start = time.perf_counter()
     steps = round(duration / dt)
     times = np.arange(steps + 1) * dt
@@ -46,10 +46,7 @@ def inlined_run(
     g = law.gains
     on_e, on_e_dot = np.vstack((g.Kp, g.C.dot(g.Lambda))), np.vstack((g.Kv, g.C))
     p, K = g.p, g.K
-    spacing = set(np.diff(axes).tolist()) or {1}  # the rows as a slice where they allow it, as Robot does
-    step = spacing.pop() if len(spacing) == 1 else 0
-    rows = slice(int(axes[0]), int(axes[-1]) + 1, step) if step > 0 else axes
-    strided, some = not (isinstance(rows, slice) and rows.step == 1), robot.task_axes != "xyz"
+    rows, strided, some = robot._rows, robot._strided, robot._some_rows  # Robot.update's own choice
     jacobian, place, gravity, aba, energy = (
         pin.computeFrameJacobian,
         pin.updateFramePlacement,
