@@ -163,13 +163,9 @@ def test_browser_renders_the_ur5s_meshes(tmp_path: Path, chromium: str) -> None:
             [sys.executable, "-m", "pinforce", *args], capture_output=True, text=True, timeout=TIMEOUT_S
         )
         assert proc.returncode == 0, proc.stderr
-    page = (tmp_path / "animation.html").as_uri()
-    before, after = screenshots_around(chromium, page, HIDE_ARM, lambda png: not _blank(_rgb(png)))
     shot = tmp_path / "ur5_table.png"
-    shot.write_bytes(before)
-    changed = float((np.abs(_rgb(before) - _rgb(after)).max(axis=2) > 20).mean())
+    changed = float(_changed_by(chromium, (tmp_path / "animation.html").as_uri(), HIDE_ARM, shot).mean())
     print(f"screenshot: {shot}; hiding the arm changes {100 * changed:.1f} % of the pixels")
-    assert not _blank(_rgb(before)), f"the screenshot {shot} is blank"
     assert changed > 0.03, f"the UR5's meshes do not show in {shot}"
 
 
@@ -183,13 +179,19 @@ def test_browser_renders_a_pose_tasks_desired_frame(tmp_path: Path, chromium: st
     setup = pinforce.build(pinforce.load_scenario(UR5_POSE, overrides=POSE_TURN))
     page = write_recording(pinforce.run_simulation(setup), tmp_path).as_uri()
     hide = HIDE_ARM.replace("/meshcat/arm", "/meshcat/tool_desired")
-    before, after = screenshots_around(chromium, page, hide, lambda png: not _blank(_rgb(png)))
     shot = tmp_path / "ur5_table_pose.png"
-    shot.write_bytes(before)
-    changed = int((np.abs(_rgb(before) - _rgb(after)).max(axis=2) > 20).sum())
+    changed = int(_changed_by(chromium, page, hide, shot).sum())
     print(f"screenshot: {shot}; hiding the desired frame changes {changed} pixels")
-    assert not _blank(_rgb(before)), f"the screenshot {shot} is blank"
     assert changed > 100, f"the desired frame does not show in {shot}"
+
+
+def _changed_by(chromium: str, page: str, hide: str, shot: Path) -> np.ndarray:
+    """The pixels (height, width) that the script ``hide`` changes by more than 20 levels on ``page``;
+    the screenshot before it is kept in ``shot`` and must not be blank."""
+    before, after = screenshots_around(chromium, page, hide, lambda png: not _blank(_rgb(png)))
+    shot.write_bytes(before)
+    assert not _blank(_rgb(before)), f"the screenshot {shot} is blank"
+    return np.abs(_rgb(before) - _rgb(after)).max(axis=2) > 20
 
 
 def _get(url: str) -> bytes:
