@@ -26,10 +26,10 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import FrameNotFound, PinforceError
+from pinforce.robot.axes import AXIS_INDEX, check_axes, row_slice
 from pinforce.robot.sources import RobotSource, find_package_dirs
 from pinforce.robot.urdf import check_urdf, check_urdf_text, model_from_urdf_text
 
-AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
 LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # the Pinocchio calls of the hot path, bound once (a module attribute costs a lookup per call)
@@ -67,27 +67,6 @@ class KinematicState(NamedTuple):
             pose = Pose(pose.R.copy(), pose.omega.copy(), pose.J_task.copy(), pose.rows)
         q, v, X, Xdot, J, G = (np.array(a, copy=True) for a in self[:6])
         return KinematicState(q, v, X, Xdot, J, G, pose)
-
-
-def _as_slice(axes: np.ndarray) -> slice | np.ndarray:
-    """The rows ``axes`` of a (6, n) Jacobian as a slice if they are evenly spaced and increasing."""
-    steps = set(np.diff(axes).tolist()) or {1}
-    if len(steps) == 1 and (step := steps.pop()) > 0:
-        return slice(int(axes[0]), int(axes[-1]) + 1, step)
-    return axes
-
-
-def valid_axes(axes: str) -> bool:
-    """Whether ``axes`` are distinct letters among x, y, z (at least one)."""
-    return bool(axes) and all(a in AXIS_INDEX for a in axes) and len(set(axes)) == len(axes)
-
-
-def check_axes(what: str, axes: str, example: str) -> None:
-    """Raise :class:`PinforceError` unless ``axes`` are distinct letters among x, y, z."""
-    if not valid_axes(axes):
-        raise PinforceError(
-            f"{what} '{axes}' are not valid; use distinct letters among x, y, z, e.g. {example}"
-        )
 
 
 class Robot:
@@ -130,13 +109,13 @@ class Robot:
         self.frame_id = model.getFrameId(end_effector)
         self.task_axes = task_axes
         self.axes = np.array([AXIS_INDEX[a] for a in task_axes])
-        self._rows = _as_slice(self.axes)
+        self._rows = row_slice(self.axes)
         self._strided = not (isinstance(self._rows, slice) and self._rows.step == 1)  # J rows to copy
         self._some_rows = self.task_axes != "xyz"  # X is the translation's rows, not all of it
         self.source = source
         self.rotation_axes = rotation_axes
         rotation = np.array([AXIS_INDEX[a] for a in rotation_axes], dtype=int)
-        self.rotation_rows = _as_slice(rotation) if rotation_axes else rotation
+        self.rotation_rows = row_slice(rotation) if rotation_axes else rotation
         self.task_rows = np.concatenate((self.axes, 3 + rotation))
         if rotation_axes:
             self.update = self._update_pose  # type: ignore[method-assign]

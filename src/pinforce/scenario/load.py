@@ -21,8 +21,8 @@ from pinforce.errors import PinforceError, ScenarioError
 from pinforce.monitoring import keys as monitoring
 from pinforce.monitoring.estimators import ESTIMATORS
 from pinforce.registry import Registry
+from pinforce.robot.axes import valid_axes
 from pinforce.robot.catalog import EXAMPLE_ROBOT_DATA, example_robot_data_file
-from pinforce.robot.model import valid_axes
 from pinforce.scenario import sections
 from pinforce.scenario.folder import check_name
 from pinforce.scenario.toml import read_toml, set_dotted

@@ -24,8 +24,8 @@ from meshcat.commands import SetObject, SetProperty, SetTransform
 from meshcat.path import Path as MeshcatPath
 
 from pinforce.errors import URDFError, ViewerError
+from pinforce.robot.axes import AXIS_INDEX
 from pinforce.robot.catalog import build_model, visual_geometry
-from pinforce.robot.model import AXIS_INDEX
 from pinforce.robot.orientation import desired_frames
 from pinforce.simulation.result import Result
 from pinforce.viewing.spec import SceneSpec
