@@ -64,6 +64,25 @@ samples = 2
 """
 
 
+EPS = float(np.finfo(float).eps)
+
+
+def ulps(*magnitudes: Any, n: float = 8.0) -> float:
+    """An absolute tolerance of ``n`` units in the last place of the operands' magnitude: n · eps · max|x|.
+
+    For a result that is exactly zero in exact arithmetic, such as F·n for a force built tangential to n,
+    the rounding error of each term is a few eps of that term: pass the terms (or their magnitude), never a
+    bare 1e-15, which holds on one CPU's libm and not on another's (tests/test_tolerances.py checks).
+    """
+    return (
+        n
+        * EPS
+        * max(
+            (float(np.max(np.abs(np.asarray(m, dtype=float)), initial=0.0)) for m in magnitudes), default=0.0
+        )
+    )
+
+
 def random_configurations(count: int, n: int, seed: int = 0) -> np.ndarray:
     return np.random.default_rng(seed).uniform(-np.pi, np.pi, size=(count, n))
 

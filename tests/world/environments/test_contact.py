@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.world.environments.contact import check_surface, friction_force, surface_keys
 from pinforce.world.trajectories.base import Reference
 
@@ -72,7 +73,7 @@ def test_friction_force_is_regularised_coulomb() -> None:
         F = friction_force(n, Xdot, 4.0, MU, 0.01)
         v_t = Xdot - (n @ Xdot) * n
         np.testing.assert_allclose(F, MU * 4.0 * v_t / np.sqrt(v_t @ v_t + 0.01**2), rtol=1e-14, atol=1e-16)
-        assert abs(F @ n) < 1e-15
+        assert abs(F @ n) <= ulps(np.linalg.norm(F))  # zero in exact arithmetic; |n| = 1
     fast = friction_force(n, np.array([100.0, 0.0, 0.0]), 4.0, MU, 0.01)
     assert np.linalg.norm(fast) == pytest.approx(MU * 4.0, rel=1e-8)  # |v_t| ≫ v_s: μ f_n
     assert not friction_force(n, 0.5 * n, 4.0, MU, 0.01).any()  # moving along the normal: no friction
