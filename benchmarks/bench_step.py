@@ -117,6 +117,7 @@ def aba_timer(model: pin.Model, calls: int) -> Timer:
     """Time of one bare ``pin.aba`` call [s] at a fixed random state, averaged over ``calls``."""
     data = model.createData()
     rng = np.random.default_rng(0)
+    pin.seed(0)
     q = pin.randomConfiguration(model) if model.nq != model.nv else rng.uniform(-1.0, 1.0, model.nq)
     v, tau = rng.uniform(-1.0, 1.0, model.nv), rng.uniform(-1.0, 1.0, model.nv)
     aba = pin.aba

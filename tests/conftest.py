@@ -6,6 +6,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import pinocchio as pin
 import pytest
 
 import pinforce
@@ -20,6 +22,15 @@ def compile_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
         folder = tmp_path_factory.mktemp("pinforce-cache")
         patch.setenv("PINFORCE_CACHE_DIR", str(folder))
         yield folder
+
+
+@pytest.fixture(autouse=True)
+def seeded_generators() -> None:
+    """The global generators seeded before every test, so that a draw a test forgot to seed (numpy's
+    legacy ``np.random.*``, Pinocchio's ``randomConfiguration``) is still the same in any order, on any
+    worker of pytest-xdist. Tests seed their own draws as well; this only closes the gap."""
+    np.random.seed(0)
+    pin.seed(0)
 
 
 @pytest.fixture

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER
+from helpers import PAPER, ulps
 from pinforce.compiled.forms import controller_form, environment_form
 from pinforce.compiled.loop import Layout, SymbolicLoop
 from pinforce.simulation.integrators import STEPPERS
@@ -41,7 +41,7 @@ def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
     x_next, sample = (np.array(x).ravel() for x in step(np.concatenate((q, v, held)), r, P))
     first = loop.evaluate(t, q, v)
     q_next, v_next = STEPPERS[integrator](loop, t, q, v, DT, first, first.control if hold else None)
-    np.testing.assert_allclose(x_next[:n], q_next, rtol=0.0, atol=1e-14)
+    np.testing.assert_allclose(x_next[:n], q_next, rtol=0.0, atol=ulps(q_next, n=64))
     np.testing.assert_allclose(x_next[n : 2 * n], v_next, rtol=0.0, atol=1e-11)
     control = first.control
     recorded = np.concatenate(

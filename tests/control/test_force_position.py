@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.schema import check_table
 from pinforce.world.trajectories.base import Reference
 
@@ -65,7 +66,7 @@ def test_without_contact_it_pushes_along_the_normal(robot) -> None:
     out = ctrl.compute(s, Reference(s.X.copy(), np.zeros(2), np.zeros(2)))
     terms = _terms(ctrl, out)
     n = s.X / np.linalg.norm(s.X)
-    np.testing.assert_allclose(ctrl.push_direction(s.X), n, atol=1e-15)  # radially out, into the solid
+    np.testing.assert_allclose(ctrl.push_direction(s.X), n, atol=ulps(n))  # radially out, into the solid
     np.testing.assert_allclose(terms["U_force"], s.J.T @ (n * 5.0 * 10.0), atol=1e-12)  # Fd (1 + kf)
     assert not terms["U_motion"].any()
     assert terms["force_error"] == -5.0  # no contact: f = 0

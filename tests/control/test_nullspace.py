@@ -47,6 +47,7 @@ ROBOTS = {
 def test_task_space_acceleration_is_unchanged(name: str) -> None:
     robot = ROBOTS[name]()
     rng = np.random.default_rng(11)
+    pin.seed(11)  # pin.randomConfiguration has a generator of its own
     lo, hi = -np.pi * np.ones(robot.model.nq), np.pi * np.ones(robot.model.nq)
     posture = pin.randomConfiguration(robot.model, lo, hi)
     plain, projected, term = _loops(robot, posture)

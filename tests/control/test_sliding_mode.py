@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER
+from helpers import PAPER, ulps
 from pinforce.world.trajectories.base import Reference
 
 Q0 = np.array([0.8284, -1.1076, -0.6312])
@@ -57,7 +57,7 @@ def test_switching_term_is_a_sign_or_a_saturation(robot) -> None:
         out = ctrl.compute(s, ref)
         terms = dict(zip([t.name for t in ctrl.terms], out.terms, strict=True))
         sv = (ref.Xd_dot - s.Xdot) + 10 * (ref.Xd - s.X)
-        np.testing.assert_allclose(terms["s"], sv, atol=1e-15)
+        np.testing.assert_allclose(terms["s"], sv, atol=ulps(sv))
         np.testing.assert_allclose(terms["U_switch"], JT @ (10.0 * expected(sv / (phi or 1.0))), atol=1e-12)
         e, e_dot = ref.Xd - s.X, ref.Xd_dot - s.Xdot
         np.testing.assert_allclose(

@@ -33,6 +33,7 @@ def test_the_task_jacobian_is_the_derivative_of_position_and_rotation_on_the_man
     robot = ur5.with_rotation(axes)
     rows = ["xyz".index(a) for a in axes]
     rng = np.random.default_rng(3)
+    pin.seed(3)  # pin.randomConfiguration has a generator of its own
     worst = 0.0
     for _ in range(10):
         q = pin.randomConfiguration(robot.model, -np.pi * np.ones(6), np.pi * np.ones(6))

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.control.uncertainty import (
     Delayed,
     ModelGravity,
@@ -31,7 +32,7 @@ def test_scaled_model_scales_M_H_G_and_keeps_the_kinematics(robot) -> None:
     q, v = np.array([0.3, -0.7, 1.1]), np.array([0.5, -0.2, 0.9])
     np.testing.assert_allclose(model.mass_matrix(q), 1.3 * robot.mass_matrix(q), rtol=1e-12)
     np.testing.assert_allclose(model.nonlinear_effects(q, v), 1.3 * robot.nonlinear_effects(q, v), rtol=1e-12)
-    np.testing.assert_allclose(model.position(q), robot.position(q), atol=1e-15)
+    np.testing.assert_allclose(model.position(q), robot.position(q), atol=ulps(robot.position(q)))
     assert robot.model.inertias[1].mass == pytest.approx(1.728)  # the plant is untouched
 
 

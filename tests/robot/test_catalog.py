@@ -46,6 +46,7 @@ def test_frame_jacobian_matches_finite_differences(arms, name: str) -> None:
     robot = arms[name]
     eps = 1e-7
     rng = np.random.default_rng(7)
+    pin.seed(7)  # pin.randomConfiguration has a generator of its own
     for _ in range(5):
         q = pin.randomConfiguration(
             robot.model, -np.pi * np.ones(robot.model.nq), np.pi * np.ones(robot.model.nq)

@@ -11,7 +11,7 @@ import pinocchio as pin
 import pytest
 
 import pinforce
-from helpers import PLANAR3, random_configurations
+from helpers import PLANAR3, random_configurations, ulps
 
 G0 = 9.81
 
@@ -35,9 +35,9 @@ def test_update_is_one_consistent_kinematics_pass(robot: pinforce.Robot) -> None
     for q in random_configurations(5, robot.n, seed=2):
         v = rng.normal(size=robot.n)
         s = robot.update(q, v)
-        np.testing.assert_allclose(s.X, robot.position(q), atol=1e-14)
-        np.testing.assert_allclose(s.J, robot.jacobian(q), atol=1e-14)
-        np.testing.assert_allclose(s.Xdot, robot.jacobian(q) @ v, atol=1e-14)
+        np.testing.assert_allclose(s.X, robot.position(q), atol=ulps(s.X, n=64))
+        np.testing.assert_allclose(s.J, robot.jacobian(q), atol=ulps(s.J, n=64))
+        np.testing.assert_allclose(s.Xdot, robot.jacobian(q) @ v, atol=ulps(s.J, v, n=64))
         np.testing.assert_allclose(s.G, robot.gravity(q), atol=1e-12)
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from helpers import ulps
 from pinforce.robot.orientation import (
     angle,
     desired_frames,
@@ -66,7 +67,7 @@ def test_at_a_small_error_the_rate_is_the_difference_of_angular_velocities() -> 
 
 
 def test_tool_down_points_the_tool_z_axis_down_and_tilts_about_a_horizontal_axis() -> None:
-    np.testing.assert_allclose(tool_down()[:, 2], [0.0, 0.0, -1.0], atol=1e-15)
+    np.testing.assert_allclose(tool_down()[:, 2], [0.0, 0.0, -1.0], atol=ulps(1.0))
     tilted = tool_down(20.0, (0.0, 1.0, 0.0))
     assert angle(tilted, tool_down()) == pytest.approx(np.radians(20.0))
     assert np.degrees(np.arccos(-tilted[2, 2])) == pytest.approx(20.0)

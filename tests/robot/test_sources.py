@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.robot.sources import (
     AddedFrame,
     RobotSource,
@@ -57,7 +58,9 @@ def test_a_urdf_by_path_finds_its_package_dirs() -> None:
     assert robot.source is not None and robot.source.package_dirs == find_package_dirs(urdf)
     assert missing_meshes(urdf, robot.source.package_dirs) == []
     assert robot.n == 6
-    np.testing.assert_allclose(robot.jacobian(np.ones(6)), ur5.jacobian(np.ones(6)), atol=1e-14)
+    np.testing.assert_allclose(
+        robot.jacobian(np.ones(6)), ur5.jacobian(np.ones(6)), atol=ulps(ur5.jacobian(np.ones(6)), n=64)
+    )
     summary = robot.source.describe()
     assert summary["robot_urdf"] == str(urdf) and summary["robot_missing_meshes"] == []
 

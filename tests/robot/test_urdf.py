@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import pinforce
-from helpers import PLANAR3, random_configurations
+from helpers import PLANAR3, random_configurations, ulps
 from pinforce.robot.urdf import check_urdf, model_from_urdf
 
 
@@ -83,8 +83,8 @@ def test_a_continuous_joint_is_one_angle(tmp_path: Path, robot: pinforce.Robot) 
     np.testing.assert_array_equal(lower[:2], robot.position_limits[0][:2])
     for q, v in zip(random_configurations(5, 3), random_configurations(5, 3, seed=1), strict=True):
         s, s_ref = wrist.update(q, v), robot.update(q, v)
-        np.testing.assert_allclose(s.X, s_ref.X, atol=1e-14)
-        np.testing.assert_allclose(s.J, s_ref.J, atol=1e-14)
+        np.testing.assert_allclose(s.X, s_ref.X, atol=ulps(s_ref.X, n=64))
+        np.testing.assert_allclose(s.J, s_ref.J, atol=ulps(s_ref.J, n=64))
         tau = np.array([1.0, -2.0, 0.5])
         a, a_ref = wrist.forward_dynamics(q, v, tau), robot.forward_dynamics(q, v, tau)
         np.testing.assert_allclose(a, a_ref, atol=1e-10)

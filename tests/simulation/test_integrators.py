@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.control.base import ControlOutput
 from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, euler_step, rk4_step
 
@@ -68,8 +69,8 @@ def test_euler_is_semi_implicit(robot, paper_gains) -> None:
     v, h = np.array([0.3, -0.2, 0.5]), 1e-3
     first = loop.evaluate(0.1, Q0, v)
     q_next, v_next = euler_step(loop, 0.1, Q0, v, h, first, None)
-    np.testing.assert_allclose(v_next, v + h * first.a, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(q_next, Q0 + h * v_next, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(v_next, v + h * first.a, rtol=0, atol=ulps(v, h * first.a))
+    np.testing.assert_allclose(q_next, Q0 + h * v_next, rtol=0, atol=ulps(Q0, h * v_next))
 
 
 def test_rk4_uses_the_given_first_evaluation_and_is_4th_order_per_step(robot, paper_gains) -> None:

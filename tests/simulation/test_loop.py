@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.control.base import ControlOutput
 
 Q0 = np.array([0.8284, -1.1076, -0.6312])  # near the paper's start posture
@@ -80,5 +81,7 @@ def test_a_run_is_sampled_at_its_times_and_for_rk4_at_its_stages() -> None:
     start, mid, end = sample_run(circle, times, 0.25, rk4=True)
     np.testing.assert_array_equal(euler.Xd, start.Xd)
     for k, t in enumerate(times):
-        np.testing.assert_allclose(mid.Xd[k], circle.sample(t + 0.125).Xd, atol=1e-15)
-        np.testing.assert_allclose(end.Xd_dot[k], circle.sample(t + 0.25).Xd_dot, atol=1e-14)
+        np.testing.assert_allclose(mid.Xd[k], circle.sample(t + 0.125).Xd, atol=ulps(mid.Xd[k]))
+        np.testing.assert_allclose(
+            end.Xd_dot[k], circle.sample(t + 0.25).Xd_dot, atol=ulps(end.Xd_dot[k], n=64)
+        )

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER
+from helpers import PAPER, ulps
 from pinforce.control.base import ControlOutput
 from pinforce.simulation.integrators import STEPPERS
 from pinforce.simulation.loop import sample_run
@@ -124,7 +124,7 @@ def test_every_step_is_recorded_with_the_laws_terms_and_V(robot, paper_gains) ->
     res = pinforce.simulate(loop, Q0, duration=0.1, dt=5e-4, lyapunov=lyapunov)
     assert res.status == COMPLETED and res.message == "" and res.integrator == "rk4"
     assert res.steps == 200 and len(res.t) == 201
-    np.testing.assert_allclose(res.t, 5e-4 * np.arange(201), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(res.t, 5e-4 * np.arange(201), rtol=0, atol=ulps(res.t))
     for name in ARRAYS:
         assert len(getattr(res, name)) == 201, name
     assert list(res.terms) == ["U_pd", "U_robust", "sigma"]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PLANAR3
+from helpers import PLANAR3, ulps
 from pinforce.schema import check_table
 from pinforce.world.environments import CircularWall
 from pinforce.world.trajectories.base import Reference
@@ -95,7 +95,7 @@ def test_penetration_is_positive_inside_the_solid_outside_the_circle() -> None:
     angles = np.linspace(-math.pi, math.pi, 13)
     for r in (0.1, 0.69, 0.7, 0.71, 1.2):
         np.testing.assert_allclose(
-            wall.penetration(_on_ring(wall, np.full(13, r), angles)), r - 0.7, atol=1e-15
+            wall.penetration(_on_ring(wall, np.full(13, r), angles)), r - 0.7, atol=ulps(r)
         )
     assert wall.penetration(wall.center + np.array([0.0, 0.75]))[0] == pytest.approx(0.05)
     assert wall.penetration(wall.center + np.array([0.3, 0.0]))[0] == pytest.approx(-0.4)
@@ -106,11 +106,11 @@ def test_normal_is_unit_and_points_out_of_the_solid() -> None:
     rng = np.random.default_rng(4)
     for x in _on_ring(wall, rng.uniform(0.3, 1.0, 40), rng.uniform(-math.pi, math.pi, 40)):
         n = wall.normal(x)
-        assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-15)
+        assert np.linalg.norm(n) == pytest.approx(1.0, abs=ulps(n))
         # Along n the penetration falls at unit rate: n points out of the solid, towards the centre.
         for eps in (1e-3, 1e-2):
             assert wall.penetration(x + eps * n)[0] == pytest.approx(wall.penetration(x)[0] - eps, abs=1e-12)
-        np.testing.assert_allclose(n, (wall.center - x) / np.linalg.norm(wall.center - x), atol=1e-15)
+        np.testing.assert_allclose(n, (wall.center - x) / np.linalg.norm(wall.center - x), atol=ulps(n))
 
 
 def test_expected_force_is_the_nominal_normal_stiffness_times_depth() -> None:
@@ -132,8 +132,10 @@ def test_expected_force_is_the_nominal_normal_stiffness_times_depth() -> None:
 def test_surface_is_the_whole_circle() -> None:
     wall = _tilted()
     surface = wall.surface(np.zeros((3, 2)))
-    np.testing.assert_allclose(wall.penetration(surface.vertices), 0.0, atol=1e-15)
-    np.testing.assert_allclose(surface.vertices[0], surface.vertices[-1], atol=1e-15)  # closed
+    np.testing.assert_allclose(wall.penetration(surface.vertices), 0.0, atol=ulps(surface.vertices))
+    np.testing.assert_allclose(
+        surface.vertices[0], surface.vertices[-1], atol=ulps(surface.vertices)
+    )  # closed
     np.testing.assert_array_equal(surface.faces[:, 1] - surface.faces[:, 0], 1)  # a polyline of segments
     assert surface.faces.max() == len(surface.vertices) - 1
 
@@ -154,11 +156,13 @@ def test_press_puts_the_reference_depth_beyond_the_surface(trajectory: pinforce.
             wall.penetration(trajectory.sample(t).Xd)[0],
             wall.penetration(pressed.sample(t).Xd)[0],
         )
-        assert after == pytest.approx(before + 0.03, abs=1e-14)
+        assert after == pytest.approx(before + 0.03, abs=ulps(wall.radius, n=32))
     if trajectory.circle() is not None and np.allclose(trajectory.circle()[0], wall.center):
-        assert pressed.circle()[1] == pytest.approx(0.73, abs=1e-15)
+        assert pressed.circle()[1] == pytest.approx(0.73, abs=ulps(0.73))
         for t in np.linspace(0.0, 1.0, 21):
-            assert wall.penetration(pressed.sample(t).Xd)[0] == pytest.approx(0.03, abs=1e-14)
+            assert wall.penetration(pressed.sample(t).Xd)[0] == pytest.approx(
+                0.03, abs=ulps(pressed.sample(t).Xd, n=32)
+            )
     no_depth = CircularWall([0.05, -0.02], 0.7, KE, 0.0)
     assert no_depth.press(trajectory) is trajectory
 

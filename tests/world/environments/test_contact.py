@@ -72,7 +72,9 @@ def test_friction_force_is_regularised_coulomb() -> None:
     for Xdot in rng.normal(scale=0.1, size=(50, 3)):
         F = friction_force(n, Xdot, 4.0, MU, 0.01)
         v_t = Xdot - (n @ Xdot) * n
-        np.testing.assert_allclose(F, MU * 4.0 * v_t / np.sqrt(v_t @ v_t + 0.01**2), rtol=1e-14, atol=1e-16)
+        np.testing.assert_allclose(
+            F, MU * 4.0 * v_t / np.sqrt(v_t @ v_t + 0.01**2), rtol=1e-14, atol=ulps(F, n=2)
+        )
         assert abs(F @ n) <= ulps(np.linalg.norm(F))  # zero in exact arithmetic; |n| = 1
     fast = friction_force(n, np.array([100.0, 0.0, 0.0]), 4.0, MU, 0.01)
     assert np.linalg.norm(fast) == pytest.approx(MU * 4.0, rel=1e-8)  # |v_t| ≫ v_s: μ f_n

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.schema import check_table
 from pinforce.world.environments import PaperForceModel
 from pinforce.world.trajectories.base import Reference
@@ -30,7 +31,9 @@ def test_it_acts_everywhere_and_is_linear_in_the_error() -> None:
     for _ in range(20):
         X, Xd, Xdot = rng.normal(size=(3, 2))
         F = env.compute_force(X, Xdot, Reference(Xd, Z, Z))
-        np.testing.assert_allclose(F, np.array([[120, 10], [10, 200]]) @ (Xd - X), rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(
+            F, np.array([[120, 10], [10, 200]]) @ (Xd - X), rtol=1e-14, atol=ulps(F, n=16)
+        )
         assert not env.compute_force(Xd, Xdot, Reference(Xd, Z, Z)).any()  # no force at Xd, at any speed
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PLANAR3
+from helpers import PLANAR3, ulps
 from pinforce.schema import check_table
 from pinforce.world.environments import PlaneWall
 from pinforce.world.trajectories.base import Reference
@@ -79,7 +79,9 @@ def test_to_params_and_from_params_rebuild_the_same_wall(axes: str) -> None:
     rebuilt = PlaneWall.from_params(params, _context(robot, pinforce.FixedPoint(wall.point)))
     again = rebuilt.to_params()
     # The unit normal is normalised again on the way back: the same to the last bit or two.
-    np.testing.assert_allclose(again.pop("normal"), table["normal"], rtol=0.0, atol=4e-16)
+    np.testing.assert_allclose(
+        again.pop("normal"), table["normal"], rtol=0.0, atol=ulps(table["normal"], n=2)
+    )
     assert again == {k: v for k, v in table.items() if k != "normal"}
     rng = np.random.default_rng(8)
     X = wall.point + rng.normal(scale=0.01, size=(200, robot.p))
@@ -87,10 +89,10 @@ def test_to_params_and_from_params_rebuild_the_same_wall(axes: str) -> None:
     for x, v in zip(X, rng.normal(scale=0.2, size=(200, robot.p)), strict=True):
         ref = Reference(*rng.normal(size=(3, robot.p)))
         F = wall.compute_force(x, v, ref)
-        np.testing.assert_allclose(rebuilt.compute_force(x, v, ref), F, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(rebuilt.compute_force(x, v, ref), F, rtol=1e-12, atol=ulps(F))
         inside += bool(F.any())
     assert inside > 50  # the states do test the contact force (and friction, where it is on)
-    np.testing.assert_allclose(rebuilt.penetration(X), wall.penetration(X), rtol=0.0, atol=1e-16)
+    np.testing.assert_allclose(rebuilt.penetration(X), wall.penetration(X), rtol=0.0, atol=ulps(X, n=2))
 
 
 def test_from_params_needs_points_of_the_task_space(robot) -> None:
@@ -105,7 +107,7 @@ def test_penetration_sign_and_value(p: int) -> None:
     n = wall.unit_normal
     for depth in (-0.1, -1e-3, 0.0, 2e-3, 0.05):
         X = wall.point - depth * n + (0.3 * np.roll(n, 1) - (np.roll(n, 1) @ n) * 0.3 * n)  # tangential shift
-        assert wall.penetration(X)[0] == pytest.approx(depth, abs=1e-15)
+        assert wall.penetration(X)[0] == pytest.approx(depth, abs=ulps(X))
     assert wall.penetration(wall.point + 0.01 * n)[0] < 0 < wall.penetration(wall.point - 0.01 * n)[0]
 
 
@@ -116,10 +118,12 @@ def test_normal_is_unit_and_points_out_of_the_solid(p: int) -> None:
     rng = np.random.default_rng(2)
     for x in wall.point + rng.normal(scale=0.1, size=(20, p)):
         n = wall.normal(x)
-        assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-15)
-        np.testing.assert_allclose(n, given / np.linalg.norm(given), atol=1e-15)
+        assert np.linalg.norm(n) == pytest.approx(1.0, abs=ulps(n))
+        np.testing.assert_allclose(n, given / np.linalg.norm(given), atol=ulps(n))
         for eps in (1e-3, 1e-2):  # along n the penetration falls at unit rate
-            assert wall.penetration(x + eps * n)[0] == pytest.approx(wall.penetration(x)[0] - eps, abs=1e-14)
+            assert wall.penetration(x + eps * n)[0] == pytest.approx(
+                wall.penetration(x)[0] - eps, abs=ulps(x, n=32)
+            )
     np.testing.assert_array_equal(wall.normal(wall.point), wall.unit_normal)
 
 
@@ -141,7 +145,7 @@ def test_surface_vertices_lie_on_the_surface_and_span_the_path(p: int) -> None:
     wall = _tilted(p)
     path = wall.point + np.random.default_rng(5).normal(scale=0.2, size=(30, p))
     surface = wall.surface(path)
-    np.testing.assert_allclose(wall.penetration(surface.vertices), 0.0, atol=1e-15)
+    np.testing.assert_allclose(wall.penetration(surface.vertices), 0.0, atol=ulps(surface.vertices))
     assert surface.faces.shape == ((1, 2) if p == 2 else (2, 3))
     # The drawn part reaches past the path's projection onto the surface.
     projected = path + np.outer(wall.penetration(path), wall.unit_normal)
@@ -171,11 +175,13 @@ def test_press_puts_the_reference_depth_into_the_solid(p: int) -> None:
         for t in np.linspace(0.0, 1.0, 11):
             ref, moved = trajectory.sample(t), pressed.sample(t)
             assert wall.penetration(moved.Xd)[0] == pytest.approx(
-                wall.penetration(ref.Xd)[0] + 0.004, abs=1e-15
+                wall.penetration(ref.Xd)[0] + 0.004, abs=ulps(ref.Xd)
             )
             np.testing.assert_array_equal(moved.Xd_dot, ref.Xd_dot)
     for t in np.linspace(0.0, 1.0, 11):
-        assert wall.penetration(wall.press(on_surface).sample(t).Xd)[0] == pytest.approx(0.004, abs=1e-15)
+        assert wall.penetration(wall.press(on_surface).sample(t).Xd)[0] == pytest.approx(
+            0.004, abs=ulps(wall.point)
+        )
     assert PlaneWall(wall.point, wall.unit_normal, 1.0, 0.0).press(on_surface) is on_surface
 
 

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER
+from helpers import PAPER, ulps
 from pinforce.world.trajectories.base import Reference, Samples, check_circle, check_dimension, paper_time_law
 
 
 def test_time_law_is_the_papers_and_rest_to_rest() -> None:
     for t in np.linspace(0.0, 1.0, 11):
         s, _, _ = paper_time_law(t, 1.0, math.pi)
-        assert s == pytest.approx(3 * math.pi * t**2 - 2 * math.pi * t**3, abs=1e-15)
+        assert s == pytest.approx(3 * math.pi * t**2 - 2 * math.pi * t**3, abs=ulps(3 * math.pi))
     assert paper_time_law(0.0, 1.0, math.pi)[:2] == (0.0, 0.0)
     assert paper_time_law(1.0, 1.0, math.pi)[:2] == (math.pi, 0.0)
     assert paper_time_law(1.7, 1.0, math.pi) == (math.pi, 0.0, 0.0)
@@ -111,7 +111,9 @@ def test_sample_many_gives_the_samples_of_sample_one_by_one(trajectory) -> None:
     for k, t in enumerate(times):
         one = trajectory.sample(float(t))
         for name, got, expected in zip(("Xd", "Xd_dot", "Xd_ddot"), many.at(k)[:3], one[:3], strict=True):
-            np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-14, err_msg=f"{name} at {t}")
+            np.testing.assert_allclose(
+                got, expected, rtol=0.0, atol=ulps(expected, n=64), err_msg=f"{name} at {t}"
+            )
 
 
 def test_the_default_sample_many_asks_sample_at_each_time() -> None:

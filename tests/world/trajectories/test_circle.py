@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PLANAR3
+from helpers import PLANAR3, ulps
 from pinforce.schema import check_table
 
 
@@ -17,8 +17,10 @@ def test_circle_positions_are_the_papers() -> None:
     circle = pinforce.CircleArc()
     for t in np.linspace(0.0, 1.0, 7):
         s = 3 * math.pi * t**2 - 2 * math.pi * t**3
-        np.testing.assert_allclose(circle.sample(t).Xd, [0.76 * math.cos(s), 0.76 * math.sin(s)], atol=1e-15)
-    np.testing.assert_allclose(circle.sample(1.3).Xd, [-0.76, 0.0], atol=1e-15)
+        np.testing.assert_allclose(
+            circle.sample(t).Xd, [0.76 * math.cos(s), 0.76 * math.sin(s)], atol=ulps(0.76)
+        )
+    np.testing.assert_allclose(circle.sample(1.3).Xd, [-0.76, 0.0], atol=ulps(0.76))
 
 
 def test_circle_derivatives_match_finite_differences() -> None:
@@ -59,7 +61,7 @@ def test_from_params_takes_degrees_and_needs_two_axes(robot) -> None:
     params = check_table(pinforce.CircleArc.KEYS, table, "trajectory")
     circle = pinforce.CircleArc.from_params(params, pinforce.TrajectoryContext(robot, Path(".")))
     assert (circle.start_angle, circle.sweep, circle.duration) == (math.pi / 2, -math.pi / 2, 2.0)
-    np.testing.assert_allclose(circle.sample(2.0).Xd, [0.6, 0.0], atol=1e-15)
+    np.testing.assert_allclose(circle.sample(2.0).Xd, [0.6, 0.0], atol=ulps(0.6))
     default = pinforce.CircleArc.from_params(
         check_table(pinforce.CircleArc.KEYS, {}, "trajectory"), pinforce.TrajectoryContext(robot, Path("."))
     )

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PLANAR3
+from helpers import PLANAR3, ulps
 from pinforce.schema import check_table
 from pinforce.world.trajectories import Circle3D, plane_basis
 
@@ -17,8 +17,8 @@ from pinforce.world.trajectories import Circle3D, plane_basis
 @pytest.mark.parametrize("normal", [[0, 0, 1], [1, 0, 0], [0.3, -0.5, 0.8], [0, 1e-3, -1]])
 def test_plane_basis_is_right_handed_and_orthonormal(normal) -> None:
     u, w, n = plane_basis(normal)
-    np.testing.assert_allclose(np.stack([u, w, n]) @ np.stack([u, w, n]).T, np.eye(3), atol=1e-14)
-    np.testing.assert_allclose(np.cross(u, w), n, atol=1e-14)
+    np.testing.assert_allclose(np.stack([u, w, n]) @ np.stack([u, w, n]).T, np.eye(3), atol=ulps(1.0, n=64))
+    np.testing.assert_allclose(np.cross(u, w), n, atol=ulps(1.0, n=64))
     np.testing.assert_allclose(n, np.array(normal) / np.linalg.norm(normal))
 
 
@@ -32,9 +32,11 @@ def test_circle_lies_in_its_plane_at_its_radius() -> None:
     c = Circle3D([0.4, 0.1, 0.2], [0.3, -0.5, 0.8], 0.15, start_angle=0.3, sweep=2 * math.pi, duration=2.0)
     for t in np.linspace(0.0, 2.0, 41):
         Xd = c.sample(t).Xd
-        assert abs((Xd - c.center) @ c.normal) < 1e-14
-        assert np.linalg.norm(Xd - c.center) == pytest.approx(0.15, abs=1e-14)
-    np.testing.assert_allclose(c.sample(0.0).Xd, c.sample(2.0).Xd, atol=1e-14)  # a full circle closes
+        assert abs((Xd - c.center) @ c.normal) <= ulps(Xd, c.center, n=64)
+        assert np.linalg.norm(Xd - c.center) == pytest.approx(0.15, abs=ulps(Xd, c.center, n=64))
+    np.testing.assert_allclose(
+        c.sample(0.0).Xd, c.sample(2.0).Xd, atol=ulps(c.center, n=64)
+    )  # a full circle closes
     assert not c.sample(0.0).Xd_dot.any() and not c.sample(2.0).Xd_dot.any()  # rest to rest
 
 
@@ -61,8 +63,8 @@ def test_it_answers_its_circle_its_plane_and_in_plane_coordinates() -> None:
         np.testing.assert_array_equal(a, b)
     points = np.array([c.sample(t).Xd for t in np.linspace(0.0, 2.0, 11)])
     uv = c.in_plane(points)
-    np.testing.assert_allclose(np.linalg.norm(uv, axis=1), 0.15, rtol=0.0, atol=1e-15)
-    np.testing.assert_allclose(uv[0], 0.15 * np.array([math.cos(0.3), math.sin(0.3)]), atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(uv, axis=1), 0.15, rtol=0.0, atol=ulps(0.15))
+    np.testing.assert_allclose(uv[0], 0.15 * np.array([math.cos(0.3), math.sin(0.3)]), atol=ulps(0.15))
 
 
 def test_from_params_takes_degrees_and_needs_three_axes(robot) -> None:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.world.trajectories import Circle3D, CircleArc, RadialOffset, Segment, Shifted
 
 H = 1e-6
@@ -53,7 +54,7 @@ def test_radial_offset_derivatives_match_finite_differences(inner, center, depth
         Xd, moved = inner.sample(t).Xd, offset.sample(t).Xd
         distance = np.linalg.norm(Xd - center)
         assert np.linalg.norm(moved - center) == pytest.approx(distance + depth, rel=1e-14)
-        np.testing.assert_allclose(moved - Xd, depth * (Xd - center) / distance, rtol=0.0, atol=1e-15)
+        np.testing.assert_allclose(moved - Xd, depth * (Xd - center) / distance, rtol=0.0, atol=ulps(Xd))
 
 
 @pytest.mark.parametrize("depth", [0.03, -0.1, 0.0])
@@ -76,7 +77,7 @@ def test_radial_offset_of_a_3d_circle_about_its_centre_stays_in_its_plane() -> N
     for t in np.linspace(0.0, 2.0, 41):
         for a, b in zip(offset.sample(t)[:3], bigger.sample(t)[:3], strict=True):
             _close(a, b)
-    assert offset.circle()[1] == pytest.approx(0.17, abs=1e-16)
+    assert offset.circle()[1] == pytest.approx(0.17, abs=ulps(0.17, n=1))
 
 
 def test_radial_offset_answers_a_circle_only_about_its_centre() -> None:
@@ -116,16 +117,16 @@ def test_shifted_keeps_the_offset_it_was_given() -> None:
 def test_shifted_moves_the_circle_and_the_plane_the_path_lies_on() -> None:
     circle = CircleArc(center=[0.1, -0.2], radius=0.5)
     center, radius = Shifted(circle, np.array([0.0, 0.3])).circle()
-    np.testing.assert_allclose(center, [0.1, 0.1], rtol=0.0, atol=1e-16)
+    np.testing.assert_allclose(center, [0.1, 0.1], rtol=0.0, atol=ulps(circle.center, 0.3, n=1))
     assert radius == 0.5
     assert Shifted(circle, np.array([0.0, 0.3])).plane() is None
     assert Shifted(Segment([0, 0, 0], [1, 0, 0], 1.0), np.ones(3)).circle() is None
     assert Shifted(Segment([0, 0, 0], [1, 0, 0], 1.0), np.ones(3)).plane() is None
     disc = Circle3D([0.4, 0.1, 0.2], [0.0, 0.0, 1.0], 0.15)
     plane = Shifted(disc, np.array([0.0, 0.0, -0.005])).plane()
-    np.testing.assert_allclose(plane.origin, [0.4, 0.1, 0.195], rtol=0.0, atol=1e-16)
+    np.testing.assert_allclose(plane.origin, [0.4, 0.1, 0.195], rtol=0.0, atol=ulps(disc.center, n=1))
     for a, b in zip(plane[1:], disc.plane()[1:], strict=True):  # the frame (u, w, n) is unchanged
         np.testing.assert_array_equal(a, b)
     center3, radius3 = Shifted(disc, np.array([0.0, 0.0, -0.005])).circle()
-    np.testing.assert_allclose(center3, [0.4, 0.1, 0.195], rtol=0.0, atol=1e-16)
+    np.testing.assert_allclose(center3, [0.4, 0.1, 0.195], rtol=0.0, atol=ulps(disc.center, n=1))
     assert radius3 == 0.15

@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from helpers import ulps
 from pinforce.robot.orientation import angle, tool_down
 from pinforce.world.trajectories.base import quintic_time_law
 from pinforce.world.trajectories.orientation import Slerp
@@ -32,8 +33,8 @@ def test_without_a_second_orientation_it_holds_still() -> None:
     held = Slerp(tool_down(15.0))
     for t in (0.0, 0.5, 2.0):
         sample = held.sample(t)
-        np.testing.assert_allclose(sample.R_d, tool_down(15.0), atol=1e-15)
-        np.testing.assert_allclose(sample.omega_d, 0.0, atol=1e-15)
+        np.testing.assert_allclose(sample.R_d, tool_down(15.0), atol=ulps(1.0))
+        np.testing.assert_allclose(sample.omega_d, 0.0, atol=ulps(1.0))
 
 
 def test_a_matrix_that_is_not_a_rotation_is_refused() -> None:

@@ -8,6 +8,7 @@ import pinocchio as pin
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.schema import check_table
 from pinforce.world.trajectories import Circle3D
 from pinforce.world.trajectories.oriented import KEYS, Oriented, orientation_of, rotation
@@ -26,9 +27,11 @@ def test_the_tool_points_down_tilted_about_its_axis_and_turned_by_its_yaw() -> N
     R = rotation(20.0, [0.0, 1.0, 0.0], 30.0)
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     assert np.degrees(np.arccos(-R[2, 2])) == pytest.approx(20.0)  # the z axis, 20° off world −z
-    np.testing.assert_allclose(rotation(0.0, [1.0, 0.0, 0.0], 0.0), np.diag([1.0, -1.0, -1.0]), atol=1e-15)
+    np.testing.assert_allclose(
+        rotation(0.0, [1.0, 0.0, 0.0], 0.0), np.diag([1.0, -1.0, -1.0]), atol=ulps(1.0)
+    )
     yawed = rotation(0.0, [1.0, 0.0, 0.0], 90.0)
-    np.testing.assert_allclose(yawed[:, 0], [0.0, 1.0, 0.0], atol=1e-15)  # the tool's x along world y
+    np.testing.assert_allclose(yawed[:, 0], [0.0, 1.0, 0.0], atol=ulps(1.0))  # the tool's x along world y
     with pytest.raises(pinforce.PinforceError, match="horizontal"):
         rotation(10.0, [0.0, 0.0, 1.0], 0.0)
 
