@@ -8,20 +8,12 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from pinforce.compiled import codegen
+from pinforce.compiled import cache, codegen
 
 
 def _function(scale: float) -> ca.Function:
     x = ca.SX.sym("x", 2)
     return ca.Function("poly", [x], [scale * ca.sin(x) * x[0] + x[1] ** 3])
-
-
-def test_the_cache_folder_is_the_users(monkeypatch, tmp_path: Path) -> None:
-    monkeypatch.delenv("PINFORCE_CACHE_DIR")
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    assert codegen.cache_dir() == tmp_path / "pinforce"
-    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path / "mine"))
-    assert codegen.cache_dir() == tmp_path / "mine"
 
 
 @pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
@@ -47,7 +39,7 @@ def test_without_a_compiler_the_interpreter_runs_it_with_a_notice(
 ) -> None:
     monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(codegen, "compiler", lambda: None)
-    monkeypatch.setattr(codegen, "_notified", set())
+    monkeypatch.setattr(cache, "_notified", set())
     f = _function(1.5)
     x = np.array([0.3, -1.2])
     for _ in range(2):
@@ -60,7 +52,7 @@ def test_without_a_compiler_the_interpreter_runs_it_with_a_notice(
 def test_a_failed_compilation_falls_back_with_its_reason(monkeypatch, capsys, tmp_path: Path) -> None:
     monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(codegen, "compiler", lambda: "false")  # a 'compiler' that always fails
-    monkeypatch.setattr(codegen, "_notified", set())
+    monkeypatch.setattr(cache, "_notified", set())
     f = _function(0.5)
     np.testing.assert_array_equal(codegen.compiled(f)(np.ones(2))[0], np.array(f(np.ones(2))))
     assert "compiling the closed loop failed" in capsys.readouterr().err

@@ -144,11 +144,11 @@ def test_a_plug_in_that_opts_in_wrongly_is_refused_with_its_reason() -> None:
 
 
 def test_without_a_compiler_the_run_is_the_same_in_the_interpreter(monkeypatch, tmp_path, capsys) -> None:
-    from pinforce.compiled import codegen
+    from pinforce.compiled import cache, codegen
 
     monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(codegen, "compiler", lambda: None)
-    monkeypatch.setattr(codegen, "_notified", set())
+    monkeypatch.setattr(cache, "_notified", set())
     setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.2}))
     result = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
     assert "no C compiler found" in capsys.readouterr().err and not list(tmp_path.iterdir())

@@ -3,10 +3,13 @@
 The function's C source (CasADi's code generator) is compiled with the C compiler
 (``$CC``, else ``cc`` or ``gcc``) at ``-O3``, never ``-march=native``, into a shared
 library named by the SHA-256 of the source, the flags and CasADi's version, in the
-cache folder: ``$PINFORCE_CACHE_DIR``, else ``$XDG_CACHE_HOME/pinforce``, else
-``~/.cache/pinforce``. A second use of the same code loads the library. Without a
-compiler (or if compiling fails) the function runs in CasADi's interpreter, with a
-one-line notice.
+cache folder of :mod:`pinforce.compiled.cache` (``$PINFORCE_CACHE_DIR``, else
+``$XDG_CACHE_HOME/pinforce``, else ``~/.cache/pinforce``), beside a record of the
+library's own SHA-256. A second use of the same code loads the library, once the
+cache has checked it (:func:`pinforce.compiled.cache.check`: the user's own files,
+the hash of the record); anything else is rebuilt, never loaded. Without a compiler
+(or if compiling fails) the function runs in CasADi's interpreter, with a one-line
+notice.
 
 The library is called through ``ctypes`` with numpy arrays as the function's own
 memory (:class:`Native`): no conversion of the inputs or the outputs.
@@ -20,24 +23,18 @@ import importlib.metadata
 import os
 import shutil
 import subprocess
-import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from pinforce.compiled import cache
+from pinforce.compiled.cache import cache_dir, notice
+
+__all__ = ["FLAGS", "Native", "cache_dir", "compiled", "compiler", "interpreted", "notice", "source"]
+
 FLAGS = ("-O3", "-fPIC", "-shared")
-_notified: set[str] = set()
-
-
-def cache_dir() -> Path:
-    """Where compiled libraries are kept (see the module)."""
-    if os.environ.get("PINFORCE_CACHE_DIR"):
-        return Path(os.environ["PINFORCE_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "pinforce"
 
 
 def compiler() -> str | None:
@@ -48,20 +45,13 @@ def compiler() -> str | None:
     return None
 
 
-def notice(message: str) -> None:
-    """Say ``message`` once per process on stderr, one line."""
-    if message not in _notified:
-        _notified.add(message)
-        print(f"pinforce: {message}", file=sys.stderr)
-
-
-def source(function: ca.Function) -> str:
-    """The C source of ``function`` and what it calls."""
-    with tempfile.TemporaryDirectory() as tmp:
+def source(function: ca.Function, where: Path) -> str:
+    """The C source of ``function`` and what it calls (generated in a temporary folder in ``where``)."""
+    with cache.scratch(where) as tmp:
         gen = ca.CodeGenerator(f"{function.name()}.c", {"with_header": False})
         gen.add(function)
-        gen.generate(tmp + os.sep)
-        return (Path(tmp) / f"{function.name()}.c").read_text()
+        gen.generate(str(tmp) + os.sep)
+        return (tmp / f"{function.name()}.c").read_text()
 
 
 Call = Callable[..., list[np.ndarray]]  # dense float arrays in, the outputs as dense arrays
@@ -106,33 +96,46 @@ def interpreted(function: ca.Function) -> Call:
 
 
 def compiled(function: ca.Function) -> Call:
-    """``function`` from a cached shared library, compiled now if it is not cached yet; in CasADi's
-    interpreter if there is no C compiler or compiling fails. Its outputs must be dense."""
-    code = source(function)
-    digest = hashlib.sha256(
-        "\n".join((code, *FLAGS, importlib.metadata.version("casadi"))).encode()
-    ).hexdigest()[:20]
-    library = cache_dir() / f"{function.name()}-{digest}.so"
-    if not library.exists():
-        cc = compiler()
-        if cc is None:
-            notice("no C compiler found (set CC); the compiled backend runs in CasADi's interpreter, slower")
-            return interpreted(function)
-        try:
-            _build(cc, code, library)
-        except (OSError, subprocess.SubprocessError) as exc:  # a failure or a timeout
-            notice(f"compiling the closed loop failed ({exc}); it runs in CasADi's interpreter, slower")
-            return interpreted(function)
-    return Native(function, library)
+    """``function`` from a cached shared library that passes the cache's checks, compiled now if there
+    is none (or it fails them); in CasADi's interpreter if there is no C compiler or compiling fails.
+    Its outputs must be dense."""
+    where = cache.folder()
+    if where is None:
+        return interpreted(function)
+    code = source(function, where)
+    key = hashlib.sha256("\n".join((code, *FLAGS, importlib.metadata.version("casadi"))).encode())
+    library = where / f"{function.name()}-{key.hexdigest()[:20]}.so"
+    problem = cache.check(library)
+    if not problem:
+        return Native(function, library)
+    if problem != cache.MISSING:
+        notice(f"the cached library {library} {problem}; rebuilding it, not loading it")
+    cc = compiler()
+    if cc is None:
+        notice("no C compiler found (set CC); the compiled backend runs in CasADi's interpreter, slower")
+        return interpreted(function)
+    try:
+        return _build(function, cc, code, library)
+    except (OSError, subprocess.SubprocessError) as exc:  # a failure or a timeout
+        notice(f"compiling the closed loop failed ({exc}); it runs in CasADi's interpreter, slower")
+        return interpreted(function)
 
 
-def _build(cc: str, code: str, library: Path) -> None:
-    """Compile ``code`` into ``library``, atomically (a temporary file in the same folder, renamed)."""
-    library.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
-        c_file, so_file = Path(tmp) / "loop.c", Path(tmp) / library.name
+def _build(function: ca.Function, cc: str, code: str, library: Path) -> Native:
+    """Compile ``code`` in a temporary folder beside ``library`` (the compiler's own temporary files
+    too), record its hash, load what was built, then rename the library and its record into place."""
+    with cache.scratch(library.parent) as tmp:
+        c_file, so_file = tmp / "loop.c", tmp / library.name
         c_file.write_text(code)
         subprocess.run(
-            [cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"], check=True, capture_output=True, timeout=600
+            [cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"],
+            check=True,
+            capture_output=True,
+            timeout=600,
+            env=dict(os.environ, TMPDIR=str(tmp)),
         )
+        record = cache.write_record(so_file)
+        native = Native(function, so_file)
         os.replace(so_file, library)
+        os.replace(record, cache.record_of(library))
+    return native
