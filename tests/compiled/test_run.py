@@ -57,6 +57,19 @@ def test_every_shipped_scenario_runs_compiled_as_in_python(path) -> None:
 
 
 @pytest.mark.parametrize(
+    ("path", "reason"),
+    [
+        ("monitor/monitor_step.toml", "'law (8), monitored' is wrapped in Observed"),
+        ("plugins/joint_pd_on_ball.toml", "(JointPD) has no compiled form"),
+    ],
+)
+def test_the_other_shipped_scenarios_take_the_python_path(path: str, reason: str) -> None:
+    """As docs/performance.md says: the monitor, and a plug-in law that does not opt in."""
+    setup = pinforce.build(pinforce.load_scenario(ROOT / "examples" / path))
+    assert reason in unsupported(setup.loop)
+
+
+@pytest.mark.parametrize(
     ("overrides", "reason"),
     [
         ({"controller.type": "impedance"}, "'impedance control' (ImpedanceController)"),
