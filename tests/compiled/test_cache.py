@@ -176,9 +176,26 @@ def test_a_cache_folder_not_the_users_alone_is_not_used(fresh: Path, tmp_path: P
     assert not marker.exists()
     (line,) = _notices(capsys.readouterr().err)
     assert f"the compile cache {fresh} " in line and "nothing in it is loaded" in line
+    assert ("chmod 700 it" in line) == (case == "writable by others")
     assert {p.name: p.stat().st_mtime_ns for p in fresh.iterdir()} == before
     private = cache._private[str(fresh)]
     assert private.stat().st_mode & 0o777 == 0o700 and cache.check(private / library.name) == ""
+
+
+@needs_cc
+@pytest.mark.parametrize("case", ["a file", "under a file"])
+def test_a_cache_folder_that_cannot_be_made_is_replaced_by_a_private_one(
+    monkeypatch, fresh: Path, capsys, case: str
+) -> None:
+    fresh.write_text("not a folder")
+    where = fresh if case == "a file" else fresh / "cache"
+    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(where))
+    _assert_right(codegen.compiled(_function(2.5)))
+    (line,) = _notices(capsys.readouterr().err)
+    reason = "is not a folder" if case == "a file" else "cannot be made"
+    assert f"the compile cache {where} {reason}" in line and "set PINFORCE_CACHE_DIR" in line
+    assert fresh.read_text() == "not a folder"
+    assert list(cache._private[str(where)].glob("poly-*.so"))
 
 
 @needs_cc

@@ -86,12 +86,16 @@ def folder() -> Path | None:
         try:
             _private[str(path)] = _private_folder()
         except OSError:
-            notice(f"the compile cache {path} {reason} and no temporary folder can be made; not compiling")
+            notice(
+                f"the compile cache {path} {reason} and no temporary folder can be made; "
+                "the compiled backend runs in CasADi's interpreter, slower"
+            )
             return None
     where = _private[str(path)]
+    fix = "chmod 700 it, or set" if "writable" in reason else "set"
     notice(
         f"the compile cache {path} {reason}, so nothing in it is loaded; compiling into {where} "
-        f"for this process (make it yours alone: chmod 700, or set PINFORCE_CACHE_DIR)"
+        f"for this process ({fix} PINFORCE_CACHE_DIR to a folder of yours alone)"
     )
     return where
 
