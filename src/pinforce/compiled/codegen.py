@@ -127,11 +127,12 @@ def _build(function: ca.Function, cc: str, code: str, library: Path) -> Native:
     with cache.scratch(library.parent) as tmp:
         c_file, so_file = tmp / "loop.c", tmp / library.name
         c_file.write_text(code)
-        subprocess.run(
-            [cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"],
+        subprocess.run(  # in tmp, by relative names: no path of the temporary folder goes into the library
+            [cc, *FLAGS, c_file.name, "-o", so_file.name, "-lm"],
             check=True,
             capture_output=True,
             timeout=600,
+            cwd=tmp,
             env=dict(os.environ, TMPDIR=str(tmp)),
         )
         record = cache.write_record(so_file)
