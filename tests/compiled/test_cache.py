@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from helpers import ROOT
+from helpers import ROOT, ulps
 from pinforce.compiled import cache, codegen
 
 needs_cc = pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
@@ -256,6 +256,28 @@ def test_a_killed_compile_leaves_nothing_after_the_next_use(fresh: Path, tmp_pat
     assert left.exists()  # what the killed compile left
     _assert_right(codegen.compiled(_function(2.5)))  # the next use
     assert not left.exists() and not [p for p in fresh.iterdir() if p.name.startswith("tmp")]
+
+
+@needs_cc
+def test_two_processes_building_the_same_code_at_once_leave_a_sound_cache(fresh: Path) -> None:
+    code = "import numpy as np, casadi as ca; from pinforce.compiled import codegen; x = ca.SX.sym('x', 2); "
+    code += "f = ca.Function('poly', [x], [2.5 * ca.sin(x) * x[0] + x[1] ** 3]); X = np.array([0.3, -1.2]); "
+    code += "print(*codegen.compiled(f)(X)[0].ravel())"
+    command = [sys.executable, "-c", code]
+    procs = [
+        subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True),
+        subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True),
+    ]  # at once
+    expected = np.array(_function(2.5)(X)).ravel()
+    for proc in procs:
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0 and not err, err
+        got = np.array(out.split(), dtype=float)
+        np.testing.assert_allclose(got, expected, rtol=0.0, atol=ulps(expected))
+    (library,) = fresh.glob("poly-*.so")
+    assert cache.check(library) == "" and sorted(p.name for p in fresh.iterdir()) == sorted(
+        [library.name, cache.record_of(library).name]
+    )
 
 
 def test_stale_temporary_folders_are_those_of_dead_processes_or_old(tmp_path: Path) -> None:
