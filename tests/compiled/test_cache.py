@@ -34,7 +34,8 @@ def _function(scale: float) -> ca.Function:
 
 
 def _assert_right(call: codegen.Call, scale: float = 2.5) -> None:
-    np.testing.assert_allclose(call(X)[0], np.array(_function(scale)(X)), rtol=1e-15)
+    expected = np.array(_function(scale)(X))
+    np.testing.assert_allclose(call(X)[0], expected, rtol=0.0, atol=ulps(expected))
 
 
 def _notices(err: str) -> list[str]:
