@@ -132,6 +132,7 @@ FOREIGN: dict[str, tuple[Callable[[Path], None], bool, str]] = {  # damage, on t
     ),
     "record writable by others": (lambda p: p.chmod(0o646), True, "writable by group or others (mode 646)"),
     "library as a symbolic link": (_symlink, False, "is a symbolic link"),
+    "record as a FIFO": (lambda p: (p.unlink(), os.mkfifo(p)), True, "that is not a regular file"),
 }
 
 

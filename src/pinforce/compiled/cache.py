@@ -170,7 +170,7 @@ def record_of(library: Path) -> Path:
 def _open(path: Path) -> tuple[int, str]:
     """An open descriptor of ``path`` if it is a regular file of the user's alone, and ""; else -1, why."""
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK)  # a FIFO: no wait
     except FileNotFoundError:
         return -1, MISSING
     except OSError as exc:
