@@ -57,10 +57,10 @@ def fresh(monkeypatch, tmp_path: Path) -> Path:
 
 
 def _library(folder: Path) -> Path:
-    """The library of ``_function(2.5)``, built into ``folder``."""
-    before = set(folder.glob("poly-*.so"))
+    """The library of ``_function(2.5)``, built into the empty cache ``folder``."""
     codegen.compiled(_function(2.5))
-    return (set(folder.glob("poly-*.so")) - before or before).pop()
+    (library,) = folder.glob("poly-*.so")
+    return library
 
 
 def _replace(library: Path, source: Path) -> None:
