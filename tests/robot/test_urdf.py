@@ -126,8 +126,9 @@ def test_planar3_passes_the_checks_and_loads_as_is() -> None:
 
 def test_a_file_pinocchio_cannot_load_is_a_urdf_error(tmp_path: Path) -> None:
     path = tmp_path / "missing.urdf"
-    with pytest.raises(pinforce.URDFError, match=r"cannot read URDF .*missing\.urdf"):
+    with pytest.raises(pinforce.URDFError, match=r"URDF file not found: .*missing\.urdf"):
         model_from_urdf(path)
-    path.write_text('<robot name="r"><joint name="j" type="revolute"><parent link="a"/></joint></robot>')
+    damping = '<dynamics damping="abc"/></joint>'  # what pinforce does not read, urdfdom refuses
+    path.write_text(PLANAR3.read_text().replace("</joint>", damping, 1))
     with pytest.raises(pinforce.URDFError, match="Pinocchio cannot load URDF"):
         model_from_urdf(path)

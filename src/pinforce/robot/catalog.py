@@ -9,17 +9,17 @@ records the URDF and the package dirs so a viewer can load the meshes with
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import PinforceError, UnknownRobot, URDFError
+from pinforce.robot.build import build_model, visual_geometry
 from pinforce.robot.model import Robot
 from pinforce.robot.sources import AddedFrame, RobotSource
-from pinforce.robot.urdf import model_from_urdf
 
 
 @dataclass(frozen=True)
@@ -103,38 +103,15 @@ def example_robot_data_file(relative: str) -> tuple[Path, tuple[str, ...]] | Non
     return (path, (str((model_dir / ".." / "..").resolve()),)) if path.is_file() else None
 
 
-def build_model(source: RobotSource) -> pin.Model:
-    """The Pinocchio model of a source: URDF, then added frames, then locked joints."""
-    model = model_from_urdf(source.urdf)
-    for frame in source.added_frames:
-        if not model.existFrame(frame.parent):
-            raise URDFError(f"cannot add frame '{frame.name}': no frame '{frame.parent}' in {source.urdf}")
-        parent = model.frames[model.getFrameId(frame.parent)]
-        placement = parent.placement * pin.SE3(np.eye(3), np.array(frame.offset, dtype=float))
-        model.addFrame(pin.Frame(frame.name, parent.parentJoint, placement, pin.FrameType.OP_FRAME))
-    if source.locked_joints:
-        model = pin.buildReducedModel(model, _lock_ids(model, source), _locked_posture(model, source))
-    return model
-
-
-def _lock_ids(model: pin.Model, source: RobotSource) -> list[int]:
-    ids = []
-    for name, _value in source.locked_joints:
-        if not model.existJointName(name):
-            raise URDFError(f"cannot lock joint '{name}': it is not in {source.urdf}")
-        ids.append(model.getJointId(name))
-    return ids
-
-
-def _locked_posture(model: pin.Model, source: RobotSource) -> np.ndarray:
-    q = pin.neutral(model)
-    for name, value in source.locked_joints:
-        q[model.joints[model.getJointId(name)].idx_q] = value
-    return q
-
-
-def load_arm(name: str, end_effector: str = "", task_axes: str = "") -> Robot:
-    """A catalogue arm by name; ``end_effector`` and ``task_axes`` default to the entry's.
+def load_arm(
+    name: str,
+    end_effector: str = "",
+    task_axes: str = "",
+    locked_joints: Sequence[tuple[str, float]] = (),
+) -> Robot:
+    """A catalogue arm by name; ``end_effector`` and ``task_axes`` default to the entry's, and
+    ``locked_joints`` (name, value [rad or m]) are locked beside the entry's own (a value given
+    here for one of those wins).
 
     Raises :class:`UnknownRobot` listing the known names.
     """
@@ -145,7 +122,9 @@ def load_arm(name: str, end_effector: str = "", task_axes: str = "") -> Robot:
         urdf, package_dirs = _example_robot_data_urdf(name)
     except Exception as exc:  # example-robot-data raises IOError and friends when files are missing
         raise PinforceError(f"example-robot-data cannot find the files of '{name}': {exc}") from None
-    source = RobotSource(str(urdf), package_dirs, name, arm.locked_joints, arm.added_frames)
+    extra = dict(locked_joints)
+    locked = tuple((j, v) for j, v in arm.locked_joints if j not in extra) + tuple(extra.items())
+    source = RobotSource(str(urdf), package_dirs, name, locked, arm.added_frames)
     model = build_model(source)
     return Robot(
         model, end_effector or arm.end_effector, task_axes or arm.task_axes, name=name, source=source
@@ -160,24 +139,6 @@ def load_visual_model(robot: Robot) -> pin.GeometryModel:
     if robot.source is None:
         raise URDFError(f"robot '{robot.name}' was not built from a URDF file; it has no meshes to load")
     return visual_geometry(robot.source)
-
-
-def visual_geometry(source: RobotSource) -> pin.GeometryModel:
-    """The visual meshes of a source, for the model :func:`build_model` gives (same locked joints)."""
-    full = model_from_urdf(source.urdf)
-    try:
-        geometry = pin.buildGeomFromUrdf(
-            full, source.urdf, pin.GeometryType.VISUAL, package_dirs=list(source.package_dirs)
-        )
-    except Exception as exc:
-        raise URDFError(
-            f"cannot load the meshes of {source.urdf} with package dirs {list(source.package_dirs)}: {exc}"
-        ) from None
-    if source.locked_joints:
-        _model, geometry = pin.buildReducedModel(
-            full, geometry, _lock_ids(full, source), _locked_posture(full, source)
-        )
-    return geometry
 
 
 def describe_arms() -> list[dict[str, Any]]:

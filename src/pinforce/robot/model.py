@@ -19,6 +19,7 @@ X, Ẋ and J stay the position rows: the environment acts on them only.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -27,8 +28,9 @@ import pinocchio as pin
 
 from pinforce.errors import FrameNotFound, PinforceError
 from pinforce.robot.axes import AXIS_INDEX, check_axes, row_slice
+from pinforce.robot.build import build_model
 from pinforce.robot.sources import RobotSource, find_package_dirs
-from pinforce.robot.urdf import check_urdf, check_urdf_text, model_from_urdf_text
+from pinforce.robot.urdf import read_urdf
 
 _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
 LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -132,26 +134,35 @@ class Robot:
         end_effector: str,
         task_axes: str = "xyz",
         package_dirs: tuple[str, ...] | list[str] = (),
+        locked_joints: Sequence[tuple[str, float]] = (),
     ) -> Robot:
-        """Load a URDF file, checking it first so a bad file gets a clear error.
+        """Load a URDF file, read once and checked first so a bad file gets a clear error.
 
         ``package_dirs`` are searched first for ``package://`` meshes; the folders
         above the URDF are searched next (:func:`pinforce.sources.find_package_dirs`).
+        ``locked_joints`` (name, value [rad or m]) are fixed at their values and leave the model
+        (a gripper, as the catalogue locks the Panda's fingers).
         """
         path = Path(path)
-        check_urdf(path)
-        model = model_from_urdf_text(path.read_text(), path)
-        source = RobotSource(str(path.resolve()), find_package_dirs(path, package_dirs))
+        text = read_urdf(path)
+        source = RobotSource(
+            str(path.resolve()), find_package_dirs(path, package_dirs), locked_joints=tuple(locked_joints)
+        )
+        model = build_model(source, text)
         return cls(model, end_effector, task_axes, name=model.name, source=source)
 
     @classmethod
     def from_urdf_text(
-        cls, text: str, end_effector: str, task_axes: str = "xyz", label: str = "<text>"
+        cls,
+        text: str,
+        end_effector: str,
+        task_axes: str = "xyz",
+        label: str = "<text>",
+        locked_joints: Sequence[tuple[str, float]] = (),
     ) -> Robot:
         """The same from a URDF's text, with no file and no meshes (a sweep's task on another machine);
         ``label`` names it in messages."""
-        check_urdf_text(text, label)
-        model = model_from_urdf_text(text, label)
+        model = build_model(RobotSource(label, locked_joints=tuple(locked_joints)), text)
         return cls(model, end_effector, task_axes, name=model.name)
 
     @property

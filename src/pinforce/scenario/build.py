@@ -62,14 +62,16 @@ def load_robot(scenario: Scenario) -> Robot:
     from pinforce.robot.catalog import load_arm
 
     rs = scenario.robot
+    locked = rs.locked_joints
     if rs.name:
-        robot = load_arm(rs.name, rs.end_effector, rs.task_axes or ("xyz" if rs.rotation_axes else ""))
+        axes = rs.task_axes or ("xyz" if rs.rotation_axes else "")
+        robot = load_arm(rs.name, rs.end_effector, axes, locked)
     elif scenario.urdf_text is not None:
-        robot = Robot.from_urdf_text(scenario.urdf_text, rs.end_effector, rs.task_axes or "xyz", rs.urdf)
+        robot = Robot.from_urdf_text(scenario.urdf_text, rs.end_effector, rs.task_axes or "xyz", rs.urdf, locked)
     else:
         package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
         robot = Robot.from_urdf(
-            scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs
+            scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs, locked
         )
     return robot.with_rotation(rs.rotation_axes) if rs.rotation_axes else robot
 

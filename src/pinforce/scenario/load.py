@@ -157,7 +157,7 @@ def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
     scenario = Scenario(
         name=check_name(table.get("name", path.stem), "scenario name"),
         description=table.get("description", ""),
-        robot=check_table(sections.ROBOT, tables["robot"], "robot"),
+        robot=sections.check_robot(tables["robot"]),
         trajectory=_typed(tables["trajectory"], "trajectory", path.parent),
         controller=controller,
         nullspace=check_table(

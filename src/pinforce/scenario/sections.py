@@ -7,7 +7,12 @@ and [uncertainty] to :mod:`pinforce.control.uncertainty`.
 
 from __future__ import annotations
 
-from pinforce.schema import Key
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from pinforce.errors import ScenarioError
+from pinforce.schema import Key, Params, check_table
 from pinforce.simulation.integrators import INTEGRATORS
 
 ROBOT = (
@@ -45,6 +50,32 @@ ROBOT = (
         maximum=1000000,
     ),
 )
+
+LOCKED_JOINTS_DOC = (
+    "locked_joints: table, default {}. Joints held at a value [rad or m] and removed from the model, "
+    "e.g. {jointGripper = 0.0} (a gripper); added to a catalogue arm's own"
+)
+
+
+def check_robot(table: Mapping[str, Any]) -> Params:
+    """The [robot] table checked: the keys of :data:`ROBOT`, and ``locked_joints`` as a tuple of
+    (joint name, value [rad or m]) pairs."""
+    params = check_table(ROBOT, table, "robot", subtables=("locked_joints",))
+    locked = table.get("locked_joints", {})
+    if not isinstance(locked, dict):
+        raise ScenarioError(
+            f"robot.locked_joints must be a table {{joint name = value}}, e.g. {{jointGripper = 0.0}}; "
+            f"got {locked!r}"
+        )
+    pairs = []
+    for name, value in locked.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ScenarioError(f"robot.locked_joints.{name} must be a number [rad or m], got {value!r}")
+        if abs(value) > 1e4:
+            raise ScenarioError(f"robot.locked_joints.{name} must be within [-10000, 10000], got {value:g}")
+        pairs.append((name, float(value)))
+    return Params({**params, "locked_joints": tuple(pairs)})
+
 
 SIMULATION = (
     Key(
