@@ -53,8 +53,7 @@ def locked_posture(model: pin.Model, source: RobotSource) -> np.ndarray:
         lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
         if lo < hi and not lo <= value <= hi:
             raise URDFError(
-                f"cannot lock joint '{name}' at {value:g}: its limits in {source.urdf} are "
-                f"[{lo:g}, {hi:g}]"
+                f"cannot lock joint '{name}' at {value:g}: its limits in {source.urdf} are [{lo:g}, {hi:g}]"
             )
         q[joint.idx_q] = value
     return q

@@ -14,7 +14,14 @@ from pinforce.errors import URDFError
 from pinforce.robot.urdf_physics import check_physics
 from pinforce.robot.urdf_tree import MAX_JOINTS, check_tree, read_tree
 
-__all__ = ["MAX_JOINTS", "check_urdf", "check_urdf_text", "model_from_urdf", "model_from_urdf_text", "read_urdf"]
+__all__ = [
+    "MAX_JOINTS",
+    "check_urdf",
+    "check_urdf_text",
+    "model_from_urdf",
+    "model_from_urdf_text",
+    "read_urdf",
+]
 
 
 def model_from_urdf(path: str | Path, locked: Collection[str] = ()) -> pin.Model:

@@ -38,10 +38,10 @@ def check_physics(tree: Tree, locked: Collection[str] = ()) -> str:
     Every <inertial>: a mass in :data:`MASS` and an inertia that is symmetric positive definite with
     principal moments in :data:`MOMENT` meeting the triangle inequalities (I₁ + I₂ ≥ I₃); links
     without one, or with mass and inertia written as zeros (tool frames of published arms), stay
-    massless. Every <origin> within :data:`LENGTH` and :data:`ANGLE`. Every joint: a finite non-zero
-    axis and, unless fixed, lower ≤ upper limits, limits, efforts and velocities in :data:`POSITION`, :data:`EFFORT`,
-    :data:`VELOCITY` (or 0), and no <mimic> unless the joint is ``locked`` (pinforce simulates every
-    joint it keeps as actuated).
+    massless. Every <origin> within :data:`LENGTH` and :data:`ANGLE`. Every joint: no <mimic> unless
+    the joint is ``locked`` (pinforce simulates every joint it keeps as actuated); unless fixed, a
+    finite non-zero axis, a <limit> with effort and velocity where URDF needs one, lower ≤ upper,
+    and limits, efforts and velocities in :data:`POSITION`, :data:`EFFORT`, :data:`VELOCITY` (or 0).
     """
     for link in tree.links:
         problem = _link_problem(link)
@@ -124,7 +124,7 @@ def _joint_problem(joint: Joint, locked: bool) -> str:
     ):
         return (
             f"joint '{name}' has no <limit> with effort and velocity, which a URDF's {joint.type} joint "
-            "needs: add one, e.g. <limit lower=\"-3.14\" upper=\"3.14\" effort=\"50\" velocity=\"3\"/>"
+            'needs: add one, e.g. <limit lower="-3.14" upper="3.14" effort="50" velocity="3"/>'
         )
     if limit is None:
         return ""

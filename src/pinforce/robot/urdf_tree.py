@@ -177,7 +177,8 @@ def check_tree(tree: Tree, path: object = "<text>") -> None:
         twice = [name for name, count in Counter(names).items() if count > 1]
         if twice:
             raise URDFError(f"malformed URDF {path}: two {kind} are named '{twice[0]}'; names must be unique")
-    known, parent_joint = set(links), {}
+    known = set(links)
+    parent_joint: dict[str, Joint] = {}
     for joint in tree.joints:
         if joint.type in OTHER_JOINTS:
             raise URDFError(
@@ -196,7 +197,9 @@ def check_tree(tree: Tree, path: object = "<text>") -> None:
                     "which does not exist"
                 )
         if joint.parent == joint.child:
-            raise URDFError(f"malformed URDF {path}: joint '{joint.name}' joins link '{joint.child}' to itself")
+            raise URDFError(
+                f"malformed URDF {path}: joint '{joint.name}' joins link '{joint.child}' to itself"
+            )
         if joint.child in parent_joint:
             raise URDFError(
                 f"malformed URDF {path}: link '{joint.child}' is the child of two joints, "

@@ -67,7 +67,8 @@ def load_robot(scenario: Scenario) -> Robot:
         axes = rs.task_axes or ("xyz" if rs.rotation_axes else "")
         robot = load_arm(rs.name, rs.end_effector, axes, locked)
     elif scenario.urdf_text is not None:
-        robot = Robot.from_urdf_text(scenario.urdf_text, rs.end_effector, rs.task_axes or "xyz", rs.urdf, locked)
+        text = scenario.urdf_text
+        robot = Robot.from_urdf_text(text, rs.end_effector, rs.task_axes or "xyz", rs.urdf, locked)
     else:
         package_dirs = [str(scenario.resolve(d)) for d in rs.package_dirs]
         robot = Robot.from_urdf(
