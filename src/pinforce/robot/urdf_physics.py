@@ -149,7 +149,7 @@ def _joint_problem(joint: Joint, locked: bool) -> str:
     ):
         if value is not None and _outside(value, bounds):
             return (
-                f"joint '{name}' has a {kind} limit of {value:g} {units[kind]}, which no arm has; "
+                f"joint '{name}' has {kind} limit {value:g} {units[kind]}, which no arm has; "
                 f"give 0 or a magnitude in [{bounds[0]:g}, {bounds[1]:g}] {units[kind]}"
             )
     return ""
