@@ -9,7 +9,9 @@ the starter scenario (:mod:`pinforce.scenario.preflight`), at most 1 ms.
 
 from __future__ import annotations
 
+import json
 import math
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import PinforceError
+from pinforce.robot.gripper import frames_moved_by, gripper_joints, is_gripper_frame, lock_values
 from pinforce.robot.model import Robot
 
 TIP_WORDS = ("tcp", "tip", "tool", "ee", "end", "hand", "flange")
@@ -43,6 +46,7 @@ class Inspection:
     reach: float  # [m], the largest distance from the base to the tip over sampled postures
     circle: dict[str, Any] = field(default_factory=dict)
     dt: float = 1e-3
+    locked: tuple[tuple[str, float], ...] = ()  # the gripper's joints, held in the starter [rad or m]
 
     @property
     def total_mass(self) -> float:
@@ -59,6 +63,9 @@ class Inspection:
             )
         out.append("bodies (mass moved by each joint, fixed links merged):")
         out += [f"  {b['joint']:<24} {b['mass_kg']:.4g} kg" for b in self.bodies]
+        if self.locked:
+            held = ", ".join(f"{name} at {value:g}" for name, value in self.locked)
+            out.append(f"gripper joints, locked in the starter ([robot] locked_joints): {held}")
         out.append(f"frames: {', '.join(self.frames)}")
         tip = ", ".join(f"{x:.3f}" for x in self.tip)
         out += [
@@ -72,11 +79,7 @@ class Inspection:
 
     def toml(self) -> str:
         """A starter scenario: the arm tracing the reachable circle in free space under law (8)."""
-        robot = (
-            f'name = "{self.source}"'
-            if self.by_name
-            else f'urdf = "{Path(self.source).resolve().as_posix()}"'
-        )
+        robot = f'name = "{self.source}"' if self.by_name else f'urdf = "{urdf_key(Path(self.source))}"'
         p = len(self.task_axes)
         circle = self.circle
         trajectory = (
@@ -91,6 +94,9 @@ class Inspection:
             if len(self.joints) > p
             else ""
         )
+        locked = ", ".join(f"{json.dumps(name)} = {value!r}" for name, value in self.locked)
+        if locked:
+            robot += f"\nlocked_joints = {{{locked}}}  # the gripper, held still"
         return (
             f"# A starter scenario for {self.name}, from `pinforce inspect`: it runs as is.\n"
             f'name = "{_safe(self.name)}_starter"\n\n'
@@ -101,6 +107,20 @@ class Inspection:
             f'[environment]\ntype = "none"\n\n'
             f"[simulation]\nduration = 2.5\ndt = {self.dt:g}\n"
         )
+
+
+def urdf_key(path: Path) -> str:
+    """What ``[robot] urdf`` says of a file: ``example-robot-data:PATH`` for a file of the installed
+    example-robot-data (a scenario that holds no machine's path), else the absolute path."""
+    from pinforce.robot.catalog import EXAMPLE_ROBOT_DATA, example_robot_data_file
+
+    path = path.resolve()
+    for ancestor in path.parents:
+        relative = path.relative_to(ancestor).as_posix()
+        found = example_robot_data_file(relative)
+        if found is not None and found[0] == path:
+            return EXAMPLE_ROBOT_DATA + relative
+    return path.as_posix()
 
 
 def _safe(name: str) -> str:
@@ -129,38 +149,38 @@ def _joint_rows(robot: Robot) -> list[dict[str, Any]]:
     return rows
 
 
-def suggest_end_effector(model: pin.Model) -> str:
-    """A frame on the last joint of the chain, the farthest from it, preferring tool-like names."""
+def suggest_end_effector(model: pin.Model, exclude: Collection[str] = ()) -> str:
+    """A frame on the last joint of the chain, the farthest from it, preferring tool-like names to
+    others and any name to a gripper's (a jaw, a finger); never one of ``exclude``."""
     depth = [0] * model.njoints
     for j in range(1, model.njoints):
         depth[j] = depth[model.parents[j]] + 1
     deepest = max(range(model.njoints), key=lambda j: depth[j])
     kinds = (pin.FrameType.BODY, pin.FrameType.OP_FRAME)  # links and added frames, not joints
     frames = [f for f in model.frames if f.parentJoint == deepest and f.type in kinds]
+    frames = [f for f in frames if f.name not in exclude] or frames
 
-    def score(frame: pin.Frame) -> tuple[bool, float]:
+    def score(frame: pin.Frame) -> tuple[bool, bool, float]:
         named = any(word in frame.name.lower() for word in TIP_WORDS)
-        return named, float(np.linalg.norm(frame.placement.translation))
+        return not is_gripper_frame(frame.name), named, float(np.linalg.norm(frame.placement.translation))
 
     return max(frames, key=score).name
 
 
-def inspect_arm(source: str, end_effector: str = "") -> Inspection:
-    """Inspect a URDF file (a path) or a catalogue arm (a name)."""
+def inspect_arm(source: str, end_effector: str = "", lock_gripper: bool = True) -> Inspection:
+    """Inspect a URDF file (a path) or a catalogue arm (a name); a URDF's gripper joints
+    (:func:`~pinforce.robot.gripper.gripper_joints`) are locked unless ``lock_gripper`` is False."""
     from pinforce.robot.catalog import ARMS, load_arm
     from pinforce.robot.reach import check_reachable
     from pinforce.world.trajectories.circle import CircleArc
     from pinforce.world.trajectories.circle3d import Circle3D
 
     by_name = source in ARMS
+    locked: tuple[tuple[str, float], ...] = ()
     if by_name:
         robot = load_arm(source, end_effector)
     elif Path(source).is_file():
-        from pinforce.robot.urdf import check_urdf, model_from_urdf
-
-        check_urdf(Path(source))
-        model = model_from_urdf(source)
-        robot = Robot(model, end_effector or suggest_end_effector(model), "xyz", name=model.name)
+        robot, locked = _urdf_arm(Path(source), end_effector, lock_gripper)
     else:
         raise PinforceError(
             f"'{source}' is neither a URDF file nor an arm of the catalogue (see pinforce robots)"
@@ -204,9 +224,30 @@ def inspect_arm(source: str, end_effector: str = "") -> Inspection:
         tip=tip.tolist(),
         reach=reach,
         circle={"center": center.tolist(), "radius": radius, "normal": normal},
+        locked=locked,
     )
     found.dt = _stable_step(found)
     return found
+
+
+def _urdf_arm(
+    path: Path, end_effector: str, lock_gripper: bool
+) -> tuple[Robot, tuple[tuple[str, float], ...]]:
+    """The arm of a URDF file (read once) with its gripper locked, and the locked joints' values;
+    the suggested end effector is none of the frames the gripper's joints moved."""
+    from pinforce.robot.build import build_model
+    from pinforce.robot.sources import RobotSource, find_package_dirs
+    from pinforce.robot.urdf import model_from_urdf_text, read_urdf
+    from pinforce.robot.urdf_tree import read_tree
+
+    text = read_urdf(path)
+    gripper = gripper_joints(read_tree(text, path)) if lock_gripper else []
+    full = model_from_urdf_text(text, path, gripper)
+    locked = lock_values(full, gripper)
+    source = RobotSource(str(path.resolve()), find_package_dirs(path), locked_joints=locked)
+    model = build_model(source, text)
+    frame = end_effector or suggest_end_effector(model, frames_moved_by(full, gripper))
+    return Robot(model, frame, "xyz", name=model.name, source=source), locked
 
 
 def _task_axes(robot: Robot) -> str:
