@@ -22,15 +22,17 @@ def _named(name: str) -> bool:
 
 
 def gripper_joints(tree: Tree) -> list[str]:
-    """The movable joints of a gripper in a checked URDF tree: those whose name, or the name of the
-    link they move or of a joint above them, has one of :data:`GRIPPER_WORDS`."""
+    """The movable joints of a gripper in a URDF tree (checked: :func:`~pinforce.robot.urdf_tree.check_tree`):
+    those whose name, or the name of the link they move or of a joint above them, has one of
+    :data:`GRIPPER_WORDS`."""
     parent_joint = {joint.child: joint for joint in tree.joints}
     inside: dict[str, bool] = {}
 
     def of(joint: Joint) -> bool:
-        chain = []
-        while joint.name not in inside:
+        chain, seen = [], set()
+        while joint.name not in inside and joint.name not in seen:  # a loop ends the walk too
             chain.append(joint)
+            seen.add(joint.name)
             if _named(joint.name) or _named(joint.child) or joint.parent not in parent_joint:
                 break
             joint = parent_joint[joint.parent]

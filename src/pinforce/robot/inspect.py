@@ -238,10 +238,12 @@ def _urdf_arm(
     from pinforce.robot.build import build_model
     from pinforce.robot.sources import RobotSource, find_package_dirs
     from pinforce.robot.urdf import model_from_urdf_text, read_urdf
-    from pinforce.robot.urdf_tree import read_tree
+    from pinforce.robot.urdf_tree import check_tree, read_tree
 
     text = read_urdf(path)
-    gripper = gripper_joints(read_tree(text, path)) if lock_gripper else []
+    tree = read_tree(text, path)
+    check_tree(tree, path)  # a tree, before it is walked
+    gripper = gripper_joints(tree) if lock_gripper else []
     full = model_from_urdf_text(text, path, gripper)
     locked = lock_values(full, gripper)
     source = RobotSource(str(path.resolve()), find_package_dirs(path), locked_joints=locked)
