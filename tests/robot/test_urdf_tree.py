@@ -133,3 +133,17 @@ def test_view_refuses_a_run_whose_urdf_became_a_closed_chain(
     urdf.write_text(CLOSED_CHAIN)
     _assert_refused(_pinforce("view", out, "--html"), CASES["closed chain"][1])
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before  # the run intact
+
+
+@pytest.mark.parametrize("case", ["diamond", "loop beside the tree", "floating joint", "planar joint"])
+def test_run_refuses_what_pinocchio_did_not_crash_on_in_one_line(
+    case: str, tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    """The diamond was exit 3 (LinAlgError); a floating or planar joint ran as a free body."""
+    text, reason = CASES[case]
+    urdf, out = tmp_path / "arm.urdf", tmp_path / "out"
+    urdf.write_text(text)
+    status = main(["run", str(PAPER), "--no-viewer", "--out", str(out), "--set", f"robot.urdf={urdf}"])
+    lines = capfd.readouterr().err.strip().splitlines()
+    assert status == 2 and len(lines) == 1 and reason in lines[0] and str(urdf) in lines[0], lines
+    assert not out.exists()
