@@ -132,3 +132,24 @@ def test_a_file_pinocchio_cannot_load_is_a_urdf_error(tmp_path: Path) -> None:
     path.write_text(PLANAR3.read_text().replace("</joint>", damping, 1))
     with pytest.raises(pinforce.URDFError, match="Pinocchio cannot load URDF"):
         model_from_urdf(path)
+
+
+def test_a_urdf_file_is_read_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Checked, loaded and scanned for its meshes from one read (it was read three times)."""
+    import builtins
+    import io
+
+    path = tmp_path / "arm.urdf"
+    path.write_text(PLANAR3.read_text())
+    reads: list[str] = []
+    real_open = io.open
+
+    def counting(file, *args, **kwargs):  # type: ignore[no-untyped-def]
+        if isinstance(file, (str, Path)) and Path(file) == path:
+            reads.append(str(file))
+        return real_open(file, *args, **kwargs)
+
+    monkeypatch.setattr(io, "open", counting)  # what Path.read_text opens with
+    monkeypatch.setattr(builtins, "open", counting)  # what ElementTree.parse opens with
+    pinforce.Robot.from_urdf(path, "tip", "xz", locked_joints=[("wrist", 0.0)])
+    assert len(reads) == 1

@@ -246,7 +246,7 @@ def _urdf_arm(
     gripper = gripper_joints(tree) if lock_gripper else []
     full = model_from_urdf_text(text, path, gripper)
     locked = lock_values(full, gripper)
-    source = RobotSource(str(path.resolve()), find_package_dirs(path), locked_joints=locked)
+    source = RobotSource(str(path.resolve()), find_package_dirs(path, (), text), locked_joints=locked)
     model = build_model(source, text)
     frame = end_effector or suggest_end_effector(model, frames_moved_by(full, gripper))
     return Robot(model, frame, "xyz", name=model.name, source=source), locked

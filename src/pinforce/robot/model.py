@@ -146,7 +146,9 @@ class Robot:
         path = Path(path)
         text = read_urdf(path)
         source = RobotSource(
-            str(path.resolve()), find_package_dirs(path, package_dirs), locked_joints=tuple(locked_joints)
+            str(path.resolve()),
+            find_package_dirs(path, package_dirs, text),
+            locked_joints=tuple(locked_joints),
         )
         model = build_model(source, text)
         return cls(model, end_effector, task_axes, name=model.name, source=source)

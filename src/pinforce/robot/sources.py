@@ -61,17 +61,19 @@ class RobotSource:
         }
 
 
-def mesh_filenames(urdf: Path) -> list[str]:
-    """The ``filename`` of every <mesh> of the URDF, as written."""
+def mesh_filenames(urdf: Path, text: str | None = None) -> list[str]:
+    """The ``filename`` of every <mesh> of the URDF (its ``text`` if given, read already), as written."""
     try:
-        root = ET.parse(urdf).getroot()
+        root = ET.parse(urdf).getroot() if text is None else ET.fromstring(text)
     except (ET.ParseError, OSError):
         return []
     return [m.get("filename", "") for m in root.iter("mesh") if m.get("filename")]
 
 
-def find_package_dirs(urdf: Path, extra: Sequence[str | Path] = ()) -> tuple[str, ...]:
-    """Package dirs for the ``package://PKG/`` URIs of a URDF.
+def find_package_dirs(
+    urdf: Path, extra: Sequence[str | Path] = (), text: str | None = None
+) -> tuple[str, ...]:
+    """Package dirs for the ``package://PKG/`` URIs of a URDF (of its ``text``, if read already).
 
     ``extra`` folders come first; then, for each package PKG, the nearest folder
     above the URDF that either is named PKG (its parent is the package dir) or
@@ -79,7 +81,7 @@ def find_package_dirs(urdf: Path, extra: Sequence[str | Path] = ()) -> tuple[str
     """
     urdf = Path(urdf).resolve()
     dirs: list[str] = [str(Path(d).expanduser().resolve()) for d in extra]
-    packages = sorted({m.group(1) for f in mesh_filenames(urdf) for m in [_PACKAGE.match(f)] if m})
+    packages = sorted({m.group(1) for f in mesh_filenames(urdf, text) for m in [_PACKAGE.match(f)] if m})
     for package in packages:
         for ancestor in urdf.parents:
             if ancestor.name == package:
