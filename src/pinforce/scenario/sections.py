@@ -51,11 +51,6 @@ ROBOT = (
     ),
 )
 
-LOCKED_JOINTS_DOC = (
-    "locked_joints: table, default {}. Joints held at a value [rad or m] and removed from the model, "
-    "e.g. {jointGripper = 0.0} (a gripper); added to a catalogue arm's own"
-)
-
 
 def check_robot(table: Mapping[str, Any]) -> Params:
     """The [robot] table checked: the keys of :data:`ROBOT`, and ``locked_joints`` as a tuple of
