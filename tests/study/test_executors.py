@@ -12,7 +12,7 @@ import pytest
 from helpers import TINY_SWEEP as TINY
 from pinforce.errors import PinforceError
 from pinforce.simulation.metrics import METRICS
-from pinforce.study import executors
+from pinforce.study import cluster, executors
 from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
 from pinforce.study.table import CSV_NAME, format_value
@@ -95,7 +95,7 @@ def test_a_server_that_is_not_a_dask_scheduler_fails_within_the_timeout() -> Non
         mute.listen()  # connections are accepted by the kernel, and never answered
         start = time.monotonic()
         with pytest.raises(PinforceError, match=r"no Dask scheduler answers at tcp://127\.0\.0\.1:"):
-            executors.check_scheduler(f"tcp://127.0.0.1:{mute.getsockname()[1]}", timeout=1.0)
+            cluster.check_scheduler(f"tcp://127.0.0.1:{mute.getsockname()[1]}", timeout=1.0)
         assert time.monotonic() - start < 5.0
 
 
@@ -106,5 +106,5 @@ def test_a_closed_port_fails_within_the_timeout() -> None:
         port = probe.getsockname()[1]  # free once closed
     start = time.monotonic()
     with pytest.raises(PinforceError, match="no Dask scheduler answers"):
-        executors.check_scheduler(f"tcp://127.0.0.1:{port}", timeout=1.0)
+        cluster.check_scheduler(f"tcp://127.0.0.1:{port}", timeout=1.0)
     assert time.monotonic() - start < 5.0

@@ -29,6 +29,7 @@ from pinforce.scenario.load import Scenario
 from pinforce.scenario.run import explain_divergence
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.metrics import run_metrics
+from pinforce.study.plugins import guarded
 from pinforce.study.tasks import RunTask
 
 BACKENDS = ("compiled", "python")
@@ -64,7 +65,8 @@ def python_reason(task: RunTask) -> str:
     """Why the runs of this task's group cannot take the compiled backend ("" if they can, or if its
     build fails: then each run finds out, and a refused one gets the Python path's error row)."""
     try:
-        return unsupported(build(task.scenario(), allow_unstable=True).loop)
+        with guarded(task.table):
+            return unsupported(build(task.scenario(), allow_unstable=True).loop)
     except PinforceError:
         return ""
 

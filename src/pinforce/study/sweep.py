@@ -12,7 +12,8 @@ import json
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -21,9 +22,10 @@ from pinforce.errors import PinforceError
 from pinforce.files import write_text
 from pinforce.scenario.build import build
 from pinforce.scenario.folder import FolderLock
-from pinforce.study import executors
+from pinforce.study import cluster, executors, pool
 from pinforce.study.batches import BACKENDS, plan
 from pinforce.study.outcome import SweepOutcome
+from pinforce.study.plugins import guarded
 from pinforce.study.report import write_report
 from pinforce.study.spec import SweepSpec, spec_error
 from pinforce.study.table import (
@@ -48,7 +50,8 @@ def check_builds(spec: SweepSpec, tasks: list[RunTask]) -> None:
             continue
         seen.add(task.part)
         try:
-            build(task.scenario())
+            with guarded(task.table):
+                build(task.scenario())
         except PinforceError as exc:
             raise spec_error(
                 spec.path, f"part '{task.part}', run {task.index} ({describe_params(task.params)}): {exc}"
@@ -67,6 +70,7 @@ def run_sweep(
     report: bool = True,
     on_row: Callable[[dict[str, Any]], None] | None = None,
     backend: str | None = None,
+    worker_timeout: float = cluster.WORKER_TIMEOUT_S,
 ) -> SweepOutcome:
     """Run every run of the spec and write ``runs.csv``, ``sweep.json`` and ``report.html`` into out_dir.
 
@@ -78,6 +82,10 @@ def run_sweep(
     runs whose key is in the folder's tables are not run again. On Ctrl-C
     KeyboardInterrupt propagates once the tables are written.
 
+    On a Dask cluster, ``worker_timeout`` [s] without a worker able to run a task ends the sweep
+    (:func:`pinforce.study.cluster.dask_cluster`). A dead local worker costs the run it was executing
+    (an error row) and the sweep goes on (:mod:`pinforce.study.pool`).
+
     Backend (:func:`pinforce.study.batches.plan`): ``"compiled"`` or ``"python"``; None is the
     compiled backend if every run supports it, else the Python path (with a one-line notice).
     """
@@ -86,14 +94,27 @@ def run_sweep(
     tasks = expand(spec)
     check_builds(spec, tasks)
     if scheduler:
-        executors.check_scheduler(scheduler)
+        cluster.check_scheduler(scheduler)
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise PinforceError(f"cannot create the sweep folder {out}: {exc.strerror}") from None
     with FolderLock(out):
-        return _run(spec, tasks, out, workers, scheduler, serial, resume, progress, report, on_row, backend)
+        return _run(
+            spec,
+            tasks,
+            out,
+            workers,
+            scheduler,
+            serial,
+            resume,
+            progress,
+            report,
+            on_row,
+            backend,
+            worker_timeout,
+        )
 
 
 def _run(
@@ -108,6 +129,7 @@ def _run(
     report: bool,
     on_row: Callable[[dict[str, Any]], None] | None,
     backend: str | None,
+    worker_timeout: float,
 ) -> SweepOutcome:
     columns = columns_of(tasks)
     done = done_rows(out, tasks) if resume else {}
@@ -119,17 +141,18 @@ def _run(
     compiled = sum(len(job.tasks) for job in jobs if job.compiled)
     runs: executors.Runs
     if scheduler:
-        executor, runs = "dask", executors.dask_cluster(todo, scheduler, jobs)
+        executor, runs = "dask", cluster.dask_cluster(todo, scheduler, jobs, worker_timeout)
     elif n_workers <= 1:
         executor, runs = "serial", executors.serial(todo, jobs)
     else:
-        executor, runs = "processes", executors.local_processes(todo, n_workers, jobs)
+        executor, runs = "processes", pool.local_processes(todo, n_workers, jobs)
     rows: list[dict[str, Any]] = list(done.values())
-    interrupted, lost = False, None
+    finished, lost = False, None
     start = time.perf_counter()
     bar = _progress(len(tasks), spec.name, progress, initial=len(done))
+    partial = out / PARTIAL_NAME
     try:
-        with (out / PARTIAL_NAME).open("w", newline="") as fh:
+        with _writes(out), partial.open("w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=columns)
             writer.writeheader()
             for row in rows:
@@ -138,39 +161,30 @@ def _run(
             for task, metrics in runs:
                 row = row_of(task, metrics)
                 rows.append(row)
-                writer.writerow({k: format_value(row.get(k)) for k in columns})
-                fh.flush()
+                with _writes(out):
+                    writer.writerow({k: format_value(row.get(k)) for k in columns})
+                    fh.flush()
                 bar.update(1)
                 if on_row is not None:
                     on_row(row)
+        finished = True
     except KeyboardInterrupt:
-        interrupted = True
-    except PinforceError as exc:  # the cluster went away: keep the rows, as for an interruption
-        interrupted, lost = True, exc
+        pass
+    except PinforceError as exc:  # the cluster went away, or the disk is full: keep the rows so far
+        lost = exc
     finally:
         with signals.deferred():
             runs.close()  # stops the executor (and its workers) now, not at garbage collection
             bar.close()
             wall = time.perf_counter() - start
             rows.sort(key=lambda r: int(r["run"]))
-            table = out / CSV_NAME
-            if not interrupted or resume or not table.exists():
-                write_table(table, columns, rows)
-                (out / PARTIAL_NAME).unlink(missing_ok=True)
-            else:
-                write_table(out / PARTIAL_NAME, columns, rows)
-                print(
-                    f"pinforce: the {len(rows)} finished runs are in {out / PARTIAL_NAME}; {table} is kept "
-                    "(pinforce sweep --resume goes on from both)",
-                    file=sys.stderr,
-                )
             info = {
                 "name": spec.name,
                 "spec": spec.path.name,
                 "runs": len(tasks),
                 "completed": len(rows),
                 "resumed": len(done),
-                "interrupted": interrupted,
+                "interrupted": not finished,
                 "executor": executor,
                 "workers": n_workers if executor != "dask" else None,
                 "scheduler": scheduler,
@@ -178,15 +192,62 @@ def _run(
                 "python_runs": len(todo) - compiled,
                 "wall_time_s": wall,
             }
-            write_text(out / INFO_NAME, json.dumps(info, indent=2) + "\n")
-    outcome = SweepOutcome(rows, len(tasks), wall, executor, n_workers, out, interrupted, columns)
+            try:
+                with _writes(out):
+                    _write_tables(out, columns, rows, finished, resume)
+                    write_text(out / INFO_NAME, json.dumps(info, indent=2) + "\n")
+            except PinforceError as exc:
+                lost = lost or exc
+                _drop_if_rowless(partial)
+    outcome = SweepOutcome(rows, len(tasks), wall, executor, n_workers, out, not finished, columns)
     if lost is not None:
         raise lost
-    if interrupted:
+    if not finished:
         raise KeyboardInterrupt
     if report:
-        write_report(spec, outcome)
+        with _writes(out):
+            write_report(spec, outcome)
     return outcome
+
+
+def _write_tables(
+    out: Path, columns: list[str], rows: list[dict[str, Any]], finished: bool, resume: bool
+) -> None:
+    """The sorted rows to ``runs.csv``, unless that would lose rows: a sweep that did not finish (interrupted,
+    its cluster lost, a bug) leaves a complete table whole, and its rows in ``runs.partial.csv``."""
+    table, partial = out / CSV_NAME, out / PARTIAL_NAME
+    if finished or resume or not table.exists():  # resume: the rows include the table's
+        write_table(table, columns, rows)
+        partial.unlink(missing_ok=True)
+        return
+    write_table(partial, columns, rows)
+    print(
+        f"pinforce: the {len(rows)} finished runs are in {partial}; {table} is kept "
+        "(pinforce sweep --resume goes on from both)",
+        file=sys.stderr,
+    )
+
+
+@contextmanager
+def _writes(out: Path) -> Iterator[None]:
+    """An OSError meanwhile (a full disk, a folder made read-only) is bad input naming the folder (exit 2)."""
+    try:
+        yield
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise PinforceError(
+            f"cannot write the sweep's tables in {out}: {reason}; free space there or give another --out "
+            "(pinforce sweep --resume goes on from the rows kept)"
+        ) from None
+
+
+def _drop_if_rowless(partial: Path) -> None:
+    """Remove a ``runs.partial.csv`` that holds no row (a write that failed at its start)."""
+    try:
+        if partial.is_file() and len(partial.read_bytes().splitlines()) <= 1:
+            partial.unlink()
+    except OSError:
+        pass
 
 
 class _NoBar:

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
-from collections.abc import Iterable
+import re
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +17,8 @@ from pinforce.study.tasks import RunTask
 
 CSV_NAME = "runs.csv"
 PARTIAL_NAME = "runs.partial.csv"  # rows of an unfinished sweep, beside the table they may replace
+TEXT_COLUMNS = frozenset({"part", "key", "status", "message"})  # read back as text (or None), never numbers
+INTEGER = re.compile(r"-?[0-9]+")  # a cell format_value wrote from an int (a float's repr has "." or "e")
 
 
 def columns_of(tasks: list[RunTask]) -> list[str]:
@@ -54,30 +58,60 @@ def write_table(path: Path, columns: list[str], rows: Iterable[dict[str, Any]]) 
             writer.writerow({k: format_value(row.get(k)) for k in columns})
 
 
-def read_table(path: str | Path) -> list[dict[str, Any]]:
-    """Rows of a runs.csv, numbers as floats, true/false as bools, JSON lists decoded."""
+def read_table(path: str | Path, torn: bool = False) -> list[dict[str, Any]]:
+    """Rows of a runs.csv as written: integers as ints (``run``, ``seed``), other numbers as floats,
+    true/false as bools, JSON lists decoded, the text columns (:data:`TEXT_COLUMNS`) as text.
+
+    ``torn``: the file may end in a row cut short (``runs.partial.csv`` of a sweep that was killed):
+    a last line without its line end, and any row that does not parse, is left out.
+    """
     with Path(path).open(newline="") as fh:
-        return [{k: parse_value(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+        text = fh.read()
+    if torn and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    reader = csv.DictReader(io.StringIO(text, newline=""))
+    rows = []
+    for cells in reader:
+        try:
+            rows.append(_parse_row(cells, reader.fieldnames or []))
+        except ValueError:
+            if not torn:
+                raise
+    return rows
+
+
+def _parse_row(cells: dict[str | None, Any], columns: Sequence[str]) -> dict[str, Any]:
+    if None in cells or any(cells.get(k) is None for k in columns):
+        raise ValueError(f"a row of {len(cells)} cells where the header has {len(columns)}")
+    return {
+        k: (v or None) if k in TEXT_COLUMNS else parse_value(v) for k, v in cells.items() if k is not None
+    }
 
 
 def done_rows(out_dir: Path, tasks: list[RunTask]) -> dict[str, dict[str, Any]]:
-    """The rows of ``out_dir``'s table and partial table whose key is one of ``tasks``, by key."""
+    """The rows of ``out_dir``'s table and partial table whose key is one of ``tasks``, by key (a torn last
+    row of the partial table is left out: its run is run again)."""
     keys = {t.key for t in tasks}
     rows: dict[str, dict[str, Any]] = {}
     for name in (CSV_NAME, PARTIAL_NAME):
         path = out_dir / name
         if path.is_file():
-            rows.update({r["key"]: r for r in read_table(path) if r.get("key") in keys})
+            rows.update(
+                {r["key"]: r for r in read_table(path, torn=name == PARTIAL_NAME) if r.get("key") in keys}
+            )
     return rows
 
 
 def parse_value(text: str) -> Any:
+    """A cell as :func:`format_value` wrote it: "" None, true/false, JSON, an int, a float, else text."""
     if text == "":
         return None
     if text in ("true", "false"):
         return text == "true"
-    if text.startswith("["):
+    if text.startswith(("[", "{")):
         return json.loads(text)
+    if INTEGER.fullmatch(text):
+        return int(text)
     try:
         return float(text)
     except ValueError:
