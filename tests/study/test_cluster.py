@@ -18,7 +18,8 @@ import pytest
 from helpers import PAPER, PLANAR3, dump_toml, paper_table
 from helpers import TINY_SWEEP as TINY
 from pinforce.errors import PinforceError
-from pinforce.study import cluster, executors
+from pinforce.study import cluster as dask_executor
+from pinforce.study import executors
 from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
 from pinforce.study.table import CSV_NAME, PARTIAL_NAME, format_value, read_table
@@ -191,7 +192,7 @@ def test_a_worker_killed_mid_sweep_loses_no_row(tmp_path: Path, cluster: Cluster
 def test_a_lost_scheduler_ends_the_sweep_in_bounded_time_and_resume_finishes_it(
     tmp_path: Path, cluster: Cluster, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(cluster, "SCHEDULER_LOST_S", 5.0)
+    monkeypatch.setattr(dask_executor, "SCHEDULER_LOST_S", 5.0)
     slow = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6').replace(
         "[0.0, 200.0]", "[0.0, 50.0, 100.0, 150.0, 200.0, 250.0]"
     )

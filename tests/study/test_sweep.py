@@ -18,7 +18,7 @@ from helpers import TINY_SWEEP as TINY
 from pinforce.study.report import boundary_agreement
 from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
-from pinforce.study.table import CSV_NAME, PARTIAL_NAME, read_table
+from pinforce.study.table import CSV_NAME, PARTIAL_NAME, format_value, read_table
 from pinforce.study.tasks import expand
 
 
@@ -120,7 +120,9 @@ LONG = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6'
 )
 
 
-@pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+@pytest.mark.parametrize(
+    ("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)]
+)
 def test_a_signal_stops_the_workers_within_2_s_and_keeps_the_finished_rows(
     tmp_path: Path, signum: int, status: int
 ) -> None:
@@ -134,6 +136,79 @@ def test_a_signal_stops_the_workers_within_2_s_and_keeps_the_finished_rows(
     assert [r["run"] for r in rows] == sorted(r["run"] for r in rows)
     assert all(r["status"] == "completed" for r in rows)
     assert not (out / "report.html").exists()
+
+
+def _cells(row: dict) -> dict:
+    """A row as the table writes it (NaN equals NaN as "nan")."""
+    return {k: format_value(v) for k, v in row.items()}
+
+
+def _wait_until_gone(pids: list[int], timeout: float = 30.0) -> list[int]:
+    """The PIDs still alive once all are gone or ``timeout`` [s] has passed."""
+    deadline = time.monotonic() + timeout
+    while (alive := [p for p in pids if _alive(p)]) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return alive
+
+
+def test_the_workers_of_a_sweep_killed_by_sigkill_exit(tmp_path: Path) -> None:
+    """No handler runs on SIGKILL: the workers notice that their parent is gone (pool.die_with_parent)."""
+    path, out = _spec(tmp_path, LONG), tmp_path / "out"
+    code, _, _, workers = _interrupt_after_rows(path, out, 2, signal.SIGKILL)
+    assert code == -signal.SIGKILL and len(workers) == 2
+    assert _wait_until_gone(workers) == []
+
+
+def test_a_rerun_whose_worker_is_killed_keeps_every_row_and_the_complete_table(tmp_path: Path) -> None:
+    """The killed worker's run is an error row, the others are run on a fresh pool, and the table that
+    replaces the finished one is complete (never the rows so far)."""
+    path, out = _spec(tmp_path, LONG), tmp_path / "out"
+    complete = run_sweep(load_spec(path), out, serial=True, progress=False, report=False)
+    table = (out / CSV_NAME).read_text()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pinforce", "sweep", str(path), "--out", str(out), "--workers", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
+    deadline = time.monotonic() + 90
+    while proc.poll() is None and time.monotonic() < deadline:
+        partial = out / PARTIAL_NAME
+        if partial.exists() and len(partial.read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.05)
+    victim = _children(proc.pid)[0]
+    os.kill(victim, signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    rows = read_table(out / CSV_NAME)
+    assert [r["run"] for r in rows] == list(range(complete.total))
+    errors = [r for r in rows if r["status"] == "error"]
+    assert len(errors) <= 1 and all(
+        "its worker process died (killed by SIGKILL)" in r["message"] for r in errors
+    )
+    if not errors:  # the worker died between two runs: every run was run again
+        assert (out / CSV_NAME).read_text() == table
+    (tmp_path / "before.csv").write_text(table)
+    before = {r["key"]: _cells(r) for r in read_table(tmp_path / "before.csv")}
+    assert all(before[r["key"]] == _cells(r) for r in rows if r["status"] == "completed")
+
+
+def test_a_rerun_that_fails_keeps_the_complete_table_byte_for_byte(tmp_path: Path) -> None:
+    """Any exception, not only Ctrl-C or a lost cluster, leaves a finished table whole."""
+    path, out = _spec(tmp_path), tmp_path / "out"
+    run_sweep(load_spec(path), out, serial=True, progress=False, report=False)
+    table = (out / CSV_NAME).read_bytes()
+
+    def fail(row: dict) -> None:
+        if row["run"] == 2:
+            raise RuntimeError("a bug after 3 rows")
+
+    with pytest.raises(RuntimeError, match="a bug after 3 rows"):
+        run_sweep(load_spec(path), out, serial=True, progress=False, report=False, on_row=fail)
+    assert (out / CSV_NAME).read_bytes() == table
+    assert [r["run"] for r in read_table(out / PARTIAL_NAME)] == [0, 1, 2]
 
 
 def test_an_interrupted_rerun_keeps_the_complete_table_and_resume_finishes_it(tmp_path: Path) -> None:
