@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import errno
 import os
 import signal
 import subprocess
@@ -15,6 +16,7 @@ import pytest
 import pinforce
 from helpers import PAPER, ROOT
 from helpers import TINY_SWEEP as TINY
+from pinforce.cli.main import main
 from pinforce.study.report import boundary_agreement
 from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
@@ -279,3 +281,47 @@ def test_a_part_whose_first_run_fails_to_build_stops_the_sweep_before_it_starts(
     ):
         run_sweep(load_spec(_spec(tmp_path, text)), tmp_path / "out", serial=True, progress=False)
     assert not (tmp_path / "out").exists()
+
+
+class _FullDisk:
+    """A file on a full disk: opening works, writing fails with ENOSPC."""
+
+    def __init__(self, fh) -> None:
+        self.fh = fh
+
+    def write(self, text: str) -> int:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    flush = write
+
+    def close(self) -> None:
+        self.fh.close()
+
+    def __enter__(self) -> _FullDisk:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def test_a_full_disk_is_one_line_naming_the_folder_and_keeps_the_table(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path, out = _spec(tmp_path), tmp_path / "out"
+    run_sweep(load_spec(path), out, serial=True, progress=False, report=False)
+    table = (out / CSV_NAME).read_bytes()
+    real_open = Path.open
+
+    def full(self: Path, mode: str = "r", *args, **kwargs):  # the tables' files, and their temporaries
+        fh = real_open(self, mode, *args, **kwargs)
+        return _FullDisk(fh) if "w" in mode and self.suffix == ".csv" else fh
+
+    monkeypatch.setattr(Path, "open", full)
+    capsys.readouterr()
+    argv = ["sweep", str(path), "--out", str(out), "--serial", "--no-progress", "--backend", "python"]
+    status = main(argv)
+    err = capsys.readouterr().err
+    assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert f"cannot write the sweep's tables in {out}: No space left on device" in err
+    assert (out / CSV_NAME).read_bytes() == table and not (out / PARTIAL_NAME).exists()
+    assert sorted(p.name for p in out.iterdir() if p.suffix == ".csv") == [CSV_NAME]  # no temporary left

@@ -8,10 +8,13 @@ from pathlib import Path
 import pytest
 
 from helpers import TINY_SWEEP
+from pinforce.cli.main import main
 from pinforce.simulation.metrics import METRICS
 from pinforce.study.spec import load_spec
+from pinforce.study.sweep import run_sweep
 from pinforce.study.table import (
     CSV_NAME,
+    PARTIAL_NAME,
     columns_of,
     format_value,
     parse_value,
@@ -118,3 +121,36 @@ def test_the_table_is_written_atomically_and_read_back(tmp_path: Path) -> None:
     )
     write_table(path, columns, rows[:1])  # written again: replaced, not appended
     assert len(read_table(path)) == 1
+
+
+def test_a_resume_that_runs_nothing_rewrites_the_table_byte_for_byte(tmp_path: Path) -> None:
+    """run and seed stay integers ("0", not "0.0"), and every other cell reads back as it was written."""
+    path = tmp_path / "spec.toml"
+    path.write_text(TINY_SWEEP)
+    out = tmp_path / "out"
+    run_sweep(load_spec(path), out, serial=True, progress=False, report=False)
+    table = (out / CSV_NAME).read_bytes()
+    resumed = run_sweep(load_spec(path), out, serial=True, progress=False, report=False, resume=True)
+    assert len(resumed.rows) == 6 and (out / CSV_NAME).read_bytes() == table
+    rows = read_table(out / CSV_NAME)
+    assert [r["run"] for r in rows] == list(range(6)) and all(type(r["seed"]) is int for r in rows)
+
+
+@pytest.mark.parametrize("cut", [-7, -1, 40])
+def test_a_torn_last_row_of_the_partial_table_is_run_again(tmp_path: Path, cut: int) -> None:
+    """A sweep killed while it wrote a row leaves it cut short: --resume drops it, runs it again and gives
+    the table of an uninterrupted sweep (cut: where the last row is cut, as a slice's end)."""
+    path = tmp_path / "spec.toml"
+    path.write_text(TINY_SWEEP)
+    run_sweep(load_spec(path), tmp_path / "whole", serial=True, progress=False, report=False)
+    table = (tmp_path / "whole" / CSV_NAME).read_bytes()
+    lines = table.splitlines(keepends=True)[:5]  # the header and 4 rows
+    last = lines[-1]
+    assert len(last) > 60
+    lines[-1] = last[:cut]
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / PARTIAL_NAME).write_bytes(b"".join(lines))
+    status = main(["sweep", str(path), "--out", str(out), "--serial", "--resume", "--no-progress"])
+    assert status == 0
+    assert (out / CSV_NAME).read_bytes() == table and not (out / PARTIAL_NAME).exists()
