@@ -17,6 +17,7 @@ import pytest
 
 from helpers import PAPER, PLANAR3, dump_toml, paper_table
 from helpers import TINY_SWEEP as TINY
+from pinforce.cli.main import main
 from pinforce.errors import PinforceError
 from pinforce.study import cluster as dask_executor
 from pinforce.study import executors
@@ -45,6 +46,17 @@ class Cluster:
             stderr=subprocess.DEVNULL,
             start_new_session=True,
         )
+        self.groups.append(proc)
+        return proc
+
+    def _start_python(self, code: str, name: str) -> subprocess.Popen[bytes]:
+        """A worker ``name`` run by ``python -c code`` (in its own process: no nanny)."""
+        proc = subprocess.Popen(
+            [sys.executable, "-c", code, "--scheduler-file", str(self.file), "--nthreads", "1", "--no-nanny",
+             "--no-dashboard", "--name", name, "--local-directory", str(self.folder / name),
+             "--host", "127.0.0.1"],
+            cwd=self.folder, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        )  # fmt: skip
         self.groups.append(proc)
         return proc
 
@@ -216,3 +228,101 @@ def test_a_lost_scheduler_ends_the_sweep_in_bounded_time_and_resume_finishes_it(
     assert len(kept) >= 2 and not (out / PARTIAL_NAME).exists()
     done = run_sweep(load_spec(spec_path), out, serial=True, resume=True, progress=False, report=False)
     assert [r["run"] for r in read_table(out / CSV_NAME)] == list(range(done.total))
+
+
+WITHOUT_PINFORCE = (  # a Dask worker in a process where pinforce cannot be imported
+    "import sys; sys.modules['pinforce'] = None; from distributed.cli.dask_worker import main; main()"
+)
+
+
+@pytest.fixture
+def scheduler(tmp_path: Path) -> Iterator[Cluster]:
+    """A scheduler alone; a test starts the workers it needs."""
+    folder = tmp_path / "cluster"
+    folder.mkdir()
+    started = Cluster(folder)
+    try:
+        started.start_scheduler()
+        yield started
+    finally:
+        assert started.stop() == []
+
+
+def _spec(tmp_path: Path, text: str = TINY) -> Path:
+    path = tmp_path / "spec.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_scheduler_without_workers_fails_within_the_worker_timeout(
+    tmp_path: Path, scheduler: Cluster, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    argv = ["sweep", str(_spec(tmp_path)), "--out", str(out), "--scheduler", scheduler.address]
+    start = time.monotonic()
+    status = main([*argv, "--worker-timeout", "2", "--no-progress", "--backend", "python"])
+    err = capsys.readouterr().err
+    assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert f"no worker able to run the sweep's tasks at the Dask scheduler {scheduler.address} for 2 s" in err
+    assert "with 6 runs left" in err and "--worker-timeout" in err
+    assert time.monotonic() - start < 30
+
+
+def test_a_sweep_whose_only_worker_dies_fails_within_the_worker_timeout(
+    tmp_path: Path, scheduler: Cluster
+) -> None:
+    worker = scheduler.start_worker("only")
+    scheduler.wait_for_workers(1)
+    seen: list[dict] = []
+
+    def kill_the_worker(row: dict) -> None:
+        seen.append(row)
+        if len(seen) == 1:
+            scheduler.kill(worker)
+
+    spec = load_spec(_spec(tmp_path))
+    with pytest.raises(
+        PinforceError, match=r"no worker able to run .* \(the only one died, or none joined\)"
+    ):
+        run_sweep(
+            spec, tmp_path / "out", scheduler=scheduler.address, progress=False, worker_timeout=2.0,
+            on_row=kill_the_worker, backend="python",
+        )  # fmt: skip
+    kept = read_table(tmp_path / "out" / CSV_NAME)  # the rows before the death are kept
+    assert 1 <= len(kept) < 6
+
+
+def test_workers_without_pinforce_are_found_at_submission(tmp_path: Path, scheduler: Cluster) -> None:
+    scheduler._start_python(WITHOUT_PINFORCE, "bare")
+    scheduler.wait_for_workers(1)
+    spec = load_spec(_spec(tmp_path))
+    start = time.monotonic()
+    with pytest.raises(
+        PinforceError, match=r"no Dask worker at tcp://127\.0\.0\.1:\d+ can import pinforce \("
+    ):
+        run_sweep(spec, tmp_path / "out", scheduler=scheduler.address, progress=False, worker_timeout=60.0)
+    assert time.monotonic() - start < 30  # at submission, not after the worker timeout
+
+
+def test_a_lost_scheduler_is_one_line_of_pinforce(tmp_path: Path, cluster: Cluster) -> None:
+    slow = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6').replace(
+        "[0.0, 200.0]", "[0.0, 50.0, 100.0, 150.0, 200.0, 250.0]"
+    )
+    out = tmp_path / "out"
+    argv = ["sweep", str(_spec(tmp_path, slow)), "--out", str(out), "--scheduler", cluster.address]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pinforce", *argv, "--no-progress", "--backend", "python"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    while proc.poll() is None and time.monotonic() < deadline:
+        partial = out / PARTIAL_NAME
+        if partial.exists() and len(partial.read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.05)
+    cluster.kill(cluster.groups[0])
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, err
+    assert err.strip().splitlines() == [err.strip()] and "lost the Dask scheduler" in err, err
