@@ -23,7 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from pinforce.study import executors
+from pinforce.study import cluster as dask_executor
+from pinforce.study import executors, pool
 from pinforce.study.spec import load_spec
 from pinforce.study.tasks import RunTask, expand
 
@@ -116,8 +117,8 @@ def main() -> None:
         try:
             local, cluster = [], []
             for _ in range(3):
-                local.append(timed(executors.local_processes(tasks, 2)))
-                cluster.append(timed(executors.dask_cluster(tasks, address)))
+                local.append(timed(pool.local_processes(tasks, 2)))
+                cluster.append(timed(dask_executor.dask_cluster(tasks, address)))
         finally:
             for proc in procs:
                 try:

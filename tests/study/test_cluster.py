@@ -20,7 +20,7 @@ from helpers import TINY_SWEEP as TINY
 from pinforce.cli.main import main
 from pinforce.errors import PinforceError
 from pinforce.study import cluster as dask_executor
-from pinforce.study import executors
+from pinforce.study import executors, pool
 from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
 from pinforce.study.table import CSV_NAME, PARTIAL_NAME, format_value, read_table
@@ -177,8 +177,8 @@ def test_a_sweep_on_a_real_cluster_needs_no_file_of_the_users_and_equals_local_p
     tmp_path: Path, cluster: Cluster
 ) -> None:
     tasks = _own_scenario_tasks(tmp_path, TINY)
-    remote = _rows(executors.dask_cluster(tasks, cluster.address))
-    local = _rows(executors.local_processes(tasks, 2))
+    remote = _rows(dask_executor.dask_cluster(tasks, cluster.address))
+    local = _rows(pool.local_processes(tasks, 2))
     assert sorted(remote) == list(range(len(tasks)))
     assert all(row["status"] == "completed" for row in remote.values()), remote
     assert remote == local
@@ -190,7 +190,7 @@ def test_a_worker_killed_mid_sweep_loses_no_row(tmp_path: Path, cluster: Cluster
     )
     tasks = _own_scenario_tasks(tmp_path, slow)
     rows: dict[int, dict] = {}
-    for task, row in executors.dask_cluster(tasks, cluster.address):
+    for task, row in dask_executor.dask_cluster(tasks, cluster.address):
         assert task.index not in rows
         rows[task.index] = row
         if len(rows) == 2:

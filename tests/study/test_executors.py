@@ -12,7 +12,7 @@ import pytest
 from helpers import TINY_SWEEP as TINY
 from pinforce.errors import PinforceError
 from pinforce.simulation.metrics import METRICS
-from pinforce.study import cluster, executors
+from pinforce.study import cluster, executors, pool
 from pinforce.study.spec import load_spec
 from pinforce.study.sweep import run_sweep
 from pinforce.study.table import CSV_NAME, format_value
@@ -67,7 +67,7 @@ def _cells(row: dict) -> dict:
 def test_local_processes_give_the_rows_of_serial(tmp_path: Path) -> None:
     tasks = _tasks(tmp_path, GRID_ONLY)
     serial = {task.index: _cells(row) for task, row in executors.serial(tasks)}
-    parallel = {task.index: _cells(row) for task, row in executors.local_processes(tasks, 2)}
+    parallel = {task.index: _cells(row) for task, row in pool.local_processes(tasks, 2)}
     assert parallel == serial
 
 

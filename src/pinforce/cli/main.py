@@ -220,8 +220,6 @@ def sweep(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise SweepError(f"--workers must be >= 1, got {args.workers}")
-    if not args.worker_timeout > 0.0:  # also NaN
-        raise SweepError(f"--worker-timeout must be > 0 s, got {args.worker_timeout:g}")
     spec = load_spec(args.spec)
     out = args.out or Path("runs") / "sweeps" / spec.name
     outcome = run_sweep(
@@ -291,14 +289,7 @@ def parser() -> argparse.ArgumentParser:
         "--workers", type=int, help="local worker processes (default: the number of CPUs)"
     )
     sweep_parser.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://10.0.0.5:8786")
-    sweep_parser.add_argument(
-        "--worker-timeout",
-        type=float,
-        default=60.0,
-        metavar="SECONDS",
-        help="with --scheduler: give up after this long without a worker able to run a task "
-        "(default: %(default)g)",
-    )
+    sweep_parser.add_argument("--worker-timeout", type=float, help="seconds with no Dask worker (default 60)")
     sweep_parser.add_argument(
         "--serial", action="store_true", help="run in this process, one run after another"
     )

@@ -84,17 +84,3 @@ def serial(tasks: list[RunTask], jobs: list[Job] | None = None) -> Runs:
     """The runs in this process; ``jobs`` (:func:`pinforce.study.batches.plan`) say how to group them."""
     for job in jobs_of(tasks, jobs):
         yield from zip(job.tasks, run_job(job), strict=True)
-
-
-def local_processes(tasks: list[RunTask], workers: int, jobs: list[Job] | None = None) -> Runs:
-    """The runs on ``workers`` local processes (:func:`pinforce.study.pool.local_processes`)."""
-    from pinforce.study import pool
-
-    return pool.local_processes(tasks, workers, jobs)
-
-
-def dask_cluster(tasks: list[RunTask], address: str, jobs: list[Job] | None = None) -> Runs:
-    """The runs on a Dask cluster (:func:`pinforce.study.cluster.dask_cluster`)."""
-    from pinforce.study import cluster
-
-    return cluster.dask_cluster(tasks, address, jobs)

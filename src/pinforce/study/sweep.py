@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from pinforce import signals
-from pinforce.errors import PinforceError
+from pinforce.errors import PinforceError, SweepError
 from pinforce.files import write_text
 from pinforce.scenario.build import build
 from pinforce.scenario.folder import FolderLock
@@ -70,7 +70,7 @@ def run_sweep(
     report: bool = True,
     on_row: Callable[[dict[str, Any]], None] | None = None,
     backend: str | None = None,
-    worker_timeout: float = cluster.WORKER_TIMEOUT_S,
+    worker_timeout: float | None = None,
 ) -> SweepOutcome:
     """Run every run of the spec and write ``runs.csv``, ``sweep.json`` and ``report.html`` into out_dir.
 
@@ -78,19 +78,24 @@ def run_sweep(
     address is given, else ``workers`` local processes (default: os.cpu_count()).
     Rows go to ``runs.partial.csv`` as runs finish; the sorted table replaces
     ``runs.csv`` when the sweep is done, or, if it is interrupted, only where it
-    loses no row (there was no table, or ``resume`` kept its rows). With ``resume``,
+    loses no row (there was no table, or ``resume`` kept its rows); the same for a sweep that
+    ends with an error (a lost cluster, a full disk, a bug). With ``resume``,
     runs whose key is in the folder's tables are not run again. On Ctrl-C
     KeyboardInterrupt propagates once the tables are written.
 
     On a Dask cluster, ``worker_timeout`` [s] without a worker able to run a task ends the sweep
-    (:func:`pinforce.study.cluster.dask_cluster`). A dead local worker costs the run it was executing
-    (an error row) and the sweep goes on (:mod:`pinforce.study.pool`).
+    (:func:`pinforce.study.cluster.dask_cluster`; None: :data:`~pinforce.study.cluster.WORKER_TIMEOUT_S`).
+    A dead local worker costs the run it was executing (an error row) and the sweep goes on
+    (:mod:`pinforce.study.pool`).
 
     Backend (:func:`pinforce.study.batches.plan`): ``"compiled"`` or ``"python"``; None is the
     compiled backend if every run supports it, else the Python path (with a one-line notice).
     """
     if backend is not None and backend not in BACKENDS:
         raise PinforceError(f"unknown backend '{backend}'; choose one of {', '.join(BACKENDS)}")
+    worker_timeout = cluster.WORKER_TIMEOUT_S if worker_timeout is None else worker_timeout
+    if not worker_timeout > 0.0:  # NaN too
+        raise SweepError(f"--worker-timeout must be > 0 s, got {worker_timeout:g}")
     tasks = expand(spec)
     check_builds(spec, tasks)
     if scheduler:
