@@ -120,3 +120,46 @@ def test_a_plug_in_that_fails_in_the_first_build_of_a_part_stops_the_sweep_namin
     assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert "run 0 (controller.D = 5.0): controller type 'fragile_pool_d:Fragile' failed: ValueError" in err
     assert not out.exists()
+
+
+ORPHAN = """
+import os, sys, time, types
+from pinforce.study import pool
+if os.fork() == 0:  # the worker: no prctl, only the watch on its parent PID
+    pool.sys = types.SimpleNamespace(platform="elsewhere")
+    pool.PARENT_POLL_S = 0.05
+    pool.die_with_parent(os.getppid())
+    print(os.getpid(), flush=True)
+    time.sleep(300)
+    os._exit(0)
+time.sleep(300)
+"""
+
+
+def _gone(pid: int) -> bool:
+    """Whether ``pid`` has exited (a zombie waiting for its reaper has)."""
+    status = Path(f"/proc/{pid}/status")
+    try:
+        return "zombie" in status.read_text()
+    except FileNotFoundError:
+        return True
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc")
+def test_a_worker_whose_parent_is_killed_exits_without_prctl(tmp_path: Path) -> None:
+    """The portable half of pool.die_with_parent: a thread that sees the parent PID change."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    parent = subprocess.Popen([sys.executable, "-c", ORPHAN], stdout=subprocess.PIPE, text=True)
+    assert parent.stdout is not None
+    worker = int(parent.stdout.readline())
+    assert not _gone(worker)
+    parent.send_signal(signal.SIGKILL)
+    parent.wait(timeout=30)
+    deadline = time.monotonic() + 30
+    while not _gone(worker) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _gone(worker)

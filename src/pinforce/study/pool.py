@@ -38,15 +38,20 @@ _slots: Any = None  # in a worker: the shared array of (pid, run index) pairs, o
 _slot = -1  # in a worker: its pair in _slots
 
 
-def _init_worker(parent: int, slots: Any, count: Any) -> None:
+def _init_worker(sweep: int, slots: Any, count: Any) -> None:
     """A worker leaves Ctrl-C to the sweep, which stops it, dies of SIGTERM and SIGHUP at once, and
-    dies with its parent; it takes a free pair of ``slots`` to record its runs in."""
+    dies with its parent (the sweep, process ``sweep``, or under forkserver the server it started);
+    it takes a free pair of ``slots`` to record its runs in."""
     global _slots, _slot
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for signum in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
         if signum is not None:
             signal.signal(signum, signal.SIG_DFL)
-    die_with_parent(parent)
+    die_with_parent(os.getppid())
+    try:
+        os.kill(sweep, 0)
+    except ProcessLookupError:  # the sweep died before the parent was read
+        os._exit(1)
     with count.get_lock():
         _slot, count.value = count.value, count.value + 1
     _slots = slots
