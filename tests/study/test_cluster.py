@@ -326,3 +326,15 @@ def test_a_lost_scheduler_is_one_line_of_pinforce(tmp_path: Path, cluster: Clust
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2, err
     assert err.strip().splitlines() == [err.strip()] and "lost the Dask scheduler" in err, err
+
+
+def test_the_runs_go_to_the_workers_that_have_pinforce(tmp_path: Path, scheduler: Cluster) -> None:
+    scheduler.start_worker("good")
+    scheduler._start_python(WITHOUT_PINFORCE, "bare")
+    scheduler.wait_for_workers(2)
+    spec = load_spec(_spec(tmp_path))
+    with pytest.warns(
+        UserWarning, match=r"Dask workers without pinforce get no run: tcp://127\.0\.0\.1:\d+$"
+    ):
+        outcome = run_sweep(spec, tmp_path / "out", scheduler=scheduler.address, progress=False, report=False)
+    assert [r["status"] for r in outcome.rows] == ["completed"] * 6
