@@ -304,12 +304,14 @@ class _FullDisk:
         self.close()
 
 
+@pytest.mark.parametrize("earlier", [True, False])
 def test_a_full_disk_is_one_line_naming_the_folder_and_keeps_the_table(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], earlier: bool
 ) -> None:
     path, out = _spec(tmp_path), tmp_path / "out"
-    run_sweep(load_spec(path), out, serial=True, progress=False, report=False)
-    table = (out / CSV_NAME).read_bytes()
+    if earlier:  # a finished table, that the rerun on a full disk must leave whole
+        run_sweep(load_spec(path), out, serial=True, progress=False, report=False)
+    table = (out / CSV_NAME).read_bytes() if earlier else None
     real_open = Path.open
 
     def full(self: Path, mode: str = "r", *args, **kwargs):  # the tables' files, and their temporaries
@@ -323,5 +325,7 @@ def test_a_full_disk_is_one_line_naming_the_folder_and_keeps_the_table(
     err = capsys.readouterr().err
     assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert f"cannot write the sweep's tables in {out}: No space left on device" in err
-    assert (out / CSV_NAME).read_bytes() == table and not (out / PARTIAL_NAME).exists()
-    assert sorted(p.name for p in out.iterdir() if p.suffix == ".csv") == [CSV_NAME]  # no temporary left
+    assert not (out / PARTIAL_NAME).exists()  # not even an empty one
+    assert sorted(p.name for p in out.iterdir() if p.suffix == ".csv") == ([CSV_NAME] if earlier else [])
+    if earlier:
+        assert (out / CSV_NAME).read_bytes() == table

@@ -157,18 +157,11 @@ def _run(
     bar = _progress(len(tasks), spec.name, progress, initial=len(done))
     partial = out / PARTIAL_NAME
     try:
-        with _writes(out), partial.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=columns)
-            writer.writeheader()
-            for row in rows:
-                writer.writerow({k: format_value(row.get(k)) for k in columns})
-            fh.flush()
+        with _Partial(out, columns, rows) as table:
             for task, metrics in runs:
                 row = row_of(task, metrics)
                 rows.append(row)
-                with _writes(out):
-                    writer.writerow({k: format_value(row.get(k)) for k in columns})
-                    fh.flush()
+                table.append(row)
                 bar.update(1)
                 if on_row is not None:
                     on_row(row)
@@ -231,6 +224,43 @@ def _write_tables(
         "(pinforce sweep --resume goes on from both)",
         file=sys.stderr,
     )
+
+
+class _Partial:
+    """``runs.partial.csv``, a row appended and flushed as each run finishes; its write errors, and only
+    those, are bad input naming the folder (:func:`_writes`)."""
+
+    def __init__(self, out: Path, columns: list[str], rows: list[dict[str, Any]]) -> None:
+        self.out, self.columns = out, columns
+        with _writes(out):
+            self.fh = (out / PARTIAL_NAME).open("w", newline="")
+        self.writer = csv.DictWriter(self.fh, fieldnames=columns)
+        try:
+            with _writes(out):
+                self.writer.writeheader()
+                for row in rows:
+                    self.writer.writerow({k: format_value(row.get(k)) for k in columns})
+                self.fh.flush()
+        except PinforceError:
+            self.__exit__()
+            raise
+
+    def append(self, row: dict[str, Any]) -> None:
+        with _writes(self.out):
+            self.writer.writerow({k: format_value(row.get(k)) for k in self.columns})
+            self.fh.flush()
+
+    def __enter__(self) -> _Partial:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the file; a failing last flush is an error only if no other is on its way."""
+        try:
+            with _writes(self.out):
+                self.fh.close()
+        except PinforceError:
+            if not exc or exc[0] is None:
+                raise
 
 
 @contextmanager
