@@ -201,35 +201,6 @@ def test_a_worker_killed_mid_sweep_loses_no_row(tmp_path: Path, cluster: Cluster
     assert all("cluster could not run it" in m for m in errors)
 
 
-def test_a_lost_scheduler_ends_the_sweep_in_bounded_time_and_resume_finishes_it(
-    tmp_path: Path, cluster: Cluster, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(dask_executor, "SCHEDULER_LOST_S", 5.0)
-    slow = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6').replace(
-        "[0.0, 200.0]", "[0.0, 50.0, 100.0, 150.0, 200.0, 250.0]"
-    )
-    spec_path = tmp_path / "spec.toml"
-    spec_path.write_text(slow)
-    out = tmp_path / "out"
-    seen: list[dict] = []
-
-    def kill_the_scheduler(row: dict) -> None:
-        seen.append(row)
-        if len(seen) == 2:
-            cluster.kill(cluster.groups[0])
-
-    start = time.monotonic()
-    with pytest.raises(PinforceError, match="lost the Dask scheduler"):
-        run_sweep(
-            load_spec(spec_path), out, scheduler=cluster.address, progress=False, on_row=kill_the_scheduler
-        )
-    assert time.monotonic() - start < 60
-    kept = read_table(out / CSV_NAME)  # there was no table: the finished rows make it
-    assert len(kept) >= 2 and not (out / PARTIAL_NAME).exists()
-    done = run_sweep(load_spec(spec_path), out, serial=True, resume=True, progress=False, report=False)
-    assert [r["run"] for r in read_table(out / CSV_NAME)] == list(range(done.total))
-
-
 WITHOUT_PINFORCE = (  # a Dask worker in a process where pinforce cannot be imported
     "import sys; sys.modules['pinforce'] = None; from distributed.cli.dask_worker import main; main()"
 )
@@ -304,7 +275,10 @@ def test_workers_without_pinforce_are_found_at_submission(tmp_path: Path, schedu
     assert time.monotonic() - start < 30  # at submission, not after the worker timeout
 
 
-def test_a_lost_scheduler_is_one_line_of_pinforce(tmp_path: Path, cluster: Cluster) -> None:
+def test_a_lost_scheduler_is_one_line_of_pinforce_and_resume_finishes_the_sweep(
+    tmp_path: Path, cluster: Cluster
+) -> None:
+    """The command ends in bounded time, keeps the finished rows, and prints none of Dask's own lines."""
     slow = TINY.replace('"simulation.duration" = 0.1', '"simulation.duration" = 0.6').replace(
         "[0.0, 200.0]", "[0.0, 50.0, 100.0, 150.0, 200.0, 250.0]"
     )
@@ -326,6 +300,11 @@ def test_a_lost_scheduler_is_one_line_of_pinforce(tmp_path: Path, cluster: Clust
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2, err
     assert err.strip().splitlines() == [err.strip()] and "lost the Dask scheduler" in err, err
+    kept = read_table(out / CSV_NAME)  # there was no table: the finished rows make it
+    assert len(kept) >= 2 and not (out / PARTIAL_NAME).exists()
+    spec = load_spec(tmp_path / "spec.toml")
+    done = run_sweep(spec, out, serial=True, resume=True, progress=False, report=False)
+    assert [r["run"] for r in read_table(out / CSV_NAME)] == list(range(done.total))
 
 
 def test_the_runs_go_to_the_workers_that_have_pinforce(tmp_path: Path, scheduler: Cluster) -> None:
