@@ -231,6 +231,7 @@ def sweep(args: argparse.Namespace) -> int:
         resume=args.resume,
         progress=not args.no_progress,
         backend=args.backend,
+        worker_timeout=args.worker_timeout,
     )
     diverged = sum(1 for r in outcome.rows if r.get("diverged") is True)
     print(
@@ -288,6 +289,7 @@ def parser() -> argparse.ArgumentParser:
         "--workers", type=int, help="local worker processes (default: the number of CPUs)"
     )
     sweep_parser.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    sweep_parser.add_argument("--worker-timeout", type=float, help="seconds with no Dask worker (default 60)")
     sweep_parser.add_argument(
         "--serial", action="store_true", help="run in this process, one run after another"
     )
