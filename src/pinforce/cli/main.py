@@ -1,4 +1,5 @@
-"""The command line: ``pinforce run``, ``types``, ``robots``, ``view``, ``compare``, ``sweep``.
+"""The command line: ``pinforce run``, ``types``, ``robots``, ``view``, ``compare``, ``sweep``,
+``examples``, ``demo``.
 
 Exit statuses are those of :mod:`pinforce.cli.exits`.
 """
@@ -121,8 +122,9 @@ def run(args: argparse.Namespace) -> int:
     from pinforce.scenario.folder import RunFolder
     from pinforce.scenario.load import load_scenario
     from pinforce.scenario.run import format_summary, progress_bar, run_simulation, write_outputs
+    from pinforce.shipped import find
 
-    scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
+    scenario = load_scenario(find(args.scenario), environment=args.env, overrides=overrides(args))
     with RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
         setup = build(scenario, allow_unstable=args.allow_unstable)
         signals.checkpoint()  # a signal that a library swallowed while the run was built
@@ -217,10 +219,11 @@ def sweep(args: argparse.Namespace) -> int:
     from pinforce.study.spec import load_spec
     from pinforce.study.sweep import run_sweep
     from pinforce.study.table import CSV_NAME
+    from pinforce.shipped import find
 
     if args.workers is not None and args.workers < 1:
         raise SweepError(f"--workers must be >= 1, got {args.workers}")
-    spec = load_spec(args.spec)
+    spec = load_spec(find(args.spec, "sweep"))
     out = args.out or Path("runs") / "sweeps" / spec.name
     outcome = run_sweep(
         spec,
@@ -241,6 +244,22 @@ def sweep(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def examples(args: argparse.Namespace) -> int:
+    """``pinforce examples DIR``: write the shipped examples/ and robots/ into DIR, to edit and run."""
+    from pinforce.shipped import write_examples
+
+    written = write_examples(args.dir)
+    print(f"{len(written)} files in {args.dir}: run one with `pinforce run {args.dir / 'examples/scenarios/paper.toml'}`")
+    return EXIT_OK
+
+
+def demo(args: argparse.Namespace) -> int:
+    """``pinforce demo [FLAGS]``: what ``make demo`` runs, examples/circle_track.py with FLAGS."""
+    from pinforce.demo import run_demo
+
+    return run_demo(args.flags)
+
+
 def parser() -> argparse.ArgumentParser:
     """The ``pinforce`` command's parser, each subcommand with its handler as ``handler``."""
     from importlib.metadata import version
@@ -255,7 +274,7 @@ def parser() -> argparse.ArgumentParser:
         return sub
 
     run_parser = command("run", run, "run a scenario file: simulate, write the run folder, show it")
-    run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
+    run_parser.add_argument("scenario", help="scenario TOML file, or a shipped one by name (e.g. paper)")
     add_run_arguments(run_parser)
     types_parser = command(
         "types", types, "list the controller, environment and trajectory types and their keys"
@@ -263,7 +282,7 @@ def parser() -> argparse.ArgumentParser:
     types_parser.add_argument(
         "kinds", nargs="*", help="controller, environment, trajectory, robot, ... (default: all)"
     )
-    command("robots", robots, "list the arms known by name (example-robot-data)")
+    command("robots", robots, "list the arms known by name (pinforce's and example-robot-data's)")
     inspect_parser = command(
         "inspect", inspect, "describe an arm (a URDF file or a catalogue name) and its reach"
     )
@@ -282,7 +301,7 @@ def parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=Path("runs/compare"), help="output folder (default: %(default)s)"
     )
     sweep_parser = command("sweep", sweep, "run a sweep spec: a grid or Monte Carlo of scenarios")
-    sweep_parser.add_argument("spec", type=Path, help="sweep spec TOML file")
+    sweep_parser.add_argument("spec", help="sweep spec TOML file, or a shipped one by name (e.g. tiny)")
     sweep_parser.add_argument("--out", type=folder, help="output folder (default: runs/sweeps/<spec name>)")
     sweep_parser.add_argument(
         "--workers", type=int, help="local worker processes (default: the number of CPUs)"
@@ -301,6 +320,13 @@ def parser() -> argparse.ArgumentParser:
         help="compiled: the closed loop as native code, for the runs that support it; python: every run "
         "on the Python path (default: compiled if every run supports it, else python)",
     )
+    examples_parser = command("examples", examples, "write the shipped scenarios, sweeps and arms into DIR")
+    examples_parser.add_argument("dir", type=folder, help="a new or empty folder")
+    demo_parser = commands.add_parser(  # its flags are circle_track.py's: '+' keeps argparse off them
+        "demo", help="run the paper's demo (make demo), e.g. pinforce demo --no-viewer", prefix_chars="+"
+    )
+    demo_parser.add_argument("flags", nargs="*", help="circle_track.py's flags (pinforce demo --help)")
+    demo_parser.set_defaults(handler=demo)
     return top
 
 

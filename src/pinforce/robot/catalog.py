@@ -33,6 +33,8 @@ class Arm:
         locked_joints: joints fixed at a value [rad or m] (grippers), removed from the model.
         added_frames: frames pinforce adds (a tip where the URDF has none).
         note: one line for ``pinforce robots``.
+        shipped: the URDF in pinforce's own ``robots/`` folder (e.g. ``planar3/planar3.urdf``),
+            or "" for an example-robot-data robot.
     """
 
     name: str
@@ -41,6 +43,7 @@ class Arm:
     locked_joints: tuple[tuple[str, float], ...] = ()
     added_frames: tuple[AddedFrame, ...] = ()
     note: str = ""
+    shipped: str = ""
 
 
 ARMS: dict[str, Arm] = {
@@ -62,6 +65,13 @@ ARMS: dict[str, Arm] = {
             task_axes="yz",
             added_frames=(AddedFrame("tip", "link2", (0.0, 0.0, 0.2)),),
             note="two links in the y-z plane; 'tip' added 0.2 m along link2",
+        ),
+        Arm(
+            "planar3",
+            "tip",
+            task_axes="xz",
+            note="the paper's 3-DOF arm (Section 4), shipped with pinforce (robots/planar3)",
+            shipped="planar3/planar3.urdf",
         ),
     )
 }
@@ -141,11 +151,17 @@ def load_arm(name: str, end_effector: str = "", task_axes: str = "") -> Robot:
     if name not in ARMS:
         raise UnknownRobot(name, known_arms())
     arm = ARMS[name]
-    try:
-        urdf, package_dirs = _example_robot_data_urdf(name)
-    except Exception as exc:  # example-robot-data raises IOError and friends when files are missing
-        raise PinforceError(f"example-robot-data cannot find the files of '{name}': {exc}") from None
-    source = RobotSource(str(urdf), package_dirs, name, arm.locked_joints, arm.added_frames)
+    if arm.shipped:
+        from pinforce.shipped import robot_file
+
+        urdf, package_dirs, erd_name = robot_file(arm.shipped), (), ""
+    else:
+        try:
+            urdf, package_dirs = _example_robot_data_urdf(name)
+        except Exception as exc:  # example-robot-data raises IOError and friends when files are missing
+            raise PinforceError(f"example-robot-data cannot find the files of '{name}': {exc}") from None
+        erd_name = name
+    source = RobotSource(str(urdf), package_dirs, erd_name, arm.locked_joints, arm.added_frames)
     model = build_model(source)
     return Robot(
         model, end_effector or arm.end_effector, task_axes or arm.task_axes, name=name, source=source
