@@ -216,10 +216,10 @@ def compare_runs(args: argparse.Namespace) -> int:
 
 def sweep(args: argparse.Namespace) -> int:
     """``pinforce sweep``: expand, run, write the table and the report."""
+    from pinforce.shipped import find
     from pinforce.study.spec import load_spec
     from pinforce.study.sweep import run_sweep
     from pinforce.study.table import CSV_NAME
-    from pinforce.shipped import find
 
     if args.workers is not None and args.workers < 1:
         raise SweepError(f"--workers must be >= 1, got {args.workers}")
@@ -249,7 +249,8 @@ def examples(args: argparse.Namespace) -> int:
     from pinforce.shipped import write_examples
 
     written = write_examples(args.dir)
-    print(f"{len(written)} files in {args.dir}: run one with `pinforce run {args.dir / 'examples/scenarios/paper.toml'}`")
+    paper = args.dir / "examples" / "scenarios" / "paper.toml"
+    print(f"{len(written)} files in {args.dir}; run one with: pinforce run {paper}")
     return EXIT_OK
 
 
