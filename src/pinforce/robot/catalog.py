@@ -151,10 +151,11 @@ def load_arm(name: str, end_effector: str = "", task_axes: str = "") -> Robot:
     if name not in ARMS:
         raise UnknownRobot(name, known_arms())
     arm = ARMS[name]
+    package_dirs: tuple[str, ...] = ()
     if arm.shipped:
         from pinforce.shipped import robot_file
 
-        urdf, package_dirs, erd_name = robot_file(arm.shipped), (), ""
+        urdf, erd_name = robot_file(arm.shipped), ""
     else:
         try:
             urdf, package_dirs = _example_robot_data_urdf(name)
