@@ -15,6 +15,17 @@ SHIPPED = ("robots", "examples")  # folders of the repository, kept at the same 
 SUFFIXES = (".md", ".py", ".toml", ".urdf")
 
 
+def shipped_files(root: Path = ROOT) -> list[Path]:
+    """The files that ship, relative to the repository (tests/test_shipped.py checks that
+    pinforce.shipped finds the same)."""
+    return [
+        p.relative_to(root)
+        for folder in SHIPPED
+        for p in sorted((root / folder).rglob("*"))
+        if p.is_file() and p.suffix in SUFFIXES and "__pycache__" not in p.parts
+    ]
+
+
 class BuildPyWithShipped(build_py):
     """build_py, then the shipped folders' files into ``<build_lib>/pinforce/data/``."""
 
@@ -22,12 +33,11 @@ class BuildPyWithShipped(build_py):
         super().run()
         if getattr(self, "editable_mode", False):
             return
-        for folder in SHIPPED:
-            for source in sorted((ROOT / folder).rglob("*")):
-                if source.is_file() and source.suffix in SUFFIXES and "__pycache__" not in source.parts:
-                    target = Path(self.build_lib, "pinforce", "data", source.relative_to(ROOT))
-                    self.mkpath(str(target.parent))
-                    self.copy_file(str(source), str(target))
+        for relative in shipped_files():
+            target = Path(self.build_lib, "pinforce", "data", relative)
+            self.mkpath(str(target.parent))
+            self.copy_file(str(ROOT / relative), str(target))
 
 
-setup(cmdclass={"build_py": BuildPyWithShipped})
+if __name__ == "__main__":  # as setuptools' build backend runs it; a test imports shipped_files
+    setup(cmdclass={"build_py": BuildPyWithShipped})

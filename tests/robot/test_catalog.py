@@ -112,3 +112,17 @@ def test_a_file_of_example_robot_data_is_found_in_its_robots_folder(arms) -> Non
         "",
     ):
         assert example_robot_data_file(missing) is None
+
+
+def test_planar3_by_name_is_the_paper_s_arm_from_the_shipped_urdf() -> None:
+    """The paper's arm ships with pinforce: [robot] name = "planar3" is robots/planar3/planar3.urdf."""
+    from helpers import PLANAR3
+
+    robot = load_arm("planar3")
+    assert (robot.n, robot.end_effector, robot.task_axes) == (3, "tip", "xz")
+    assert robot.source is not None and Path(robot.source.urdf) == PLANAR3
+    assert robot.source.example_robot_data == ""  # not an example-robot-data robot
+    by_path = pinforce.Robot.from_urdf(PLANAR3, "tip", "xz")
+    q = np.array([0.5, -1.0, -0.5])
+    assert np.array_equal(robot.mass_matrix(q), by_path.mass_matrix(q))
+    assert "planar3" in {row["name"] for row in describe_arms()}

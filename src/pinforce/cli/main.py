@@ -1,5 +1,4 @@
-"""The command line: ``pinforce run``, ``types``, ``robots``, ``view``, ``compare``, ``sweep``,
-``examples``, ``demo``.
+"""The command line: ``pinforce run``, ``types``, ``robots``, ``view``, ``compare``, ``sweep``.
 
 Exit statuses are those of :mod:`pinforce.cli.exits`.
 """
@@ -15,7 +14,9 @@ from typing import Any, NoReturn
 
 from pinforce import signals
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
+from pinforce.cli.shipped import add_shipped_commands
 from pinforce.errors import PinforceError, SweepError
+from pinforce.shipped import find
 
 
 def add_run_arguments(parser: argparse.ArgumentParser) -> None:
@@ -122,7 +123,6 @@ def run(args: argparse.Namespace) -> int:
     from pinforce.scenario.folder import RunFolder
     from pinforce.scenario.load import load_scenario
     from pinforce.scenario.run import format_summary, progress_bar, run_simulation, write_outputs
-    from pinforce.shipped import find
 
     scenario = load_scenario(find(args.scenario), environment=args.env, overrides=overrides(args))
     with RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
@@ -216,7 +216,6 @@ def compare_runs(args: argparse.Namespace) -> int:
 
 def sweep(args: argparse.Namespace) -> int:
     """``pinforce sweep``: expand, run, write the table and the report."""
-    from pinforce.shipped import find
     from pinforce.study.spec import load_spec
     from pinforce.study.sweep import run_sweep
     from pinforce.study.table import CSV_NAME
@@ -242,23 +241,6 @@ def sweep(args: argparse.Namespace) -> int:
     )
     print(f"table in {out / CSV_NAME}, report in {out / 'report.html'}")
     return EXIT_OK
-
-
-def examples(args: argparse.Namespace) -> int:
-    """``pinforce examples DIR``: write the shipped examples/ and robots/ into DIR, to edit and run."""
-    from pinforce.shipped import write_examples
-
-    written = write_examples(args.dir)
-    paper = args.dir / "examples" / "scenarios" / "paper.toml"
-    print(f"{len(written)} files in {args.dir}; run one with: pinforce run {paper}")
-    return EXIT_OK
-
-
-def demo(args: argparse.Namespace) -> int:
-    """``pinforce demo [FLAGS]``: what ``make demo`` runs, examples/circle_track.py with FLAGS."""
-    from pinforce.demo import run_demo
-
-    return run_demo(args.flags)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -321,13 +303,7 @@ def parser() -> argparse.ArgumentParser:
         help="compiled: the closed loop as native code, for the runs that support it; python: every run "
         "on the Python path (default: compiled if every run supports it, else python)",
     )
-    examples_parser = command("examples", examples, "write the shipped scenarios, sweeps and arms into DIR")
-    examples_parser.add_argument("dir", type=folder, help="a new or empty folder")
-    demo_parser = commands.add_parser(  # its flags are circle_track.py's: '+' keeps argparse off them
-        "demo", help="run the paper's demo (make demo), e.g. pinforce demo --no-viewer", prefix_chars="+"
-    )
-    demo_parser.add_argument("flags", nargs="*", help="circle_track.py's flags (pinforce demo --help)")
-    demo_parser.set_defaults(handler=demo)
+    add_shipped_commands(commands, command)  # pinforce examples, pinforce demo
     return top
 
 
