@@ -9,8 +9,7 @@ Name it in a scenario as ``type = "ball:Ball"`` (this file beside the scenario).
 
 import numpy as np
 
-from pinforce import Environment, Key, RadialOffset, Surface
-from pinforce.world.environments.base import DELTA_KE, KE
+from pinforce import DELTA_KE, KE, Environment, Key, RadialOffset, Surface
 
 
 class Ball(Environment):

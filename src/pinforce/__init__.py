@@ -33,6 +33,7 @@ _EXPORTS = {
     "ControllerContext": "pinforce.context",
     "ControllerDecorator": "pinforce.control",
     "CONTROLLERS": "pinforce.control",
+    "DELTA_KE": "pinforce.world.environments",
     "ControlOutput": "pinforce.control",
     "Environment": "pinforce.world.environments",
     "EnvironmentContext": "pinforce.context",
@@ -50,6 +51,7 @@ _EXPORTS = {
     "ImpedanceGains": "pinforce.control",
     "InvalidGain": "pinforce.errors",
     "joint_drift": "pinforce.simulation.drift",
+    "KE": "pinforce.world.environments",
     "tool_rotation": "pinforce.simulation.drift",
     "Key": "pinforce.schema",
     "KinematicState": "pinforce.robot",
@@ -157,7 +159,9 @@ if TYPE_CHECKING:
     from pinforce.simulation.drift import joint_drift, tool_rotation
     from pinforce.viewing.viewer import show
     from pinforce.world.environments import (
+        DELTA_KE,
         ENVIRONMENTS,
+        KE,
         CircularWall,
         Environment,
         FreeSpace,
@@ -196,7 +200,9 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "CONTROLLERS",
+    "DELTA_KE",
     "ENVIRONMENTS",
+    "KE",
     "TRAJECTORIES",
     "Circle3D",
     "CircleArc",
