@@ -93,3 +93,19 @@ def test_the_environment_keys_are_public() -> None:
     assert (pinforce.KE, pinforce.DELTA_KE) == (base.KE, base.DELTA_KE)
     assert {"KE", "DELTA_KE"} <= set(pinforce.__all__)
     assert "pinforce.world.environments.base" not in (ROOT / "examples" / "plugins" / "ball.py").read_text()
+
+
+def test_the_readme_layout_lists_every_subpackage_module_benchmark_and_doc() -> None:
+    text = (ROOT / "README.md").read_text()
+    layout = text[text.index("## Layout") :]
+    layout = layout[: layout.index("```", layout.index("```") + 3)]
+    src = ROOT / "src" / "pinforce"
+    packages = sorted({p.parent.relative_to(src).as_posix() for p in src.rglob("*.py") if p.parent != src})
+    modules = [p.name for p in sorted(src.glob("*.py")) if not p.stem.startswith("_")]
+    benchmarks = [p.name for p in sorted((ROOT / "benchmarks").glob("*.py"))]
+    missing = [f"src/pinforce/{p}/" for p in packages if f"{p}/" not in layout]
+    missing += [f"src/pinforce/{name}" for name in modules if name not in layout]
+    missing += [f"benchmarks/{name}" for name in benchmarks if name not in layout]
+    docs = sorted((ROOT / "docs").glob("*.md"))
+    missing += [f"docs/{p.name}" for p in docs if not re.search(rf"\b{p.stem}\b", layout)]
+    assert missing == []
