@@ -16,15 +16,20 @@ posture and must reach the pose to 1e-6 (m and rad) within the joint limits:
   (steps of 0.1 s and 1 s solved fewer poses or took longer in a trial).
 
 Prints and writes JSON (success count, median and 90th-percentile time per solve, the CPU and
-the load average.
+the load average, and how many warnings pink logged).
 
-    python benchmarks/bench_pose_ik.py [--targets 40] [--json out.json]
+pink logs a warning through the root logger each time a step leaves the joint limits
+(hundreds of ``WARNING:root:`` lines in a run); they are counted and kept off the terminal
+unless ``--verbose``.
+
+    python benchmarks/bench_pose_ik.py [--targets 40] [--json out.json] [--verbose]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import os
 import platform
 import statistics
@@ -119,12 +124,44 @@ def _cpu() -> str:
     return platform.processor()
 
 
-def main() -> None:
+class Counted(logging.Handler):
+    """Counts the warnings logged (pink's out-of-limits steps), whether or not they are shown."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.count = 0
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.count += 1
+
+
+FORMAT = "%(levelname)s:%(name)s: %(message)s"
+
+
+def route_logging(verbose: bool) -> Counted:
+    """Give the root logger handlers before pink's ``logging.warning`` would install one on stderr
+    (it does when the root has none): the warnings are counted, and printed as ``FORMAT`` only if
+    ``verbose``."""
+    root = logging.getLogger()
+    counted = Counted()
+    root.addHandler(counted)
+    if verbose:
+        shown = logging.StreamHandler()
+        shown.setFormatter(logging.Formatter(FORMAT))
+        root.addHandler(shown)
+    root.setLevel(logging.WARNING)
+    return counted
+
+
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--targets", type=int, default=40, help="poses per arm (default 40)")
     parser.add_argument("--json", type=Path, help="also write the figures here")
-    args = parser.parse_args()
+    parser.add_argument("--verbose", action="store_true", help="show the warnings pink logs")
+    args = parser.parse_args(argv)
+    counted = route_logging(args.verbose)
     figures = measure(args.targets)
+    figures["logged_warnings"] = counted.count
     for key, value in figures.items():
         print(f"{key}: {value}")
     if args.json:
