@@ -5,6 +5,7 @@ They are copied at build time into the wheel as ``pinforce/data/robots`` and
 folders stay the only copy. An editable install reads the checkout's folders instead.
 """
 
+import shutil
 from pathlib import Path
 
 from setuptools import setup
@@ -33,8 +34,10 @@ class BuildPyWithShipped(build_py):
         super().run()
         if getattr(self, "editable_mode", False):
             return
+        data = Path(self.build_lib, "pinforce", "data")
+        shutil.rmtree(data, ignore_errors=True)  # an in-tree build/ keeps files that are gone since
         for relative in shipped_files():
-            target = Path(self.build_lib, "pinforce", "data", relative)
+            target = data / relative
             self.mkpath(str(target.parent))
             self.copy_file(str(ROOT / relative), str(target))
 
