@@ -33,7 +33,7 @@ _EXPORTS = {
     "ControllerContext": "pinforce.context",
     "ControllerDecorator": "pinforce.control",
     "CONTROLLERS": "pinforce.control",
-    "DELTA_KE": "pinforce.world.environments",
+    "DELTA_KE": "pinforce.world.environments.base",
     "ControlOutput": "pinforce.control",
     "Environment": "pinforce.world.environments",
     "EnvironmentContext": "pinforce.context",
@@ -51,7 +51,7 @@ _EXPORTS = {
     "ImpedanceGains": "pinforce.control",
     "InvalidGain": "pinforce.errors",
     "joint_drift": "pinforce.simulation.drift",
-    "KE": "pinforce.world.environments",
+    "KE": "pinforce.world.environments.base",
     "tool_rotation": "pinforce.simulation.drift",
     "Key": "pinforce.schema",
     "KinematicState": "pinforce.robot",
@@ -159,9 +159,7 @@ if TYPE_CHECKING:
     from pinforce.simulation.drift import joint_drift, tool_rotation
     from pinforce.viewing.viewer import show
     from pinforce.world.environments import (
-        DELTA_KE,
         ENVIRONMENTS,
-        KE,
         CircularWall,
         Environment,
         FreeSpace,
@@ -169,6 +167,7 @@ if TYPE_CHECKING:
         PlaneWall,
         Surface,
     )
+    from pinforce.world.environments.base import DELTA_KE, KE
     from pinforce.world.trajectories import (
         TRAJECTORIES,
         Circle3D,
