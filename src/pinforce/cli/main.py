@@ -14,7 +14,9 @@ from typing import Any, NoReturn
 
 from pinforce import signals
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
+from pinforce.cli.shipped import add_shipped_commands
 from pinforce.errors import PinforceError, SweepError
+from pinforce.shipped import find
 
 
 def add_run_arguments(parser: argparse.ArgumentParser) -> None:
@@ -122,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
     from pinforce.scenario.load import load_scenario
     from pinforce.scenario.run import format_summary, progress_bar, run_simulation, write_outputs
 
-    scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
+    scenario = load_scenario(find(args.scenario), environment=args.env, overrides=overrides(args))
     with RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
         setup = build(scenario, allow_unstable=args.allow_unstable)
         signals.checkpoint()  # a signal that a library swallowed while the run was built
@@ -220,7 +222,7 @@ def sweep(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise SweepError(f"--workers must be >= 1, got {args.workers}")
-    spec = load_spec(args.spec)
+    spec = load_spec(find(args.spec, "sweep"))
     out = args.out or Path("runs") / "sweeps" / spec.name
     outcome = run_sweep(
         spec,
@@ -256,7 +258,7 @@ def parser() -> argparse.ArgumentParser:
         return sub
 
     run_parser = command("run", run, "run a scenario file: simulate, write the run folder, show it")
-    run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
+    run_parser.add_argument("scenario", help="scenario TOML file, or a shipped one by name (e.g. paper)")
     add_run_arguments(run_parser)
     types_parser = command(
         "types", types, "list the controller, environment and trajectory types and their keys"
@@ -264,7 +266,7 @@ def parser() -> argparse.ArgumentParser:
     types_parser.add_argument(
         "kinds", nargs="*", help="controller, environment, trajectory, robot, ... (default: all)"
     )
-    command("robots", robots, "list the arms known by name (example-robot-data)")
+    command("robots", robots, "list the arms known by name (pinforce's and example-robot-data's)")
     inspect_parser = command(
         "inspect", inspect, "describe an arm (a URDF file or a catalogue name) and its reach"
     )
@@ -283,7 +285,7 @@ def parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=Path("runs/compare"), help="output folder (default: %(default)s)"
     )
     sweep_parser = command("sweep", sweep, "run a sweep spec: a grid or Monte Carlo of scenarios")
-    sweep_parser.add_argument("spec", type=Path, help="sweep spec TOML file")
+    sweep_parser.add_argument("spec", help="sweep spec TOML file, or a shipped one by name (e.g. tiny)")
     sweep_parser.add_argument("--out", type=folder, help="output folder (default: runs/sweeps/<spec name>)")
     sweep_parser.add_argument(
         "--workers", type=int, help="local worker processes (default: the number of CPUs)"
@@ -303,6 +305,7 @@ def parser() -> argparse.ArgumentParser:
         help="compiled: the closed loop as native code, for the runs that support it; python: every run "
         "on the Python path (default: compiled if every run supports it, else python)",
     )
+    add_shipped_commands(commands, command)  # pinforce examples, pinforce demo
     return top
 
 
