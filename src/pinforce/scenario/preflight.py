@@ -1,7 +1,8 @@
 """The step-size preflight of a run: refuse a step or a control period the closed loop cannot take.
 
-Before a run, :func:`check_step` linearises the closed loop along the reference
-(:mod:`pinforce.simulation.stability`) and finds the largest stable step of the
+Before a run, :func:`check_step` linearises the closed loop along the reference and
+along the start's transient, the loop simulated over its first 50 ms
+(:mod:`pinforce.simulation.stability`), and finds the largest stable step of the
 chosen integrator, or, under a zero-order hold, the largest stable control period
 at the chosen step. Beyond it the run is refused with a step that works; within
 :data:`SAFETY` of it, a warning. The law is linearised with its model error and
@@ -21,9 +22,17 @@ import numpy as np
 from pinforce.errors import UnstableStep
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.result import Result
-from pinforce.simulation.stability import largest_hold, largest_step, linearise, reference_states
+from pinforce.simulation.stability import (
+    TRANSIENT,
+    largest_hold,
+    largest_step,
+    linearise,
+    reference_states,
+    transient_states,
+)
 
 SAMPLES = 20  # linearisations along the run, beside the start
+TRANSIENT_SAMPLES = 10  # linearisations along the start's transient
 DIAGNOSED = 10  # linearisations along a diverged run's own states
 SAFETY = 0.7  # a step beyond this fraction of the limit draws a warning
 NICE = (1.0, 2.0, 2.5, 4.0, 5.0)  # the mantissas of a suggested step
@@ -43,6 +52,7 @@ class StepCheck(NamedTuple):
     period_max: float | None  # [s], the largest stable period at dt under a hold
     t_worst: float  # [s], where the limit binds
     fastest_mode: float  # [1/s], |λ| of the closed loop's fastest mode there
+    binding: str = "reference"  # where: "reference" (its IK postures) or "transient" (the start's)
 
     @property
     def limit(self) -> float:
@@ -59,6 +69,7 @@ class StepCheck(NamedTuple):
             "dt_max_s": self.dt_max,
             "control_period_max_s": self.period_max,
             "binding_at_s": self.t_worst,
+            "binding_on": self.binding,
             "fastest_mode_per_s": self.fastest_mode,
         }
 
@@ -73,22 +84,29 @@ def check_step(
     control_period: float | None,
     states: Sequence[tuple[float, np.ndarray, np.ndarray]] = (),
 ) -> StepCheck:
-    """The limit of dt (or of the control period) over the start and :data:`SAMPLES` instants of the run,
-    or over ``states`` (t, q, q̇) if given (:func:`~pinforce.simulation.stability.reference_states`).
+    """The limit of dt (or of the control period) over :data:`SAMPLES` instants of the reference, or
+    over ``states`` (t, q, q̇) if given (:func:`~pinforce.simulation.stability.reference_states`),
+    and over :data:`TRANSIENT_SAMPLES` states of the start's transient
+    (:func:`~pinforce.simulation.stability.transient_states`): the loop from rest at q0.
 
     Under a hold the search stops at four times the asked period: a limit reported
     as that is a lower bound.
     """
     hold_every = 0 if control_period is None else round(control_period / dt)
-    limits = []  # (limit, t, |λ|)
-    for t, q, v in states or reference_states(loop, q0, duration, SAMPLES):
-        lin = linearise(loop, t, q, v)
-        if hold_every:
-            limit = largest_hold(lin, dt, integrator, 4 * hold_every) * dt
-        else:
-            limit = largest_step(lin, integrator, upper=duration)
-        limits.append((limit, t, abs(lin.fastest())))
-    limit, t, lam = min(limits)
+    sources = (
+        ("reference", states or reference_states(loop, q0, duration, SAMPLES)),
+        ("transient", transient_states(loop, q0, min(duration, TRANSIENT), TRANSIENT_SAMPLES, dt)),
+    )
+    limits = []  # (limit, t, |λ|, where)
+    for where, found in sources:
+        for t, q, v in found:
+            lin = linearise(loop, t, q, v)
+            if hold_every:
+                limit = largest_hold(lin, dt, integrator, 4 * hold_every) * dt
+            else:
+                limit = largest_step(lin, integrator, upper=duration)
+            limits.append((limit, t, abs(lin.fastest()), where))
+    limit, t, lam, where = min(limits)
     return StepCheck(
         integrator,
         dt,
@@ -97,6 +115,7 @@ def check_step(
         limit if hold_every else None,
         t,
         lam,
+        where,
     )
 
 
@@ -117,7 +136,8 @@ def suggest(limit: float, *spans: float) -> float:
 def enforce(check: StepCheck, duration: float) -> None:
     """Raise :class:`UnstableStep` beyond the limit, with a value that works; warn within :data:`SAFETY`."""
     mode = f"|λ| = {check.fastest_mode:.4g} 1/s"
-    where = f"the closed loop's fastest mode, {mode}, binds at t = {check.t_worst:g} s"
+    on = ", in the start's transient" if check.binding == "transient" else ""
+    where = f"the closed loop's fastest mode, {mode}, binds at t = {check.t_worst:.3g} s{on}"
     if check.control_period is None:
         what = f"simulation.dt = {check.dt:g} s"
         limit = f"the largest stable step of {check.integrator} here is about {check.dt_max:.3g} s"

@@ -1,9 +1,12 @@
-"""The step-size preflight: the largest stable step of the linearised closed loop, along the reference.
+"""The step-size preflight: the largest stable step of the linearised closed loop, along the run.
 
-The closed loop ẋ = f(t, x), x = (q, q̇), is linearised at states on the reference
-(the start, then inverse kinematics of Xd(t) with q̇ = J⁺ Ẋd) by central finite
-differences of the loop itself, so that every law, decorator and environment is
-covered without knowing its type:
+The closed loop ẋ = f(t, x), x = (q, q̇), is linearised at states of the run: on the
+reference (inverse kinematics of Xd(t) with q̇ = J⁺ Ẋd, :func:`reference_states`), and
+along the start's transient, the loop itself simulated from rest at the start over its
+first :data:`TRANSIENT` s at a small step (:func:`transient_states`), where the arm
+settles into the contact and the reference's postures say nothing of its acceleration.
+It is linearised by central finite differences of the loop itself, so that every law,
+decorator and environment is covered without knowing its type:
 
     δẋ = A_p δx + B δU,    δU = K δx,    A_p = ∂f/∂x |_U,   B = [0; M⁻¹],   K = ∂U/∂x.
 
@@ -38,10 +41,14 @@ from pinforce.control.base import ControlOutput
 from pinforce.control.task import task_velocity
 from pinforce.robot.reach import solve_task_ik
 from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.result import COMPLETED, INTERRUPTED
+from pinforce.simulation.simulate import simulate
 
 FD_STEP = 1e-6  # [rad] or [rad/s], the central-difference step
 GROWTH_TOLERANCE = 0.1  # [1/s], and 5 %: numerical growth beyond the physical one that still counts as stable
 RELATIVE_PRECISION = 0.01  # of the bisection on the step
+TRANSIENT = 0.05  # [s], the start's transient simulated by transient_states
+TRANSIENT_STEP = 0.25  # its step, as a fraction of the largest stable step at the start
 
 
 class Linearisation(NamedTuple):
@@ -213,3 +220,28 @@ def reference_states(
         states.append((t, q.copy(), np.linalg.pinv(robot.task_jacobian(q)) @ task_velocity(robot, ref)))
         previous = t
     return states
+
+
+def transient_states(
+    loop: ClosedLoop, q0: np.ndarray, window: float, samples: int, max_step: float
+) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """(t, q, q̇) at ``samples`` + 1 instants of the loop simulated by RK4 from rest at q0 over its first
+    ``window`` [s], at a step of at most ``max_step`` [s] and :data:`TRANSIENT_STEP` × the largest
+    stable step at the start, where the loop's own divergence cannot be mistaken for the step's.
+
+    The arm leaves the reference's postures here: a start inside a wall is pushed out, and the
+    acceleration, which the linearisation holds (∂M⁻¹/∂q (U − h)), is largest. A run that
+    diverges even so gives its states up to 10 steps before; Ctrl-C raises KeyboardInterrupt.
+    The loop is simulated as it is: the preflight's loop has no noise, delay or saturation.
+    """
+    n = loop.robot.n
+    start = largest_step(linearise(loop, 0.0, q0, np.zeros(n)), "rk4", upper=window)
+    steps = max(samples, math.ceil(window / min(max_step, TRANSIENT_STEP * start)))
+    result = simulate(loop, q0, duration=window, dt=window / steps, integrator="rk4")
+    if result.status == INTERRUPTED:
+        raise KeyboardInterrupt
+    end = len(result.t) - (1 if result.status == COMPLETED else 11)
+    if end < 0:
+        return []
+    picked = np.unique(np.linspace(0, end, samples + 1).round().astype(int))
+    return [(float(result.t[k]), result.q[k].copy(), result.v[k].copy()) for k in picked]
