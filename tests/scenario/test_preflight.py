@@ -12,6 +12,7 @@ import pytest
 
 import pinforce
 from helpers import KINOVA, PAPER, ROOT
+from pinforce.cli.main import main
 from pinforce.scenario.build import build
 from pinforce.scenario.load import load_scenario
 from pinforce.scenario.preflight import SAFETY, StepWarning, suggest
@@ -94,6 +95,38 @@ def test_the_kinova_at_one_millisecond_is_refused_with_a_step_that_runs(tmp_path
     assert pinforce.Result.load(tmp_path / "b").status == "completed"
     forced = _run(scenario, "--out", str(tmp_path / "c"), "--set", "simulation.dt=1e-3", "--allow-unstable")
     assert forced.returncode == 1 and "diverged" in forced.stderr
+
+
+KINOVA_POSE = ROOT / "examples" / "scenarios" / "kinova_table_pose.toml"
+STIFF_HAND = {"controller.Kp_rot": [200.0, 200.0, 200.0], "controller.Kv_rot": [4.0, 4.0, 4.0]}
+POST_MORTEM = "the closed loop linearised along this run allows a step of at most "
+
+
+@pytest.mark.skipif(KINOVA is None, reason="example-robot-data's Kinova URDF is not installed")
+@pytest.mark.parametrize(
+    ("overrides", "asked"),
+    [({"simulation.dt": 1e-3}, "0.001"), (STIFF_HAND, "0.0005")],
+    ids=["1-ms", "stiff-hand"],
+)
+def test_the_kinova_pose_tasks_start_is_refused_at_the_limit_its_own_run_finds(
+    overrides: dict[str, object], asked: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Both diverged within 0.04 s while the reference's IK postures allowed 1.1 ms and 0.546 ms:
+    the arm settling into the table at the start binds, and the preflight now sees it."""
+    sets = [item for key, value in overrides.items() for item in ("--set", f"{key}={json.dumps(value)}")]
+    out = tmp_path / "refused"
+    status = main(["run", str(KINOVA_POSE), "--no-viewer", "--out", str(out), *sets])
+    err = capsys.readouterr().err
+    assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert f"simulation.dt = {asked} s is unstable" in err and "in the start's transient" in err, err
+    assert not out.exists()
+    predicted = float(err.split("here is about ")[1].split(" s")[0])
+    scenario = load_scenario(KINOVA_POSE, overrides={**overrides, "simulation.duration": 0.1})
+    result = pinforce.run_simulation(build(scenario, allow_unstable=True))
+    assert result.status == "diverged" and result.t[-1] < 0.04, result.message
+    post_mortem = float(result.message.split(POST_MORTEM)[1].split(" s")[0])
+    print(f"kinova pose {asked} s: predicted {predicted:.4g} s, post-mortem {post_mortem:.4g} s")
+    assert predicted == pytest.approx(post_mortem, rel=BRACKET)
 
 
 def test_the_papers_500_hz_hold_is_refused_and_1_khz_runs_with_a_warning(tmp_path: Path) -> None:
