@@ -67,13 +67,19 @@ class Precondition(NamedTuple):
     eigenvalues: np.ndarray
     detail: str  # what is tested, with the numbers
     hint: str  # how to make it hold
+    extra: tuple[tuple[str, float | None], ...] = ()  # more summary fields, e.g. (10)'s per block
 
     def describe(self) -> str:
         """One line for messages and logs."""
         return f"{self.title} {'holds' if self.holds else 'is broken'}: {self.detail}"
 
     def summary(self) -> dict[str, Any]:
-        return {"holds": self.holds, "margin": self.margin, "eigenvalues": self.eigenvalues.tolist()}
+        return {
+            "holds": self.holds,
+            "margin": self.margin,
+            "eigenvalues": self.eigenvalues.tolist(),
+            **dict(self.extra),
+        }
 
 
 class Controller(ABC):

@@ -136,20 +136,51 @@ def stiffness_condition(
 def condition_10(Kp: np.ndarray, Kv: np.ndarray, Ke: np.ndarray, delta_Ke: np.ndarray) -> Precondition:
     """Condition (10): ΔKe − Kp + Ke < 0 (i.e. K1 = Kp − Ke − ΔKe positive definite) and Kv > 0.
 
-    The margin is the smallest eigenvalue of K1 [N/m]. For a pose task Kp and Kv have rotation
-    rows too, where the environment has no stiffness (:func:`padded`): there (10) asks that
-    the rotation block of Kp be positive definite (docs/pose.md).
+    Ke, ΔKe (p, p) [N/m] act on the p position rows; Kp, Kv (p + r, p + r) may have r rotation
+    rows too (a pose task), where the environment has no stiffness (:func:`padded`): there (10)
+    asks that the rotation block of Kp be positive definite (docs/pose.md). It holds if K1 and Kv
+    are positive definite as wholes. Reported by block, each in its own unit (``extra``):
+
+    - ``margin``: the smallest eigenvalue of K1's position block [N/m]; ``margin_rot``: of its
+      rotation block [N·m/rad], None without rotation rows;
+    - ``kv_min``: the smallest eigenvalue of Kv's position block [N·s/m]; ``kv_rot_min``: of its
+      rotation block [N·m·s/rad], None without rotation rows.
     """
-    kv_min = min_eigenvalue(Kv)
-    size = Kp.shape[0]
-    return stiffness_condition(
-        "condition_10",
-        "condition (10)",
-        Kp - padded(Ke, size) - padded(delta_Ke, size),
-        "Kp - Ke - dKe",
-        "raise Kp",
-        also=kv_min > 0.0,
-        more=f", smallest eigenvalue of Kv = {kv_min:.6g}",
+    p, size = Ke.shape[0], Kp.shape[0]
+    K1 = Kp - padded(Ke, size) - padded(delta_Ke, size)
+    K1 = 0.5 * (K1 + K1.T)
+    whole = np.linalg.eigvalsh(K1)
+    kv_whole = min_eigenvalue(Kv)
+    margin, kv_min = float(whole.min()), kv_whole
+    detail = f"eigenvalues of Kp - Ke - dKe = {fmt(whole)} (margin {margin:.6g} N/m)"
+    kv = f"smallest eigenvalue of Kv = {kv_min:.6g} N·s/m"
+    margin_rot = kv_rot_min = None
+    if size > p:
+        eig, eig_rot = np.linalg.eigvalsh(K1[:p, :p]), np.linalg.eigvalsh(K1[p:, p:])
+        margin, margin_rot = float(eig.min()), float(eig_rot.min())
+        kv_min, kv_rot_min = min_eigenvalue(Kv[:p, :p]), min_eigenvalue(Kv[p:, p:])
+        detail = (
+            f"eigenvalues of Kp - Ke - dKe = {fmt(eig)} on the position rows (margin {margin:.6g} N/m), "
+            f"{fmt(eig_rot)} on the rotation rows (margin {margin_rot:.6g} N·m/rad)"
+        )
+        if np.any(K1[:p, p:]) or np.any(K1[p:, :p]):
+            detail += f", {fmt(whole)} for the whole, coupled matrix"
+        kv = (
+            f"smallest eigenvalue of Kv = {kv_min:.6g} N·s/m on the position rows, "
+            f"{kv_rot_min:.6g} N·m·s/rad on the rotation rows"
+        )
+        if kv_whole < min(kv_min, kv_rot_min):
+            kv += f", {kv_whole:.6g} for the whole, coupled matrix"
+    rot_broken = margin_rot is not None and margin_rot <= 0.0
+    return Precondition(
+        key="condition_10",
+        title="condition (10)",
+        holds=bool(whole.min() > 0.0 and kv_whole > 0.0),
+        margin=margin,
+        eigenvalues=whole,
+        detail=f"{detail}, {kv}",
+        hint="raise Kp_rot" if rot_broken and margin > 0.0 else "raise Kp",
+        extra=(("margin_rot", margin_rot), ("kv_min", kv_min), ("kv_rot_min", kv_rot_min)),
     )
 
 

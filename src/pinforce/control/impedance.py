@@ -38,10 +38,10 @@ class ImpedanceGains:
     ) -> ImpedanceGains:
         """Build from per-axis lists, scalars or matrices for a task of p position and r rotation rows
         (:func:`~pinforce.control.gains.task_gain`; ``rot`` holds Kp_rot, Kv_rot, inertia_rot)."""
-        return cls(
-            task_gain("Kd", stiffness, rot.get("Kp_rot", []), p, r),
-            task_gain("Dd", damping, rot.get("Kv_rot", []), p, r),
-            task_gain("Md", inertia, rot.get("inertia_rot", []), p, r),
+        return cls(  # named by their keys (Kp, Kv, inertia and their _rot), which messages name
+            task_gain("Kp", stiffness, rot.get("Kp_rot", []), p, r),
+            task_gain("Kv", damping, rot.get("Kv_rot", []), p, r),
+            task_gain("inertia", inertia, rot.get("inertia_rot", []), p, r),
         )
 
     def __post_init__(self) -> None:
