@@ -17,7 +17,8 @@ All are computed from the recorded :class:`Result` (one sample per step), beside
   limits (:func:`pinforce.simulation.limits.limit_excess`; 0 if they never did);
 - ``chattering_nm_per_s``: total variation of U per second, Σₖ Σᵢ |Uᵢ(tₖ₊₁) − Uᵢ(tₖ)| / T [N·m/s];
 - ``condition_10_holds``, ``condition_10_margin``: condition (10) and the smallest
-  eigenvalue of Kp − Ke − ΔKe [N/m], for laws that declare it (empty otherwise);
+  eigenvalue of Kp − Ke − ΔKe [N/m] (its position block on a pose task), for laws that declare it
+  (empty otherwise);
   ``preconditions_hold``: every precondition the law declares holds (empty if it declares none);
 - ``diverged``: the simulation blew up (non-finite state or a joint faster than
   ``max_joint_speed``) or the tracking error passed ``divergence_error_m``;
