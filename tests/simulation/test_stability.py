@@ -8,10 +8,12 @@ import pytest
 
 from helpers import PAPER, PLANAR3
 from pinforce import Robot
+from pinforce.control.base import ControlOutput
 from pinforce.control.pd import PDController
 from pinforce.scenario.build import build
 from pinforce.scenario.load import load_scenario
 from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.simulate import simulate
 from pinforce.simulation.stability import (
     Linearisation,
     is_stable,
@@ -21,6 +23,7 @@ from pinforce.simulation.stability import (
     period_map,
     reference_states,
     step_maps,
+    transient_states,
 )
 from pinforce.world.environments.free_space import FreeSpace
 from pinforce.world.trajectories.point import FixedPoint
@@ -143,3 +146,64 @@ def test_the_reference_states_follow_the_pressed_reference_and_its_speed() -> No
         ref = setup.loop.reference(t)
         np.testing.assert_allclose(setup.robot.position(q), ref.Xd, atol=1e-8)
         np.testing.assert_allclose(setup.robot.jacobian(q) @ v, ref.Xd_dot, atol=1e-9)
+
+
+class _Interrupted(PDController):
+    """The PD law, and Ctrl-C at its ``after``-th evaluation."""
+
+    def __init__(self, after: int) -> None:
+        super().__init__(Kp, Kv, 2)
+        self.calls, self.after = 0, after
+
+    def compute(self, state, ref) -> ControlOutput:  # type: ignore[no-untyped-def]
+        self.calls += 1
+        if self.calls == self.after:
+            raise KeyboardInterrupt
+        return super().compute(state, ref)
+
+
+def test_the_transient_is_the_loop_simulated_from_rest_at_the_start(
+    regulation: tuple[ClosedLoop, np.ndarray],
+) -> None:
+    """From a start 0.2 rad off the target the states are the simulation's own, at the step
+    a quarter of the start's limit; at rest on the target they stay there."""
+    loop, q = regulation
+    start = q + np.array([0.2, 0.0, 0.0])
+    states = transient_states(loop, start, 0.05, 5, max_step=1.0)
+    limit = largest_step(linearise(loop, 0.0, start, np.zeros(3)), "rk4", upper=0.05)
+    steps = int(np.ceil(0.05 / (0.25 * limit)))
+    run = simulate(loop, start, duration=0.05, dt=0.05 / steps, integrator="rk4")
+    assert len(states) == 6 and states[0][0] == 0.0 and states[-1][0] == pytest.approx(0.05)
+    for t, q_t, v_t in states:
+        k = round(t / run.dt)
+        np.testing.assert_array_equal(q_t, run.q[k])
+        np.testing.assert_array_equal(v_t, run.v[k])
+    assert np.abs(states[-1][2]).max() > 0.1  # it moved
+    for _, q_t, v_t in transient_states(loop, q, 0.05, 5, max_step=1.0):
+        np.testing.assert_allclose(q_t, q, atol=1e-9)
+        np.testing.assert_allclose(v_t, 0.0, atol=1e-8)
+
+
+def test_the_transients_step_is_at_most_the_runs(
+    regulation: tuple[ClosedLoop, np.ndarray], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import pinforce.simulation.stability as stability
+
+    loop, q = regulation
+    steps: list[float] = []
+
+    def spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        steps.append(kwargs["dt"])
+        return simulate(*args, **kwargs)
+
+    monkeypatch.setattr(stability, "simulate", spy)
+    assert len(transient_states(loop, q, 0.05, 5, max_step=1e-4)) == 6
+    assert steps == [pytest.approx(1e-4)]
+
+
+def test_ctrl_c_in_the_transient_is_not_swallowed(regulation: tuple[ClosedLoop, np.ndarray]) -> None:
+    """simulate() returns an interrupted run on Ctrl-C; the preflight raises it on, before any run."""
+    loop, q = regulation
+    interrupted = ClosedLoop(loop.robot, _Interrupted(after=200), loop.environment, loop.trajectory)
+    with pytest.raises(KeyboardInterrupt):
+        transient_states(interrupted, q, 0.05, 5, max_step=1.0)
