@@ -105,7 +105,7 @@ def test_delay_uses_the_measurement_of_steps_calls_ago(robot, paper_gains) -> No
 def test_scenario_builds_the_stack_innermost_first(scenario_file) -> None:
     path = scenario_file(
         {
-            "simulation": {"control_period": 1e-3},
+            "simulation": {"control_period": 5e-4},  # 1 kHz with the delay diverges: refused
             "uncertainty": {"mass_scale": 1.2, "torque_limit": 30.0, "noise_q": 1e-4, "delay_steps": 1},
         }
     )

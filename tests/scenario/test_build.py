@@ -218,7 +218,7 @@ def test_the_decorators_wrap_the_law_in_their_order() -> None:
         "uncertainty.noise_q": 1e-4,
         "uncertainty.delay_steps": 1,
         "uncertainty.torque_limit": 40.0,
-        "simulation.control_period": 1e-3,
+        "simulation.control_period": 5e-4,  # 1 kHz with a period's delay diverges: the preflight refuses it
     }
     setup = _build(SCENARIOS / "paper_nullspace.toml", **overrides)
     chain, controller = [], setup.controller

@@ -143,6 +143,26 @@ def test_the_papers_500_hz_hold_is_refused_and_1_khz_runs_with_a_warning(tmp_pat
     assert found["control_period_max_s"] == pytest.approx(1e-3) and found["integrator"] == "rk4"
 
 
+def test_a_held_law_whose_measurement_is_late_is_refused_where_it_diverges(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """docs/monitor.md: the paper's gains at 1 kHz with a 1 ms delay diverge at t = 0.0275 s. The
+    preflight models the delay and refuses it; at 2 kHz, the same one-period delay runs."""
+    late = ["--set", "uncertainty.delay_steps=1", "--set", "simulation.duration=0.3"]
+    argv = ["run", str(PAPER), "--no-viewer", *late, "--set", "simulation.control_period=0.001"]
+    status = main([*argv, "--out", str(tmp_path / "a")])
+    err = capsys.readouterr().err
+    assert status == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert "control_period = 0.001 s (1000 Hz) is unstable" in err and "its measurement 1 period late" in err
+    assert "set simulation.control_period = 0.0005" in err and not (tmp_path / "a").exists()
+    assert main([*argv, "--out", str(tmp_path / "b"), "--allow-unstable"]) == 1
+    assert "diverged" in capsys.readouterr().err
+    faster = ["run", str(PAPER), "--no-viewer", *late, "--set", "simulation.control_period=0.0005"]
+    assert main([*faster, "--out", str(tmp_path / "c")]) == 0
+    found = json.loads((tmp_path / "c" / "summary.json").read_text())["step_preflight"]
+    assert found["delay_steps"] == 1 and found["control_period_max_s"] == pytest.approx(5e-4)
+
+
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
 def test_the_shipped_scenarios_pass_the_preflight_without_a_warning(path: Path) -> None:
     with warnings.catch_warnings():

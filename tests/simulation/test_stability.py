@@ -122,6 +122,27 @@ def test_a_longer_hold_is_less_stable_and_the_search_finds_its_edge() -> None:
     assert is_stable(lin, 1e-3, "rk4", m) and not is_stable(lin, 1e-3, "rk4", m + 1)
 
 
+def test_a_delayed_measurement_is_the_hold_acting_on_a_state_periods_old() -> None:
+    """δx⁺ = P δx + G K δx₋d, stepped by hand over a few periods, against the map of (δx, …, δx₋d)."""
+    lin, h, m, d = _oscillator(400.0, 30.0), 1e-3, 3, 2
+    plain = period_map(lin, h, "rk4", m)
+    Phi, Psi = step_maps(lin.A_p, lin.B, h, "rk4")
+    P, G = np.linalg.matrix_power(Phi, m), sum(np.linalg.matrix_power(Phi, j) @ Psi for j in range(m))
+    np.testing.assert_allclose(plain, P + G @ lin.K, rtol=1e-12)
+    history = [np.array([0.01, -0.2]), np.array([0.02, 0.1]), np.array([-0.01, 0.3])]  # x₋₂, x₋₁, x₀
+    z = np.concatenate(history[::-1])
+    for _ in range(4):
+        history.append(P @ history[-1] + G @ lin.K @ history[-1 - d])
+        z = period_map(lin, h, "rk4", m, d) @ z
+    np.testing.assert_allclose(z, np.concatenate(history[-1 : -d - 2 : -1]), rtol=1e-12)
+
+
+def test_a_delay_shortens_the_longest_stable_hold() -> None:
+    lin = _oscillator(400.0, 30.0)
+    held = [largest_hold(lin, 1e-3, "rk4", upper=1000, delay=d) for d in (0, 1, 2)]
+    assert held[0] > held[1] > held[2] >= 1
+
+
 def test_a_physically_unstable_mode_does_not_count_against_the_step() -> None:
     """Negative stiffness: the loop itself grows, at every step; the limit is still the fast mode's."""
     lin = _oscillator(-4.0, 1000.0)

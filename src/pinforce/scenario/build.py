@@ -158,6 +158,7 @@ def scenario_step(
         integrator=sim.integrator,
         control_period=sim.control_period or None,
         states=states,
+        delay_steps=scenario.uncertainty.delay_steps,
     )
 
 

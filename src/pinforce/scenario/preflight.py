@@ -53,6 +53,7 @@ class StepCheck(NamedTuple):
     t_worst: float  # [s], where the limit binds
     fastest_mode: float  # [1/s], |λ| of the closed loop's fastest mode there
     binding: str = "reference"  # where: "reference" (its IK postures) or "transient" (the start's)
+    delay_steps: int = 0  # control periods the law's measurement is late (uncertainty.delay_steps)
 
     @property
     def limit(self) -> float:
@@ -70,6 +71,7 @@ class StepCheck(NamedTuple):
             "control_period_max_s": self.period_max,
             "binding_at_s": self.t_worst,
             "binding_on": self.binding,
+            "delay_steps": self.delay_steps,
             "fastest_mode_per_s": self.fastest_mode,
         }
 
@@ -83,6 +85,7 @@ def check_step(
     integrator: str,
     control_period: float | None,
     states: Sequence[tuple[float, np.ndarray, np.ndarray]] = (),
+    delay_steps: int = 0,
 ) -> StepCheck:
     """The limit of dt (or of the control period) over :data:`SAMPLES` instants of the reference, or
     over ``states`` (t, q, q̇) if given (:func:`~pinforce.simulation.stability.reference_states`),
@@ -90,7 +93,8 @@ def check_step(
     (:func:`~pinforce.simulation.stability.transient_states`): the loop from rest at q0.
 
     Under a hold the search stops at four times the asked period: a limit reported
-    as that is a lower bound.
+    as that is a lower bound. A measurement ``delay_steps`` periods late (which needs a hold)
+    is in the period's map (:func:`~pinforce.simulation.stability.period_map`).
     """
     hold_every = 0 if control_period is None else round(control_period / dt)
     sources = (
@@ -102,7 +106,7 @@ def check_step(
         for t, q, v in found:
             lin = linearise(loop, t, q, v)
             if hold_every:
-                limit = largest_hold(lin, dt, integrator, 4 * hold_every) * dt
+                limit = largest_hold(lin, dt, integrator, 4 * hold_every, delay_steps) * dt
             else:
                 limit = largest_step(lin, integrator, upper=duration)
             limits.append((limit, t, abs(lin.fastest()), where))
@@ -116,6 +120,7 @@ def check_step(
         t,
         lam,
         where,
+        delay_steps if hold_every else 0,
     )
 
 
@@ -146,12 +151,17 @@ def enforce(check: StepCheck, duration: float) -> None:
     else:
         period = check.control_period
         what = f"simulation.control_period = {period:g} s ({1.0 / period:.4g} Hz)"
+        late = check.delay_steps
+        lateness = f", its measurement {late} period{'s' if late > 1 else ''} late," if late else ""
         if check.limit > 0.0:
-            limit = f"the largest stable period of the held law at dt = {check.dt:g} s is {check.limit:g} s"
+            limit = (
+                f"the largest stable period of the held law{lateness} at dt = {check.dt:g} s "
+                f"is {check.limit:g} s"
+            )
             steps = max(1, math.floor(SAFETY * check.limit / check.dt + 1e-9))
             fix = f"set simulation.control_period = {steps * check.dt:g}"
         else:
-            limit = f"even a command held for one step of dt = {check.dt:g} s is unstable"
+            limit = f"even a command held for one step of dt = {check.dt:g} s{lateness} is unstable"
             fix = "lower simulation.dt"
     if check.asked > check.limit * (1.0 + 1e-9):
         raise UnstableStep(

@@ -18,7 +18,8 @@ of the integrator on this linear system is
 - RK4, law evaluated continuously: Φ = Σₖ₌₀⁴ (h A)ᵏ / k!, A = A_p + B K;
 - semi-implicit Euler: q̇⁺ = q̇ + h (A_q δq + A_v q̇), q⁺ = q + h q̇⁺;
 - a zero-order hold every m steps: Φ_p^m + Σⱼ₌₀^{m−1} Φ_pʲ Ψ K, with Φ_p, Ψ the
-  integrator's map of δẋ = A_p δx + B U for a held U.
+  integrator's map of δẋ = A_p δx + B U for a held U; with a measurement delay of d
+  periods, the map of (δx, …, δx₋d) with K acting on δx₋d (:func:`period_map`).
 
 A step is stable when the map grows no faster than the continuous closed loop:
 ln ρ(Φ) / T ≤ 1.05 max(0, max Re λ(A)) + 0.1 1/s, with T the time the map spans: a step
@@ -122,9 +123,15 @@ def step_maps(A: np.ndarray, B: np.ndarray, h: float, integrator: str) -> tuple[
     return Phi, np.vstack((h * h * M_inv, h * M_inv))
 
 
-def period_map(lin: Linearisation, h: float, integrator: str, hold_every: int) -> np.ndarray:
+def period_map(lin: Linearisation, h: float, integrator: str, hold_every: int, delay: int = 0) -> np.ndarray:
     """The map over one control period: the continuous law's step if ``hold_every`` is 0, else
-    ``hold_every`` steps of the arm at a command sampled at the period's start."""
+    ``hold_every`` steps of the arm at a command sampled at the period's start.
+
+    With a measurement ``delay`` of d periods (:class:`~pinforce.control.uncertainty.Delayed`)
+    the command is computed from the state d periods old, δx⁺ = P δx + G K δx₋d, and the map
+    is that of z = (δx, δx₋₁, …, δx₋d), ((d + 1) 2n)²: P and G K in its first block row, the
+    shift below.
+    """
     if hold_every == 0:
         return step_maps(lin.A, lin.B, h, integrator)[0]
     Phi, Psi = step_maps(lin.A_p, lin.B, h, integrator)
@@ -132,14 +139,21 @@ def period_map(lin: Linearisation, h: float, integrator: str, hold_every: int) -
     for _ in range(hold_every):
         gain = Phi @ gain + Psi
         total = Phi @ total
-    return total + gain @ lin.K
+    if delay == 0:
+        return total + gain @ lin.K
+    m = total.shape[0]
+    z = np.zeros(((delay + 1) * m, (delay + 1) * m))
+    z[:m, :m] = total
+    z[:m, delay * m :] = gain @ lin.K
+    z[m:, :-m] = np.eye(delay * m)
+    return z
 
 
-def is_stable(lin: Linearisation, h: float, integrator: str, hold_every: int = 0) -> bool:
+def is_stable(lin: Linearisation, h: float, integrator: str, hold_every: int = 0, delay: int = 0) -> bool:
     """Whether the map over a period grows no faster than the continuous loop (module docstring)."""
     span = h * max(hold_every, 1)
     with np.errstate(all="ignore"):
-        rho = float(np.abs(np.linalg.eigvals(period_map(lin, h, integrator, hold_every))).max())
+        rho = float(np.abs(np.linalg.eigvals(period_map(lin, h, integrator, hold_every, delay))).max())
     if not math.isfinite(rho):
         return False
     return math.log(max(rho, 1e-300)) / span <= 1.05 * lin.growth() + GROWTH_TOLERANCE
@@ -169,20 +183,20 @@ def largest_step(lin: Linearisation, integrator: str, upper: float) -> float:
     return low
 
 
-def largest_hold(lin: Linearisation, h: float, integrator: str, upper: int) -> int:
+def largest_hold(lin: Linearisation, h: float, integrator: str, upper: int, delay: int = 0) -> int:
     """The largest number of steps m ≤ ``upper`` a command may be held at step h and stay stable
-    (0 if even m = 1 is not)."""
-    if not is_stable(lin, h, integrator, 1):
+    (0 if even m = 1 is not), its measurement ``delay`` periods late."""
+    if not is_stable(lin, h, integrator, 1, delay):
         return 0
     low = 1
-    while low < upper and is_stable(lin, h, integrator, min(2 * low, upper)):
+    while low < upper and is_stable(lin, h, integrator, min(2 * low, upper), delay):
         low = min(2 * low, upper)
     if low >= upper:
         return upper
     high = min(2 * low, upper)
     while high - low > 1:
         mid = (low + high) // 2
-        low, high = (mid, high) if is_stable(lin, h, integrator, mid) else (low, mid)
+        low, high = (mid, high) if is_stable(lin, h, integrator, mid, delay) else (low, mid)
     return low
 
 
