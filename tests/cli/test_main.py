@@ -60,6 +60,16 @@ README_RUN = (  # the README's tour: any key from the command line
     "environment.delta_Ke=[200, 400]",
 )
 
+# summary.json's condition (10) on the paper's scenario: the contract's holds and margin, and per block
+PAPER_CONDITION_10 = {
+    "holds": True,
+    "margin": 180.0,
+    "eigenvalues": [180.0, 350.0],
+    "margin_rot": None,
+    "kv_min": 200.0,
+    "kv_rot_min": None,
+}
+
 
 def _run(*args: str | Path, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -102,7 +112,7 @@ def test_example_writes_every_contract_file(tmp_path: Path, environment: str) ->
     assert proc.returncode == 0, proc.stderr
     assert "condition (10) holds" in proc.stdout
     summary = _check_outputs(out, environment, 3000)
-    assert summary["condition_10"] == {"holds": True, "margin": 180.0, "eigenvalues": [180.0, 350.0]}
+    assert summary["condition_10"] == PAPER_CONDITION_10
     assert 0 < summary["wall_time_s"] < 60 and summary["real_time_factor"] > 0
     assert (out / "fig3_error_force.png").stat().st_size > 10_000
 
@@ -120,7 +130,7 @@ def test_pinforce_run_writes_the_contract_files(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     assert "condition (10) holds" in proc.stdout
     summary = _check_outputs(out, "wall", 3000)
-    assert summary["condition_10"] == {"holds": True, "margin": 180.0, "eigenvalues": [180.0, 350.0]}
+    assert summary["condition_10"] == PAPER_CONDITION_10
     assert summary["environment_params"]["radius"] == 0.76 and summary["surface"]["vertices"]
 
 
