@@ -32,7 +32,7 @@ from pinforce.simulation.stability import (
 )
 
 SAMPLES = 20  # linearisations along the run, beside the start
-TRANSIENT_SAMPLES = 10  # linearisations along the start's transient
+TRANSIENT_SAMPLES = 6  # intervals along the start's transient: 7 states, every 8.3 ms of 50
 DIAGNOSED = 10  # linearisations along a diverged run's own states
 SAFETY = 0.7  # a step beyond this fraction of the limit draws a warning
 NICE = (1.0, 2.0, 2.5, 4.0, 5.0)  # the mantissas of a suggested step
@@ -89,7 +89,7 @@ def check_step(
 ) -> StepCheck:
     """The limit of dt (or of the control period) over :data:`SAMPLES` instants of the reference, or
     over ``states`` (t, q, q̇) if given (:func:`~pinforce.simulation.stability.reference_states`),
-    and over :data:`TRANSIENT_SAMPLES` states of the start's transient
+    and over :data:`TRANSIENT_SAMPLES` + 1 states of the start's transient
     (:func:`~pinforce.simulation.stability.transient_states`): the loop from rest at q0.
 
     Under a hold the search stops at four times the asked period: a limit reported
