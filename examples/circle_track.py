@@ -10,7 +10,7 @@ drawing a circle on a table).
 Writes summary.json, trajectory.npz, the figures and animation.html into --out
 (default: a fresh folder under runs/<scenario name>/, runs/paper/latest for the
 paper), and plays the run in the Meshcat viewer (its URL is printed). Exit status:
-0 done, 1 diverged, 2 bad input, 130 Ctrl-C, 143 SIGTERM.
+0 done, 1 diverged, 2 bad input, 129 SIGHUP, 130 Ctrl-C, 143 SIGTERM.
 """
 
 import argparse
@@ -35,18 +35,19 @@ with pinforce.guard():  # bad input: one line on stderr and exit status 2, no tr
 
         # The stepping loop; a diverging run or Ctrl-C still returns what it recorded.
         result = pinforce.run_simulation(setup, reference=args.reference)
-        pinforce.write_outputs(result, setup, folder.path)
+        # All the files or none, the folder's previous run kept until they are (Ctrl-C waits for them).
+        where = pinforce.write_outputs(result, setup, folder)
         print(pinforce.format_summary(result))
-        print(f"results in {folder.path}")
+        print(f"results in {where}")
 
         # The viewer replays the recorded run: animation.html, then live in the browser.
         if not args.no_viewer:
             pinforce.show(
                 result,
-                folder.path,
+                where,
                 hold=args.hold,
                 interactive=pinforce.cli.interactive(args),  # at a terminal: stay up, play for each browser
                 speed=args.speed,
                 port=args.viewer_port,
             )
-    sys.exit(pinforce.exit_status(result))
+    sys.exit(pinforce.exit_status(result, where))

@@ -1,27 +1,32 @@
 """Exit statuses, and the guard that turns errors into one line each.
 
 Exit status: 0 success; 1 the simulation diverged (partial results written);
-2 bad input (one line on stderr); 3 an internal error; 130 interrupted by
-Ctrl-C and 143 by SIGTERM (results so far written; :mod:`pinforce.signals`).
+2 bad input (one line on stderr), an unusable disk or folder included; 3 an internal
+error, and nothing else; 129 SIGHUP, 130 Ctrl-C and 143 SIGTERM, with a message that
+says truly whether results were written (:mod:`pinforce.signals`).
 """
 
 from __future__ import annotations
 
+import errno
 import os
 import sys
 import threading
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, TextIO
+from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from pinforce import signals
 from pinforce.errors import PinforceError
+from pinforce.files import DISK_ERRORS
 
 if TYPE_CHECKING:
     from pinforce.simulation.result import Result
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_HANGUP, EXIT_TERMINATED = 129, 143  # SIGHUP, SIGTERM: 128 + the signal's number
 
 
 class Exit(SystemExit):
@@ -36,11 +41,13 @@ def fail(message: str, status: int) -> None:
 
 @contextmanager
 def guard() -> Iterator[None]:
-    """Turn pinforce errors and Ctrl-C into one-line messages and exit codes, never tracebacks.
+    """Turn pinforce errors and signals into one-line messages and exit codes, never tracebacks.
 
-    SIGINT and SIGTERM are handled meanwhile (:mod:`pinforce.signals`). Warnings (a
-    plug-in that does not load, say) are printed as one line each. Set PINFORCE_DEBUG=1
-    to see the traceback of an internal error.
+    SIGINT, SIGTERM and SIGHUP are handled meanwhile (:mod:`pinforce.signals`); the message of
+    one says whether anything was written (:func:`pinforce.signals.outcome`). A full disk, a
+    quota or a read-only folder met on the way is bad input (status 2), naming the file. Warnings
+    (a plug-in that does not load, say) are printed as one line each. Set PINFORCE_DEBUG=1 to see
+    the traceback of an internal error.
     """
     if threading.current_thread() is threading.main_thread():
         signals.install()
@@ -50,18 +57,30 @@ def guard() -> Iterator[None]:
     try:
         yield
     except PinforceError as exc:
-        fail(f"error: {exc}", EXIT_BAD_INPUT)
+        fail(f"error: {exc}", getattr(exc, "exit_status", EXIT_BAD_INPUT))
     except KeyboardInterrupt:
-        fail(f"interrupted ({signals.name()}); results computed so far were written", signals.exit_status())
+        fail(signals.outcome(), signals.exit_status())
+    except OSError as exc:
+        if exc.errno not in DISK_ERRORS or os.environ.get("PINFORCE_DEBUG"):
+            _internal(exc)
+        where = f" {exc.filename}" if exc.filename else ""
+        fix = "free some space" if exc.errno in (errno.ENOSPC, errno.EDQUOT) else "check its permissions"
+        fail(f"error: cannot write{where}: {exc.strerror} ({fix}, or choose another folder)", EXIT_BAD_INPUT)
     except Exception as exc:
-        if os.environ.get("PINFORCE_DEBUG"):
-            raise
-        fail(
-            f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)",
-            EXIT_INTERNAL,
-        )
+        _internal(exc)
     finally:
         warnings.showwarning, sys.stdout = previous, stdout
+
+
+def _internal(exc: Exception) -> NoReturn:
+    """A bug of pinforce: one line and status 3, or the traceback with PINFORCE_DEBUG set."""
+    if os.environ.get("PINFORCE_DEBUG"):
+        raise exc
+    fail(
+        f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)",
+        EXIT_INTERNAL,
+    )
+    raise AssertionError("fail() returned")  # pragma: no cover
 
 
 class ClosedPipeTolerant:
@@ -105,17 +124,27 @@ def _one_line_warning(
     print(f"pinforce: warning: {text}", file=sys.stderr)
 
 
-def exit_status(result: Result) -> int:
-    """The exit status a finished run earns; prints why on stderr if it is not 0."""
+def exit_status(result: Result, where: str | Path | None = None) -> int:
+    """The exit status a finished run earns; prints why on stderr if it is not 0. ``where``: the folder
+    its results were written into, named in the message.
+
+    A run that completed and was then stopped by a signal (in the viewer, say) earns the signal's
+    status, like a run that it interrupted.
+    """
     from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED
 
+    written = f"results up to then were written in {where}" if where else "results up to then were written"
     if result.status == DIVERGED:
-        print(f"pinforce: {result.message}; results up to then were written", file=sys.stderr)
+        print(f"pinforce: {result.message}; {written}", file=sys.stderr)
         return EXIT_DIVERGED
     if result.status == INTERRUPTED:
         how = signals.name()
-        print(f"pinforce: {result.message} ({how}); results up to then were written", file=sys.stderr)
+        print(f"pinforce: {result.message} ({how}); {written}", file=sys.stderr)
         return signals.exit_status()
     if result.status != COMPLETED:
         raise ValueError(f"unknown run status {result.status!r}")
+    if signals.received() is not None:
+        done = f"; its results are in {where}" if where else ""
+        print(f"pinforce: stopped ({signals.name()}) after the run completed{done}", file=sys.stderr)
+        return signals.exit_status()
     return EXIT_OK

@@ -130,22 +130,24 @@ def run(args: argparse.Namespace) -> int:
             print(condition.describe())
         with progress_bar(setup) as progress:  # a signal stops the run, keeping what it has
             result = run_simulation(setup, reference=args.reference, progress=progress)
-        with signals.deferred():  # every file is finished before a signal is acted on
-            write_outputs(result, setup, folder.path)
+        where = write_outputs(result, setup, folder)  # all the files, or none; then a signal is acted on
         print(format_summary(result))
-        print(f"results in {folder.path}")
+        print(
+            f"results in {where}"
+            + (f" ({folder.path} keeps its previous run)" if where != folder.path else "")
+        )
         if not args.no_viewer and signals.received() is None:
             from pinforce.viewing.viewer import show
 
             show(
                 result,
-                folder.path,
+                where,
                 hold=args.hold,
                 interactive=interactive(args),
                 speed=args.speed,
                 port=args.viewer_port,
             )
-    return exit_status(result)
+    return exit_status(result, where)
 
 
 def types(args: argparse.Namespace) -> int:
@@ -190,15 +192,18 @@ def view(args: argparse.Namespace) -> int:
     result = load_run(run_dir)
     if args.html:
         print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
-    else:
-        show(
-            result,
-            run_dir,
-            hold=args.hold,
-            interactive=interactive(args),
-            speed=args.speed,
-            port=args.viewer_port,
-        )
+        return EXIT_OK
+    show(
+        result,
+        run_dir,
+        hold=args.hold,
+        interactive=interactive(args),
+        speed=args.speed,
+        port=args.viewer_port,
+    )
+    if signals.received() is not None:  # --hold, or a user at a terminal, stopped by a signal
+        print(f"pinforce: viewer stopped ({signals.name()})", file=sys.stderr)
+        return signals.exit_status()
     return EXIT_OK
 
 

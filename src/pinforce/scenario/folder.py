@@ -3,9 +3,14 @@
 - Without ``--out``, each run gets a fresh folder ``runs/<scenario>/<time>-<pid>``,
   and ``runs/<scenario>/latest`` points at the newest.
 - ``--out DIR`` writes exactly into DIR. A DIR that holds another run is refused
-  unless ``overwrite``, which first removes pinforce's files there.
-- A lock file (``.pinforce.lock``, holding the writer's PID) makes a second live
-  writer fail; a lock left by a dead process is taken over, with a note.
+  unless ``overwrite``.
+- A run writes its files beside the folder, into a staging folder on the same
+  filesystem (:attr:`RunFolder.files`), and :meth:`RunFolder.commit` moves them in,
+  by renames, once they are all written. Until then a previous run in the folder
+  stays whole: a run refused, failed, diverged or interrupted never costs it. A run
+  that is incomplete (diverged or interrupted) does not replace a previous run: it is
+  kept beside it, in ``DIR.partial``.
+- The folder is locked (:class:`pinforce.lock.FolderLock`) while a run writes it.
 
 The folder is prepared, checked writable and locked before the run is built, so a
 bad ``--out`` costs no simulation.
@@ -15,22 +20,27 @@ from __future__ import annotations
 
 import os
 import re
-import sys
+import shutil
 import time
 from pathlib import Path
 from types import TracebackType
 
+from pinforce import signals
 from pinforce.errors import PinforceError
+from pinforce.files import UnwritableFolder
+from pinforce.lock import LOCK, FolderLock
 from pinforce.simulation.result import ARRAYS_FILE, SUMMARY
 from pinforce.viewing.recording import RECORDING
 
-LOCK = ".pinforce.lock"
+__all__ = ["LOCK", "RUN_FILES", "FolderLock", "RunFolder", "check_name"]
+
 FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_joints.png")
 MONITOR_FIGURE = "fig5_monitor.png"  # with [monitor] or [passivity] on
 ORIENTATION_FIGURE = "fig6_orientation.png"  # for a pose task ([robot] rotation_axes)
-# What a run writes; --overwrite removes these and nothing else.
+# What a run writes; a run replacing another replaces these and nothing else.
 RUN_FILES = (SUMMARY, ARRAYS_FILE, *FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE, RECORDING)
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
+STAGING = ".pinforce-new-"  # the staging folder: .<name>.pinforce-new-<pid> beside the run folder
 
 
 def check_name(name: str, what: str) -> str:
@@ -49,8 +59,13 @@ class RunFolder:
     Args:
         out: the folder asked for (``--out``), or None for a fresh one under ``runs/<name>/``.
         name: the scenario's name (checked by :func:`check_name` when ``out`` is None).
-        overwrite: replace the files of a run already in ``out``.
+        overwrite: replace the files of a run already in ``out`` (once the new run is complete).
         root: where fresh folders go (``runs``).
+
+    Attributes:
+        path: the run folder.
+        files: where the run writes its files until :meth:`commit`: a staging folder once opened.
+        previous: the files of the run already in ``path`` (replaced at :meth:`commit`).
     """
 
     def __init__(
@@ -66,7 +81,12 @@ class RunFolder:
                 k += 1
                 out = stem.with_name(f"{stem.name}-{k}")
         self.path = Path(out)
+        self.files = self.path
         self.overwrite = overwrite
+        self.previous: list[str] = []
+        self.committed: Path | None = None
+        self._staging: Path | None = None
+        self._made: list[Path] = []
         self._lock = FolderLock(self.path)
 
     def __enter__(self) -> RunFolder:
@@ -79,7 +99,8 @@ class RunFolder:
         self.close()
 
     def open(self) -> None:
-        """Create the folder, check it is writable, lock it, and clear it if allowed."""
+        """Create the folder, check it is writable, lock it, check a run there may be replaced, and
+        make the staging folder."""
         path = self.path
         if path.exists() and not path.is_dir():
             raise PinforceError(f"--out {path} is a file, not a folder")
@@ -88,104 +109,123 @@ class RunFolder:
             path.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise PinforceError(f"cannot create the run folder {path}: {exc.strerror}") from None
-        self._lock.acquire()
         try:
-            self._clear()
+            self._lock.acquire()
         except BaseException:
-            self._lock.release()
+            self._remove_made()
+            raise
+        try:
+            self.previous = self._check_previous()
+            self._remove_stale_staging()
+            self._staging = self.files = self._stage()
+        except BaseException:
+            self.close()
             raise
 
-    def _clear(self) -> None:
+    def _check_previous(self) -> list[str]:
         present = [name for name in RUN_FILES if (self.path / name).exists()]
-        if not present:
-            return
-        if not self.overwrite:
+        if present and not self.overwrite:
             raise PinforceError(
                 f"{self.path} holds another run ({', '.join(present)}); pass --overwrite to replace it, "
                 "or choose another --out"
             )
-        for name in present:
-            (self.path / name).unlink()
+        return present
+
+    def _stage(self) -> Path:
+        """A fresh staging folder beside the run folder, on its filesystem; inside it if the parent
+        folder cannot take one (not writable, or another filesystem)."""
+        beside = self.path.absolute().parent / f".{self.path.absolute().name}{STAGING}{os.getpid()}"
+        try:
+            beside.mkdir()
+            if beside.stat().st_dev == self.path.stat().st_dev:
+                return beside
+            beside.rmdir()
+        except OSError:
+            pass
+        inside = self.path / f"{STAGING}{os.getpid()}"
+        try:
+            inside.mkdir()
+        except OSError as exc:
+            raise PinforceError(f"the folder {self.path} is not writable: {exc.strerror}") from None
+        return inside
+
+    def _remove_stale_staging(self) -> None:
+        """Staging folders of this folder's earlier writers (killed before they ended): this one holds
+        the lock, so none of them is live."""
+        name = re.escape(self.path.absolute().name)
+        staging = re.escape(STAGING)
+        places = ((self.path.absolute().parent, rf"^\.{name}{staging}\d+$"), (self.path, rf"^{staging}\d+$"))
+        for parent, pattern in places:
+            for entry in parent.iterdir():
+                if re.match(pattern, entry.name) and entry.is_dir() and not entry.is_symlink():
+                    shutil.rmtree(entry, ignore_errors=True)
+
+    def commit(self, complete: bool = True) -> Path:
+        """Make the staged files the folder's run; returns the folder that holds them.
+
+        The previous run's files that the new run does not have are removed (summary.json
+        first), then each new file is renamed in (summary.json last): each rename is atomic, and
+        a folder with a summary.json holds one run. An incomplete run (``complete`` False: it
+        diverged or was interrupted) does not replace a previous run: its staging folder becomes
+        ``<path>.partial`` (or ``.partial-2``, ...). Raises :class:`UnwritableFolder` if a rename fails.
+        """
+        staging = self._staging
+        if staging is None:
+            raise RuntimeError("RunFolder.commit: the folder is not open, or its run is committed")
+        try:
+            if self.previous and not complete:
+                where = _fresh(self.path.with_name(f"{self.path.name}.partial"))
+                os.rename(staging, where)
+            else:
+                new = sorted(p.name for p in staging.iterdir())
+                order = sorted(new, key=lambda n: n == SUMMARY)  # summary.json last
+                for name in sorted(set(self.previous) - set(new), key=lambda n: n != SUMMARY):
+                    (self.path / name).unlink(missing_ok=True)
+                for name in order:
+                    os.replace(staging / name, self.path / name)
+                staging.rmdir()
+                where = self.path
+        except OSError as exc:
+            raise UnwritableFolder(
+                f"cannot move the run's files into {self.path}: {exc.strerror}; free some space "
+                "or choose another --out"
+            ) from None
+        self._staging, self.files, self.committed = None, where, where
+        signals.wrote(where)
+        return where
+
+    def discard(self) -> None:
+        """Remove the staged files (a write that failed): the folder keeps what it held."""
+        if self._staging is not None:
+            shutil.rmtree(self._staging, ignore_errors=True)
+            self._staging, self.files = None, self.path
+            signals.forget_written()
 
     def close(self) -> None:
-        """Release the lock; point ``latest`` at a fresh folder that holds a run, and remove the
-        folders this run made if it wrote nothing (a run refused while it was built)."""
+        """Discard files never committed, release the lock, point ``latest`` at a fresh folder that
+        holds a run, and remove the folders this run made if it wrote nothing."""
+        self.discard()
         if not self._lock.release():
             return
+        self._remove_made()
+        if self.fresh and (self.path / SUMMARY).exists():
+            _point(self.path.parent / "latest", self.path.name)
+
+    def _remove_made(self) -> None:
         for made in self._made:
             try:
                 made.rmdir()  # only if empty
             except OSError:
                 break
-        if self.fresh and (self.path / "summary.json").exists():
-            _point(self.path.parent / "latest", self.path.name)
 
 
-class FolderLock:
-    """A lock file in a folder holding the writer's PID: a second live writer is refused
-    (naming the first one's PID), a lock left by a dead process is taken over with a note."""
-
-    def __init__(self, folder: Path) -> None:
-        self.folder = folder
-        self.held = False
-
-    def __enter__(self) -> FolderLock:
-        self.acquire()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
-
-    def acquire(self) -> None:
-        lock = self.folder / LOCK
-        for _ in range(2):
-            try:
-                fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                owner = _pid_in(lock)
-                if owner is not None and _alive(owner):
-                    raise PinforceError(
-                        f"another run (PID {owner}) is writing {self.folder}; "
-                        "wait for it or choose another --out"
-                    ) from None
-                print(
-                    f"pinforce: note: taking over the stale lock of {self.folder} (PID {owner} is gone)",
-                    file=sys.stderr,
-                )
-                lock.unlink(missing_ok=True)
-                continue
-            except OSError as exc:
-                raise PinforceError(f"the folder {self.folder} is not writable: {exc.strerror}") from None
-            with os.fdopen(fd, "w") as fh:
-                fh.write(f"{os.getpid()}\n")
-            self.held = True
-            return
-        raise PinforceError(f"cannot lock the folder {self.folder}; another run keeps taking it")
-
-    def release(self) -> bool:
-        """Remove the lock file if this object holds it; whether it did."""
-        if not self.held:
-            return False
-        self.held = False
-        (self.folder / LOCK).unlink(missing_ok=True)
-        return True
-
-
-def _pid_in(lock: Path) -> int | None:
-    try:
-        return int(lock.read_text().split()[0])
-    except (OSError, ValueError, IndexError):
-        return None
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # alive, someone else's
-        return True
-    return True
+def _fresh(path: Path) -> Path:
+    """``path``, or ``path-2``, ``path-3``, ... : the first that does not exist."""
+    candidate, k = path, 1
+    while candidate.exists():
+        k += 1
+        candidate = path.with_name(f"{path.name}-{k}")
+    return candidate
 
 
 def _point(link: Path, target: str) -> None:

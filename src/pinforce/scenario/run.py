@@ -1,4 +1,8 @@
-"""A run from a built scenario: simulate, then write the contract files."""
+"""A run from a built scenario: simulate, then write the contract files into its run folder.
+
+Signals (:mod:`pinforce.signals`): from the moment the stepping loop ends until the
+files are in the run folder, a signal is only noted, and acted on once they are.
+"""
 
 from __future__ import annotations
 
@@ -10,16 +14,18 @@ from typing import Any
 
 import numpy as np
 
+from pinforce import signals
 from pinforce.errors import PinforceError
+from pinforce.files import UnwritableFolder
 from pinforce.monitoring.monitor import summary_params
 from pinforce.monitoring.passivity import observed_at_every_step
 from pinforce.monitoring.summary import monitor_summary, warning_lines
 from pinforce.scenario.build import Setup
-from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE
+from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE, RunFolder
 from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift, tool_rotation
 from pinforce.simulation.limits import limit_excess
-from pinforce.simulation.result import DIVERGED, Result
+from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
 
@@ -73,7 +79,11 @@ def run_simulation(
     setup: Setup, reference: bool = False, progress: Callable[[int, int], None] | None = None
 ) -> Result:
     """Simulate the scenario (fixed step, or the adaptive reference if asked); never raises on divergence.
-    ``progress(done, steps)`` is called along a fixed-step run."""
+    ``progress(done, steps)`` is called along a fixed-step run. A signal that arrives once the loop has
+    ended is left pending (:func:`pinforce.signals.held`) for :func:`write_outputs` to act on once the
+    files are written; one left pending by an earlier run is raised before this one starts."""
+    signals.raise_pending()
+    signals.simulation_started()
     sim = setup.scenario.simulation
     common: dict[str, Any] = dict(
         duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
@@ -94,6 +104,13 @@ def run_simulation(
             progress=progress,
             **common,
         )
+    with signals.held():  # the loop has ended: what it recorded is summed up and saved first
+        annotate(result, setup, reference)
+    return result
+
+
+def annotate(result: Result, setup: Setup, reference: bool = False) -> None:
+    """The summary's keys of a simulated run (:func:`describe` and the post-mortems), into its metadata."""
     if not reference:
         explain_divergence(result, setup)
     Xd = result.Xd if len(result.t) else setup.loop.trajectory.sample(0.0).Xd[None]
@@ -107,7 +124,6 @@ def run_simulation(
         else None
     )
     result.metadata.update(monitor_summary(result, summary_params(setup.scenario), every_step))
-    return result
 
 
 def explain_divergence(result: Result, setup: Setup) -> None:
@@ -138,10 +154,34 @@ def progress_bar(setup: Setup, delay: float = 2.0) -> Iterator[Callable[[int, in
         yield update
 
 
-def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
-    """Write summary.json, trajectory.npz and the figures into out_dir; returns it. Figures 1 to 4
-    always, fig5_monitor.png with the monitor or the passivity observer, fig6_orientation.png for a
-    pose task."""
+def write_outputs(result: Result, setup: Setup, out_dir: str | Path | RunFolder) -> Path:
+    """Write summary.json, trajectory.npz and the figures into out_dir; returns the folder that holds them.
+    Figures 1 to 4 always, fig5_monitor.png with the monitor or the passivity observer,
+    fig6_orientation.png for a pose task.
+
+    Into a :class:`RunFolder`, the files are staged and committed (:meth:`RunFolder.commit`): all of
+    them, or none if one cannot be written, the folder then as it was (a full disk, say: raises
+    :class:`UnwritableFolder`, exit status 2, or 1 for a run that diverged). Signals wait meanwhile.
+    """
+    if not isinstance(out_dir, RunFolder):
+        return _write_files(result, setup, Path(out_dir))
+    folder = out_dir
+    with signals.deferred():  # every file is finished, and committed, before a signal is acted on
+        try:
+            _write_files(result, setup, folder.files)
+            return folder.commit(complete=result.status == COMPLETED)
+        except OSError as exc:  # a full disk, a quota, a folder made read-only: never a bug of pinforce
+            folder.discard()
+            status = 1 if result.status == DIVERGED else 2
+            news = f"{result.message}; but " if status == 1 else ""
+            raise UnwritableFolder(
+                f"{news}the run could not be written into {folder.path}: {exc.strerror}; nothing of it was "
+                "kept (free some space or choose another --out)",
+                status,
+            ) from None
+
+
+def _write_files(result: Result, setup: Setup, out: Path) -> Path:
     from pinforce.simulation.drift import self_motion_speed
     from pinforce.simulation.metrics import force_target
     from pinforce.viewing.plots import (
@@ -153,7 +193,6 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
         plot_torques,
     )
 
-    out = Path(out_dir)
     result.save(out)
     if len(result.t) >= 2:
         model = setup.robot.model
