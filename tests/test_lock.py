@@ -47,7 +47,9 @@ def _round(folder: Path) -> list[tuple[str, object]]:
 
 
 @pytest.mark.parametrize("stale", [False, True], ids=["no lock file", "a stale lock file"])
-def test_of_twelve_contenders_started_together_exactly_one_holds_the_lock(tmp_path: Path, stale: bool) -> None:
+def test_of_twelve_contenders_started_together_exactly_one_holds_the_lock(
+    tmp_path: Path, stale: bool
+) -> None:
     folder = tmp_path / "out"
     folder.mkdir()
     for _ in range(ROUNDS):

@@ -1,4 +1,5 @@
-"""SIGINT and SIGTERM: raised as Interrupted, noted while deferred, exit statuses 130 and 143."""
+"""SIGINT, SIGTERM and SIGHUP: raised as Interrupted, noted while deferred or held, exit statuses 130, 143
+and 129, and a message that says what was written."""
 
 from __future__ import annotations
 
@@ -27,6 +28,13 @@ def test_a_signal_raises_interrupted_with_its_number() -> None:
     assert signals.exit_status() == 143 and signals.name() == "SIGTERM"
 
 
+def test_sighup_is_handled_like_sigterm_and_exits_129() -> None:
+    with pytest.raises(signals.Interrupted) as info:
+        os.kill(os.getpid(), signal.SIGHUP)
+    assert info.value.signum == signal.SIGHUP
+    assert signals.exit_status() == 129 and signals.name() == "SIGHUP"
+
+
 def test_ctrl_c_exits_130() -> None:
     with pytest.raises(signals.Interrupted):
         os.kill(os.getpid(), signal.SIGINT)
@@ -47,6 +55,51 @@ def test_deferred_does_not_raise_a_signal_that_came_before_it() -> None:
         os.kill(os.getpid(), signal.SIGINT)
     with signals.deferred():
         pass  # the earlier signal was handled (the loop stopped): nothing to raise
+
+
+def test_nested_deferred_blocks_raise_at_the_end_of_the_outermost() -> None:
+    inner_done = False
+    with pytest.raises(signals.Interrupted):
+        with signals.deferred():
+            with signals.deferred():
+                os.kill(os.getpid(), signal.SIGHUP)
+            inner_done = True
+    assert inner_done
+
+
+def test_a_signal_held_after_the_loop_is_raised_once_the_files_are_written() -> None:
+    """held(): noted and left pending; the next deferred() block (the writing) raises it at its end."""
+    with signals.held():
+        os.kill(os.getpid(), signal.SIGTERM)
+    written = False
+    with pytest.raises(signals.Interrupted) as info:
+        with signals.deferred():
+            written = True
+    assert written and info.value.signum == signal.SIGTERM
+    with signals.deferred():
+        pass  # raised once only
+
+
+def test_raise_pending_acts_on_a_held_signal_before_other_work() -> None:
+    with signals.held():
+        os.kill(os.getpid(), signal.SIGINT)
+    with pytest.raises(signals.Interrupted):
+        signals.raise_pending()
+    signals.raise_pending()  # once
+
+
+def test_the_outcome_says_what_was_written(tmp_path) -> None:
+    assert signals.outcome() == "stopped before the simulation started (Ctrl-C); nothing was written"
+    signals.simulation_started()
+    assert signals.outcome() == "interrupted (Ctrl-C) before the results were written; nothing was written"
+    from pinforce.files import write_text
+
+    write_text(tmp_path / "summary.json", "{}")
+    assert signals.outcome() == f"interrupted (Ctrl-C); results computed so far were written in {tmp_path}"
+    signals.forget_written()
+    assert "nothing was written" in signals.outcome()
+    signals.install()  # a new command: nothing started, nothing written
+    assert signals.outcome().startswith("stopped before the simulation started")
 
 
 def test_a_swallowed_signal_is_raised_at_the_next_checkpoint() -> None:

@@ -140,6 +140,11 @@ def simulation_started() -> None:
     _started = True
 
 
+def started() -> bool:
+    """Whether a simulation started since :func:`install` (:func:`simulation_started`)."""
+    return _started
+
+
 def wrote(folder: str | Path) -> None:
     """Note that results were written into ``folder`` (atomic writes call it)."""
     global _written

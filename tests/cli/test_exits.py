@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import subprocess
 import sys
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 from helpers import PAPER, ROOT
+from pinforce import signals
 from pinforce.cli.exits import (
     EXIT_BAD_INPUT,
     EXIT_DIVERGED,
@@ -24,6 +26,7 @@ from pinforce.cli.exits import (
     guard,
 )
 from pinforce.errors import PinforceError, ScenarioError
+from pinforce.files import UnwritableFolder, write_text
 from pinforce.registry import PluginWarning
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
 
@@ -58,13 +61,60 @@ def test_a_pinforce_error_is_one_line_and_status_2(capsys: pytest.CaptureFixture
     ]
 
 
-def test_ctrl_c_is_status_130(capsys: pytest.CaptureFixture[str]) -> None:
+def test_ctrl_c_is_status_130_and_says_truly_what_was_written(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     def interrupted() -> None:
         raise KeyboardInterrupt
 
     status, lines = _stopped(interrupted, capsys)
     assert status == EXIT_INTERRUPTED
-    assert len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0] and "were written" in lines[0]
+    assert lines == ["pinforce: stopped before the simulation started (Ctrl-C); nothing was written"]
+
+    def after_writing() -> None:
+        write_text(tmp_path / "summary.json", "{}")
+        raise KeyboardInterrupt
+
+    status, lines = _stopped(after_writing, capsys)
+    assert status == EXIT_INTERRUPTED
+    assert lines == [f"pinforce: interrupted (Ctrl-C); results computed so far were written in {tmp_path}"]
+
+
+@pytest.mark.parametrize("code", [errno.ENOSPC, errno.EDQUOT, errno.EROFS])
+def test_a_full_disk_met_anywhere_is_status_2_naming_the_file(
+    capsys: pytest.CaptureFixture[str], code: int
+) -> None:
+    def full() -> None:
+        raise OSError(code, os.strerror(code), "runs/x/animation.html")
+
+    status, lines = _stopped(full, capsys)
+    assert status == EXIT_BAD_INPUT
+    assert lines == [
+        f"pinforce: error: cannot write runs/x/animation.html: {os.strerror(code)} "
+        f"({'check its permissions' if code == errno.EROFS else 'free some space'}, or choose another folder)"
+    ]
+
+
+def test_an_os_error_that_is_not_the_disks_is_still_a_bug(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("PINFORCE_DEBUG", raising=False)
+
+    def missing() -> None:
+        raise FileNotFoundError(errno.ENOENT, "No such file or directory", "pinforce/data/x")
+
+    status, lines = _stopped(missing, capsys)
+    assert status == EXIT_INTERNAL and lines[0].startswith("pinforce: internal error: FileNotFoundError")
+
+
+def test_an_unwritable_folder_after_a_divergence_is_status_1(capsys: pytest.CaptureFixture[str]) -> None:
+    def full() -> None:
+        raise UnwritableFolder("diverged at t = 0.1 s; but the run could not be written into out", 1)
+
+    status, lines = _stopped(full, capsys)
+    assert status == EXIT_DIVERGED and lines == [
+        "pinforce: error: diverged at t = 0.1 s; but the run could not be written into out"
+    ]
 
 
 def test_an_internal_error_is_one_line_and_status_3(
@@ -135,9 +185,31 @@ def test_exit_status_of_each_kind_of_run(capsys: pytest.CaptureFixture[str]) -> 
     assert capsys.readouterr().err.splitlines() == [
         "pinforce: simulation diverged at t = 0.5 s; results up to then were written"
     ]
-    assert exit_status(_result(INTERRUPTED, "interrupted at t = 0.2 s")) == EXIT_INTERRUPTED
+    assert exit_status(_result(INTERRUPTED, "interrupted at t = 0.2 s"), "runs/x") == EXIT_INTERRUPTED
     assert capsys.readouterr().err.splitlines() == [
-        "pinforce: interrupted at t = 0.2 s (Ctrl-C); results up to then were written"
+        "pinforce: interrupted at t = 0.2 s (Ctrl-C); results up to then were written in runs/x"
+    ]
+
+
+def test_a_run_completed_then_stopped_in_the_viewer_earns_the_signals_status(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    import signal
+
+    previous = {s: signal.getsignal(s) for s in signals.SIGNALS}
+    signals.install()
+    try:
+        with pytest.raises(signals.Interrupted):
+            os.kill(os.getpid(), signal.SIGHUP)  # caught by the viewer's hold loop
+        assert exit_status(_result(COMPLETED), "runs/x") == 129
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        signals.install()
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    assert capsys.readouterr().err.splitlines() == [
+        "pinforce: stopped (SIGHUP) after the run completed; its results are in runs/x"
     ]
 
 
@@ -195,8 +267,9 @@ def test_a_ctrl_c_that_a_library_swallows_while_the_run_is_built_still_stops_it(
     out = tmp_path / "run"
     status = main(["run", str(PAPER), "--no-viewer", "--out", str(out)])
     err = capsys.readouterr().err.strip().splitlines()
-    assert status == 130 and len(err) == 1 and "interrupted (Ctrl-C)" in err[0]
-    assert not out.exists()  # nothing was simulated, so nothing is written
+    assert status == 130
+    assert err == ["pinforce: stopped before the simulation started (Ctrl-C); nothing was written"]
+    assert not out.exists() and list(tmp_path.iterdir()) == []  # nothing was simulated, so nothing is written
 
 
 def test_a_reader_that_leaves_early_costs_the_run_nothing(tmp_path: Path) -> None:

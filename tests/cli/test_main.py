@@ -9,7 +9,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from importlib.metadata import version
 from pathlib import Path
 
@@ -346,36 +345,183 @@ def test_divergence_writes_partial_results_and_exits_1(scenario_file, tmp_path: 
         assert len(npz["t"]) == summary["steps"] + 1 and len(npz["sigma"]) == summary["steps"] + 1
 
 
-@pytest.mark.parametrize(
-    ("signum", "status", "name"),
-    [(signal.SIGINT, 130, "Ctrl-C"), (signal.SIGTERM, 143, "SIGTERM")],
-    ids=["ctrl-c", "sigterm"],
-)
-def test_ctrl_c_writes_what_it_has(
-    scenario_file, tmp_path: Path, signum: signal.Signals, status: int, name: str
-) -> None:
-    out = tmp_path / "out"
-    path = scenario_file({"simulation": {"duration": 120.0}})
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pinforce", "run", str(path), "--no-viewer", "--out", str(out)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-    )
-    assert proc.stdout is not None
-    proc.stdout.readline()  # "condition (10) holds ...": the simulation has started
-    time.sleep(1.0)
+# A law of law (8)'s that says where the run is, and waits there (for a signal, or for a file to appear), for
+# the tests that stop a run in one phase: its import (the scenario is loaded), its constructor (the run is
+# built, its folder locked), its hundredth evaluation once the simulation has started (the stepping loop), its
+# label once the loop has run (the summary is being made). The phase is $PINFORCE_TEST_PHASE; each prints
+# its name when reached.
+WAITING_LAW = """
+import os, time
+from pathlib import Path
+from pinforce import signals
+from pinforce.control.robust import RobustTrackingController
+
+PHASE, GO = os.environ.get("PINFORCE_TEST_PHASE", ""), os.environ.get("PINFORCE_TEST_GO", "")
+
+
+def reached(phase):
+    if phase == PHASE:
+        print(phase, flush=True)
+        deadline = time.monotonic() + 60.0
+        while signals.received() is None and not (GO and Path(GO).exists()) and time.monotonic() < deadline:
+            time.sleep(0.01)  # a signal raises here, or is noted (received) where it waits
+
+
+reached("import")
+
+
+class Waiting(RobustTrackingController):
+    def __init__(self, gains):
+        reached("build")
+        super().__init__(gains)
+        self.calls = 0
+
+    def compute(self, state, ref):
+        if signals.started():
+            self.calls += 1
+            if self.calls == 100:  # some 25 steps of RK4 into the loop
+                reached("loop")
+        return super().compute(state, ref)
+
+    @property
+    def label(self):
+        if self.calls:
+            reached("summary")
+        return super().label
+"""
+SIGNALS = {"ctrl-c": (signal.SIGINT, 130, "Ctrl-C"), "sigterm": (signal.SIGTERM, 143, "SIGTERM")}
+SIGNALS["sighup"] = (signal.SIGHUP, 129, "SIGHUP")
+NOTHING_WRITTEN = "stopped before the simulation started ({}); nothing was written"
+
+
+@pytest.fixture
+def waiting(scenario_file, tmp_path: Path):
+    """``waiting(phase, *args, duration=...)``: a run of the waiting law (Popen), once it has printed that it
+    reached ``phase``. Its scenario is in tmp_path/scenario, the folder the law is imported from."""
+    folder = tmp_path / "scenario"
+    folder.mkdir()
+    (folder / "waiting_law.py").write_text(WAITING_LAW)
+    procs: list[subprocess.Popen[str]] = []
+
+    def start(
+        phase: str, *args: str | Path, duration: float = 0.05, cwd: Path = ROOT, go: Path | None = None
+    ):
+        changes = {"controller": {"type": "waiting_law:Waiting"}, "simulation": {"duration": duration}}
+        path = scenario_file(changes)
+        path = path.rename(folder / path.name)
+        env = dict(os.environ, MPLBACKEND="Agg", PINFORCE_TEST_PHASE=phase, PINFORCE_TEST_GO=str(go or ""))
+        command = [sys.executable, "-m", "pinforce", "run", str(path), "--no-viewer", *map(str, args)]
+        proc = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd, env=env
+        )
+        procs.append(proc)
+        assert proc.stdout is not None
+        for line in proc.stdout:  # the condition: the law says it has reached the phase
+            if line.strip() == phase:
+                return proc
+        raise AssertionError(f"the run never reached {phase}: {proc.communicate(timeout=60)[1]}")
+
+    yield start
+    for proc in procs:
+        if proc.poll() is None:
+            proc.kill()
+        proc.communicate()
+
+
+def _stopped(proc: subprocess.Popen[str], signum: int, status: int) -> str:
+    """Send ``signum``; the one line on stderr once the process has exited with ``status``."""
     proc.send_signal(signum)
-    _stdout, stderr = proc.communicate(timeout=60)
+    _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == status, stderr
     lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and "interrupted" in lines[0] and f"({name})" in lines[0], stderr
-    assert "Traceback" not in stderr
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "interrupted" and 0 < summary["duration_s"] < 120.0
-    with np.load(out / "trajectory.npz") as npz:
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def good_run(tmp_path_factory) -> Path:
+    """A finished run's folder, to copy (``cp -r good ow``) and try to overwrite."""
+    good = tmp_path_factory.mktemp("good") / "good"
+    done = _pinforce(*PAPER_RUN, "--no-viewer", "--set", "simulation.duration=0.05", "--out", good)
+    assert done.returncode == 0, done.stderr
+    return good
+
+
+def _copy(good: Path, to: Path) -> dict[str, bytes]:
+    """``cp -r good to``; the files and their bytes."""
+    import shutil
+
+    shutil.copytree(good, to)
+    return _contents(to)
+
+
+def _contents(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in folder.iterdir()}
+
+
+# phase, the signal, and where: into a fresh --out, under runs/ (no --out), or over a previous run
+EARLY = {
+    "import": ("import", "ctrl-c", "out"),
+    "build": ("build", "sigterm", "out"),
+    "build-fresh": ("build", "sighup", "runs"),
+    "build-overwrite": ("build", "ctrl-c", "overwrite"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(EARLY))
+def test_a_signal_before_the_simulation_writes_nothing_and_says_so(
+    waiting, good_run: Path, tmp_path: Path, case: str
+) -> None:
+    """Loading the scenario (no folder yet), building the run (its folder made and locked): the folder made
+    is removed again, a previous run in it is untouched, and the line says nothing was written."""
+    phase, how, where = EARLY[case]
+    signum, status, name = SIGNALS[how]
+    out = tmp_path / "out"
+    before = _copy(good_run, out) if where == "overwrite" else {}
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    args = () if where == "runs" else ("--out", out, "--overwrite")
+    proc = waiting(phase, *args, cwd=cwd)
+    assert _stopped(proc, signum, status) == "pinforce: " + NOTHING_WRITTEN.format(name)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["cwd", "scenario"] + (["out"] if before else [])
+    )
+    assert list(cwd.iterdir()) == []  # no runs/ folder either
+    if before:
+        assert _contents(out) == before
+
+
+@pytest.mark.parametrize("how", sorted(SIGNALS))
+def test_ctrl_c_writes_what_it_has(waiting, good_run: Path, tmp_path: Path, how: str) -> None:
+    """The stepping loop stops and its samples are written; over a previous run (--overwrite, the SIGHUP case)
+    the incomplete run does not replace it: it goes beside, to out.partial."""
+    signum, status, name = SIGNALS[how]
+    out = tmp_path / "out"
+    before = _copy(good_run, out) if how == "sighup" else {}
+    proc = waiting("loop", "--out", out, "--overwrite", duration=1.0)
+    line = _stopped(proc, signum, status)
+    where = tmp_path / "out.partial" if before else out
+    assert line.startswith("pinforce: interrupted at t = ") and line.endswith(
+        f" ({name}); results up to then were written in {where}"
+    )
+    summary = json.loads((where / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and 0 < summary["duration_s"] < 1.0
+    with np.load(where / "trajectory.npz") as npz:
         assert len(npz["t"]) == summary["steps"] + 1
+    assert FILES <= {p.name for p in where.iterdir()}
+    if before:
+        assert _contents(out) == before
+
+
+def test_a_signal_once_the_loop_has_ended_waits_for_the_files(waiting, tmp_path: Path) -> None:
+    """While the summary is made, then the files written, a signal waits: every file is written, and the
+    line says so."""
+    out = tmp_path / "out"
+    proc = waiting("summary", "--out", out)
+    line = _stopped(proc, signal.SIGTERM, 143)
+    assert line == f"pinforce: interrupted (SIGTERM); results computed so far were written in {out}"
+    assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+    assert {p.name for p in out.iterdir()} == FILES
 
 
 def test_version_prints_the_installed_version() -> None:
@@ -469,32 +615,18 @@ def test_usage_errors_get_one_line(args: tuple[str, ...], fragment: str) -> None
     assert_one_line_error(_pinforce(*args), fragment, "--help")
 
 
-def test_two_runs_into_one_folder_at_once_never_mix(tmp_path: Path) -> None:
+def test_two_runs_into_one_folder_at_once_never_mix(waiting, tmp_path: Path) -> None:
     """The second live writer is refused, naming the first one's PID; the first run's files are whole."""
-    out = tmp_path / "D"
-    command = [sys.executable, "-m", "pinforce", "run", "examples/scenarios/paper.toml", "--no-viewer"]
-    first = subprocess.Popen(
-        [*command, "--out", str(out), "--set", "simulation.duration=6.0"],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.monotonic() + 60
-    while not (out / ".pinforce.lock").exists() and time.monotonic() < deadline:
-        time.sleep(0.02)
-    second = subprocess.run(
-        [*command, "--out", str(out), "--set", "simulation.duration=6.0005"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
+    out, go = tmp_path / "D", tmp_path / "go"
+    first = waiting("build", "--out", out, go=go)  # its folder is locked, and it waits for the go
+    second = _pinforce(*PAPER_RUN, "--no-viewer", "--out", out, "--set", "simulation.duration=0.1")
     assert_one_line_error(second, f"another run (PID {first.pid}) is writing")
+    go.touch()
     _, err = first.communicate(timeout=120)
     assert first.returncode == 0, err
     with np.load(out / "trajectory.npz") as npz:
-        assert len(npz["t"]) == 12001  # the first run's, whole
-    assert json.loads((out / "summary.json").read_text())["steps"] == 12000
+        assert len(npz["t"]) == 101  # the first run's, whole
+    assert json.loads((out / "summary.json").read_text())["steps"] == 100
     assert not (out / ".pinforce.lock").exists()
 
 

@@ -127,7 +127,9 @@ def test_a_commit_that_fails_is_one_error_and_keeps_the_previous_run(tmp_path: P
     with RunFolder(out, "paper", overwrite=True) as run:
         _write_run(run.files, "new")
         monkeypatch.setattr(folder.os, "replace", full)
-        with pytest.raises(UnwritableFolder, match=rf"cannot move the run's files into {re.escape(str(out))}"):
+        with pytest.raises(
+            UnwritableFolder, match=rf"cannot move the run's files into {re.escape(str(out))}"
+        ):
             run.commit()
         monkeypatch.undo()
     assert (out / "summary.json").read_text() == "old summary.json" and _siblings(out) == ["out"]
