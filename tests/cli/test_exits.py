@@ -298,3 +298,86 @@ def test_a_reader_that_leaves_early_costs_the_run_nothing(tmp_path: Path) -> Non
     stderr = proc.stderr.read()
     assert proc.wait(timeout=60) == 0, stderr
     assert "internal error" not in stderr and (tmp_path / "r" / "summary.json").exists()
+
+
+# A full disk while a run is written: simulated by the writers of the run's files raising ENOSPC after
+# writing part of their temporary file, as a real one does.
+SHORT = ["--no-viewer", "--set", "simulation.duration=0.05"]
+
+
+def _full_disk(monkeypatch: pytest.MonkeyPatch, writer: str) -> None:
+    from matplotlib.figure import Figure
+
+    def full(target: object, *args: object, **kwargs: object) -> None:
+        Path(str(target)).write_bytes(b"PK\x03\x04 half")  # what reached the disk before it filled
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    if writer == "arrays":
+        monkeypatch.setattr(np, "savez_compressed", full)
+    else:
+        monkeypatch.setattr(Figure, "savefig", lambda self, target, *a, **k: full(target))
+
+
+def _every_file(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize("writer", ["arrays", "figure"])
+def test_a_full_disk_while_the_run_is_written_is_status_2_and_keeps_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], writer: str
+) -> None:
+    """trajectory.npz (the first file) or a figure (after summary.json): no file of the run is kept, no
+    temporary, no 0-byte file, no folder; one line naming the folder; never status 3."""
+    from pinforce.cli.main import main
+
+    _full_disk(monkeypatch, writer)
+    out = tmp_path / "out"
+    status = main(["run", str(PAPER), *SHORT, "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == EXIT_BAD_INPUT, err
+    assert err == [
+        f"pinforce: error: the run could not be written into {out}: No space left on device; nothing of it "
+        "was kept (free some space or choose another --out)"
+    ]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_full_disk_over_a_previous_run_keeps_it_byte_for_byte(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pinforce.cli.main import main
+
+    out = tmp_path / "ow"
+    assert main(["run", str(PAPER), *SHORT, "--out", str(out)]) == EXIT_OK
+    before = _every_file(out)
+    _full_disk(monkeypatch, "figure")
+    status = main(
+        ["run", str(PAPER), *SHORT, "--out", str(out), "--overwrite", "--set", "controller.type=pd"]
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == EXIT_BAD_INPUT and len(err) == 1 and f"could not be written into {out}" in err[0]
+    assert _every_file(out) == before and [p.name for p in tmp_path.iterdir()] == ["ow"]
+
+
+def test_a_full_disk_after_a_divergence_is_status_1_naming_the_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pinforce.cli.main import main
+
+    _full_disk(monkeypatch, "arrays")
+    out = tmp_path / "out"
+    argv = [
+        "run",
+        str(PAPER),
+        "--no-viewer",
+        "--set",
+        "simulation.dt=4e-3",
+        "--allow-unstable",
+        "--out",
+        str(out),
+    ]
+    status = main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == EXIT_DIVERGED and len(err) == 1, err
+    assert "diverged at t = " in err[0] and f"but the run could not be written into {out}" in err[0]
+    assert list(tmp_path.iterdir()) == []

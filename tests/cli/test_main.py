@@ -211,6 +211,27 @@ def test_out_holding_another_run_needs_overwrite(tmp_path: Path) -> None:
     assert json.loads((out / "summary.json").read_text())["controller"] == "pd"
 
 
+def test_overwrite_keeps_the_old_run_whole_until_the_new_one_is_complete(
+    good_run: Path, tmp_path: Path
+) -> None:
+    """``cp -r good ow``; --overwrite with bad input (exit 2), then with a run that diverges (exit 1): the old
+    files are byte-identical after both, and the diverged run's results are beside, in ow.partial."""
+    ow = tmp_path / "ow"
+    before = _copy(good_run, ow)
+    bad = _pinforce(*PAPER_RUN, "--no-viewer", "--out", ow, "--overwrite", "--set", "trajectory.radius=5")
+    assert_one_line_error(bad, "out of reach")
+    assert _contents(ow) == before and sorted(p.name for p in tmp_path.iterdir()) == ["ow"]
+    sets = ("--set", "simulation.dt=4e-3", "--set", "simulation.duration=1.5", "--allow-unstable")
+    diverged = _pinforce(*PAPER_RUN, "--no-viewer", "--out", ow, "--overwrite", *sets)
+    assert diverged.returncode == 1, diverged.stderr
+    partial = tmp_path / "ow.partial"
+    (line,) = diverged.stderr.strip().splitlines()
+    assert "diverged at t = " in line and line.endswith(f"results up to then were written in {partial}")
+    assert f"results in {partial} ({ow} keeps its previous run)" in diverged.stdout
+    assert _contents(ow) == before
+    assert json.loads((partial / "summary.json").read_text())["status"] == "diverged"
+
+
 def test_a_pose_tasks_run_reports_and_draws_its_orientation_error(tmp_path: Path) -> None:
     """The terminal line gives the orientation error's rms and max in degrees beside the position error's,
     and the folder holds fig6_orientation.png; a position run written over it with --overwrite leaves
