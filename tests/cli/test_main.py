@@ -418,20 +418,31 @@ NOTHING_WRITTEN = "stopped before the simulation started ({}); nothing was writt
 @pytest.fixture
 def waiting(scenario_file, tmp_path: Path):
     """``waiting(phase, *args, duration=...)``: a run of the waiting law (Popen), once it has printed that it
-    reached ``phase``. Its scenario is in tmp_path/scenario, the folder the law is imported from."""
+    reached ``phase``; ``pinforce run``, or examples/circle_track.py with ``example``. Its scenario is in
+    tmp_path/scenario, the folder the law is imported from."""
     folder = tmp_path / "scenario"
     folder.mkdir()
     (folder / "waiting_law.py").write_text(WAITING_LAW)
     procs: list[subprocess.Popen[str]] = []
 
     def start(
-        phase: str, *args: str | Path, duration: float = 0.05, cwd: Path = ROOT, go: Path | None = None
+        phase: str,
+        *args: str | Path,
+        duration: float = 0.05,
+        cwd: Path = ROOT,
+        go: Path | None = None,
+        example: bool = False,
     ):
         changes = {"controller": {"type": "waiting_law:Waiting"}, "simulation": {"duration": duration}}
         path = scenario_file(changes)
         path = path.rename(folder / path.name)
         env = dict(os.environ, MPLBACKEND="Agg", PINFORCE_TEST_PHASE=phase, PINFORCE_TEST_GO=str(go or ""))
-        command = [sys.executable, "-m", "pinforce", "run", str(path), "--no-viewer", *map(str, args)]
+        program = (
+            [str(ROOT / "examples" / "circle_track.py"), "--scenario"]
+            if example
+            else ["-m", "pinforce", "run"]
+        )
+        command = [sys.executable, *program, str(path), "--no-viewer", *map(str, args)]
         proc = subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd, env=env
         )
@@ -534,6 +545,18 @@ def test_ctrl_c_writes_what_it_has(waiting, good_run: Path, tmp_path: Path, how:
         assert _contents(out) == before
 
 
+def test_the_example_says_truly_what_it_wrote(waiting, tmp_path: Path) -> None:
+    """examples/circle_track.py, stopped while building (nothing written, no folder), then in its loop."""
+    out = tmp_path / "out"
+    early = waiting("build", "--out", out, example=True)
+    assert _stopped(early, signal.SIGTERM, 143) == "pinforce: " + NOTHING_WRITTEN.format("SIGTERM")
+    assert not out.exists()
+    looping = waiting("loop", "--out", out, duration=1.0, example=True)
+    line = _stopped(looping, signal.SIGINT, 130)
+    assert line.startswith("pinforce: interrupted at t = ") and line.endswith(f"were written in {out}")
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+
+
 def test_a_signal_once_the_loop_has_ended_waits_for_the_files(waiting, tmp_path: Path) -> None:
     """While the summary is made, then the files written, a signal waits: every file is written, and the
     line says so."""
@@ -543,6 +566,32 @@ def test_a_signal_once_the_loop_has_ended_waits_for_the_files(waiting, tmp_path:
     assert line == f"pinforce: interrupted (SIGTERM); results computed so far were written in {out}"
     assert json.loads((out / "summary.json").read_text())["status"] == "completed"
     assert {p.name for p in out.iterdir()} == FILES
+
+
+@pytest.mark.parametrize("how", sorted(SIGNALS))
+def test_view_hold_exits_with_the_signals_status(good_run: Path, tmp_path: Path, how: str) -> None:
+    """``pinforce view RUN --hold`` replays until a signal, then exits 130, 143 or 129, saying so."""
+    pytest.importorskip("meshcat")
+    signum, status, name = SIGNALS[how]
+    run = tmp_path / "run"
+    _copy(good_run, run)
+    command = [sys.executable, "-m", "pinforce", "view", str(run), "--hold"]
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env
+    )
+    try:
+        assert proc.stdout is not None
+        for line in proc.stdout:  # the condition: the viewer is up and replaying
+            if line.startswith("viewer at "):
+                break
+        else:
+            raise AssertionError(f"no viewer URL printed: {proc.communicate(timeout=60)[1]}")
+        assert _stopped(proc, signum, status) == f"pinforce: viewer stopped ({name})"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.communicate()
 
 
 def test_version_prints_the_installed_version() -> None:

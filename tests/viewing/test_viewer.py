@@ -262,7 +262,7 @@ def test_every_socket_the_viewer_listens_on_is_loopback(tmp_path: Path) -> None:
         assert len(sockets) >= 2  # the web server and the ZMQ socket
         assert all(address in LOOPBACK for address, _ in sockets), sockets
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=TIMEOUT_S) == 0
+        assert proc.wait(timeout=TIMEOUT_S) == 130  # the run completed, then Ctrl-C stopped the viewer
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -284,7 +284,7 @@ def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool
                 shot.write_bytes(screenshot(browser, url, _ready, timeout_s=TIMEOUT_S - 30, settle=False))
                 _assert_shows_the_arm(shot)
             proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=TIMEOUT_S) == 0
+        assert proc.wait(timeout=TIMEOUT_S) == (130 if hold else 0)  # Ctrl-C stopped the viewer: 130
     finally:
         if proc.poll() is None:
             proc.kill()
