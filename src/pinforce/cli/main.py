@@ -132,22 +132,20 @@ def run(args: argparse.Namespace) -> int:
             result = run_simulation(setup, reference=args.reference, progress=progress)
         where = write_outputs(result, setup, folder)  # all the files, or none; then a signal is acted on
         print(format_summary(result))
-        print(
-            f"results in {where}"
-            + (f" ({folder.path} keeps its previous run)" if where != folder.path else "")
-        )
+        kept = f" ({folder.path} keeps its previous run)" if where != folder.path else ""
+        print(f"results in {where}{kept}")
         if not args.no_viewer and signals.received() is None:
-            from pinforce.viewing.viewer import show
-
-            show(
-                result,
-                where,
-                hold=args.hold,
-                interactive=interactive(args),
-                speed=args.speed,
-                port=args.viewer_port,
-            )
+            show_live(result, where, args)
     return exit_status(result, where)
+
+
+def show_live(result: Any, folder: Path, args: argparse.Namespace) -> None:
+    """The run in the live viewer, as the viewer's flags ask (:func:`pinforce.viewing.viewer.show`)."""
+    from pinforce.viewing.viewer import show
+
+    show(
+        result, folder, hold=args.hold, interactive=interactive(args), speed=args.speed, port=args.viewer_port
+    )
 
 
 def types(args: argparse.Namespace) -> int:
@@ -186,21 +184,13 @@ def view(args: argparse.Namespace) -> int:
     """``pinforce view RUN_DIR``: replay a finished run, live, or only write its animation.html."""
     from pinforce.viewing.compare import load_run
     from pinforce.viewing.recording import build_scene, write_recording
-    from pinforce.viewing.viewer import show
 
     run_dir: Path = args.run_dir
     result = load_run(run_dir)
     if args.html:
         print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
         return EXIT_OK
-    show(
-        result,
-        run_dir,
-        hold=args.hold,
-        interactive=interactive(args),
-        speed=args.speed,
-        port=args.viewer_port,
-    )
+    show_live(result, run_dir, args)
     if signals.received() is not None:  # --hold, or a user at a terminal, stopped by a signal
         print(f"pinforce: viewer stopped ({signals.name()})", file=sys.stderr)
         return signals.exit_status()
