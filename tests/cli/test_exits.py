@@ -90,7 +90,7 @@ def test_a_full_disk_met_anywhere_is_status_2_naming_the_file(
     status, lines = _stopped(full, capsys)
     assert status == EXIT_BAD_INPUT
     assert lines == [
-        f"pinforce: error: cannot write runs/x/animation.html: {os.strerror(code)} "
+        f"pinforce: error: runs/x/animation.html: {os.strerror(code)} "
         f"({'check its permissions' if code == errno.EROFS else 'free some space'}, or choose another folder)"
     ]
 

@@ -63,9 +63,9 @@ def guard() -> Iterator[None]:
     except OSError as exc:
         if exc.errno not in DISK_ERRORS or os.environ.get("PINFORCE_DEBUG"):
             _internal(exc)
-        where = f" {exc.filename}" if exc.filename else ""
+        where = f"{exc.filename}: " if exc.filename else ""
         fix = "free some space" if exc.errno in (errno.ENOSPC, errno.EDQUOT) else "check its permissions"
-        fail(f"error: cannot write{where}: {exc.strerror} ({fix}, or choose another folder)", EXIT_BAD_INPUT)
+        fail(f"error: {where}{exc.strerror} ({fix}, or choose another folder)", EXIT_BAD_INPUT)
     except Exception as exc:
         _internal(exc)
     finally:
