@@ -121,8 +121,13 @@ def test_a_commit_that_fails_is_one_error_and_keeps_the_previous_run(tmp_path: P
     out.mkdir()
     _write_run(out, "old")
 
-    def full(src: object, dst: object) -> None:
-        raise OSError(errno.ENOSPC, "No space left on device")
+    replace, calls = os.replace, []
+
+    def full(src: str, dst: str) -> None:  # the first file goes in, the second cannot
+        calls.append(dst)
+        if len(calls) > 1:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        replace(src, dst)
 
     with RunFolder(out, "paper", overwrite=True) as run:
         _write_run(run.files, "new")
@@ -132,7 +137,9 @@ def test_a_commit_that_fails_is_one_error_and_keeps_the_previous_run(tmp_path: P
         ):
             run.commit()
         monkeypatch.undo()
-    assert (out / "summary.json").read_text() == "old summary.json" and _siblings(out) == ["out"]
+    assert len(calls) == 2  # one new file was in, and was moved back out
+    assert {p.name: p.read_text() for p in out.iterdir()} == {n: f"old {n}" for n in RUN_FILES[:2]}
+    assert _siblings(out) == ["out"]
 
 
 def test_staging_folders_of_killed_writers_are_removed(tmp_path: Path) -> None:

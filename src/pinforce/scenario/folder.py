@@ -163,9 +163,9 @@ class RunFolder:
     def commit(self, complete: bool = True) -> Path:
         """Make the staged files the folder's run; returns the folder that holds them.
 
-        The previous run's files that the new run does not have are removed (summary.json
-        first), then each new file is renamed in (summary.json last): each rename is atomic, and
-        a folder with a summary.json holds one run. An incomplete run (``complete`` False: it
+        The previous run's files are moved aside (summary.json first), then each new file is renamed
+        in (summary.json last): a folder with a summary.json holds one whole run, never parts of two,
+        and if a rename fails, what was moved is moved back. An incomplete run (``complete`` False: it
         diverged or was interrupted) does not replace a previous run: its staging folder becomes
         ``<path>.partial`` (or ``.partial-2``, ...). Raises :class:`UnwritableFolder` if a rename fails.
         """
@@ -173,18 +173,8 @@ class RunFolder:
         if staging is None:
             raise RuntimeError("RunFolder.commit: the folder is not open, or its run is committed")
         try:
-            if self.previous and not complete:
-                where = _fresh(self.path.with_name(f"{self.path.name}.partial"))
-                os.rename(staging, where)
-            else:
-                new = sorted(p.name for p in staging.iterdir())
-                order = sorted(new, key=lambda n: n == SUMMARY)  # summary.json last
-                for name in sorted(set(self.previous) - set(new), key=lambda n: n != SUMMARY):
-                    (self.path / name).unlink(missing_ok=True)
-                for name in order:
-                    os.replace(staging / name, self.path / name)
-                staging.rmdir()
-                where = self.path
+            with signals.deferred():  # the renames are not cut short by a signal either
+                where = self._move_in(staging, complete)
         except OSError as exc:
             raise UnwritableFolder(
                 f"cannot move the run's files into {self.path}: {exc.strerror}; free some space "
@@ -193,6 +183,28 @@ class RunFolder:
         self._staging, self.files, self.committed = None, where, where
         signals.wrote(where)
         return where
+
+    def _move_in(self, staging: Path, complete: bool) -> Path:
+        if self.previous and not complete:
+            where = _fresh(self.path.with_name(f"{self.path.name}.partial"))
+            os.rename(staging, where)
+            return where
+        old = staging / ".previous"  # the previous run's files, until the new ones are all in
+        old.mkdir()
+        moved: list[tuple[Path, Path]] = []  # (from, to), to undo if a rename fails
+        try:
+            for name in sorted(self.previous, key=lambda n: n != SUMMARY):  # summary.json first: no run
+                os.rename(self.path / name, old / name)
+                moved.append((self.path / name, old / name))
+            for name in sorted((p.name for p in staging.iterdir() if p != old), key=lambda n: n == SUMMARY):
+                os.replace(staging / name, self.path / name)  # summary.json last: a run, the new one
+                moved.append((staging / name, self.path / name))
+        except OSError:
+            for back, here in reversed(moved):
+                os.rename(here, back)
+            raise
+        shutil.rmtree(staging)
+        return self.path
 
     def discard(self) -> None:
         """Remove the staged files (a write that failed): the folder keeps what it held."""
@@ -203,13 +215,15 @@ class RunFolder:
 
     def close(self) -> None:
         """Discard files never committed, release the lock, point ``latest`` at a fresh folder that
-        holds a run, and remove the folders this run made if it wrote nothing."""
-        self.discard()
-        if not self._lock.release():
-            return
-        self._remove_made()
-        if self.fresh and (self.path / SUMMARY).exists():
-            _point(self.path.parent / "latest", self.path.name)
+        holds a run, and remove the folders this run made if it wrote nothing. A signal meanwhile is
+        noted (:func:`pinforce.signals.held`), for the run's exit status to act on."""
+        with signals.held():
+            self.discard()
+            if not self._lock.release():
+                return
+            self._remove_made()
+            if self.fresh and (self.path / SUMMARY).exists():
+                _point(self.path.parent / "latest", self.path.name)
 
     def _remove_made(self) -> None:
         for made in self._made:
