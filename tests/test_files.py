@@ -36,3 +36,37 @@ def test_the_temporary_keeps_the_suffix_and_the_result_is_readable_like_any_file
     os.umask(mask)
     mode = stat.S_IMODE((tmp_path / "fig1_path.png").stat().st_mode)
     assert mode == 0o666 & ~mask
+
+
+def test_a_full_disk_keeps_the_previous_file_and_leaves_no_temporary(tmp_path: Path) -> None:
+    import errno
+
+    target = tmp_path / "runs.csv"
+    target.write_text("previous table")
+    with pytest.raises(OSError, match="No space left"):
+        with atomic(target) as tmp:
+            tmp.write_bytes(b"half a ro")
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+    assert list(tmp_path.iterdir()) == [target] and target.read_text() == "previous table"
+
+
+def test_text_is_written_as_utf8_whatever_the_locale(tmp_path: Path) -> None:
+    """Under the C locale, without Python's coercion to UTF-8, a summary's "N·m" is still written."""
+    import subprocess
+    import sys
+
+    code = "import sys; from pinforce.files import write_text; write_text(sys.argv[1], 'N\\u00b7m')"
+    env = dict(os.environ, LC_ALL="C", PYTHONCOERCECLOCALE="0", PYTHONUTF8="0")
+    target = tmp_path / "summary.json"
+    proc = subprocess.run([sys.executable, "-c", code, str(target)], capture_output=True, text=True, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert target.read_bytes() == "N·m".encode()
+
+
+def test_a_write_is_noted_for_the_message_of_a_signal(tmp_path: Path) -> None:
+    from pinforce import signals
+
+    signals.forget_written()
+    write_text(tmp_path / "sweep.json", "{}")
+    assert "results computed so far were written in " + str(tmp_path) in signals.outcome()
+    signals.forget_written()
