@@ -17,6 +17,7 @@ def handlers() -> Iterator[None]:
     previous = {s: signal.getsignal(s) for s in signals.SIGNALS}
     signals.install()
     yield
+    signals.install()  # no signal received, nothing written, for the tests that follow
     for s, handler in previous.items():
         signal.signal(s, handler)
 

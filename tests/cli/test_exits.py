@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import errno
 import os
+import signal
 import subprocess
 import sys
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +31,18 @@ from pinforce.errors import PinforceError, ScenarioError
 from pinforce.files import UnwritableFolder, write_text
 from pinforce.registry import PluginWarning
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+
+
+@pytest.fixture(autouse=True)
+def fresh_signals() -> Iterator[None]:
+    """Each test starts with no signal received and nothing written, and leaves the handlers as it found them
+    (the guard installs pinforce's)."""
+    previous = {s: signal.getsignal(s) for s in signals.SIGNALS}
+    signals.install()
+    yield
+    signals.install()
+    for s, handler in previous.items():
+        signal.signal(s, handler)
 
 
 def _stopped(body, capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
@@ -194,20 +208,9 @@ def test_exit_status_of_each_kind_of_run(capsys: pytest.CaptureFixture[str]) -> 
 def test_a_run_completed_then_stopped_in_the_viewer_earns_the_signals_status(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    import signal
-
-    previous = {s: signal.getsignal(s) for s in signals.SIGNALS}
-    signals.install()
-    try:
-        with pytest.raises(signals.Interrupted):
-            os.kill(os.getpid(), signal.SIGHUP)  # caught by the viewer's hold loop
-        assert exit_status(_result(COMPLETED), "runs/x") == 129
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-        signals.install()
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+    with pytest.raises(signals.Interrupted):
+        os.kill(os.getpid(), signal.SIGHUP)  # caught by the viewer's hold loop
+    assert exit_status(_result(COMPLETED), "runs/x") == 129
     assert capsys.readouterr().err.splitlines() == [
         "pinforce: stopped (SIGHUP) after the run completed; its results are in runs/x"
     ]
@@ -249,8 +252,6 @@ def test_a_ctrl_c_that_a_library_swallows_while_the_run_is_built_still_stops_it(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """trimesh catches BaseException while yourdfpy imports it: the signal is noted and acted on."""
-    import signal
-
     from pinforce.cli.main import main
     from pinforce.scenario import build as build_module
 
