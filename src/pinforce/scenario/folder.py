@@ -156,7 +156,11 @@ class RunFolder:
         staging = re.escape(STAGING)
         places = ((self.path.absolute().parent, rf"^\.{name}{staging}\d+$"), (self.path, rf"^{staging}\d+$"))
         for parent, pattern in places:
-            for entry in parent.iterdir():
+            try:
+                entries = list(parent.iterdir())
+            except OSError:  # a parent folder that cannot be listed holds none of ours
+                continue
+            for entry in entries:
                 if re.match(pattern, entry.name) and entry.is_dir() and not entry.is_symlink():
                     shutil.rmtree(entry, ignore_errors=True)
 
