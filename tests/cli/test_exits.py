@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import errno
 import os
+import signal
 import subprocess
 import sys
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from helpers import PAPER, ROOT
+from pinforce import signals
 from pinforce.cli.exits import (
     EXIT_BAD_INPUT,
     EXIT_DIVERGED,
@@ -24,8 +28,21 @@ from pinforce.cli.exits import (
     guard,
 )
 from pinforce.errors import PinforceError, ScenarioError
+from pinforce.files import UnwritableFolder, write_text
 from pinforce.registry import PluginWarning
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+
+
+@pytest.fixture(autouse=True)
+def fresh_signals() -> Iterator[None]:
+    """Each test starts with no signal received and nothing written, and leaves the handlers as it found them
+    (the guard installs pinforce's)."""
+    previous = {s: signal.getsignal(s) for s in signals.SIGNALS}
+    signals.install()
+    yield
+    signals.install()
+    for s, handler in previous.items():
+        signal.signal(s, handler)
 
 
 def _stopped(body, capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
@@ -58,13 +75,60 @@ def test_a_pinforce_error_is_one_line_and_status_2(capsys: pytest.CaptureFixture
     ]
 
 
-def test_ctrl_c_is_status_130(capsys: pytest.CaptureFixture[str]) -> None:
+def test_ctrl_c_is_status_130_and_says_truly_what_was_written(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     def interrupted() -> None:
         raise KeyboardInterrupt
 
     status, lines = _stopped(interrupted, capsys)
     assert status == EXIT_INTERRUPTED
-    assert len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0] and "were written" in lines[0]
+    assert lines == ["pinforce: stopped before the simulation started (Ctrl-C); nothing was written"]
+
+    def after_writing() -> None:
+        write_text(tmp_path / "summary.json", "{}")
+        raise KeyboardInterrupt
+
+    status, lines = _stopped(after_writing, capsys)
+    assert status == EXIT_INTERRUPTED
+    assert lines == [f"pinforce: interrupted (Ctrl-C); results computed so far were written in {tmp_path}"]
+
+
+@pytest.mark.parametrize("code", [errno.ENOSPC, errno.EDQUOT, errno.EROFS])
+def test_a_full_disk_met_anywhere_is_status_2_naming_the_file(
+    capsys: pytest.CaptureFixture[str], code: int
+) -> None:
+    def full() -> None:
+        raise OSError(code, os.strerror(code), "runs/x/animation.html")
+
+    status, lines = _stopped(full, capsys)
+    assert status == EXIT_BAD_INPUT
+    assert lines == [
+        f"pinforce: error: runs/x/animation.html: {os.strerror(code)} "
+        f"({'check its permissions' if code == errno.EROFS else 'free some space'}, or choose another folder)"
+    ]
+
+
+def test_an_os_error_that_is_not_the_disks_is_still_a_bug(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("PINFORCE_DEBUG", raising=False)
+
+    def missing() -> None:
+        raise FileNotFoundError(errno.ENOENT, "No such file or directory", "pinforce/data/x")
+
+    status, lines = _stopped(missing, capsys)
+    assert status == EXIT_INTERNAL and lines[0].startswith("pinforce: internal error: FileNotFoundError")
+
+
+def test_an_unwritable_folder_after_a_divergence_is_status_1(capsys: pytest.CaptureFixture[str]) -> None:
+    def full() -> None:
+        raise UnwritableFolder("diverged at t = 0.1 s; but the run could not be written into out", 1)
+
+    status, lines = _stopped(full, capsys)
+    assert status == EXIT_DIVERGED and lines == [
+        "pinforce: error: diverged at t = 0.1 s; but the run could not be written into out"
+    ]
 
 
 def test_an_internal_error_is_one_line_and_status_3(
@@ -135,9 +199,20 @@ def test_exit_status_of_each_kind_of_run(capsys: pytest.CaptureFixture[str]) -> 
     assert capsys.readouterr().err.splitlines() == [
         "pinforce: simulation diverged at t = 0.5 s; results up to then were written"
     ]
-    assert exit_status(_result(INTERRUPTED, "interrupted at t = 0.2 s")) == EXIT_INTERRUPTED
+    assert exit_status(_result(INTERRUPTED, "interrupted at t = 0.2 s"), "runs/x") == EXIT_INTERRUPTED
     assert capsys.readouterr().err.splitlines() == [
-        "pinforce: interrupted at t = 0.2 s (Ctrl-C); results up to then were written"
+        "pinforce: interrupted at t = 0.2 s (Ctrl-C); results up to then were written in runs/x"
+    ]
+
+
+def test_a_run_completed_then_stopped_in_the_viewer_earns_the_signals_status(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(signals.Interrupted):
+        os.kill(os.getpid(), signal.SIGHUP)  # caught by the viewer's hold loop
+    assert exit_status(_result(COMPLETED), "runs/x") == 129
+    assert capsys.readouterr().err.splitlines() == [
+        "pinforce: stopped (SIGHUP) after the run completed; its results are in runs/x"
     ]
 
 
@@ -177,8 +252,6 @@ def test_a_ctrl_c_that_a_library_swallows_while_the_run_is_built_still_stops_it(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """trimesh catches BaseException while yourdfpy imports it: the signal is noted and acted on."""
-    import signal
-
     from pinforce.cli.main import main
     from pinforce.scenario import build as build_module
 
@@ -195,8 +268,9 @@ def test_a_ctrl_c_that_a_library_swallows_while_the_run_is_built_still_stops_it(
     out = tmp_path / "run"
     status = main(["run", str(PAPER), "--no-viewer", "--out", str(out)])
     err = capsys.readouterr().err.strip().splitlines()
-    assert status == 130 and len(err) == 1 and "interrupted (Ctrl-C)" in err[0]
-    assert not out.exists()  # nothing was simulated, so nothing is written
+    assert status == 130
+    assert err == ["pinforce: stopped before the simulation started (Ctrl-C); nothing was written"]
+    assert not out.exists() and list(tmp_path.iterdir()) == []  # nothing was simulated, so nothing is written
 
 
 def test_a_reader_that_leaves_early_costs_the_run_nothing(tmp_path: Path) -> None:
@@ -225,3 +299,86 @@ def test_a_reader_that_leaves_early_costs_the_run_nothing(tmp_path: Path) -> Non
     stderr = proc.stderr.read()
     assert proc.wait(timeout=60) == 0, stderr
     assert "internal error" not in stderr and (tmp_path / "r" / "summary.json").exists()
+
+
+# A full disk while a run is written: simulated by the writers of the run's files raising ENOSPC after
+# writing part of their temporary file, as a real one does.
+SHORT = ["--no-viewer", "--set", "simulation.duration=0.05"]
+
+
+def _full_disk(monkeypatch: pytest.MonkeyPatch, writer: str) -> None:
+    from matplotlib.figure import Figure
+
+    def full(target: object, *args: object, **kwargs: object) -> None:
+        Path(str(target)).write_bytes(b"PK\x03\x04 half")  # what reached the disk before it filled
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    if writer == "arrays":
+        monkeypatch.setattr(np, "savez_compressed", full)
+    else:
+        monkeypatch.setattr(Figure, "savefig", lambda self, target, *a, **k: full(target))
+
+
+def _every_file(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize("writer", ["arrays", "figure"])
+def test_a_full_disk_while_the_run_is_written_is_status_2_and_keeps_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], writer: str
+) -> None:
+    """trajectory.npz (the first file) or a figure (after summary.json): no file of the run is kept, no
+    temporary, no 0-byte file, no folder; one line naming the folder; never status 3."""
+    from pinforce.cli.main import main
+
+    _full_disk(monkeypatch, writer)
+    out = tmp_path / "out"
+    status = main(["run", str(PAPER), *SHORT, "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == EXIT_BAD_INPUT, err
+    assert err == [
+        f"pinforce: error: the run could not be written into {out}: No space left on device; nothing of it "
+        "was kept (free some space or choose another --out)"
+    ]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_full_disk_over_a_previous_run_keeps_it_byte_for_byte(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pinforce.cli.main import main
+
+    out = tmp_path / "ow"
+    assert main(["run", str(PAPER), *SHORT, "--out", str(out)]) == EXIT_OK
+    before = _every_file(out)
+    _full_disk(monkeypatch, "figure")
+    status = main(
+        ["run", str(PAPER), *SHORT, "--out", str(out), "--overwrite", "--set", "controller.type=pd"]
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == EXIT_BAD_INPUT and len(err) == 1 and f"could not be written into {out}" in err[0]
+    assert _every_file(out) == before and [p.name for p in tmp_path.iterdir()] == ["ow"]
+
+
+def test_a_full_disk_after_a_divergence_is_status_1_naming_the_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pinforce.cli.main import main
+
+    _full_disk(monkeypatch, "arrays")
+    out = tmp_path / "out"
+    argv = [
+        "run",
+        str(PAPER),
+        "--no-viewer",
+        "--set",
+        "simulation.dt=4e-3",
+        "--allow-unstable",
+        "--out",
+        str(out),
+    ]
+    status = main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == EXIT_DIVERGED and len(err) == 1, err
+    assert "diverged at t = " in err[0] and f"but the run could not be written into {out}" in err[0]
+    assert list(tmp_path.iterdir()) == []
