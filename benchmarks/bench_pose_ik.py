@@ -18,9 +18,9 @@ posture and must reach the pose to 1e-6 (m and rad) within the joint limits:
 Prints and writes JSON (success count, median and 90th-percentile time per solve, the CPU and
 the load average, and how many warnings pink logged).
 
-pink logs a warning through the root logger each time a step leaves the joint limits
-(hundreds of ``WARNING:root:`` lines in a run); they are counted and kept off the terminal
-unless ``--verbose``.
+pink logs a warning through the root logger each time a step leaves the joint limits;
+pinforce takes them onto its own logger at DEBUG (``pinforce.robot.pink_ik``), where this
+script counts them, and shows them only with ``--verbose``.
 
     python benchmarks/bench_pose_ik.py [--targets 40] [--json out.json] [--verbose]
 """
@@ -40,7 +40,7 @@ import numpy as np
 
 import pinforce
 from pinforce.errors import IKNotConverged, UnreachableTarget
-from pinforce.robot.pink_ik import solve_pose_ik_pink
+from pinforce.robot.pink_ik import LOG, solve_pose_ik_pink
 from pinforce.robot.pose_ik import solve_pose_ik
 
 ARMS = {  # the start posture of examples/scenarios/<arm>_table.toml
@@ -125,10 +125,10 @@ def _cpu() -> str:
 
 
 class Counted(logging.Handler):
-    """Counts the warnings logged (pink's out-of-limits steps), whether or not they are shown."""
+    """Counts the warnings pink logged (its out-of-limits steps), whether or not they are shown."""
 
     def __init__(self) -> None:
-        super().__init__(logging.WARNING)
+        super().__init__(logging.DEBUG)
         self.count = 0
 
     def emit(self, record: logging.LogRecord) -> None:
@@ -139,17 +139,15 @@ FORMAT = "%(levelname)s:%(name)s: %(message)s"
 
 
 def route_logging(verbose: bool) -> Counted:
-    """Give the root logger handlers before pink's ``logging.warning`` would install one on stderr
-    (it does when the root has none): the warnings are counted, and printed as ``FORMAT`` only if
-    ``verbose``."""
-    root = logging.getLogger()
+    """Count the records of pinforce's pink logger (:data:`pinforce.robot.pink_ik.LOG`, at DEBUG), and
+    print them as ``FORMAT`` only if ``verbose``."""
     counted = Counted()
-    root.addHandler(counted)
+    LOG.addHandler(counted)
     if verbose:
         shown = logging.StreamHandler()
         shown.setFormatter(logging.Formatter(FORMAT))
-        root.addHandler(shown)
-    root.setLevel(logging.WARNING)
+        LOG.addHandler(shown)
+    LOG.setLevel(logging.DEBUG)
     return counted
 
 

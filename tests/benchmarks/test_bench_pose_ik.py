@@ -4,12 +4,12 @@ with --verbose; no timing is asserted."""
 from __future__ import annotations
 
 import importlib.util
-import logging
 from types import ModuleType
 
 import pytest
 
 from helpers import ROOT
+from pinforce.robot.pink_ik import LOG
 
 
 @pytest.fixture
@@ -18,19 +18,15 @@ def bench() -> ModuleType:
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    root = logging.getLogger()
-    level = root.level
+    handlers, level = LOG.handlers[:], LOG.level
     yield module
-    for handler in root.handlers[:]:  # the bench's own, not pytest's
-        formatter = handler.formatter
-        if isinstance(handler, module.Counted) or (formatter and formatter._fmt == module.FORMAT):
-            root.removeHandler(handler)
-    root.setLevel(level)
+    LOG.handlers[:] = handlers
+    LOG.setLevel(level)
 
 
 def _pink_warns() -> None:
-    """What pink does at a step out of the joint limits (pink/configuration.py)."""
-    logging.warning("Value %f at index %d is out of limits: [%f, %f]", -3.0718, 3, -3.0718, -0.0698)
+    """What pinforce logs when pink warns at a step out of the joint limits (robot/pink_ik.py)."""
+    LOG.debug("pink: Value %f at index %d is out of limits: [%f, %f]", -3.0718, 3, -3.0718, -0.0698)
 
 
 def test_pink_s_warnings_are_counted_and_kept_off_the_terminal(bench, capsys) -> None:
@@ -45,7 +41,10 @@ def test_verbose_shows_them(bench, capsys) -> None:
     counted = bench.route_logging(verbose=True)
     _pink_warns()
     assert counted.count == 1
-    assert "WARNING:root: Value -3.071800 at index 3 is out of limits" in capsys.readouterr().err
+    assert (
+        "DEBUG:pinforce.robot.pink_ik: pink: Value -3.071800 at index 3 is out of limits"
+        in capsys.readouterr().err
+    )
 
 
 def test_a_run_prints_its_figures_and_the_warning_count_and_no_warning(bench, capsys) -> None:
