@@ -5,7 +5,7 @@ is, so the stepping loop stops and keeps what it recorded; inside :func:`deferre
 (while files are written) it is only noted, and raised when the outermost block ends;
 inside :func:`held` (a finished simulation being summed up) it is noted and left for
 the next :func:`deferred` block or :func:`checkpoint` to raise. A signal that some
-library swallows (trimesh catches BaseException while yourdfpy imports it) is still
+library swallows (as trimesh did, catching BaseException, while yourdfpy imported it) is still
 noted: :func:`checkpoint` raises it. A second signal outside those blocks exits at
 once. The exit status is 128 + the signal's number: 129 for SIGHUP, 130 for SIGINT,
 143 for SIGTERM.
