@@ -22,7 +22,12 @@ ROBOT = (
         "",
         doc='a URDF file (relative to the scenario, or "example-robot-data:PATH"); or give name',
     ),
-    Key("name", "string", "", doc="an arm of the catalogue: planar3 or one of example-robot-data (see `pinforce robots`)"),
+    Key(
+        "name",
+        "string",
+        "",
+        doc="an arm of the catalogue: planar3 or one of example-robot-data (see `pinforce robots`)",
+    ),
     Key("end_effector", "string", "", doc="the frame whose position is X; required with urdf"),
     Key("task_axes", "string", "", doc='world axes of the task space, e.g. "xz"; "xyz" by default with urdf'),
     Key(
