@@ -230,3 +230,47 @@ def test_a_malformed_scheduler_address_is_one_line(
     spec = ROOT / "examples" / "sweeps" / "tiny.toml"
     status, err = _run(["sweep", str(spec), "--out", str(tmp_path), "--scheduler", address], capsys)
     _assert_one_line(status, err, 2, fragment)
+
+
+DEEP = 5000  # far past Python's recursion limit, which tomllib and copy.deepcopy would hit
+DEEP_CASES = {  # how a 5000-deep table is written: in the file, or by --set
+    "inline arrays in the file": (f"x = {'[' * DEEP}{']' * DEEP}\n", []),
+    "inline tables in the file": (f"x = {'{a=' * DEEP}1{'}' * DEEP}\n", []),
+    "dotted keys in the file": (f"{'.'.join(['a'] * DEEP)} = 1\n", []),
+    "an array by --set": ("", ["--set", f"controller.Kp={'[' * DEEP}{']' * DEEP}"]),
+    "a dotted key by --set": ("", ["--set", f"{'.'.join(['a'] * DEEP)}=1"]),
+}
+
+
+@pytest.mark.parametrize("case", list(DEEP_CASES))
+def test_a_5000_deep_toml_is_one_line_and_status_2(
+    case: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    extra, sets = DEEP_CASES[case]
+    scenario = tmp_path / "deep.toml"
+    scenario.write_text(extra + PAPER.read_text(encoding="utf-8"), encoding="utf-8")
+    scenario.with_name("planar3.urdf").write_text(PLANAR3.read_text(encoding="utf-8"), encoding="utf-8")
+    argv = ["run", str(scenario), "--no-viewer", "--out", str(tmp_path / "o"), *sets]
+    _assert_one_line(*_run([*argv, "--set", "robot.urdf=planar3.urdf"], capsys), 2, "more than 32 deep")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_5000_deep_sweep_spec_is_one_line_and_status_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SWEEP_HEAD + f"[[part]]\nx = {'[' * DEEP}{']' * DEEP}\n")
+    status, err = _run(["sweep", str(spec), "--out", str(tmp_path / "s"), "--no-progress"], capsys)
+    _assert_one_line(status, err, 2, "more than 32 deep")
+
+
+@pytest.mark.parametrize("speed", ["1e-300", "0", "-1", "nan", "inf", "-inf", "1e300", "fast"])
+@pytest.mark.parametrize("command", ["run", "view"])
+def test_a_playback_speed_out_of_range_is_refused_before_any_work(
+    command: str, speed: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "o"
+    argv = ["run", str(PAPER), "--out", str(out)] if command == "run" else ["view", str(tmp_path)]
+    status, err = _run([*argv, f"--speed={speed}"], capsys)
+    _assert_one_line(status, err, 2, f"speed '{speed}'", "give 0.01 to 100")
+    assert not out.exists()
