@@ -244,3 +244,50 @@ def test_a_recorder_with_its_own_write_is_given_every_evaluation(monkeypatch) ->
     assert len(seen) == 41
     for name in ("q", "v", "X", "Xdot", "U", "F"):
         np.testing.assert_array_equal(getattr(counted, name), getattr(plain, name), err_msg=name)
+
+
+class CommandAfter(pinforce.RobustTrackingController):
+    """Law (8) for its first ``good`` evaluations, then ``value`` on every joint; with ``svd``, it takes
+    the SVD of J first, which raises on a NaN state as a user's law may."""
+
+    def __init__(self, gains, good: int, value: float, svd: bool = False) -> None:
+        super().__init__(gains)
+        self.good, self.value, self.svd, self.calls = good, value, svd, 0
+
+    def compute(self, state, ref) -> ControlOutput:
+        self.calls += 1
+        if self.svd:
+            np.linalg.svd(state.J)
+        out = super().compute(state, ref)
+        return out if self.calls <= self.good else out._replace(U=np.full_like(out.U, self.value))
+
+
+@pytest.mark.filterwarnings("error")  # no numpy warning either, for the overflow of 1e308 squared
+@pytest.mark.parametrize("value", [np.nan, np.inf, -1e308, 1e200])
+@pytest.mark.parametrize(("integrator", "good", "stage"), [("euler", 7, 0), ("rk4", 28, 0), ("rk4", 29, 1)])
+def test_a_command_that_is_no_number_is_divergence_named_with_its_time(
+    robot, paper_gains, integrator: str, good: int, stage: int, value: float
+) -> None:
+    """NaN, inf or a huge U from the law, at a step's first evaluation (sample k dropped) or in an RK4
+    stage (sample k kept): the run diverges there, naming the command, its samples before it whole."""
+    circle = pinforce.CircleArc()
+    law = CommandAfter(paper_gains, good, value, svd=True)
+    loop = pinforce.ClosedLoop(robot, law, pinforce.PaperForceModel([100, 100], [20, 50], 2), circle)
+    res = pinforce.simulate(loop, Q0, duration=0.1, dt=5e-4, integrator=integrator)
+    what = "huge" if np.isfinite(value) else "not finite"
+    assert res.status == DIVERGED and f"the law's command{' at' if stage else ''}" in res.message
+    assert what in res.message and f"{value:.3g}" in res.message, res.message
+    assert f"{7 * 5e-4:.4f} s" in res.message and len(res.t) == 7 + stage
+    assert all(np.all(np.isfinite(getattr(res, name))) for name in ("q", "v", "U", "X", "F"))
+
+
+def test_a_laws_own_error_is_raised_not_taken_for_divergence(robot, paper_gains) -> None:
+    class Broken(pinforce.RobustTrackingController):
+        def compute(self, state, ref) -> ControlOutput:
+            raise ZeroDivisionError("the law's own bug")
+
+    loop = _paper_loop(robot, paper_gains)
+    loop.controller = Broken(paper_gains)
+    for integrator in ("euler", "rk4"):
+        with pytest.raises(ZeroDivisionError, match="the law's own bug"):
+            pinforce.simulate(loop, Q0, duration=0.01, dt=5e-4, integrator=integrator)

@@ -27,7 +27,7 @@ from pinforce.robot.model import Robot
 from pinforce.robot.reach import check_reachable, solve_task_ik
 from pinforce.scenario.load import Scenario
 from pinforce.scenario.preflight import SAMPLES, StepCheck, StepWarning, check_step, enforce
-from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.loop import ClosedLoop, NonFiniteCommand
 from pinforce.simulation.stability import reference_states
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Trajectory
@@ -113,12 +113,18 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     linear = ClosedLoop(robot, with_model(law.linear_part(), s, model, q0), environment, trajectory)
     step = None
     if not (allow_unstable or s.simulation.allow_unstable):
-        states = reference_states(linear, q0, s.simulation.duration, SAMPLES, path=path)
-        step = scenario_step(linear, q0, s, states)
-        enforce(step, s.simulation.duration)
-        capped = at_cap(linear.controller, s, context)
-        if capped is not None:
-            check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s, states)
+        try:
+            states = reference_states(linear, q0, s.simulation.duration, SAMPLES, path=path)
+            step = scenario_step(linear, q0, s, states)
+            enforce(step, s.simulation.duration)
+            capped = at_cap(linear.controller, s, context)
+            if capped is not None:
+                check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s, states)
+        except NonFiniteCommand as exc:  # the run will diverge there, and say so (exit status 1)
+            warnings.warn(
+                f"the step-size preflight cannot linearise the closed loop: {exc}", StepWarning, stacklevel=2
+            )
+            step = None
     loop = ClosedLoop(robot, controller, environment, trajectory)
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
 

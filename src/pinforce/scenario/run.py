@@ -19,6 +19,7 @@ from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE
 from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift, tool_rotation
 from pinforce.simulation.limits import limit_excess
+from pinforce.simulation.loop import NonFiniteCommand
 from pinforce.simulation.result import DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
@@ -114,9 +115,12 @@ def explain_divergence(result: Result, setup: Setup) -> None:
     """A diverged fixed-step run's message says what the linearised loop predicts of its step
     (:func:`pinforce.scenario.preflight.diagnose`)."""
     if result.status == DIVERGED and setup.linear_loop is not None:
-        result.message += diagnose(
-            setup.linear_loop, result, setup.scenario.simulation.control_period or None
-        )
+        try:
+            result.message += diagnose(
+                setup.linear_loop, result, setup.scenario.simulation.control_period or None
+            )
+        except NonFiniteCommand:  # the law's command is not finite near the run's states: no prediction
+            pass
 
 
 @contextmanager

@@ -3,6 +3,12 @@
 The closed-loop ODE is x = (q, q̇), ẋ = (q̇, q̈) with
 
     q̈ = ABA(q, q̇, U − Jᵀ F),   U from the controller,   F from the environment.
+
+A command U that is not finite, or beyond :data:`COMMAND_BOUND`, is no command: a run
+that meets one has diverged. The test, |U|² ≤ bound², is false on a NaN and on an
+overflow alike; a run makes it only once its state has diverged (a NaN or a huge U
+always makes it so within the step), with :class:`CheckedLoop` for the integrator's
+stages, so that a step costs nothing more.
 """
 
 from __future__ import annotations
@@ -19,6 +25,32 @@ from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Reference, Samples, Trajectory
 
 _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
+
+COMMAND_BOUND = 1e150  # [N·m]: no actuator's; past it |U|² overflows and the step computes nothing
+COMMAND_BOUND2 = COMMAND_BOUND * COMMAND_BOUND
+
+
+class NonFiniteCommand(PinforceError):
+    """The law's command at t [s] is not finite or is beyond :data:`COMMAND_BOUND`: the run diverged."""
+
+    def __init__(self, t: float, U: np.ndarray) -> None:
+        super().__init__(f"the law's command at t = {t:.4f} s is {describe_command(U)}")
+        self.t = t
+
+
+def describe_command(U: np.ndarray) -> str:
+    """What is wrong with a command (n,) [N·m] that fails |U| ≤ :data:`COMMAND_BOUND`."""
+    shown = "[" + ", ".join(f"{u:.3g}" for u in np.asarray(U, dtype=float)) + "] N·m"
+    if not np.all(np.isfinite(U)):
+        return f"not finite, U = {shown}"
+    return f"huge, U = {shown}, beyond {COMMAND_BOUND:g} N·m"
+
+
+def check_command(t: float, U: np.ndarray) -> None:
+    """:class:`NonFiniteCommand` unless |U| ≤ :data:`COMMAND_BOUND` (a NaN fails too)."""
+    with np.errstate(over="ignore"):  # a 1e308 overflows |U|²: that is what is tested
+        if not U.dot(U) <= COMMAND_BOUND2:
+            raise NonFiniteCommand(t, U)
 
 
 def sample_run(trajectory: Trajectory, times: np.ndarray, dt: float, rk4: bool) -> list[Samples]:
@@ -94,3 +126,24 @@ class ClosedLoop:
         F = self.environment.compute_force(state.X, state.Xdot, ref)
         a = self.robot.forward_dynamics(q, v, control.U - F.dot(state.J))  # U − Jᵀ F
         return _new(Evaluation, (a, state, ref, control, F))
+
+
+class CheckedLoop(ClosedLoop):
+    """The same loop, each evaluation's command checked (:func:`check_command`): what a diverged
+    step is evaluated again with, to find the stage whose command broke it."""
+
+    def __init__(self, loop: ClosedLoop) -> None:
+        self.__dict__.update(vars(loop))
+
+    def evaluate(
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        held: ControlOutput | None = None,
+        ref: Reference | None = None,
+    ) -> Evaluation:
+        """:meth:`ClosedLoop.evaluate`; :class:`NonFiniteCommand` if the command is no command."""
+        evaluation = super().evaluate(t, q, v, held, ref)
+        check_command(t, evaluation.control.U)
+        return evaluation

@@ -20,7 +20,15 @@ from pinforce.control.base import ControlOutput
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
 from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, Ahead, Stepper, euler_step
-from pinforce.simulation.loop import ClosedLoop, Evaluation, sample_run
+from pinforce.simulation.loop import (
+    COMMAND_BOUND2,
+    CheckedLoop,
+    ClosedLoop,
+    Evaluation,
+    NonFiniteCommand,
+    describe_command,
+    sample_run,
+)
 from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
 from pinforce.world.trajectories.base import Samples
@@ -85,8 +93,9 @@ def simulate(
         lyapunov: if given, V (17) is recorded.
         progress: if given, called as ``progress(done, steps)`` a hundred times along the run.
 
-    The run stops early, keeping what it recorded, when the state diverges
-    (status ``"diverged"``) or on Ctrl-C (status ``"interrupted"``).
+    The run stops early, keeping what it recorded, when the state diverges or the law's
+    command is not finite or beyond :data:`~pinforce.simulation.loop.COMMAND_BOUND`
+    (status ``"diverged"``), or on Ctrl-C (status ``"interrupted"``).
     """
     if integrator not in STEPPERS:
         raise PinforceError(f"unknown integrator '{integrator}'; choose one of {', '.join(INTEGRATORS)}")
@@ -104,7 +113,8 @@ def simulate(
     start = time.perf_counter()
     grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
-    status, message = _run(loop, rec, q, v, dt, grid, stages, step, hold_every, max_joint_speed, progress)
+    with np.errstate(over="ignore"):  # a command of 1e308 overflows |U|², which the test reads as huge
+        status, message = _run(loop, rec, q, v, dt, grid, stages, step, hold_every, max_joint_speed, progress)
     return rec.result(dt, integrator, status, message, time.perf_counter() - start)
 
 
@@ -183,15 +193,55 @@ def _run(
                 q = np.add(q, h * v, Q[k + 1])
             else:
                 first = _new(Evaluation, (a, state, ref, control, f))
-                q, v = step(loop, k * dt, q, v, dt, first, held, ahead)
+                try:
+                    q, v = step(loop, k * dt, q, v, dt, first, held, ahead)
+                except Exception:  # a stage's law fed a state that an earlier stage's command broke?
+                    if not (cause := _command_cause(loop, rec, step, k, dt, first, held, ahead)):
+                        raise
+                    return DIVERGED, cause
                 Q[k + 1], V[k + 1] = q, v
             # |q̇|² ≤ bound² bounds every speed and fails on a NaN; |q|² is non-finite if q is. Past them
             # divergence() decides: speeds within √n of the bound fail the first and are no divergence.
             if not (v.dot(v) <= bound2 and isfinite(q.dot(q))) and (reason := divergence(q, v, bound)):
-                return DIVERGED, diverged_message(k * dt, dt, reason)
+                first = _new(Evaluation, (a, state, ref, control, f))
+                cause = _command_cause(loop, rec, step, k, dt, first, held, ahead)
+                return DIVERGED, cause or diverged_message(k * dt, dt, reason)
     except KeyboardInterrupt:
         return INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"
     return COMPLETED, ""
+
+
+def _command_cause(
+    loop: ClosedLoop,
+    rec: Recorder,
+    step: Stepper,
+    k: int,
+    dt: float,
+    first: Evaluation,
+    held: ControlOutput | None,
+    ahead: Ahead,
+) -> str:
+    """The message of a step from sample k that a command broke (not finite, or beyond
+    :data:`~pinforce.simulation.loop.COMMAND_BOUND`), or "" if none did.
+
+    The first evaluation's command is read as it is: if it is no command, sample k is
+    dropped (the samples before it are the run). The integrator's stages are evaluated
+    again from the recorded (q, q̇) with every command checked; a law whose own error
+    is not about such a command raises it again there, and it is the caller's to raise.
+    """
+    U = first.control.U
+    if not U.dot(U) <= COMMAND_BOUND2:  # NaN, inf, or |U|² overflowing
+        rec.count = k
+        return f"simulation diverged at t = {k * dt:.4f} s: the law's command is {describe_command(U)}"
+    if step is euler_step:
+        return ""
+    try:
+        step(CheckedLoop(loop), k * dt, rec.q[k], rec.v[k], dt, first, held, ahead)
+    except NonFiniteCommand as exc:
+        return diverged_message(k * dt, dt, str(exc))
+    except Exception:
+        return ""
+    return ""
 
 
 def simulate_adaptive(

@@ -37,7 +37,7 @@ import pinocchio as pin
 from pinforce.control.base import ControlOutput
 from pinforce.control.task import task_velocity
 from pinforce.robot.reach import solve_task_ik
-from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.loop import ClosedLoop, check_command
 
 FD_STEP = 1e-6  # [rad] or [rad/s], the central-difference step
 GROWTH_TOLERANCE = 0.1  # [1/s], and 5 %: numerical growth beyond the physical one that still counts as stable
@@ -69,11 +69,13 @@ class Linearisation(NamedTuple):
 
 def linearise(loop: ClosedLoop, t: float, q: np.ndarray, v: np.ndarray) -> Linearisation:
     """A_p, B and K at (t, q, q̇), by central differences of :meth:`ClosedLoop.evaluate` and of the
-    controller, with δq applied on the configuration manifold (``pin.integrate``)."""
+    controller, with δq applied on the configuration manifold (``pin.integrate``). Raises
+    :class:`~pinforce.simulation.loop.NonFiniteCommand` where the law's command is not finite."""
     robot = loop.robot
     n, model = robot.n, robot.model
     ref = loop.reference(t)
     held = loop.controller.compute(robot.update(q, v), ref)
+    check_command(t, held.U)
     held = ControlOutput(held.U.copy(), held.terms)
     da = np.empty((n, 2 * n))
     dU = np.empty((n, 2 * n))
@@ -85,6 +87,7 @@ def linearise(loop: ClosedLoop, t: float, q: np.ndarray, v: np.ndarray) -> Linea
             qi, vi = pin.integrate(model, q, dx[:n]), v + dx[n:]
             a = loop.evaluate(t, qi, vi, held).a
             U = loop.controller.compute(robot.update(qi, vi), ref).U
+            check_command(t, U)
             sides.append((a, U.copy()))
         (a_plus, U_plus), (a_minus, U_minus) = sides
         da[:, i] = (a_plus - a_minus) / (2.0 * FD_STEP)
