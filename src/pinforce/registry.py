@@ -15,14 +15,20 @@ Entry points are loaded on the first lookup; one that fails to import costs a
 A type is a class that derives from the kind's base class and defines ``title``
 (a label for figures and summaries) and a ``from_params`` class method that builds
 it, and usually ``KEYS`` (its table's :class:`~pinforce.schema.Key` s).
+
+The registries remember the source file of every type from outside pinforce, so that
+an error raised in a plug-in's code (its constructor, its ``compute``, even a
+``SystemExit``) is told apart from a bug of pinforce's: :func:`plugin_failure` names it.
 """
 
 from __future__ import annotations
 
 import importlib
 import importlib.metadata
+import os
 import pkgutil
 import sys
+import types
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -33,6 +39,36 @@ from pinforce.errors import PinforceError, ScenarioError
 
 T = TypeVar("T")
 REQUIRED_ATTRIBUTES = ("title", "from_params")  # defined by the type itself, not inherited from the base
+_PINFORCE = os.path.dirname(os.path.realpath(__file__))
+_PLUGIN_FILES: dict[str, str] = {}  # the real path of a plug-in type's source file -> "module:Class"
+
+
+def _remember(cls: type) -> None:
+    """Note the source file of ``cls`` if it is not one of pinforce's own."""
+    file = getattr(sys.modules.get(cls.__module__), "__file__", None)
+    if file:
+        real = os.path.realpath(file)
+        if not real.startswith(_PINFORCE + os.sep):
+            _PLUGIN_FILES.setdefault(real, f"{cls.__module__}:{cls.__qualname__}")
+
+
+def plugin_failure(exc: BaseException) -> str | None:
+    """If ``exc`` was raised in the code of a plug-in type (or of what it called), one line naming
+    the plug-in as ``module:Class``, the method and the error; None if no plug-in's code is in
+    its traceback. The outermost plug-in frame names it: where pinforce called the plug-in."""
+    tb: types.TracebackType | None = exc.__traceback__
+    while tb is not None:
+        code = tb.tb_frame.f_code
+        spec = _PLUGIN_FILES.get(os.path.realpath(code.co_filename))
+        if spec is not None:
+            qualname = getattr(code, "co_qualname", code.co_name)  # Python 3.11+
+            module = tb.tb_frame.f_globals.get("__name__", spec.partition(":")[0])
+            head, _, method = qualname.rpartition(".")
+            owner = f"{module}:{head.split('.')[0]}" if head else spec
+            error = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+            return f"the plug-in {owner} failed in {method or qualname}: {error}"
+        tb = tb.tb_next
+    return None
 
 
 class PluginWarning(UserWarning):
@@ -74,6 +110,7 @@ class Registry(Generic[T]):
             raise PinforceError(f"{self.kind} type '{name}' is already registered by {self._types[name]!r}")
         self._types[name] = cls
         cls.type_name = name  # type: ignore[attr-defined]
+        _remember(cls)
 
     def check(self, cls: object, name: str) -> None:
         """Raise :class:`ScenarioError` naming what ``cls`` lacks to be a type of this kind."""
@@ -123,7 +160,7 @@ class Registry(Generic[T]):
         try:
             with _search_path(search):
                 module = importlib.import_module(module_name)
-        except Exception as exc:
+        except (Exception, SystemExit) as exc:  # a module that calls sys.exit() on import does not import
             where = ", ".join([*map(str, search), "sys.path"])
             raise ScenarioError(
                 f"{self.kind} type '{spec}': module '{module_name}' does not import "
@@ -133,6 +170,7 @@ class Registry(Generic[T]):
         if cls is None:
             raise ScenarioError(f"{self.kind} type '{spec}': module '{module_name}' has no '{class_name}'")
         self.check(cls, spec)
+        _remember(cls)
         return cls
 
     def _load_entry_points(self) -> None:
@@ -148,7 +186,7 @@ class Registry(Generic[T]):
             try:
                 cls = entry.load()
                 self.add(entry.name, cls)
-            except Exception as exc:
+            except (Exception, SystemExit) as exc:
                 warnings.warn(
                     f"pinforce: the {self.kind} plug-in '{entry.name}' ({entry.value}, entry point group "
                     f"{self.group}) cannot be loaded and is skipped: {type(exc).__name__}: {exc}",

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import sys
 import threading
+import traceback
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -17,6 +18,7 @@ from typing import TYPE_CHECKING, TextIO
 
 from pinforce import signals
 from pinforce.errors import PinforceError
+from pinforce.registry import plugin_failure
 
 if TYPE_CHECKING:
     from pinforce.simulation.result import Result
@@ -38,6 +40,10 @@ def fail(message: str, status: int) -> None:
 def guard() -> Iterator[None]:
     """Turn pinforce errors and Ctrl-C into one-line messages and exit codes, never tracebacks.
 
+    An error raised in a plug-in's code (any BaseException but Ctrl-C's, ``SystemExit(0)``
+    too) is bad input, status 2, naming the plug-in (:func:`~pinforce.registry.plugin_failure`);
+    any other error is a bug, status 3.
+
     SIGINT and SIGTERM are handled meanwhile (:mod:`pinforce.signals`). Warnings (a
     plug-in that does not load, say) are printed as one line each. Set PINFORCE_DEBUG=1
     to see the traceback of an internal error.
@@ -53,8 +59,13 @@ def guard() -> Iterator[None]:
         fail(f"error: {exc}", EXIT_BAD_INPUT)
     except KeyboardInterrupt:
         fail(f"interrupted ({signals.name()}); results computed so far were written", signals.exit_status())
-    except Exception as exc:
-        if os.environ.get("PINFORCE_DEBUG"):
+    except BaseException as exc:  # a plug-in's error, even its SystemExit, is bad input (status 2)
+        culprit = plugin_failure(exc)
+        if culprit is not None:
+            if os.environ.get("PINFORCE_DEBUG"):
+                traceback.print_exc()
+            fail(f"error: {culprit}; fix the plug-in or choose another type", EXIT_BAD_INPUT)
+        if not isinstance(exc, Exception) or os.environ.get("PINFORCE_DEBUG"):
             raise
         fail(
             f"internal error: {type(exc).__name__}: {exc} (set PINFORCE_DEBUG=1 for the traceback)",
