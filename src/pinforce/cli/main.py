@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from pinforce import signals
+from pinforce.cli.arguments import SPEED_HELP, playback_speed
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
 from pinforce.errors import PinforceError, SweepError
 
@@ -71,12 +72,7 @@ def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
         help="play once and exit, even at a terminal (where the viewer otherwise stays up, "
         "playing when a browser connects and on Enter)",
     )
-    parser.add_argument(
-        "--speed",
-        type=playback_speed,
-        default=1.0,
-        help=f"live playback speed, {SPEEDS[0]:g} to {SPEEDS[1]:g}; 1 for real time (default: %(default)s)",
-    )
+    parser.add_argument("--speed", type=playback_speed, default=1.0, help=SPEED_HELP)
     parser.add_argument(
         "--viewer-port",
         type=port_number,
@@ -105,21 +101,6 @@ def interactive(args: argparse.Namespace) -> bool:
     and neither --hold nor --no-hold was given."""
     at_terminal = sys.stdin.isatty() and sys.stdout.isatty()
     return at_terminal and not os.environ.get("CI") and not (args.hold or args.no_hold)
-
-
-SPEEDS = (0.01, 100.0)  # the playback speeds --speed accepts: a 1 s run shown in 100 s to 10 ms
-
-
-def playback_speed(text: str) -> float:
-    """A playback speed within :data:`SPEEDS` (argparse refuses anything else with exit status 2)."""
-    accepted = f"give {SPEEDS[0]:g} to {SPEEDS[1]:g} (1 is real time)"
-    try:
-        speed = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"speed '{text}' is not a number; {accepted}") from None
-    if not SPEEDS[0] <= speed <= SPEEDS[1]:  # nan, inf, 0 and negatives fail too
-        raise argparse.ArgumentTypeError(f"speed '{text}' is out of range; {accepted}")
-    return speed
 
 
 def port_number(text: str) -> int:

@@ -8,7 +8,7 @@ from pinforce.control import nullspace, uncertainty
 from pinforce.monitoring.estimators import ESTIMATORS
 from pinforce.monitoring.keys import TABLES
 from pinforce.scenario import sections
-from pinforce.scenario.load import DEFAULT_TYPES, KINDS
+from pinforce.scenario.typed import DEFAULT_TYPES, KINDS
 from pinforce.schema import Key
 
 FIXED = {

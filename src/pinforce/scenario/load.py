@@ -3,33 +3,43 @@
 A scenario names a robot, a trajectory, a controller, an environment and the
 simulation settings. The [trajectory], [controller] and [environment] tables
 each name a ``type`` (a registered name or ``"module:Class"``, importable from the
-scenario's folder) and hold that type's own keys; a key that another type of the
-same kind declares is allowed and unused, so that ``--set controller.type=...``
-works on one file. Relative paths are relative to the scenario file. What needs
-the robot (gain shapes, reach) is checked when the run is built.
+scenario's folder) and hold that type's own keys. A key that the chosen type does not
+read but another type of the same kind declares (a registered one, or a plug-in type
+the file names) is allowed, so that ``--set controller.type=...`` works on one file,
+and never silent: it is listed in ``Scenario.ignored`` (and the run's summary), and
+:func:`load_scenario` warns of it in one line. A key that no type of the kind declares
+is refused. Relative paths are relative to the scenario file. What needs the robot
+(gain shapes, reach) is checked when the run is built.
 """
 
 from __future__ import annotations
 
 import copy
+import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pinforce.control import CONTROLLERS, nullspace, uncertainty
+from pinforce.control import nullspace, uncertainty
 from pinforce.errors import PinforceError, ScenarioError
 from pinforce.monitoring import keys as monitoring
 from pinforce.monitoring.estimators import ESTIMATORS
-from pinforce.registry import Registry
 from pinforce.robot.axes import valid_axes
 from pinforce.robot.catalog import EXAMPLE_ROBOT_DATA, example_robot_data_file
 from pinforce.scenario import sections
 from pinforce.scenario.folder import check_name
 from pinforce.scenario.toml import read_toml, set_dotted
+from pinforce.scenario.typed import (
+    KINDS,
+    IgnoredKeyWarning,
+    Typed,
+    named_types,
+    typed,
+)
 from pinforce.schema import Params, check_table
 from pinforce.simulation.simulate import steps_of
-from pinforce.world.environments import ENVIRONMENTS
-from pinforce.world.trajectories import TRAJECTORIES, oriented
+from pinforce.world.trajectories import oriented
 
 TOP_LEVEL = (
     "name",
@@ -42,28 +52,13 @@ TOP_LEVEL = (
     "uncertainty",
     *monitoring.TABLES,
 )
-DEFAULT_TYPES = {"trajectory": "circle", "controller": "robust", "environment": "wall"}
-KINDS: dict[str, Registry[Any]] = {
-    "trajectory": TRAJECTORIES,
-    "controller": CONTROLLERS,
-    "environment": ENVIRONMENTS,
-}
-SUBTABLES = {"controller": ("nullspace",), "trajectory": ("orientation",)}
-
-
-@dataclass(frozen=True)
-class Typed:
-    """A [trajectory], [controller] or [environment] table: its type as written, the class, its values."""
-
-    name: str
-    cls: Any  # a subclass of the kind's base class
-    params: Params
 
 
 @dataclass
 class Scenario:
     """A checked scenario; ``path`` is the file it came from, ``overrides`` what was set on top of it,
-    ``urdf_text`` the URDF of ``robot.urdf`` when the file is not at hand."""
+    ``urdf_text`` the URDF of ``robot.urdf`` when the file is not at hand, ``ignored`` the keys
+    the chosen types do not read, each with the types of its kind that would."""
 
     name: str
     robot: Params
@@ -83,6 +78,7 @@ class Scenario:
     path: Path = Path("scenario.toml")
     overrides: dict[str, Any] = field(default_factory=dict)
     urdf_text: str | None = None  # the URDF itself, when it travels without its file (a sweep's task)
+    ignored: dict[str, list[str]] = field(default_factory=dict)  # "controller.K" -> ["robust", ...]
 
     @property
     def folder(self) -> Path:
@@ -120,24 +116,45 @@ def load_scenario(
     """
     path = Path(path)
     table = read_toml(path, "scenario file", ScenarioError)
+    written = copy.deepcopy(table)
     overrides = dict(overrides or {})
     if environment is not None:
         overrides["environment.type"] = environment
     try:
         for key, value in overrides.items():
             set_dotted(table, key, value)
-        scenario = parse_scenario(table, path)
+        scenario = parse_scenario(table, path, written=written)
     except ScenarioError as exc:
         raise ScenarioError(f"scenario {path}: {exc}") from None
     scenario.overrides = overrides
+    if scenario.ignored:
+        warnings.warn(f"scenario {path}: {describe_ignored(scenario)}", IgnoredKeyWarning, stacklevel=2)
     return scenario
 
 
-def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
+def describe_ignored(scenario: Scenario) -> str:
+    """One line: the keys the chosen types do not read, and which types would."""
+    chosen = {
+        "controller": scenario.controller,
+        "environment": scenario.environment,
+        "trajectory": scenario.trajectory,
+    }
+    parts = []
+    for key, readers in scenario.ignored.items():
+        kind = key.partition(".")[0]
+        parts.append(f"{key} (read by {', '.join(repr(r) for r in readers)}, not by {chosen[kind].name!r})")
+    return "ignored, as the chosen types do not read them: " + "; ".join(parts)
+
+
+def parse_scenario(
+    table: dict[str, Any], path: str | Path, written: Mapping[str, Any] | None = None
+) -> Scenario:
     """Check a scenario given as a TOML table, as if read from ``path`` (for relative paths).
 
     The sweep uses it for a base scenario with overrides; unknown keys and
-    unknown types are refused as in :func:`load_scenario`.
+    unknown types are refused as in :func:`load_scenario`. ``written`` is the table
+    as its file has it, before overrides: the types it names declare keys too
+    (a key of the file's plug-in law, once ``controller.type`` is set to another).
     """
     path = Path(path)
     table = copy.deepcopy(table)
@@ -153,17 +170,21 @@ def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
         if key not in table:
             raise ScenarioError(f"missing table [{key}]")
     tables = {key: _table(table, key) for key in TOP_LEVEL[2:]}
-    controller = _typed(tables["controller"], "controller", path.parent)
+    named = {kind: named_types(kind, table, written) for kind in KINDS}
+    ignored: dict[str, list[str]] = {}
+    controller = typed(tables["controller"], "controller", path.parent, named, ignored)
+    trajectory = typed(tables["trajectory"], "trajectory", path.parent, named, ignored)
+    environment = typed(tables["environment"], "environment", path.parent, named, ignored)
     scenario = Scenario(
         name=check_name(table.get("name", path.stem), "scenario name"),
         description=table.get("description", ""),
         robot=check_table(sections.ROBOT, tables["robot"], "robot"),
-        trajectory=_typed(tables["trajectory"], "trajectory", path.parent),
+        trajectory=trajectory,
         controller=controller,
         nullspace=check_table(
             nullspace.KEYS, _table(tables["controller"], "nullspace", "controller."), "controller.nullspace"
         ),
-        environment=_typed(tables["environment"], "environment", path.parent),
+        environment=environment,
         orientation=check_table(
             oriented.KEYS,
             _table(tables["trajectory"], "orientation", "trajectory."),
@@ -175,6 +196,7 @@ def parse_scenario(table: dict[str, Any], path: str | Path) -> Scenario:
         passivity=check_table(monitoring.PASSIVITY, tables["passivity"], "passivity"),
         adaptation=check_table(monitoring.ADAPTATION, tables["adaptation"], "adaptation"),
         path=path,
+        ignored=ignored,
     )
     if "orientation" in tables["trajectory"] and not scenario.robot.rotation_axes:
         raise ScenarioError(
@@ -190,20 +212,6 @@ def _table(table: dict[str, Any], key: str, prefix: str = "") -> dict[str, Any]:
     if not isinstance(value, dict):
         raise ScenarioError(f"{prefix}{key} must be a table [{prefix}{key}], got {value!r}")
     return value
-
-
-def _typed(table: dict[str, Any], kind: str, folder: Path) -> Typed:
-    """The type a table names, and its keys checked against the type's declaration."""
-    registry = KINDS[kind]
-    name = table.get("type", DEFAULT_TYPES[kind])
-    if not isinstance(name, str):
-        raise ScenarioError(f"{kind}.type must be a string, got {name!r}")
-    cls = registry.get(name, search=[folder])
-    others = frozenset(k.name for other_name, other in registry if other is not cls for k in other.KEYS)
-    rest = {k: v for k, v in table.items() if k != "type"}
-    params = check_table(cls.KEYS, rest, kind, tolerated=others, subtables=SUBTABLES.get(kind, ()))
-    cls.check_params(params)
-    return Typed(name, cls, params)
 
 
 def _check_across(s: Scenario) -> None:

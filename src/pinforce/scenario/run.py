@@ -42,6 +42,7 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "scenario": s.name,
         "scenario_file": s.path.name,
         "overrides": s.overrides,
+        "ignored": s.ignored,  # keys the chosen types do not read -> the types that would
         "controller": s.controller.name,
         "controller_title": controller.label,
         "terms": [term._asdict() for term in controller.terms],
