@@ -225,3 +225,16 @@ def test_a_reader_that_leaves_early_costs_the_run_nothing(tmp_path: Path) -> Non
     stderr = proc.stderr.read()
     assert proc.wait(timeout=60) == 0, stderr
     assert "internal error" not in stderr and (tmp_path / "r" / "summary.json").exists()
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "latin-1"])
+def test_pinforce_types_prints_under_an_encoding_without_its_units(encoding: str) -> None:
+    """N·m and Δ are escaped where stdout's encoding lacks them (it was a UnicodeEncodeError, status 3)."""
+    env = {**os.environ, "PYTHONIOENCODING": encoding}
+    proc = subprocess.run(
+        [sys.executable, "-m", "pinforce", "types"], capture_output=True, env=env, timeout=120, check=False
+    )
+    assert proc.returncode == 0 and proc.stderr == b"", proc.stderr
+    text = proc.stdout.decode(encoding)
+    assert "Kv [N\\xb7s/m]" in text or "Kv [N·s/m]" in text
+    assert '"robust"' in text and "Traceback" not in text

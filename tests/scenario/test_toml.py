@@ -3,11 +3,15 @@ created, values never turned into tables)."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 import pinforce
+from helpers import PAPER
 from pinforce.errors import SweepError
 from pinforce.scenario.toml import parse_override, read_toml, set_dotted
 
@@ -69,3 +73,18 @@ def test_read_toml_names_what_and_the_file(tmp_path: Path) -> None:
     binary.write_bytes(b"\xff\xfe\x00name")
     with pytest.raises(pinforce.ScenarioError, match="is not valid TOML"):
         read_toml(binary, "scenario file", pinforce.ScenarioError)
+
+
+def test_a_scenario_is_read_as_utf8_whatever_the_locale(tmp_path: Path) -> None:
+    """Under LC_ALL=C without Python's UTF-8 mode the locale's encoding is ASCII: paper.toml (its θ, π
+    and ·) was refused, and the run's N·m on stdout failed too."""
+    out = tmp_path / "out"
+    env = {**os.environ, "LC_ALL": "C", "PYTHONUTF8": "0", "MPLBACKEND": "Agg"}
+    env.pop("PYTHONIOENCODING", None)
+    argv = ["run", str(PAPER), "--no-viewer", "--out", str(out), "--set", "simulation.duration=0.05"]
+    proc = subprocess.run(
+        [sys.executable, "-m", "pinforce", *argv], capture_output=True, env=env, timeout=300, check=False
+    )
+    assert proc.returncode == 0, proc.stderr.decode("ascii", "replace")
+    assert (out / "summary.json").is_file() and b"N\\xb7m" in proc.stdout  # escaped, not an error
+    assert read_toml(PAPER, "scenario file", pinforce.ScenarioError)["controller"]["type"] == "robust"

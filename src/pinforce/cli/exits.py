@@ -52,6 +52,8 @@ def guard() -> Iterator[None]:
         signals.install()
     previous, stdout = warnings.showwarning, sys.stdout
     warnings.showwarning = _one_line_warning
+    for stream in (stdout, sys.stderr):
+        _any_encoding(stream)
     sys.stdout = ClosedPipeTolerant(stdout)
     try:
         yield
@@ -73,6 +75,17 @@ def guard() -> Iterator[None]:
         )
     finally:
         warnings.showwarning, sys.stdout = previous, stdout
+
+
+def _any_encoding(stream: TextIO) -> None:
+    """Let ``stream`` write what its encoding lacks as escapes (N\\xb7m for N·m under
+    PYTHONIOENCODING=ascii, or LC_ALL=C), as Python's stderr does, rather than fail on it."""
+    reconfigure = getattr(stream, "reconfigure", None)
+    if reconfigure is not None and getattr(stream, "errors", "strict") in ("strict", "surrogateescape"):
+        try:
+            reconfigure(errors="backslashreplace")
+        except (ValueError, OSError):  # a stream that cannot be reconfigured once written to
+            pass
 
 
 class ClosedPipeTolerant:

@@ -61,7 +61,7 @@ def source(function: ca.Function) -> str:
         gen = ca.CodeGenerator(f"{function.name()}.c", {"with_header": False})
         gen.add(function)
         gen.generate(tmp + os.sep)
-        return (Path(tmp) / f"{function.name()}.c").read_text()
+        return (Path(tmp) / f"{function.name()}.c").read_text(encoding="utf-8")
 
 
 Call = Callable[..., list[np.ndarray]]  # dense float arrays in, the outputs as dense arrays
@@ -131,7 +131,7 @@ def _build(cc: str, code: str, library: Path) -> None:
     library.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
         c_file, so_file = Path(tmp) / "loop.c", Path(tmp) / library.name
-        c_file.write_text(code)
+        c_file.write_text(code, encoding="utf-8")
         subprocess.run(
             [cc, *FLAGS, str(c_file), "-o", str(so_file), "-lm"], check=True, capture_output=True, timeout=600
         )

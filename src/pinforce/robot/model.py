@@ -140,7 +140,7 @@ class Robot:
         """
         path = Path(path)
         check_urdf(path)
-        model = model_from_urdf_text(path.read_text(), path)
+        model = model_from_urdf_text(path.read_text(encoding="utf-8"), path)
         source = RobotSource(str(path.resolve()), find_package_dirs(path, package_dirs))
         return cls(model, end_effector, task_axes, name=model.name, source=source)
 

@@ -22,7 +22,7 @@ MAX_JOINTS = 200  # beyond any arm; a longer chain is a generated file gone wron
 def model_from_urdf(path: str | Path) -> pin.Model:
     """Pinocchio's model of a URDF file (see :func:`model_from_urdf_text`)."""
     try:
-        text = Path(path).read_text()
+        text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise URDFError(f"cannot read URDF {path}: {exc}") from None
     return model_from_urdf_text(text, path)
@@ -70,7 +70,7 @@ def _quiet_stderr() -> Iterator[None]:
     sys.stderr.flush()
     saved = os.dup(2)
     try:
-        with open(os.devnull, "w") as null:
+        with open(os.devnull, "w", encoding="utf-8") as null:
             os.dup2(null.fileno(), 2)
             yield
     finally:
@@ -84,7 +84,7 @@ def check_urdf(path: Path) -> None:
     if not path.is_file():
         raise URDFError(f"URDF file not found: {path}; give the path of an existing .urdf file")
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise URDFError(f"cannot read URDF {path}: {exc}") from None
     check_urdf_text(text, path)

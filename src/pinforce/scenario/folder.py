@@ -156,7 +156,7 @@ class FolderLock:
                 continue
             except OSError as exc:
                 raise PinforceError(f"the folder {self.folder} is not writable: {exc.strerror}") from None
-            with os.fdopen(fd, "w") as fh:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(f"{os.getpid()}\n")
             self.held = True
             return
@@ -173,7 +173,7 @@ class FolderLock:
 
 def _pid_in(lock: Path) -> int | None:
     try:
-        return int(lock.read_text().split()[0])
+        return int(lock.read_text(encoding="utf-8").split()[0])
     except (OSError, ValueError, IndexError):
         return None
 

@@ -140,7 +140,7 @@ class Result:
         wrong with it if the folder does not hold one run's files."""
         summary_path, npz_path = out_dir / SUMMARY, out_dir / ARRAYS_FILE
         try:
-            summary = json.loads(summary_path.read_text())
+            summary = json.loads(summary_path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise PinforceError(f"{summary_path} is not a run's summary: {exc}") from None
         missing = [k for k in ("dt_s", "integrator", "status", "message", "wall_time_s") if k not in summary]

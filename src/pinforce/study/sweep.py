@@ -129,7 +129,7 @@ def _run(
     start = time.perf_counter()
     bar = _progress(len(tasks), spec.name, progress, initial=len(done))
     try:
-        with (out / PARTIAL_NAME).open("w", newline="") as fh:
+        with (out / PARTIAL_NAME).open("w", newline="", encoding="utf-8") as fh:
             writer = csv.DictWriter(fh, fieldnames=columns)
             writer.writeheader()
             for row in rows:

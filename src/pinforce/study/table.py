@@ -47,7 +47,7 @@ def format_value(value: Any) -> str:
 
 def write_table(path: Path, columns: list[str], rows: Iterable[dict[str, Any]]) -> None:
     """Write the rows as CSV, atomically (a temporary file renamed over ``path``)."""
-    with atomic(path) as tmp, tmp.open("w", newline="") as fh:
+    with atomic(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         for row in rows:
@@ -56,7 +56,7 @@ def write_table(path: Path, columns: list[str], rows: Iterable[dict[str, Any]]) 
 
 def read_table(path: str | Path) -> list[dict[str, Any]]:
     """Rows of a runs.csv, numbers as floats, true/false as bools, JSON lists decoded."""
-    with Path(path).open(newline="") as fh:
+    with Path(path).open(newline="", encoding="utf-8") as fh:
         return [{k: parse_value(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 

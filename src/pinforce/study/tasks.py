@@ -115,7 +115,7 @@ def _urdf_text(path: Path, texts: dict[Path, str]) -> str:
     """The text of a URDF file, read once per sweep."""
     if path not in texts:
         try:
-            texts[path] = path.read_text()
+            texts[path] = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise PinforceError(f"cannot read URDF {path}: {exc}") from None
     return texts[path]

@@ -116,7 +116,7 @@ def compare(run_dirs: list[Path], out_dir: Path) -> list[dict[str, Any]]:
     labels = labels_of(run_dirs)
     rows = comparison_rows(labels, results)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with atomic(out_dir / "compare.csv") as tmp, tmp.open("w", newline="") as f:
+    with atomic(out_dir / "compare.csv") as tmp, tmp.open("w", newline="", encoding="utf-8") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)

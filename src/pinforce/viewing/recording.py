@@ -86,7 +86,7 @@ def recording_html(scene: Any, title: str = "pinforce") -> str:
         )
         for c in commands
     )
-    js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+    js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text(encoding="utf-8")
     return _PAGE.format(title=title, js=js, commands=fetches)
 
 
