@@ -127,18 +127,34 @@ def test_a_key_no_type_of_its_kind_declares_is_refused(
     assert not out.exists()
 
 
-def test_load_scenario_warns_once_and_parse_scenario_only_lists(ball: Path) -> None:
-    """The library: load_scenario's one IgnoredKeyWarning; parse_scenario (a sweep's) lists, silently,
-    and knows the file's plug-in types only if given the table as written."""
+def test_a_run_of_a_loaded_file_warns_once_and_a_parsed_table_only_lists(ball: Path) -> None:
+    """The library: building a run of load_scenario's scenario is one IgnoredKeyWarning; parse_scenario
+    (a sweep's runs) lists, silently, and knows the file's plug-in types only if given the table as
+    written."""
     overrides = {"controller.type": "impedance", "controller.Kp": 300.0, "controller.Kv": 30.0}
+    scenario = pinforce.load_scenario(ball, overrides={**overrides, "simulation.duration": 0.05})
+    assert set(scenario.ignored) == {"controller.Kp_joint", "controller.Kv_joint"}
     with pytest.warns(IgnoredKeyWarning) as caught:
-        scenario = pinforce.load_scenario(ball, overrides=overrides)
-    assert len(caught) == 1 and set(scenario.ignored) == {"controller.Kp_joint", "controller.Kv_joint"}
+        pinforce.build(scenario, allow_unstable=True)
+    assert len(caught) == 1 and "controller.Kp_joint (read by 'joint_pd:JointPD', not by 'impedance')" in str(
+        caught[0].message
+    )
     written = pinforce.scenario.toml.read_toml(ball, "scenario", pinforce.ScenarioError)
     table = json.loads(json.dumps(written))
     for key, value in overrides.items():
         pinforce.scenario.toml.set_dotted(table, key, value)
     parsed = pinforce.scenario.load.parse_scenario(table, ball, written=written)
-    assert parsed.ignored == scenario.ignored
+    assert parsed.ignored == scenario.ignored and not parsed.warn_ignored
     with pytest.raises(pinforce.ScenarioError, match=r"unknown key 'controller\.Kp_joint'"):
         pinforce.scenario.load.parse_scenario(table, ball)
+
+
+def test_a_refused_run_says_one_line_not_the_warning_too(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An ignored key and a refusal (condition (10) broken): the refusal alone, status 2."""
+    out = tmp_path / "out"
+    argv = [str(PAPER), "--out", str(out), "--set=controller.force_setpoint=5", "--set=controller.Kp=10"]
+    status = main(["run", "--no-viewer", *SHORT[:2], *argv])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(lines) == 1 and "condition (10) is broken" in lines[0], lines

@@ -25,7 +25,7 @@ from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
 from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
 from pinforce.robot.model import Robot
 from pinforce.robot.reach import check_reachable, solve_task_ik
-from pinforce.scenario.load import Scenario
+from pinforce.scenario.load import Scenario, warn_ignored
 from pinforce.scenario.preflight import SAMPLES, StepCheck, StepWarning, check_step, enforce
 from pinforce.simulation.loop import ClosedLoop, NonFiniteCommand
 from pinforce.simulation.stability import reference_states
@@ -85,6 +85,7 @@ def task_trajectory(scenario: Scenario, robot: Robot, pressed: Trajectory, given
 def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     """Build the run; refuse it if the chosen law declares itself unstable here.
 
+    Warns of the keys the chosen types do not read (:func:`~pinforce.scenario.load.warn_ignored`).
     Raises :class:`UnstableGains` if a precondition of the law (condition (10) for
     law (8)) is broken, and :class:`~pinforce.errors.UnstableStep` if the step or the
     control period is beyond the linearised closed loop's limit, unless allowed here
@@ -126,6 +127,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             )
             step = None
     loop = ClosedLoop(robot, controller, environment, trajectory)
+    warn_ignored(s)  # the run goes ahead: the keys it does not read, in one line
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
 
 

@@ -7,7 +7,8 @@ scenario's folder) and hold that type's own keys. A key that the chosen type doe
 read but another type of the same kind declares (a registered one, or a plug-in type
 the file names) is allowed, so that ``--set controller.type=...`` works on one file,
 and never silent: it is listed in ``Scenario.ignored`` (and the run's summary), and
-:func:`load_scenario` warns of it in one line. A key that no type of the kind declares
+a run of a file loaded by :func:`load_scenario` warns of it in one line
+(:func:`warn_ignored`, once the run is built). A key that no type of the kind declares
 is refused. Relative paths are relative to the scenario file. What needs the robot
 (gain shapes, reach) is checked when the run is built.
 """
@@ -79,6 +80,7 @@ class Scenario:
     overrides: dict[str, Any] = field(default_factory=dict)
     urdf_text: str | None = None  # the URDF itself, when it travels without its file (a sweep's task)
     ignored: dict[str, list[str]] = field(default_factory=dict)  # "controller.K" -> ["robust", ...]
+    warn_ignored: bool = False  # building the run warns of ``ignored``: a file's does, not a sweep's runs
 
     @property
     def folder(self) -> Path:
@@ -127,9 +129,18 @@ def load_scenario(
     except ScenarioError as exc:
         raise ScenarioError(f"scenario {path}: {exc}") from None
     scenario.overrides = overrides
-    if scenario.ignored:
-        warnings.warn(f"scenario {path}: {describe_ignored(scenario)}", IgnoredKeyWarning, stacklevel=2)
+    scenario.warn_ignored = True
     return scenario
+
+
+def warn_ignored(scenario: Scenario) -> None:
+    """One :class:`IgnoredKeyWarning` line naming the keys the chosen types do not read, and which
+    types would, if the scenario was loaded from its file (:func:`load_scenario`) and has any.
+    The run's builder calls it once every check has passed, so that a refused run says one line."""
+    if scenario.warn_ignored and scenario.ignored:
+        warnings.warn(
+            f"scenario {scenario.path}: {describe_ignored(scenario)}", IgnoredKeyWarning, stacklevel=3
+        )
 
 
 def describe_ignored(scenario: Scenario) -> str:
