@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from itertools import repeat
 
@@ -113,7 +114,8 @@ def simulate(
     start = time.perf_counter()
     grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
-    with np.errstate(over="ignore"):  # a command of 1e308 overflows |U|², which the test reads as huge
+    with warnings.catch_warnings():  # not np.errstate, which slows every ufunc of RK4's step by 1-2 %
+        warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning)  # |q̇|² of a huge q̇
         status, message = _run(loop, rec, q, v, dt, grid, stages, step, hold_every, max_joint_speed, progress)
     return rec.result(dt, integrator, status, message, time.perf_counter() - start)
 
