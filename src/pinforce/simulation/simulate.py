@@ -10,9 +10,11 @@ sampled and held (zero-order hold).
 from __future__ import annotations
 
 import math
+import threading
 import time
 import warnings
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from itertools import repeat
 
 import numpy as np
@@ -114,10 +116,22 @@ def simulate(
     start = time.perf_counter()
     grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
-    with warnings.catch_warnings():  # not np.errstate, which slows every ufunc of RK4's step by 1-2 %
-        warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning)  # |q̇|² of a huge q̇
+    with _no_overflow_warning():
         status, message = _run(loop, rec, q, v, dt, grid, stages, step, hold_every, max_joint_speed, progress)
     return rec.result(dt, integrator, status, message, time.perf_counter() - start)
+
+
+@contextmanager
+def _no_overflow_warning() -> Iterator[None]:
+    """Numpy's overflow warnings silenced meanwhile, where a diverging run squares a huge q̇ or U.
+    A warnings filter, not np.errstate, which slows every ufunc of an RK4 step by 1-2 %; in the
+    main thread only, as catch_warnings is not thread-safe (a Dask worker's runs may warn)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning)
+        yield
 
 
 def _run(
