@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from pinforce import signals
+from pinforce.signals import wrote
 from pinforce.errors import PinforceError
 
 # errno values that say the disk or the folder cannot take the files, not that pinforce is wrong
@@ -46,7 +46,7 @@ def atomic(path: str | Path) -> Iterator[Path]:
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
-    signals.wrote(path.parent)
+    wrote(path.parent)
 
 
 def _umask() -> int:

@@ -382,3 +382,16 @@ def test_a_full_disk_after_a_divergence_is_status_1_naming_the_folder(
     assert status == EXIT_DIVERGED and len(err) == 1, err
     assert "diverged at t = " in err[0] and f"but the run could not be written into {out}" in err[0]
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "latin-1"])
+def test_pinforce_types_prints_under_an_encoding_without_its_units(encoding: str) -> None:
+    """N·m and Δ are escaped where stdout's encoding lacks them (it was a UnicodeEncodeError, status 3)."""
+    env = {**os.environ, "PYTHONIOENCODING": encoding}
+    proc = subprocess.run(
+        [sys.executable, "-m", "pinforce", "types"], capture_output=True, env=env, timeout=120, check=False
+    )
+    assert proc.returncode == 0 and proc.stderr == b"", proc.stderr
+    text = proc.stdout.decode(encoding)
+    assert "Kv [N\\xb7s/m]" in text or "Kv [N·s/m]" in text
+    assert '"robust"' in text and "Traceback" not in text

@@ -12,6 +12,7 @@ import errno
 import os
 import sys
 import threading
+import traceback
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -21,6 +22,7 @@ from typing import TYPE_CHECKING, NoReturn, TextIO
 from pinforce import signals
 from pinforce.errors import PinforceError
 from pinforce.files import DISK_ERRORS
+from pinforce.registry import plugin_failure
 
 if TYPE_CHECKING:
     from pinforce.simulation.result import Result
@@ -44,15 +46,19 @@ def guard() -> Iterator[None]:
     """Turn pinforce errors and signals into one-line messages and exit codes, never tracebacks.
 
     SIGINT, SIGTERM and SIGHUP are handled meanwhile (:mod:`pinforce.signals`); the message of
-    one says whether anything was written (:func:`pinforce.signals.outcome`). A full disk, a
-    quota or a read-only folder met on the way is bad input (status 2), naming the file. Warnings
-    (a plug-in that does not load, say) are printed as one line each. Set PINFORCE_DEBUG=1 to see
-    the traceback of an internal error.
+    one says whether anything was written (:func:`pinforce.signals.outcome`). An error raised in a
+    plug-in's code (any BaseException but a signal's, ``SystemExit(0)`` too) is bad input, status 2,
+    naming the plug-in (:func:`~pinforce.registry.plugin_failure`). A full disk, a quota or a read-only
+    folder met on the way is bad input too, naming the file. Any other error is a bug, status 3.
+    Warnings (a plug-in that does not load, say) are printed as one line each. Set PINFORCE_DEBUG=1
+    to see the traceback of an internal error.
     """
     if threading.current_thread() is threading.main_thread():
         signals.install()
     previous, stdout = warnings.showwarning, sys.stdout
     warnings.showwarning = _one_line_warning
+    for stream in (stdout, sys.stderr):
+        _any_encoding(stream)
     sys.stdout = ClosedPipeTolerant(stdout)
     try:
         yield
@@ -60,13 +66,18 @@ def guard() -> Iterator[None]:
         fail(f"error: {exc}", getattr(exc, "exit_status", EXIT_BAD_INPUT))
     except KeyboardInterrupt:
         fail(signals.outcome(), signals.exit_status())
-    except OSError as exc:
-        if exc.errno not in DISK_ERRORS or os.environ.get("PINFORCE_DEBUG"):
-            _internal(exc)
-        where = f"{exc.filename}: " if exc.filename else ""
-        fix = "free some space" if exc.errno in (errno.ENOSPC, errno.EDQUOT) else "check its permissions"
-        fail(f"error: {where}{exc.strerror} ({fix}, or choose another folder)", EXIT_BAD_INPUT)
-    except Exception as exc:
+    except BaseException as exc:  # a plug-in's error, even its SystemExit, is bad input (status 2)
+        culprit = plugin_failure(exc)
+        if culprit is not None:
+            if os.environ.get("PINFORCE_DEBUG"):
+                traceback.print_exc()
+            fail(f"error: {culprit}; fix the plug-in or choose another type", EXIT_BAD_INPUT)
+        if not isinstance(exc, Exception):
+            raise
+        if isinstance(exc, OSError) and exc.errno in DISK_ERRORS and not os.environ.get("PINFORCE_DEBUG"):
+            where = f"{exc.filename}: " if exc.filename else ""
+            fix = "free some space" if exc.errno in (errno.ENOSPC, errno.EDQUOT) else "check its permissions"
+            fail(f"error: {where}{exc.strerror} ({fix}, or choose another folder)", EXIT_BAD_INPUT)
         _internal(exc)
     finally:
         warnings.showwarning, sys.stdout = previous, stdout
@@ -81,6 +92,17 @@ def _internal(exc: Exception) -> NoReturn:
         EXIT_INTERNAL,
     )
     raise AssertionError("fail() returned")  # pragma: no cover
+
+
+def _any_encoding(stream: TextIO) -> None:
+    """Let ``stream`` write what its encoding lacks as escapes (N\\xb7m for N·m under
+    PYTHONIOENCODING=ascii, or LC_ALL=C), as Python's stderr does, rather than fail on it."""
+    reconfigure = getattr(stream, "reconfigure", None)
+    if reconfigure is not None and getattr(stream, "errors", "strict") in ("strict", "surrogateescape"):
+        try:
+            reconfigure(errors="backslashreplace")
+        except (ValueError, OSError):  # a stream that cannot be reconfigured once written to
+            pass
 
 
 class ClosedPipeTolerant:

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from pinforce import signals
+from pinforce.cli.arguments import SPEED_HELP, playback_speed
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
 from pinforce.cli.shipped import add_shipped_commands
 from pinforce.errors import PinforceError, SweepError
@@ -73,9 +74,7 @@ def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
         help="play once and exit, even at a terminal (where the viewer otherwise stays up, "
         "playing when a browser connects and on Enter)",
     )
-    parser.add_argument(
-        "--speed", type=float, default=1.0, help="live playback speed, 1 for real time (default: %(default)s)"
-    )
+    parser.add_argument("--speed", type=playback_speed, default=1.0, help=SPEED_HELP)
     parser.add_argument(
         "--viewer-port",
         type=port_number,

@@ -51,7 +51,7 @@ def source(function: ca.Function, where: Path) -> str:
         gen = ca.CodeGenerator(f"{function.name()}.c", {"with_header": False})
         gen.add(function)
         gen.generate(str(tmp) + os.sep)
-        return (tmp / f"{function.name()}.c").read_text()
+        return (tmp / f"{function.name()}.c").read_text(encoding="utf-8")
 
 
 Call = Callable[..., list[np.ndarray]]  # dense float arrays in, the outputs as dense arrays
@@ -126,7 +126,7 @@ def _build(function: ca.Function, cc: str, code: str, library: Path) -> Native:
     too), record its hash, load what was built, then rename the library and its record into place."""
     with cache.scratch(library.parent) as tmp:
         c_file, so_file = tmp / "loop.c", tmp / library.name
-        c_file.write_text(code)
+        c_file.write_text(code, encoding="utf-8")
         subprocess.run(  # in tmp, by relative names: no path of the temporary folder goes into the library
             [cc, *FLAGS, c_file.name, "-o", so_file.name, "-lm"],
             check=True,

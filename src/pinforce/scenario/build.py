@@ -25,9 +25,9 @@ from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
 from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
 from pinforce.robot.model import Robot
 from pinforce.robot.reach import check_reachable, solve_task_ik
-from pinforce.scenario.load import Scenario
+from pinforce.scenario.load import Scenario, warn_ignored
 from pinforce.scenario.preflight import SAMPLES, StepCheck, StepWarning, check_step, enforce
-from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.loop import ClosedLoop, NonFiniteCommand
 from pinforce.simulation.stability import reference_states
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Trajectory
@@ -88,6 +88,7 @@ def task_trajectory(scenario: Scenario, robot: Robot, pressed: Trajectory, given
 def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     """Build the run; refuse it if the chosen law declares itself unstable here.
 
+    Warns of the keys the chosen types do not read (:func:`~pinforce.scenario.load.warn_ignored`).
     Raises :class:`UnstableGains` if a precondition of the law (condition (10) for
     law (8)) is broken, and :class:`~pinforce.errors.UnstableStep` if the step or the
     control period is beyond the linearised closed loop's limit, unless allowed here
@@ -116,13 +117,20 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     linear = ClosedLoop(robot, with_model(law.linear_part(), s, model, q0), environment, trajectory)
     step = None
     if not (allow_unstable or s.simulation.allow_unstable):
-        states = reference_states(linear, q0, s.simulation.duration, SAMPLES, path=path)
-        step = scenario_step(linear, q0, s, states)
-        enforce(step, s.simulation.duration)
-        capped = at_cap(linear.controller, s, context)
-        if capped is not None:
-            check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s, states)
+        try:
+            states = reference_states(linear, q0, s.simulation.duration, SAMPLES, path=path)
+            step = scenario_step(linear, q0, s, states)
+            enforce(step, s.simulation.duration)
+            capped = at_cap(linear.controller, s, context)
+            if capped is not None:
+                check_cap(ClosedLoop(robot, capped, environment, trajectory), q0, s, states)
+        except NonFiniteCommand as exc:  # the run will diverge there, and say so (exit status 1)
+            warnings.warn(
+                f"the step-size preflight cannot linearise the closed loop: {exc}", StepWarning, stacklevel=2
+            )
+            step = None
     loop = ClosedLoop(robot, controller, environment, trajectory)
+    warn_ignored(s)  # the run goes ahead: the keys it does not read, in one line
     return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
 
 

@@ -51,7 +51,7 @@ def format_value(value: Any) -> str:
 
 def write_table(path: Path, columns: list[str], rows: Iterable[dict[str, Any]]) -> None:
     """Write the rows as CSV, atomically (a temporary file renamed over ``path``)."""
-    with atomic(path) as tmp, tmp.open("w", newline="") as fh:
+    with atomic(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         for row in rows:
@@ -65,7 +65,7 @@ def read_table(path: str | Path, torn: bool = False) -> list[dict[str, Any]]:
     ``torn``: the file may end in a row cut short (``runs.partial.csv`` of a sweep that was killed):
     a last line without its line end, and any row that does not parse, is left out.
     """
-    with Path(path).open(newline="") as fh:
+    with Path(path).open(newline="", encoding="utf-8") as fh:
         text = fh.read()
     if torn and not text.endswith("\n"):
         text = text[: text.rfind("\n") + 1]
