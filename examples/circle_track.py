@@ -9,8 +9,10 @@ drawing a circle on a table).
 
 Writes summary.json, trajectory.npz, the figures and animation.html into --out
 (default: a fresh folder under runs/<scenario name>/, runs/paper/latest for the
-paper), and plays the run in the Meshcat viewer (its URL is printed). Exit status:
-0 done, 1 diverged, 2 bad input, 130 Ctrl-C, 143 SIGTERM.
+paper), and plays the run in the Meshcat viewer, saying where. At a terminal the viewer
+stays up until Ctrl-C; elsewhere (a pipe, CI) it plays the run once and closes, and says
+so: --hold keeps it serving. Exit status: 0 done, 1 diverged, 2 bad input, 130 Ctrl-C,
+143 SIGTERM.
 """
 
 import argparse

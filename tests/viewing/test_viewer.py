@@ -66,7 +66,7 @@ def test_port_taken_run_still_writes_results_and_exits_0(port_taken_run: Run) ->
         assert (out / name).is_file(), name
     said = [line for line in proc.stderr.splitlines() if "viewer" in line]
     assert len(said) == 1 and "viewer unavailable" in said[0] and "in use" in said[0], proc.stderr
-    assert "viewer at" not in proc.stdout
+    assert LIVE not in proc.stdout and ONCE not in proc.stdout
 
 
 def test_run_folder_records_the_scene(port_taken_run: Run) -> None:
@@ -199,11 +199,14 @@ def _get(url: str) -> bytes:
         return bytes(reply.read())
 
 
+LIVE, ONCE = "viewer at ", "playing the run once at "  # a viewer that stays, and one that plays once
+
+
 def _url_of(proc: subprocess.Popen[str]) -> str:
     assert proc.stdout is not None
     for line in proc.stdout:
-        if line.startswith("viewer at "):
-            return line.split()[2]
+        if line.startswith((LIVE, ONCE)):
+            return line.removeprefix(LIVE).removeprefix(ONCE).split()[0]
     raise AssertionError(f"no viewer URL printed; stderr: {proc.stderr.read() if proc.stderr else ''}")
 
 
@@ -291,6 +294,20 @@ def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool
         proc.communicate()
     assert _gone(url), f"the viewer still answers at {url} after the script exited"
     assert (tmp_path / "animation.html").is_file()
+
+
+def test_a_viewer_that_plays_once_says_so_and_how_to_keep_it(tmp_path: Path) -> None:
+    """`make demo | tee log`: stdout is a pipe, so the viewer plays the run once and closes. Its URL is
+    printed as such, never as a viewer that stays, and the log says how to keep it (--hold)."""
+    proc = subprocess.run(example("--out", str(tmp_path)), capture_output=True, text=True, timeout=TIMEOUT_S)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert not [line for line in lines if line.startswith(LIVE)], proc.stdout
+    (once,) = [line for line in lines if line.startswith(ONCE)]
+    assert "then the viewer closes" in once and "--hold keeps it serving until Ctrl-C" in once, once
+    assert lines[-1].startswith("viewer closed after one playback") and "--hold" in lines[-1], lines[-1]
+    assert str(tmp_path / "animation.html") in lines[-1]
+    assert _gone(once.removeprefix(ONCE).split()[0])
 
 
 def test_meshcat_missing_costs_one_line(

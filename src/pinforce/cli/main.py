@@ -188,12 +188,14 @@ def view(args: argparse.Namespace) -> int:
 
     run_dir: Path = args.run_dir
     result = load_run(run_dir)
+    scene = build_scene(result)  # a folder whose run cannot be drawn: one line, exit 2
     if args.html:
-        print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
+        print(f"recording in {write_recording(result, run_dir, scene)}")
     else:
         show(
             result,
             run_dir,
+            scene=scene,
             hold=args.hold,
             interactive=interactive(args),
             speed=args.speed,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -138,28 +137,21 @@ class Result:
     def load(cls, out_dir: Path) -> Result:
         """Read back what :meth:`save` wrote; a :class:`PinforceError` naming the file and what is
         wrong with it if the folder does not hold one run's files."""
+        from pinforce.simulation.saved import check_shapes, read_arrays, read_summary
+
         summary_path, npz_path = out_dir / SUMMARY, out_dir / ARRAYS_FILE
-        try:
-            summary = json.loads(summary_path.read_text())
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise PinforceError(f"{summary_path} is not a run's summary: {exc}") from None
-        missing = [k for k in ("dt_s", "integrator", "status", "message", "wall_time_s") if k not in summary]
-        if not isinstance(summary, dict) or missing:
-            raise PinforceError(
-                f"{summary_path} is not a run's summary: it lacks {', '.join(missing) or 'a table'}"
-            )
-        try:
-            with np.load(npz_path, allow_pickle=False) as npz:
-                arrays = {name: npz[name] for name in ARRAYS}
-                terms = {name: npz[name] for name in npz.files if name not in (*ARRAYS, *OPTIONAL)}
-                V, orientation_error = (npz[name] if name in npz else None for name in OPTIONAL)
-        except KeyError as exc:
-            raise PinforceError(f"{npz_path} lacks the array {exc}") from None
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-            raise PinforceError(f"{npz_path} is not a run's arrays: {exc}") from None
-        lengths = {name: len(a) for name, a in [*arrays.items(), *terms.items()] if a.ndim >= 1}
-        if len(set(lengths.values())) > 1 or len(lengths) < len(arrays):
+        summary = read_summary(summary_path)
+        found = read_arrays(npz_path)
+        missing = [name for name in ARRAYS if name not in found]
+        if missing:
+            raise PinforceError(f"{npz_path} lacks the array{'s' * (len(missing) > 1)} {', '.join(missing)}")
+        arrays = {name: found[name] for name in ARRAYS}
+        terms = {name: a for name, a in found.items() if name not in (*ARRAYS, *OPTIONAL)}
+        V, orientation_error = (found.get(name) for name in OPTIONAL)
+        lengths = {name: len(a) for name, a in found.items() if a.ndim >= 1}
+        if len(set(lengths.values())) > 1 or any(a.ndim < 1 for a in arrays.values()):
             raise PinforceError(f"{npz_path} has arrays of different lengths: {lengths}")
+        check_shapes(npz_path, arrays, {"V": V, "orientation_error": orientation_error})
         return cls(
             **arrays,
             dt=summary["dt_s"],

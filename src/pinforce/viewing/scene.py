@@ -101,6 +101,27 @@ def _visual(geom: pin.GeometryObject, name: str) -> tuple[mg.Object, np.ndarray]
     return _object(mg.Mesh, name, geometry, material), offset
 
 
+def _check_run(result: Result, spec: SceneSpec, model: pin.Model) -> int:
+    """The end-effector frame's id, once the run's arrays are checked to fit the model it names."""
+    if not model.existFrame(spec.end_effector):
+        frames = ", ".join(f.name for f in model.frames)
+        raise ViewerError(
+            f"the run's summary.json names the end-effector frame '{spec.end_effector}', which "
+            f"{spec.urdf.name} does not have; its frames are: {frames}"
+        )
+    if result.q.shape[1] != model.nq:
+        raise ViewerError(
+            f"the run's trajectory.npz has q of {result.q.shape[1]} columns, but the arm it names "
+            f"({spec.urdf.name}) has {model.nq} joint coordinates"
+        )
+    if result.X.shape[1] != len(spec.task_axes):
+        raise ViewerError(
+            f"the run's trajectory.npz has X of {result.X.shape[1]} columns, but its task axes are "
+            f"'{spec.task_axes}'"
+        )
+    return int(model.getFrameId(spec.end_effector))
+
+
 class Scene:
     """The static objects of a run and, per frame, the updates that animate them.
 
@@ -118,7 +139,7 @@ class Scene:
         except URDFError as exc:
             raise ViewerError(f"cannot show the robot: {exc}") from None
         data, vdata = model.createData(), pin.GeometryData(visuals)
-        frame_id = model.getFrameId(spec.end_effector)
+        frame_id = _check_run(result, spec, model)
         self.axes = [AXIS_INDEX[a] for a in spec.task_axes]
         t = result.t
         times = np.arange(t[0], t[-1] + 0.5 / fps, 1.0 / fps)

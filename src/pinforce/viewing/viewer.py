@@ -195,20 +195,23 @@ def show(
     interactive: bool = False,
     speed: float = 1.0,
     port: int | None = None,
+    scene: Any = None,
 ) -> Path | None:
     """Write the recording into out_dir (if given), then play the run live (if ``live``).
 
     With ``hold`` the live viewer replays the run until Ctrl-C. With ``interactive``
     (a user at a terminal) it keeps serving, plays the run whenever a browser connects
-    and whenever Enter is pressed, until Ctrl-C or the end of stdin. Never raises for
-    a viewer that cannot start: it prints one line on stderr and returns.
+    and whenever Enter is pressed, until Ctrl-C or the end of stdin. Otherwise it plays
+    the run once and closes, and says so: its URL is never printed as if it stayed.
+    Never raises for a viewer that cannot start: it prints one line on stderr and returns.
+    ``scene``: the run's, if already built (:func:`build_scene`).
     Returns the recording's path, or None if none was written.
     """
     if not speed > 0:
         raise ViewerError(f"the playback speed must be positive, got {speed}")
     recording = None
     try:
-        scene = build_scene(result)
+        scene = build_scene(result) if scene is None else scene
         if out_dir is not None:
             recording = write_recording(result, out_dir, scene)
             print(f"recording in {recording}")
@@ -217,17 +220,31 @@ def show(
                 if interactive:
                     _serve(viewer, scene, speed)
                     return recording
-                print(f"viewer at {viewer.url}" + ("  (Ctrl-C to stop)" if hold else ""), flush=True)
+                if hold:
+                    print(f"viewer at {viewer.url}  (Ctrl-C to stop)", flush=True)
+                else:
+                    print(_once(viewer.url, float(scene.times[-1]) / speed), flush=True)
                 viewer.play(scene, speed)
                 while hold:
                     time.sleep(1.0)
                     viewer.play(scene, speed)
+            if not hold:
+                kept = f"open {recording}, or " if recording is not None else ""
+                print(f"viewer closed after one playback; to watch the run: {kept}rerun with --hold")
     except ViewerError as exc:
         print(f"pinforce: viewer unavailable: {exc}; the other outputs are written", file=sys.stderr)
     except KeyboardInterrupt:
         if not (hold or interactive):
             raise
     return recording
+
+
+def _once(url: str, seconds: float) -> str:
+    """What a viewer that plays once says: where, for how long, that it closes, and how to keep it."""
+    return (
+        f"playing the run once at {url} ({seconds:.1f} s), then the viewer closes "
+        "(--hold keeps it serving until Ctrl-C)"
+    )
 
 
 def _serve(viewer: LiveViewer, scene: Any, speed: float) -> None:
