@@ -3,7 +3,6 @@ desired frame animated at (Xd, R_d)."""
 
 from __future__ import annotations
 
-import base64
 import re
 from pathlib import Path
 from typing import Any
@@ -12,8 +11,8 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER, POSE_TURN, UR5_POSE
-from pinforce.viewing.recording import RECORDING, build_scene, recording_html, write_recording
+from helpers import PAPER, POSE_TURN, ROOT, UR5_POSE
+from pinforce.viewing.recording import RECORDING, build_scene, page_commands, recording_html, write_recording
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +26,7 @@ def test_the_page_is_standalone_and_reproducible(result: pinforce.Result) -> Non
     assert page == recording_html(build_scene(result), title="pinforce: paper")  # ids derive from names
     assert "MeshCat.Viewer" in page and "<title>pinforce: paper</title>" in page
     assert not re.search(r'src="https?://|href="https?://', page)  # nothing fetched from the network
-    assert page.count("data:application/octet-binary;base64,") >= len(build_scene(result).commands)
+    assert len(page_commands(page)) == len(build_scene(result).commands) + 1  # and the animation
 
 
 def test_the_recording_is_written_whole_into_the_run_folder(result: pinforce.Result, tmp_path: Path) -> None:
@@ -40,13 +39,7 @@ def test_the_recording_is_written_whole_into_the_run_folder(result: pinforce.Res
 def _animations(page: str) -> dict[str, dict[str, list[dict[str, Any]]]]:
     """The page's animation as it plays: each animated path's tracks (".position", ".quaternion", ...)
     and their keys ({"time": frame, "value": ...}), decoded from the commands the page feeds the viewer."""
-    import umsgpack
-
-    commands = [
-        umsgpack.unpackb(base64.b64decode(data))
-        for data in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", page)
-    ]
-    (animation,) = [c for c in commands if c["type"] == "set_animation"]
+    (animation,) = [c for c in page_commands(page) if c["type"] == "set_animation"]
     return {
         a["path"]: {track["name"]: track["keys"] for track in a["clip"]["tracks"]}
         for a in animation["animations"]
@@ -78,3 +71,25 @@ def test_the_recording_animates_a_pose_tasks_desired_frame_at_xd_and_r_d() -> No
 def test_a_position_tasks_recording_has_no_desired_frame(result: pinforce.Result) -> None:
     animated = _animations(recording_html(build_scene(result)))
     assert "/meshcat/tool" in animated and "/meshcat/tool_desired" not in animated
+
+
+def test_a_7_joint_arms_recording_is_at_most_5_mb(tmp_path: Path) -> None:
+    """The Panda (7 joints, 11 meshes of 10.5 MB of Collada) drawing for 4 s: its meshes are in the page
+    once, as triangles, and the frames are the scene's 60 per second, not the run's 4000 steps.
+
+    Measured: 16.5 MB for its 5 s run before issue 21 (the meshes' Collada text, uncompressed commands);
+    2.75 MB for 4 s after.
+    """
+    pytest.importorskip("example_robot_data")
+    scenario = ROOT / "examples" / "scenarios" / "panda_table.toml"
+    setup = pinforce.build(pinforce.load_scenario(scenario, overrides={"simulation.duration": 4.0}))
+    result = pinforce.run_simulation(setup)
+    scene = build_scene(result)
+    page = write_recording(result, tmp_path, scene)
+    size = page.stat().st_size
+    print(f"{page}: {size / 1e6:.2f} MB, {len(scene.frames)} frames of {len(result.t)} samples")
+    assert size <= 5e6
+    assert len(scene.frames) == round(4.0 * 60) + 1
+    commands = page_commands(page.read_text())
+    meshes = [c for c in commands if c["type"] == "set_object" and c["path"].startswith("/meshcat/arm/")]
+    assert len(meshes) == len({c["path"] for c in meshes}) == 11  # each mesh once

@@ -22,7 +22,7 @@ from PIL import Image
 
 import pinforce
 from browser import find_chromium, screenshot, screenshots_around
-from helpers import POSE_TURN, ROOT, UR5_POSE
+from helpers import KINOVA, POSE_TURN, ROOT, UR5_POSE
 from pinforce.cli.main import main
 from pinforce.viewing.recording import write_recording
 from pinforce.viewing.spec import SceneSpec
@@ -151,22 +151,62 @@ HIDE_ARM = (
 )
 
 
-def test_browser_renders_the_ur5s_meshes(tmp_path: Path, chromium: str) -> None:
-    """The UR5 table run's recording, in headless Chromium: hiding the arm's meshes changes the picture.
+def _trail_box(png: bytes) -> tuple[float, float]:
+    """The width and height of the red trail's bounding box in a screenshot, as fractions of the view's."""
+    rgb = _rgb(png)
+    red = (rgb[..., 0] > 150) & (rgb[..., 1] < 90) & (rgb[..., 2] < 90)  # the trail: 0.8 0.12 0.12
+    rows, columns = np.nonzero(red)
+    if not len(rows):
+        return 0.0, 0.0
+    height, width = red.shape
+    return (np.ptp(columns) + 1) / width, (np.ptp(rows) + 1) / height
 
-    Measured: 7.5 % of the pixels change by more than 20 levels (the arm covers about a tenth of the view).
-    """
-    scenario = ROOT / "examples" / "scenarios" / "ur5_table.toml"
-    run = ["run", str(scenario), "--no-viewer", "--out", str(tmp_path)]
-    for args in (run, ["view", str(tmp_path), "--html"]):
+
+def _assert_frames_the_table_circle(png: bytes, shot: Path) -> None:
+    """The whole circle drawn on the table (the trail at the run's end) spans at least an eighth of the
+    view both ways: seen from above the table and near enough, not edge on (before issue 21 the UR5's
+    spanned 0.28 x 0.11 of it, seen from the side)."""
+    width, height = _trail_box(png)
+    print(f"screenshot: {shot}; the table circle spans {width:.2f} x {height:.2f} of the view")
+    assert width >= 0.125 and height >= 0.125, f"the table circle is edge on or small in {shot}"
+
+
+def _recorded(scenario: Path, out: Path) -> str:
+    """The run of ``scenario`` in ``out``, and its recording rewritten by `pinforce view --html`: its URI."""
+    for args in (["run", str(scenario), "--no-viewer", "--out", str(out)], ["view", str(out), "--html"]):
         proc = subprocess.run(
             [sys.executable, "-m", "pinforce", *args], capture_output=True, text=True, timeout=TIMEOUT_S
         )
         assert proc.returncode == 0, proc.stderr
+    return (out / "animation.html").as_uri()
+
+
+def test_browser_renders_the_ur5s_meshes(tmp_path: Path, chromium: str) -> None:
+    """The UR5 table run's recording, in headless Chromium: hiding the arm's meshes changes the picture,
+    and the camera frames the circle on the table.
+
+    Measured: 17 % of the pixels change by more than 20 levels; the circle spans 0.32 x 0.32 of the view.
+    """
+    page = _recorded(ROOT / "examples" / "scenarios" / "ur5_table.toml", tmp_path)
     shot = tmp_path / "ur5_table.png"
-    changed = float(_changed_by(chromium, (tmp_path / "animation.html").as_uri(), HIDE_ARM, shot).mean())
+    changed = float(_changed_by(chromium, page, HIDE_ARM, shot).mean())
     print(f"screenshot: {shot}; hiding the arm changes {100 * changed:.1f} % of the pixels")
     assert changed > 0.03, f"the UR5's meshes do not show in {shot}"
+    _assert_frames_the_table_circle(shot.read_bytes(), shot)
+
+
+@pytest.mark.skipif(KINOVA is None, reason="example-robot-data's Kinova URDF is not installed")
+def test_browser_frames_the_kinovas_table_circle(tmp_path: Path, chromium: str) -> None:
+    """A second 3-D arm, outside the catalogue, its circle on a table along -y: framed from its task.
+
+    Measured: the circle spans 0.16 x 0.17 of the view (the arm reaches 1 m, the circle is 0.2 m wide).
+    """
+    setup = pinforce.build(pinforce.load_scenario(ROOT / "examples" / "scenarios" / "kinova_table_pose.toml"))
+    page = write_recording(pinforce.run_simulation(setup), tmp_path).as_uri()
+    shot = tmp_path / "kinova_table_pose.png"
+    png = screenshot(chromium, page, lambda png: not _blank(_rgb(png)), timeout_s=TIMEOUT_S - 30)
+    shot.write_bytes(png)
+    _assert_frames_the_table_circle(png, shot)
 
 
 def test_browser_renders_a_pose_tasks_desired_frame(tmp_path: Path, chromium: str) -> None:

@@ -28,6 +28,7 @@ from pinforce.robot.axes import AXIS_INDEX
 from pinforce.robot.catalog import build_model, visual_geometry
 from pinforce.robot.orientation import desired_frames
 from pinforce.simulation.result import Result
+from pinforce.viewing import camera
 from pinforce.viewing.spec import SceneSpec
 from pinforce.world.environments.base import Surface
 
@@ -90,6 +91,10 @@ def _visual(geom: pin.GeometryObject, name: str) -> tuple[mg.Object, np.ndarray]
         offset = tf.rotation_matrix(np.pi / 2, [1.0, 0.0, 0.0])  # Meshcat's y axis onto the URDF's z
     elif kind == "Sphere":
         geometry = mg.Sphere(float(shape.radius))
+    elif getattr(shape, "num_tris", 0) > 0:  # a mesh as Pinocchio loaded it, its scale applied
+        triangles = (shape.tri_indices(i) for i in range(shape.num_tris))
+        faces = np.array([(t[0], t[1], t[2]) for t in triangles], dtype=np.uint32)
+        geometry = mg.TriangularMeshGeometry(np.asarray(shape.vertices(), dtype=np.float32), faces)
     elif Path(geom.meshPath).suffix.lower() in (".stl", ".obj", ".dae"):
         loaders = {".stl": mg.StlMeshGeometry, ".obj": mg.ObjMeshGeometry, ".dae": mg.DaeMeshGeometry}
         geometry = loaders[Path(geom.meshPath).suffix.lower()].from_file(geom.meshPath)
@@ -176,7 +181,7 @@ class Scene:
             self.desired = desired_frames(result.orientation_error[samples], self.tools, Xd)
         self._add_static(result, spec)
         bodies = np.array(placements)[..., :3, 3].reshape(-1, 3)  # every visual's origin in every frame
-        self._add_camera(np.concatenate([self.world(result.Xd), bodies]))
+        self._add_camera(self.world(result.Xd), bodies, spec)
         self.frames = [self._frame(j, k, placements[j], arm, result) for j, k in enumerate(samples)]
         for u in self.frames[0]:  # the first frame, for a page that does not play the animation
             if u.matrix is not None:
@@ -253,18 +258,16 @@ class Scene:
         geometry = mg.TriangularMeshGeometry(vertices, faces.tolist())
         return _object(mg.Mesh, "/meshcat/wall", geometry, material)
 
-    def _add_camera(self, points: np.ndarray) -> None:
-        """Frame ``points`` (k, 3), looking at the task plane square on from a little above and aside.
-
-        For a task plane x-z (planar3) the camera looks along the world y axis.
-        """
-        target = (points.min(0) + points.max(0)) / 2
-        size = float(np.max(points.max(0) - points.min(0)))
-        normal = np.zeros(3)
-        normal[self.normal_axis] = -1.0
-        up = np.zeros(3)
-        up[2] = 1.0
-        offset = 0.85 * size * (normal + 0.1 * up + 0.1 * np.eye(3)[self.axes[0]])
+    def _add_camera(self, task: np.ndarray, bodies: np.ndarray, spec: SceneSpec) -> None:
+        """Frame the task's points (k, 3) and the visuals' origins (m, 3), looking at the task's plane
+        obliquely (:mod:`pinforce.viewing.camera`)."""
+        if len(self.axes) == 3:
+            surface = self.world(spec.surface.vertices[spec.surface.faces[0]]) if spec.surface else None
+            direction = camera.view_direction(task, camera.task_normal(task, surface), np.zeros(3))
+        else:
+            direction = camera.planar_direction(self.normal_axis, self.axes[0])
+        self.view_direction = direction  # (3,) from the middle of the scene towards the camera
+        target, offset = camera.framing(np.concatenate([task, bodies]), direction)
         # Meshcat 0.3's camera always looks at the world origin: move the scene there instead.
         self.commands.append(SetTransform(tf.translation_matrix(-target), _path("/meshcat")))
         # The camera's frame is y up: world (x, y, z) is (x, z, -y) there.
