@@ -7,6 +7,7 @@ Figure.savefig is replaced by a recorder, so the figures are inspected and never
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,6 +39,7 @@ class Drawn:
     ydata: list[list[np.ndarray]]  # each axes' lines' values
     ylabels: list[str]
     legends: list[list[str]]  # each axes' legend entries
+    texts: list[str]  # the figure's own texts (a caption)
 
     @property
     def title(self) -> str:
@@ -54,6 +56,7 @@ def _drawn(fig: Figure) -> Drawn:
         legends=[
             [t.get_text() for t in ax.get_legend().get_texts()] if ax.get_legend() else [] for ax in axes
         ],
+        texts=[t.get_text() for t in fig.texts],
     )
 
 
@@ -167,16 +170,95 @@ def test_fig1_shades_the_environments_solid_side_and_draws_its_surface(
     assert sorted(legend) == sorted(["desired $X_d$", "end effector $X$", "start", "end", *shaded])
 
 
-@pytest.mark.parametrize("law", ["robust", "force-position"])
-def test_fig3_shows_the_force_target(draw, law: str) -> None:
-    """Dashed: nominal stiffness x depth (100 N/m x 5 cm) for law (8), the setpoint 5 N for force/position."""
+@pytest.mark.parametrize(
+    ("law", "dashed"), [("robust", plots.EXPECTED_FORCE), ("force-position", plots.FORCE_SETPOINT)]
+)
+def test_fig3_shows_the_force_target(draw, law: str, dashed: str) -> None:
+    """Dashed: nominal stiffness x depth (100 N/m x 5 cm) for law (8), the force a designer expects and
+    no setpoint of the law, labelled so; the setpoint 5 N for force/position control, labelled a setpoint."""
     from pinforce.simulation.metrics import force_target
 
     setup, result, figures = draw(overrides={"controller.type": law})
     force_panel = figures["fig3_error_force.png"]
-    assert force_panel.lines[1] == ["|F|", "target"] and force_panel.legends[1] == ["|F|", "target"]
+    assert force_panel.lines[1] == ["|F|", dashed] and force_panel.legends[1] == ["|F|", dashed]
+    assert ("setpoint of the law" in dashed) == (law == "force-position")
+    assert "expected" in dashed or law == "force-position"
     np.testing.assert_allclose(force_panel.ydata[1][1], force_target(result, setup))
     np.testing.assert_allclose(force_panel.ydata[1][1], 5.0)
+
+
+def test_the_shading_after_the_motion_is_named_in_each_figures_legend(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """The motion ends at 0.6 s of a 1 s run: Fig. 2, 3, 4 and 6 shade the rest and say what it is."""
+    saved: list[Figure] = []
+    monkeypatch.setattr(plots, "_save", lambda fig, path, caption=None: saved.append(fig))
+    t = np.linspace(0.0, 1.0, 11)
+    two, three = np.ones((len(t), 2)), np.full((len(t), 3), 0.01)
+    result = pinforce.Result(
+        t, three, three, two, two, two, two, three, two, 0.1, "rk4", orientation_error=three
+    )
+    names, limits = ["a", "b", "c"], (np.full(3, -1.0), np.full(3, 1.0))
+    plots.plot_torques(result, names, [], tmp_path / "2.png", "a law", motion_end=0.6)
+    plots.plot_error_force(result, [], tmp_path / "3.png", "a law", np.full(len(t), 2.0), 0.6)
+    plots.plot_joints(result, names, limits, None, tmp_path / "4.png", "a law", 0.6)
+    plots.plot_orientation(result, "xyz", tmp_path / "6.png", "a law", 0.6)
+    named = "shaded: after the motion (t > 0.6 s), settling"
+    for fig in saved:
+        legends = [
+            [t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.get_axes() if ax.get_legend()
+        ]
+        assert any(named in legend for legend in legends), legends
+    saved.clear()
+    plots.plot_torques(result, names, [], tmp_path / "2.png", "a law", motion_end=1.0)  # nothing after
+    assert [t.get_text() for t in saved[0].get_axes()[0].get_legend().get_texts()] == ["U"]
+
+
+@pytest.mark.parametrize(
+    "path", [PAPER, ROOT / "examples" / "scenarios" / "ur5_table.toml"], ids=["2-D", "3-D"]
+)
+def test_fig1_and_fig2_say_that_the_paper_states_no_numbers(draw, path: Path) -> None:
+    """Section 4 describes its Fig. 1 (path) and Fig. 2 (torques) in words only: the captions say so."""
+    if path != PAPER:
+        pytest.importorskip("example_robot_data")
+    _, _, figures = draw(path)
+    assert figures["fig1_path.png"].texts == [plots.PAPER_FIG1]
+    assert figures["fig2_control.png"].texts == [plots.PAPER_FIG2]
+    assert "no numbers" in plots.PAPER_FIG1 and "no values" in plots.PAPER_FIG2
+
+
+@pytest.mark.parametrize("radius", [0.03, 0.08, 0.12, 0.2, 0.4])
+def test_a_3d_paths_tick_labels_do_not_overlap(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, radius: float
+) -> None:
+    """Rendered: the bounding boxes of the path panel's x tick labels do not intersect. Before issue 21, a
+    circle of 0.08 m drew nine labels from −0.175 to 0.025 into each other."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    saved: list[Figure] = []
+    monkeypatch.setattr(plots, "_save", lambda fig, path, caption=None: saved.append(fig))
+    s = np.linspace(0.0, 2 * np.pi, 200)
+    X = np.c_[0.45 + radius * np.cos(s), radius * np.sin(s), np.full(len(s), 0.2)]
+    zeros = np.zeros_like(X)
+    result = pinforce.Result(s, zeros, zeros, X, zeros, X, zeros, zeros, zeros, 0.01, "rk4")
+    plots.plot_path_in_plane(result, None, _NoSurface(), tmp_path / "fig1_path.png", "law (8)")
+    (fig,) = saved
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    labels = [t for t in fig.get_axes()[0].get_xticklabels() if t.get_visible() and t.get_text()]
+    boxes = [t.get_window_extent(renderer) for t in labels]
+    assert len(boxes) >= 3
+    for left, right in itertools.pairwise(boxes):
+        assert not left.overlaps(right), [t.get_text() for t in labels]
+
+
+class _NoSurface:
+    """An environment without a surface, as far as Fig. 1 asks."""
+
+    title = "no environment"
+
+    def penetration(self, X: np.ndarray) -> None:
+        return None
 
 
 def test_no_force_target_without_a_surface(draw) -> None:

@@ -242,12 +242,17 @@ def _get(url: str) -> bytes:
 LIVE, ONCE = "viewer at ", "playing the run once at "  # a viewer that stays, and one that plays once
 
 
-def _url_of(proc: subprocess.Popen[str]) -> str:
+def _viewer_line(proc: subprocess.Popen[str]) -> str:
+    """The line that gives the viewer's URL, read from the process's stdout."""
     assert proc.stdout is not None
     for line in proc.stdout:
         if line.startswith((LIVE, ONCE)):
-            return line.removeprefix(LIVE).removeprefix(ONCE).split()[0]
+            return line
     raise AssertionError(f"no viewer URL printed; stderr: {proc.stderr.read() if proc.stderr else ''}")
+
+
+def _url_of(proc: subprocess.Popen[str]) -> str:
+    return _viewer_line(proc).removeprefix(LIVE).removeprefix(ONCE).split()[0]
 
 
 def _gone(url: str) -> bool:
@@ -314,11 +319,17 @@ def test_every_socket_the_viewer_listens_on_is_loopback(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("hold", [False, True], ids=["exits-when-shown", "hold-until-ctrl-c"])
 def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool) -> None:
+    """Without --hold and not at a terminal (`make demo | tee log`), the viewer plays the run once and
+    closes: its URL is printed as such, never as a viewer that stays, and the log says how to keep it."""
     args = ["--out", str(tmp_path)] + (["--hold"] if hold else [])
     proc = subprocess.Popen(example(*args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        url = _url_of(proc)
+        line = _viewer_line(proc)
+        url = line.removeprefix(LIVE).removeprefix(ONCE).split()[0]
         assert url.startswith("http://127.0.0.1:")
+        assert line.startswith(LIVE if hold else ONCE), line
+        if not hold:
+            assert "then the viewer closes" in line and "--hold keeps it serving until Ctrl-C" in line, line
         assert b"meshcat" in _get(url).lower()
         if hold:
             browser = find_chromium()
@@ -331,23 +342,13 @@ def test_live_server_answers_on_loopback_then_is_gone(tmp_path: Path, hold: bool
     finally:
         if proc.poll() is None:
             proc.kill()
-        proc.communicate()
+        rest, _ = proc.communicate()
     assert _gone(url), f"the viewer still answers at {url} after the script exited"
     assert (tmp_path / "animation.html").is_file()
-
-
-def test_a_viewer_that_plays_once_says_so_and_how_to_keep_it(tmp_path: Path) -> None:
-    """`make demo | tee log`: stdout is a pipe, so the viewer plays the run once and closes. Its URL is
-    printed as such, never as a viewer that stays, and the log says how to keep it (--hold)."""
-    proc = subprocess.run(example("--out", str(tmp_path)), capture_output=True, text=True, timeout=TIMEOUT_S)
-    assert proc.returncode == 0, proc.stderr
-    lines = proc.stdout.splitlines()
-    assert not [line for line in lines if line.startswith(LIVE)], proc.stdout
-    (once,) = [line for line in lines if line.startswith(ONCE)]
-    assert "then the viewer closes" in once and "--hold keeps it serving until Ctrl-C" in once, once
-    assert lines[-1].startswith("viewer closed after one playback") and "--hold" in lines[-1], lines[-1]
-    assert str(tmp_path / "animation.html") in lines[-1]
-    assert _gone(once.removeprefix(ONCE).split()[0])
+    if not hold:
+        (last,) = rest.splitlines()
+        assert last.startswith("viewer closed after one playback") and "rerun with --hold" in last, last
+        assert str(tmp_path / "animation.html") in last
 
 
 def test_meshcat_missing_costs_one_line(

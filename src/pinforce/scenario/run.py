@@ -169,7 +169,9 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path) -> Path:
         end = setup.loop.trajectory.duration
         plot_torques(result, joint_names, terms, out / FIGURES[1], title, motion_end=end)
         target = force_target(result, setup)
-        plot_error_force(result, terms, out / FIGURES[2], f"{setup.scenario.name}: {title}", target, end)
+        setpoint = setup.loop.controller.force_target() is not None  # else the force a designer expects
+        figure3 = out / FIGURES[2]
+        plot_error_force(result, terms, figure3, f"{setup.scenario.name}: {title}", target, end, setpoint)
         lower, upper = setup.robot.position_limits
         speeds = self_motion_speed(setup.robot, result) if setup.robot.n > setup.robot.p else None
         plot_joints(result, joint_names, (lower, upper), speeds, out / FIGURES[3], title, end)

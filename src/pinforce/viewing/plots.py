@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from pinforce.control.base import Term
 from pinforce.files import atomic
@@ -24,6 +25,17 @@ from pinforce.world.trajectories.base import Plane
 from pinforce.world.trajectories.circle3d import plane_basis
 
 GRID = 400  # samples per side of the grid on which a 2-D wall's solid side is shaded
+# What the paper (Section 4) states of its figures of this scenario: words, no numbers to set beside ours.
+PAPER_FIG1 = (
+    "The paper's Fig. 1 (Section 4) shows its 3-DOF arm's path against the constrained circle, in words "
+    "only: it states no numbers (no error, no scale) to set beside this one."
+)
+PAPER_FIG2 = (
+    "The paper's Fig. 2 (Section 4) shows 'the smooth profile' of its three torques, in words only: it "
+    "states no values (no peak, no scale) to set beside these."
+)
+EXPECTED_FORCE = "expected: nominal Ke × depth of $X_d$ (law (8) has no force setpoint)"
+FORCE_SETPOINT = "setpoint of the law (force/position control)"
 
 
 def plot_path(result: Result, axes_names: str, environment: Environment, path: Path, title: str) -> None:
@@ -46,7 +58,7 @@ def plot_path(result: Result, axes_names: str, environment: Environment, path: P
     ax.set_title(f"End-effector path (Fig. 1)\nunder {title}", fontsize=10)
     ax.legend(loc="lower center", fontsize=8, ncol=3)
     ax.grid(alpha=0.3)
-    _save(fig, path)
+    _save(fig, path, PAPER_FIG1)
 
 
 def _shade_solid(ax: Axes, environment: Environment, lo: np.ndarray, hi: np.ndarray) -> None:
@@ -83,10 +95,12 @@ def plot_torques(
         ax.set_ylabel(f"{joint_names[i]}\n[N·m]")
         ax.grid(alpha=0.3)
         _mark_end(ax, motion_end, float(result.t[-1]))
-    axs[0, 0].legend(fontsize=8, loc="upper right", ncol=1 + len(joint_terms))
+    lo, hi = axs[0, 0].get_ylim()
+    axs[0, 0].set_ylim(lo, hi + 0.5 * (hi - lo))  # room above the curves for the legend
+    axs[0, 0].legend(fontsize=7, loc="upper right", ncol=min(4, 2 + len(joint_terms)))
     axs[0, 0].set_title(f"Joint torques (Fig. 2)\nof {title}", fontsize=10)
     axs[-1, 0].set_xlabel("t [s]")
-    _save(fig, path)
+    _save(fig, path, PAPER_FIG2)
 
 
 def plot_error_force(
@@ -96,10 +110,12 @@ def plot_error_force(
     title: str,
     force_target: np.ndarray | None = None,
     motion_end: float | None = None,
+    force_setpoint: bool = False,
 ) -> None:
     """Tracking error |Xd − X|, contact force |F| against the force the run should press with
-    (dashed: the law's setpoint, or nominal stiffness × depth), and each scalar or per-axis term
-    of the law; the settling after the motion shaded."""
+    (dashed: the law's setpoint if ``force_setpoint``, else the force a designer expects, nominal
+    stiffness × the depth of Xd), and each scalar or per-axis term of the law; the settling after the
+    motion shaded."""
     shown = [t for t in terms if t.size in ("1", "p", "task") and t.name in result.terms]
     fig = Figure(figsize=(6.4, 4.0 + 2.0 * len(shown)))
     axs = fig.subplots(2 + len(shown), 1, sharex=True)
@@ -108,8 +124,8 @@ def plot_error_force(
     axs[0].set_title(f"Tracking error, contact force and the terms\nof {title}", fontsize=10)
     axs[1].plot(result.t, result.force_magnitude, "C0", label="|F|")
     if force_target is not None and np.isfinite(force_target).any():
-        axs[1].plot(result.t, force_target, "k--", lw=1.0, label="target")
-        axs[1].legend(fontsize=8, loc="upper right")
+        label = FORCE_SETPOINT if force_setpoint else EXPECTED_FORCE
+        axs[1].plot(result.t, force_target, "k--", lw=1.0, label=label)
     axs[1].set_ylabel("|F| [N]")
     for ax, term in zip(axs[2:], shown, strict=True):
         values = result.terms[term.name]
@@ -120,6 +136,11 @@ def plot_error_force(
     for ax in axs:
         ax.grid(alpha=0.3)
         _mark_end(ax, motion_end, float(result.t[-1]))
+    shown_force = [result.force_magnitude, *([] if force_target is None else [force_target])]
+    top = max(float(np.nanmax(f)) if np.isfinite(f).any() else 0.0 for f in shown_force)
+    if top > 0.0:  # room above the curves for the legend
+        axs[1].set_ylim(0.0, 1.7 * top)
+    axs[1].legend(fontsize=7, loc="upper right")
     _save(fig, path)
 
 
@@ -146,7 +167,6 @@ def plot_joints(
         axs[1].plot(result.t, result.v[:, i], lw=1.0, color=line.get_color())
     axs[0].set_ylabel("q [rad]")
     axs[0].set_title(f"Joints, with their limits dashed\nunder {title}", fontsize=10)
-    axs[0].legend(fontsize=7, ncol=min(4, len(joint_names)), loc="upper right")
     axs[1].set_ylabel("q̇ [rad/s]")
     if self_motion is not None:
         axs[2].plot(result.t, self_motion, "C7")
@@ -155,6 +175,7 @@ def plot_joints(
     for ax in axs:
         ax.grid(alpha=0.3)
         _mark_end(ax, motion_end, float(result.t[-1]))
+    axs[0].legend(fontsize=7, ncol=min(4, len(joint_names) + 1), loc="upper right")
     _save(fig, path)
 
 
@@ -178,18 +199,20 @@ def plot_orientation(
         axs[1].plot(result.t, np.degrees(e_R[:, i]), f"C{i}", ls="-" if held else ":", lw=1.2, label=label)
     axs[1].axhline(0.0, color="0.4", lw=0.8)
     axs[1].set_ylabel("log(R_d Rᵀ) [deg]")
-    axs[1].legend(fontsize=8, loc="best", ncol=3)
     axs[-1].set_xlabel("t [s]")
     for ax in axs:
         ax.grid(alpha=0.3)
         _mark_end(ax, motion_end, float(result.t[-1]))
+    axs[1].legend(fontsize=8, loc="best", ncol=3)
     _save(fig, path)
 
 
 def _mark_end(ax: Axes, motion_end: float | None, t_end: float) -> None:
-    """The time after the motion (settling) lightly shaded, if the run lasts beyond it."""
+    """The time after the motion (settling) lightly shaded, if the run lasts beyond it, and named for a
+    legend drawn after it."""
     if motion_end is not None and 0.0 < motion_end < t_end:
-        ax.axvspan(motion_end, t_end, color="0.5", alpha=0.08, lw=0)
+        label = f"shaded: after the motion (t > {motion_end:g} s), settling"
+        ax.axvspan(motion_end, t_end, color="0.5", alpha=0.08, lw=0, label=label)
 
 
 def plot_path_in_plane(
@@ -214,6 +237,7 @@ def plot_path_in_plane(
     ax.plot(rel[0] @ u, rel[0] @ w, "o", color="C2", label="start")
     ax.plot(rel[-1] @ u, rel[-1] @ w, "s", color="C0", label="end")
     ax.set_aspect("equal")
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=5))  # labels such as −0.175 apart, in a narrow panel
     ax.set_xlabel(f"u = {_vec(u)} [m]")
     ax.set_ylabel(f"w = {_vec(w)} [m]")
     ax.set_title(f"Path in its plane (Fig. 1)\nunder {title}", fontsize=9)
@@ -240,11 +264,16 @@ def plot_path_in_plane(
     side.set_title("Across the plane: pressing into the surface", fontsize=9)
     side.legend(loc="lower right", fontsize=7)
     side.grid(alpha=0.3)
-    _save(fig, path)
+    _save(fig, path, PAPER_FIG1)
 
 
-def _save(fig: Figure, path: Path) -> None:
-    fig.tight_layout()
+def _save(fig: Figure, path: Path, caption: str | None = None) -> None:
+    """Lay the figure out (a caption in small type under it) and write it atomically."""
+    if caption is not None:
+        fig.text(0.01, 0.005, caption, fontsize=7, color="0.3", va="bottom", wrap=True)
+        fig.tight_layout(rect=(0.0, 0.05, 1.0, 1.0))
+    else:
+        fig.tight_layout()
     with atomic(path) as tmp:
         fig.savefig(tmp, dpi=120)
 
