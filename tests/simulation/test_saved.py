@@ -155,3 +155,17 @@ def test_the_good_folder_is_viewed_and_compared(good: Path, tmp_path: Path, caps
     assert main(["view", str(run), "--html"]) == 0
     assert main(["compare", str(good), str(run), "--out", str(tmp_path / "c")]) == 0
     assert (run / "animation.html").is_file() and (tmp_path / "c" / "compare.csv").is_file()
+
+
+def test_a_run_of_a_billion_seconds_is_animated_in_at_most_max_frames(
+    good: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A crafted t spanning 10⁹ s: the scene is not 6·10¹⁰ frames (60 per second) but MAX_FRAMES (51 here,
+    6001 as shipped: 100 s at 60 per second)."""
+    from pinforce.viewing import scene as scene_module
+    from pinforce.viewing.recording import build_scene
+
+    monkeypatch.setattr(scene_module, "MAX_FRAMES", 51)
+    run = _crafted(good, tmp_path, _change_array("t", lambda t: np.linspace(0.0, 1e9, len(t))))
+    scene = build_scene(pinforce.Result.load(run))
+    assert len(scene.frames) == 51 and scene.fps == pytest.approx(50 / 1e9, rel=1e-12)

@@ -67,7 +67,7 @@ def read_arrays(path: Path) -> dict[str, np.ndarray]:
                     array = npy.read_array(member, allow_pickle=False)
                 if array.shape != shape or array.dtype != dtype:
                     raise PinforceError(f"{path}: the array '{name}' does not match its header")
-                arrays[name] = array
+                arrays[name] = np.asarray(array, dtype=float)  # the float64 of the run's arrays
     except PinforceError:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, RuntimeError) as exc:
@@ -84,7 +84,7 @@ def _header(path: Path, name: str, member: Any, size: int) -> tuple[tuple[int, .
         shape, _, dtype = npy.read_array_header_2_0(member)
     else:
         raise PinforceError(f"{path}: the array '{name}' has .npy format {version}; 1.0 or 2.0 expected")
-    if dtype.kind not in "biuf":
+    if dtype.kind not in "iuf":
         raise PinforceError(f"{path}: the array '{name}' holds {dtype}, not numbers")
     nbytes = math.prod(shape) * dtype.itemsize
     if nbytes > MAX_ARRAY_BYTES:

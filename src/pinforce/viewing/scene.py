@@ -33,6 +33,7 @@ from pinforce.viewing.spec import SceneSpec
 from pinforce.world.environments.base import Surface
 
 FPS = 60  # frames per second of simulated time, live and recorded
+MAX_FRAMES = 6001  # 100 s at FPS; a longer run is shown at fewer frames per second
 ARROW_LENGTH = 0.25  # [m] length of the force arrow at the run's largest |F|
 TRAIL_RADIUS = 0.006  # [m]
 WALL_HEIGHT = 0.2  # [m] extent of a 2-D task's surface across the task plane
@@ -134,10 +135,12 @@ class Scene:
         result: the recorded run. spec: its scene metadata. fps: frames per simulated second.
     """
 
-    def __init__(self, result: Result, spec: SceneSpec, fps: int = FPS) -> None:
+    def __init__(self, result: Result, spec: SceneSpec, fps: float = FPS) -> None:
         if len(result.t) < 2:
             raise ViewerError("the run recorded fewer than two samples; there is nothing to show")
-        self.fps = fps
+        duration = float(result.t[-1] - result.t[0])
+        self.fps: float = min(float(fps), (MAX_FRAMES - 1) / duration) if duration > 0 else float(fps)
+        fps = self.fps
         try:  # the model the run used (locked joints, added frames) and its meshes
             model = build_model(spec.source())
             visuals = visual_geometry(spec.source())
@@ -147,7 +150,7 @@ class Scene:
         frame_id = _check_run(result, spec, model)
         self.axes = [AXIS_INDEX[a] for a in spec.task_axes]
         t = result.t
-        times = np.arange(t[0], t[-1] + 0.5 / fps, 1.0 / fps)
+        times = t[0] + np.arange(min(round(duration * fps) + 1, MAX_FRAMES)) / fps
         self.times = times - t[0]  # (m,) [s] from the start of the run
         samples = np.minimum(np.searchsorted(t, times - 1e-9), len(t) - 1)
 
