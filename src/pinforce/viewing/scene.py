@@ -1,8 +1,10 @@
 """The viewer's scene of a recorded run, as Meshcat commands.
 
-The arm from its URDF visuals, the desired path Xd as a line, the wall as a translucent
-surface (the environment's, as the run folder keeps it), the end-effector trail, the tool
-frame (and a pose task's desired frame) and the contact force F as an arrow scaled by |F|.
+The arm from its URDF visuals (meshes as the triangles Pinocchio loaded), the desired path Xd
+as a line, the wall as a translucent surface (the environment's, as the run folder keeps it),
+the end-effector trail, the tool frame (and a pose task's desired frame) and the contact force
+F as an arrow scaled by |F|; at most :data:`MAX_FRAMES` frames, :data:`FPS` per simulated
+second or fewer for a long run.
 A scene is built from a :class:`Result` and the metadata its run folder keeps (see
 :func:`pinforce.scenario.run.describe`), never from a live simulation, so the same run
 always gives the same commands (object ids are derived from names).
@@ -265,11 +267,12 @@ class Scene:
         """Frame the task's points (k, 3) and the visuals' origins (m, 3), looking at the task's plane
         obliquely (:mod:`pinforce.viewing.camera`)."""
         if len(self.axes) == 3:
-            surface = self.world(spec.surface.vertices[spec.surface.faces[0]]) if spec.surface else None
+            surface = None
+            if spec.surface is not None:  # its first triangle, in the world
+                surface = self.world(spec.surface.vertices[spec.surface.faces[0]])
             direction = camera.view_direction(task, camera.task_normal(task, surface), np.zeros(3))
         else:
             direction = camera.planar_direction(self.normal_axis, self.axes[0])
-        self.view_direction = direction  # (3,) from the middle of the scene towards the camera
         target, offset = camera.framing(np.concatenate([task, bodies]), direction)
         # Meshcat 0.3's camera always looks at the world origin: move the scene there instead.
         self.commands.append(SetTransform(tf.translation_matrix(-target), _path("/meshcat")))
