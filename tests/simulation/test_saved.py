@@ -169,3 +169,12 @@ def test_a_run_of_a_billion_seconds_is_animated_in_at_most_max_frames(
     run = _crafted(good, tmp_path, _change_array("t", lambda t: np.linspace(0.0, 1e9, len(t))))
     scene = build_scene(pinforce.Result.load(run))
     assert len(scene.frames) == 51 and scene.fps == pytest.approx(50 / 1e9, rel=1e-12)
+
+
+def test_arrays_too_large_together_are_refused(good: Path, tmp_path: Path, capsys, monkeypatch) -> None:
+    """Each array within its bound, all of them beyond the total (a bound of 1 kB here, 4 GiB as shipped)."""
+    from pinforce.simulation import saved
+
+    monkeypatch.setattr(saved, "MAX_TOTAL_BYTES", 1000)
+    run = _crafted(good, tmp_path, lambda run: None)
+    _assert_one_line(main(["view", str(run), "--html"]), capsys.readouterr().err, "more than", "together")

@@ -25,7 +25,8 @@ from numpy.lib import format as npy
 from pinforce.errors import PinforceError
 
 MAX_ARRAY_BYTES = 1 << 30  # [B] the largest array read from a run folder (a 7-joint arm recording
-# 10 min at dt = 1e-4 s holds 34 MB per array)
+# 10 min at dt = 1e-4 s holds 336 MB in q)
+MAX_TOTAL_BYTES = 4 << 30  # [B] all of a run folder's arrays together
 JOINT_ARRAYS, TASK_ARRAYS = ("q", "v", "U"), ("X", "Xdot", "Xd", "Xd_dot", "F")  # (N, n) and (N, p)
 FINITE_ARRAYS = ("t", "q", "v")  # recorded states: always finite in a run's own folder
 
@@ -56,13 +57,19 @@ def read_summary(path: Path) -> dict[str, Any]:
 
 def read_arrays(path: Path) -> dict[str, np.ndarray]:
     """Every array of the npz at ``path`` by name, each checked from its header before it is loaded."""
-    arrays = {}
+    arrays, total = {}, 0
     try:
         with zipfile.ZipFile(path) as archive:
             for info in archive.infolist():
                 name = info.filename.removesuffix(".npy")
                 with archive.open(info) as member:
                     shape, dtype = _header(path, name, member, info.file_size)
+                    total += math.prod(shape) * dtype.itemsize
+                    if total > MAX_TOTAL_BYTES:
+                        raise PinforceError(
+                            f"{path}: its arrays would take more than {MAX_TOTAL_BYTES / 2**30:g} GiB "
+                            f"together (at '{name}'); a run folder's are read up to that"
+                        )
                     member.seek(0)  # read_array reads the header again
                     array = npy.read_array(member, allow_pickle=False)
                 if array.shape != shape or array.dtype != dtype:
