@@ -121,9 +121,9 @@ def _titles(monkeypatch) -> dict[str, list[str]]:
     titles: dict[str, list[str]] = {}
     save = plots._save
 
-    def record(fig: Any, path: Path, caption: str | None = None) -> None:
+    def record(fig: Any, path: Path, *args: Any, **kwargs: Any) -> None:
         titles[Path(path).name] = [ax.get_title() for ax in fig.axes]
-        save(fig, path, caption)
+        save(fig, path, *args, **kwargs)
 
     monkeypatch.setattr(plots, "_save", record)
     return titles

@@ -227,29 +227,37 @@ def test_fig1_and_fig2_say_that_the_paper_states_no_numbers(draw, path: Path) ->
     assert "no numbers" in plots.PAPER_FIG1 and "no values" in plots.PAPER_FIG2
 
 
-@pytest.mark.parametrize("radius", [0.03, 0.08, 0.12, 0.2, 0.4])
+@pytest.mark.parametrize(
+    ("radius", "stretch"), [(0.08, 1.0), (0.08, 0.3), (0.02, 3.5), (0.2, 5.0), (0.7, 2.5)]
+)
 def test_a_3d_paths_tick_labels_do_not_overlap(
-    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, radius: float
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, radius: float, stretch: float
 ) -> None:
-    """Rendered: the bounding boxes of the path panel's x tick labels do not intersect. Before issue 21, a
-    circle of 0.08 m drew nine labels from −0.175 to 0.025 into each other."""
+    """Rendered: the bounding boxes of the x tick labels do not intersect, for circles and ellipses
+    (``stretch`` times taller than wide, which narrows the equal-aspect panel). Matplotlib's own ticks
+    overlap for the last four but one (nine labels from −0.175 to 0.025 for the flat 0.08 m ellipse); a
+    fixed 5 ticks still overlapped for the one of 0.7 m."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     saved: list[Figure] = []
-    monkeypatch.setattr(plots, "_save", lambda fig, path, caption=None: saved.append(fig))
+    save = plots._save
+    monkeypatch.setattr(
+        plots, "_save", lambda fig, *args, **kwargs: (saved.append(fig), save(fig, *args, **kwargs))
+    )
     s = np.linspace(0.0, 2 * np.pi, 200)
-    X = np.c_[0.45 + radius * np.cos(s), radius * np.sin(s), np.full(len(s), 0.2)]
+    X = np.c_[0.45 + radius * np.cos(s), stretch * radius * np.sin(s), np.full(len(s), 0.2)]
     zeros = np.zeros_like(X)
     result = pinforce.Result(s, zeros, zeros, X, zeros, X, zeros, zeros, zeros, 0.01, "rk4")
     plots.plot_path_in_plane(result, None, _NoSurface(), tmp_path / "fig1_path.png", "law (8)")
     (fig,) = saved
     renderer = FigureCanvasAgg(fig).get_renderer()
     fig.draw(renderer)
-    labels = [t for t in fig.get_axes()[0].get_xticklabels() if t.get_visible() and t.get_text()]
-    boxes = [t.get_window_extent(renderer) for t in labels]
-    assert len(boxes) >= 3
-    for left, right in itertools.pairwise(boxes):
-        assert not left.overlaps(right), [t.get_text() for t in labels]
+    for ax in fig.get_axes():  # the path in its plane, and the height against time
+        labels = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text()]
+        boxes = [t.get_window_extent(renderer) for t in labels]
+        assert len(boxes) >= 3
+        for left, right in itertools.pairwise(boxes):
+            assert not left.overlaps(right), [t.get_text() for t in labels]
 
 
 class _NoSurface:

@@ -9,6 +9,7 @@ titled with the controller actually run.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -58,7 +59,7 @@ def plot_path(result: Result, axes_names: str, environment: Environment, path: P
     ax.set_title(f"End-effector path (Fig. 1)\nunder {title}", fontsize=10)
     ax.legend(loc="lower center", fontsize=8, ncol=3)
     ax.grid(alpha=0.3)
-    _save(fig, path, PAPER_FIG1)
+    _save(fig, path, PAPER_FIG1, apart=ax)
 
 
 def _shade_solid(ax: Axes, environment: Environment, lo: np.ndarray, hi: np.ndarray) -> None:
@@ -237,7 +238,6 @@ def plot_path_in_plane(
     ax.plot(rel[0] @ u, rel[0] @ w, "o", color="C2", label="start")
     ax.plot(rel[-1] @ u, rel[-1] @ w, "s", color="C0", label="end")
     ax.set_aspect("equal")
-    ax.xaxis.set_major_locator(MaxNLocator(nbins=5))  # labels such as −0.175 apart, in a narrow panel
     ax.set_xlabel(f"u = {_vec(u)} [m]")
     ax.set_ylabel(f"w = {_vec(w)} [m]")
     ax.set_title(f"Path in its plane (Fig. 1)\nunder {title}", fontsize=9)
@@ -264,18 +264,39 @@ def plot_path_in_plane(
     side.set_title("Across the plane: pressing into the surface", fontsize=9)
     side.legend(loc="lower right", fontsize=7)
     side.grid(alpha=0.3)
-    _save(fig, path, PAPER_FIG1)
+    _save(fig, path, PAPER_FIG1, apart=ax)
 
 
-def _save(fig: Figure, path: Path, caption: str | None = None) -> None:
-    """Lay the figure out (a caption in small type under it) and write it atomically."""
+def _save(fig: Figure, path: Path, caption: str | None = None, apart: Axes | None = None) -> None:
+    """Lay the figure out (a caption in small type under it), the x tick labels of ``apart`` (a panel of
+    equal aspect, whose width follows its data) kept from overlapping, and write it atomically."""
+    rect = (0.0, 0.0, 1.0, 1.0)
     if caption is not None:
         fig.text(0.01, 0.005, caption, fontsize=7, color="0.3", va="bottom", wrap=True)
-        fig.tight_layout(rect=(0.0, 0.05, 1.0, 1.0))
-    else:
-        fig.tight_layout()
+        rect = (0.0, 0.36 / fig.get_figheight(), 1.0, 1.0)  # two lines of 7 pt: 0.36 in
+    fig.tight_layout(rect=rect)
+    if apart is not None and not _ticks_apart(fig, apart):
+        apart.tick_params(axis="x", labelrotation=90)  # still too narrow: upright labels
+        fig.tight_layout(rect=rect)
     with atomic(path) as tmp:
         fig.savefig(tmp, dpi=120)
+
+
+def _ticks_apart(fig: Figure, ax: Axes) -> bool:
+    """Fewer x ticks on ``ax`` until no two of their labels overlap as the figure is drawn (labels such
+    as −0.175 in a panel that equal aspect made narrow); whether that was achieved."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    for bins in (None, 5, 4, 3, 2):
+        if bins is not None:
+            ax.xaxis.set_major_locator(MaxNLocator(nbins=bins))
+        fig.draw(renderer)
+        labels = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text()]
+        boxes = [t.get_window_extent(renderer) for t in labels]
+        if not any(a.overlaps(b) for a, b in itertools.pairwise(boxes)):
+            return True
+    return False
 
 
 def _vec(v: np.ndarray) -> str:
