@@ -16,15 +16,20 @@ posture and must reach the pose to 1e-6 (m and rad) within the joint limits:
   (steps of 0.1 s and 1 s solved fewer poses or took longer in a trial).
 
 Prints and writes JSON (success count, median and 90th-percentile time per solve, the CPU and
-the load average.
+the load average, and how many warnings pink logged).
 
-    python benchmarks/bench_pose_ik.py [--targets 40] [--json out.json]
+pink logs a warning through the root logger each time a step leaves the joint limits;
+pinforce takes them onto its own logger at DEBUG (``pinforce.robot.pink_ik``), where this
+script counts them, and shows them only with ``--verbose``.
+
+    python benchmarks/bench_pose_ik.py [--targets 40] [--json out.json] [--verbose]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import os
 import platform
 import statistics
@@ -35,7 +40,7 @@ import numpy as np
 
 import pinforce
 from pinforce.errors import IKNotConverged, UnreachableTarget
-from pinforce.robot.pink_ik import solve_pose_ik_pink
+from pinforce.robot.pink_ik import LOG, solve_pose_ik_pink
 from pinforce.robot.pose_ik import solve_pose_ik
 
 ARMS = {  # the start posture of examples/scenarios/<arm>_table.toml
@@ -119,12 +124,42 @@ def _cpu() -> str:
     return platform.processor()
 
 
-def main() -> None:
+class Counted(logging.Handler):
+    """Counts the warnings pink logged (its out-of-limits steps), whether or not they are shown."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.DEBUG)
+        self.count = 0
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.count += 1
+
+
+FORMAT = "%(levelname)s:%(name)s: %(message)s"
+
+
+def route_logging(verbose: bool) -> Counted:
+    """Count the records of pinforce's pink logger (:data:`pinforce.robot.pink_ik.LOG`, at DEBUG), and
+    print them as ``FORMAT`` only if ``verbose``."""
+    counted = Counted()
+    LOG.addHandler(counted)
+    if verbose:
+        shown = logging.StreamHandler()
+        shown.setFormatter(logging.Formatter(FORMAT))
+        LOG.addHandler(shown)
+    LOG.setLevel(logging.DEBUG)
+    return counted
+
+
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--targets", type=int, default=40, help="poses per arm (default 40)")
     parser.add_argument("--json", type=Path, help="also write the figures here")
-    args = parser.parse_args()
+    parser.add_argument("--verbose", action="store_true", help="show the warnings pink logs")
+    args = parser.parse_args(argv)
+    counted = route_logging(args.verbose)
     figures = measure(args.targets)
+    figures["logged_warnings"] = counted.count
     for key, value in figures.items():
         print(f"{key}: {value}")
     if args.json:

@@ -33,6 +33,7 @@ _EXPORTS = {
     "ControllerContext": "pinforce.context",
     "ControllerDecorator": "pinforce.control",
     "CONTROLLERS": "pinforce.control",
+    "DELTA_KE": "pinforce.world.environments.base",
     "ControlOutput": "pinforce.control",
     "Environment": "pinforce.world.environments",
     "EnvironmentContext": "pinforce.context",
@@ -50,6 +51,7 @@ _EXPORTS = {
     "ImpedanceGains": "pinforce.control",
     "InvalidGain": "pinforce.errors",
     "joint_drift": "pinforce.simulation.drift",
+    "KE": "pinforce.world.environments.base",
     "tool_rotation": "pinforce.simulation.drift",
     "Key": "pinforce.schema",
     "KinematicState": "pinforce.robot",
@@ -165,6 +167,7 @@ if TYPE_CHECKING:
         PlaneWall,
         Surface,
     )
+    from pinforce.world.environments.base import DELTA_KE, KE
     from pinforce.world.trajectories import (
         TRAJECTORIES,
         Circle3D,
@@ -196,7 +199,9 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "CONTROLLERS",
+    "DELTA_KE",
     "ENVIRONMENTS",
+    "KE",
     "TRAJECTORIES",
     "Circle3D",
     "CircleArc",

@@ -9,7 +9,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from importlib.metadata import version
 from pathlib import Path
 
@@ -60,6 +59,16 @@ README_RUN = (  # the README's tour: any key from the command line
     "environment.delta_Ke=[200, 400]",
 )
 
+# summary.json's condition (10) on the paper's scenario: the contract's holds and margin, and per block
+PAPER_CONDITION_10 = {
+    "holds": True,
+    "margin": 180.0,
+    "eigenvalues": [180.0, 350.0],
+    "margin_rot": None,
+    "kv_min": 200.0,
+    "kv_rot_min": None,
+}
+
 
 def _run(*args: str | Path, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -102,7 +111,7 @@ def test_example_writes_every_contract_file(tmp_path: Path, environment: str) ->
     assert proc.returncode == 0, proc.stderr
     assert "condition (10) holds" in proc.stdout
     summary = _check_outputs(out, environment, 3000)
-    assert summary["condition_10"] == {"holds": True, "margin": 180.0, "eigenvalues": [180.0, 350.0]}
+    assert summary["condition_10"] == PAPER_CONDITION_10
     assert 0 < summary["wall_time_s"] < 60 and summary["real_time_factor"] > 0
     assert (out / "fig3_error_force.png").stat().st_size > 10_000
 
@@ -120,7 +129,7 @@ def test_pinforce_run_writes_the_contract_files(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     assert "condition (10) holds" in proc.stdout
     summary = _check_outputs(out, "wall", 3000)
-    assert summary["condition_10"] == {"holds": True, "margin": 180.0, "eigenvalues": [180.0, 350.0]}
+    assert summary["condition_10"] == PAPER_CONDITION_10
     assert summary["environment_params"]["radius"] == 0.76 and summary["surface"]["vertices"]
 
 
@@ -210,6 +219,27 @@ def test_out_holding_another_run_needs_overwrite(tmp_path: Path) -> None:
     replaced = _pinforce(*PAPER_RUN, *short, "--set", "controller.type=pd", "--overwrite")
     assert replaced.returncode == 0, replaced.stderr
     assert json.loads((out / "summary.json").read_text())["controller"] == "pd"
+
+
+def test_overwrite_keeps_the_old_run_whole_until_the_new_one_is_complete(
+    good_run: Path, tmp_path: Path
+) -> None:
+    """``cp -r good ow``; --overwrite with bad input (exit 2), then with a run that diverges (exit 1): the old
+    files are byte-identical after both, and the diverged run's results are beside, in ow.partial."""
+    ow = tmp_path / "ow"
+    before = _copy(good_run, ow)
+    bad = _pinforce(*PAPER_RUN, "--no-viewer", "--out", ow, "--overwrite", "--set", "trajectory.radius=5")
+    assert_one_line_error(bad, "out of reach")
+    assert _contents(ow) == before and sorted(p.name for p in tmp_path.iterdir()) == ["ow"]
+    sets = ("--set", "simulation.dt=4e-3", "--set", "simulation.duration=1.5", "--allow-unstable")
+    diverged = _pinforce(*PAPER_RUN, "--no-viewer", "--out", ow, "--overwrite", *sets)
+    assert diverged.returncode == 1, diverged.stderr
+    partial = tmp_path / "ow.partial"
+    (line,) = diverged.stderr.strip().splitlines()
+    assert "diverged at t = " in line and line.endswith(f"results up to then were written in {partial}")
+    assert f"results in {partial} ({ow} keeps its previous run)" in diverged.stdout
+    assert _contents(ow) == before
+    assert json.loads((partial / "summary.json").read_text())["status"] == "diverged"
 
 
 def test_a_pose_tasks_run_reports_and_draws_its_orientation_error(tmp_path: Path) -> None:
@@ -346,36 +376,232 @@ def test_divergence_writes_partial_results_and_exits_1(scenario_file, tmp_path: 
         assert len(npz["t"]) == summary["steps"] + 1 and len(npz["sigma"]) == summary["steps"] + 1
 
 
-@pytest.mark.parametrize(
-    ("signum", "status", "name"),
-    [(signal.SIGINT, 130, "Ctrl-C"), (signal.SIGTERM, 143, "SIGTERM")],
-    ids=["ctrl-c", "sigterm"],
-)
-def test_ctrl_c_writes_what_it_has(
-    scenario_file, tmp_path: Path, signum: signal.Signals, status: int, name: str
-) -> None:
-    out = tmp_path / "out"
-    path = scenario_file({"simulation": {"duration": 120.0}})
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pinforce", "run", str(path), "--no-viewer", "--out", str(out)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-    )
-    assert proc.stdout is not None
-    proc.stdout.readline()  # "condition (10) holds ...": the simulation has started
-    time.sleep(1.0)
+# A law of law (8)'s that says where the run is, and waits there (for a signal, or for a file to appear), for
+# the tests that stop a run in one phase: its import (the scenario is loaded), its constructor (the run is
+# built, its folder locked), its hundredth evaluation once the simulation has started (the stepping loop), its
+# label once the loop has run (the summary is being made). The phase is $PINFORCE_TEST_PHASE; each prints
+# its name when reached.
+WAITING_LAW = """
+import os, time
+from pathlib import Path
+from pinforce import signals
+from pinforce.control.robust import RobustTrackingController
+
+PHASE, GO = os.environ.get("PINFORCE_TEST_PHASE", ""), os.environ.get("PINFORCE_TEST_GO", "")
+
+
+def reached(phase):
+    if phase == PHASE:
+        print(phase, flush=True)
+        deadline = time.monotonic() + 60.0
+        while signals.received() is None and not (GO and Path(GO).exists()) and time.monotonic() < deadline:
+            time.sleep(0.01)  # a signal raises here, or is noted (received) where it waits
+
+
+reached("import")
+
+
+class Waiting(RobustTrackingController):
+    def __init__(self, gains):
+        reached("build")
+        super().__init__(gains)
+        self.calls = 0
+
+    def compute(self, state, ref):
+        if signals.started():
+            self.calls += 1
+            if self.calls == 100:  # some 25 steps of RK4 into the loop
+                reached("loop")
+        return super().compute(state, ref)
+
+    @property
+    def label(self):
+        if self.calls:
+            reached("summary")
+        return super().label
+"""
+SIGNALS = {"ctrl-c": (signal.SIGINT, 130, "Ctrl-C"), "sigterm": (signal.SIGTERM, 143, "SIGTERM")}
+SIGNALS["sighup"] = (signal.SIGHUP, 129, "SIGHUP")
+NOTHING_WRITTEN = "stopped before the simulation started ({}); nothing was written"
+
+
+@pytest.fixture
+def waiting(scenario_file, tmp_path: Path):
+    """``waiting(phase, *args, duration=...)``: a run of the waiting law (Popen), once it has printed that it
+    reached ``phase``; ``pinforce run``, or examples/circle_track.py with ``example``. Its scenario is in
+    tmp_path/scenario, the folder the law is imported from."""
+    folder = tmp_path / "scenario"
+    folder.mkdir()
+    (folder / "waiting_law.py").write_text(WAITING_LAW)
+    procs: list[subprocess.Popen[str]] = []
+
+    def start(
+        phase: str,
+        *args: str | Path,
+        duration: float = 0.05,
+        cwd: Path = ROOT,
+        go: Path | None = None,
+        example: bool = False,
+    ):
+        changes = {"controller": {"type": "waiting_law:Waiting"}, "simulation": {"duration": duration}}
+        path = scenario_file(changes)
+        path = path.rename(folder / path.name)
+        env = dict(os.environ, MPLBACKEND="Agg", PINFORCE_TEST_PHASE=phase, PINFORCE_TEST_GO=str(go or ""))
+        program = (
+            [str(ROOT / "examples" / "circle_track.py"), "--scenario"]
+            if example
+            else ["-m", "pinforce", "run"]
+        )
+        command = [sys.executable, *program, str(path), "--no-viewer", *map(str, args)]
+        proc = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd, env=env
+        )
+        procs.append(proc)
+        assert proc.stdout is not None
+        for line in proc.stdout:  # the condition: the law says it has reached the phase
+            if line.strip() == phase:
+                return proc
+        raise AssertionError(f"the run never reached {phase}: {proc.communicate(timeout=60)[1]}")
+
+    yield start
+    for proc in procs:
+        if proc.poll() is None:
+            proc.kill()
+        proc.communicate()
+
+
+def _stopped(proc: subprocess.Popen[str], signum: int, status: int) -> str:
+    """Send ``signum``; the one line on stderr once the process has exited with ``status``."""
     proc.send_signal(signum)
-    _stdout, stderr = proc.communicate(timeout=60)
+    _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == status, stderr
     lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and "interrupted" in lines[0] and f"({name})" in lines[0], stderr
-    assert "Traceback" not in stderr
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "interrupted" and 0 < summary["duration_s"] < 120.0
-    with np.load(out / "trajectory.npz") as npz:
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def good_run(tmp_path_factory) -> Path:
+    """A finished run's folder, to copy (``cp -r good ow``) and try to overwrite."""
+    good = tmp_path_factory.mktemp("good") / "good"
+    done = _pinforce(*PAPER_RUN, "--no-viewer", "--set", "simulation.duration=0.05", "--out", good)
+    assert done.returncode == 0, done.stderr
+    return good
+
+
+def _copy(good: Path, to: Path) -> dict[str, bytes]:
+    """``cp -r good to``; the files and their bytes."""
+    import shutil
+
+    shutil.copytree(good, to)
+    return _contents(to)
+
+
+def _contents(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in folder.iterdir()}
+
+
+# phase, the signal, and where: into a fresh --out, under runs/ (no --out), or over a previous run
+EARLY = {
+    "import": ("import", "ctrl-c", "out"),
+    "build": ("build", "sigterm", "out"),
+    "build-fresh": ("build", "sighup", "runs"),
+    "build-overwrite": ("build", "ctrl-c", "overwrite"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(EARLY))
+def test_a_signal_before_the_simulation_writes_nothing_and_says_so(
+    waiting, good_run: Path, tmp_path: Path, case: str
+) -> None:
+    """Loading the scenario (no folder yet), building the run (its folder made and locked): the folder made
+    is removed again, a previous run in it is untouched, and the line says nothing was written."""
+    phase, how, where = EARLY[case]
+    signum, status, name = SIGNALS[how]
+    out = tmp_path / "out"
+    before = _copy(good_run, out) if where == "overwrite" else {}
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    args = () if where == "runs" else ("--out", out, "--overwrite")
+    proc = waiting(phase, *args, cwd=cwd)
+    assert _stopped(proc, signum, status) == "pinforce: " + NOTHING_WRITTEN.format(name)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["cwd", "scenario"] + (["out"] if before else [])
+    )
+    assert list(cwd.iterdir()) == []  # no runs/ folder either
+    if before:
+        assert _contents(out) == before
+
+
+@pytest.mark.parametrize("how", sorted(SIGNALS))
+def test_ctrl_c_writes_what_it_has(waiting, good_run: Path, tmp_path: Path, how: str) -> None:
+    """The stepping loop stops and its samples are written; over a previous run (--overwrite, the SIGHUP case)
+    the incomplete run does not replace it: it goes beside, to out.partial."""
+    signum, status, name = SIGNALS[how]
+    out = tmp_path / "out"
+    before = _copy(good_run, out) if how == "sighup" else {}
+    proc = waiting("loop", "--out", out, "--overwrite", duration=1.0)
+    line = _stopped(proc, signum, status)
+    where = tmp_path / "out.partial" if before else out
+    assert line.startswith("pinforce: interrupted at t = ") and line.endswith(
+        f" ({name}); results up to then were written in {where}"
+    )
+    summary = json.loads((where / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and 0 < summary["duration_s"] < 1.0
+    with np.load(where / "trajectory.npz") as npz:
         assert len(npz["t"]) == summary["steps"] + 1
+    assert FILES <= {p.name for p in where.iterdir()}
+    if before:
+        assert _contents(out) == before
+
+
+def test_the_example_says_truly_what_it_wrote(waiting, tmp_path: Path) -> None:
+    """examples/circle_track.py, stopped while building (nothing written, no folder), then in its loop."""
+    out = tmp_path / "out"
+    early = waiting("build", "--out", out, example=True)
+    assert _stopped(early, signal.SIGTERM, 143) == "pinforce: " + NOTHING_WRITTEN.format("SIGTERM")
+    assert not out.exists()
+    looping = waiting("loop", "--out", out, duration=1.0, example=True)
+    line = _stopped(looping, signal.SIGINT, 130)
+    assert line.startswith("pinforce: interrupted at t = ") and line.endswith(f"were written in {out}")
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+
+
+def test_a_signal_once_the_loop_has_ended_waits_for_the_files(waiting, tmp_path: Path) -> None:
+    """While the summary is made, then the files written, a signal waits: every file is written, and the
+    line says so."""
+    out = tmp_path / "out"
+    proc = waiting("summary", "--out", out)
+    line = _stopped(proc, signal.SIGTERM, 143)
+    assert line == f"pinforce: interrupted (SIGTERM); results computed so far were written in {out}"
+    assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+    assert {p.name for p in out.iterdir()} == FILES
+
+
+@pytest.mark.parametrize("how", sorted(SIGNALS))
+def test_view_hold_exits_with_the_signals_status(good_run: Path, tmp_path: Path, how: str) -> None:
+    """``pinforce view RUN --hold`` replays until a signal, then exits 130, 143 or 129, saying so."""
+    pytest.importorskip("meshcat")
+    signum, status, name = SIGNALS[how]
+    run = tmp_path / "run"
+    _copy(good_run, run)
+    command = [sys.executable, "-m", "pinforce", "view", str(run), "--hold"]
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env
+    )
+    try:
+        assert proc.stdout is not None
+        for line in proc.stdout:  # the condition: the viewer is up and replaying
+            if line.startswith("viewer at "):
+                break
+        else:
+            raise AssertionError(f"no viewer URL printed: {proc.communicate(timeout=60)[1]}")
+        assert _stopped(proc, signum, status) == f"pinforce: viewer stopped ({name})"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.communicate()
 
 
 def test_version_prints_the_installed_version() -> None:
@@ -469,32 +695,18 @@ def test_usage_errors_get_one_line(args: tuple[str, ...], fragment: str) -> None
     assert_one_line_error(_pinforce(*args), fragment, "--help")
 
 
-def test_two_runs_into_one_folder_at_once_never_mix(tmp_path: Path) -> None:
+def test_two_runs_into_one_folder_at_once_never_mix(waiting, tmp_path: Path) -> None:
     """The second live writer is refused, naming the first one's PID; the first run's files are whole."""
-    out = tmp_path / "D"
-    command = [sys.executable, "-m", "pinforce", "run", "examples/scenarios/paper.toml", "--no-viewer"]
-    first = subprocess.Popen(
-        [*command, "--out", str(out), "--set", "simulation.duration=6.0"],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.monotonic() + 60
-    while not (out / ".pinforce.lock").exists() and time.monotonic() < deadline:
-        time.sleep(0.02)
-    second = subprocess.run(
-        [*command, "--out", str(out), "--set", "simulation.duration=6.0005"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
+    out, go = tmp_path / "D", tmp_path / "go"
+    first = waiting("build", "--out", out, go=go)  # its folder is locked, and it waits for the go
+    second = _pinforce(*PAPER_RUN, "--no-viewer", "--out", out, "--set", "simulation.duration=0.1")
     assert_one_line_error(second, f"another run (PID {first.pid}) is writing")
+    go.touch()
     _, err = first.communicate(timeout=120)
     assert first.returncode == 0, err
     with np.load(out / "trajectory.npz") as npz:
-        assert len(npz["t"]) == 12001  # the first run's, whole
-    assert json.loads((out / "summary.json").read_text())["steps"] == 12000
+        assert len(npz["t"]) == 101  # the first run's, whole
+    assert json.loads((out / "summary.json").read_text())["steps"] == 100
     assert not (out / ".pinforce.lock").exists()
 
 

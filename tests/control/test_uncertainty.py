@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import pinforce
+from helpers import ulps
 from pinforce.control.uncertainty import (
     Delayed,
     ModelGravity,
@@ -31,7 +32,7 @@ def test_scaled_model_scales_M_H_G_and_keeps_the_kinematics(robot) -> None:
     q, v = np.array([0.3, -0.7, 1.1]), np.array([0.5, -0.2, 0.9])
     np.testing.assert_allclose(model.mass_matrix(q), 1.3 * robot.mass_matrix(q), rtol=1e-12)
     np.testing.assert_allclose(model.nonlinear_effects(q, v), 1.3 * robot.nonlinear_effects(q, v), rtol=1e-12)
-    np.testing.assert_allclose(model.position(q), robot.position(q), atol=1e-15)
+    np.testing.assert_allclose(model.position(q), robot.position(q), atol=ulps(robot.position(q)))
     assert robot.model.inertias[1].mass == pytest.approx(1.728)  # the plant is untouched
 
 
@@ -104,7 +105,7 @@ def test_delay_uses_the_measurement_of_steps_calls_ago(robot, paper_gains) -> No
 def test_scenario_builds_the_stack_innermost_first(scenario_file) -> None:
     path = scenario_file(
         {
-            "simulation": {"control_period": 1e-3},
+            "simulation": {"control_period": 5e-4},  # 1 kHz with the delay diverges: refused
             "uncertainty": {"mass_scale": 1.2, "torque_limit": 30.0, "noise_q": 1e-4, "delay_steps": 1},
         }
     )

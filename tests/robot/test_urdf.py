@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import pinforce
-from helpers import PLANAR3, random_configurations
+from helpers import PLANAR3, random_configurations, ulps
 from pinforce.robot.urdf import check_urdf, model_from_urdf
 
 
@@ -83,8 +83,8 @@ def test_a_continuous_joint_is_one_angle(tmp_path: Path, robot: pinforce.Robot) 
     np.testing.assert_array_equal(lower[:2], robot.position_limits[0][:2])
     for q, v in zip(random_configurations(5, 3), random_configurations(5, 3, seed=1), strict=True):
         s, s_ref = wrist.update(q, v), robot.update(q, v)
-        np.testing.assert_allclose(s.X, s_ref.X, atol=1e-14)
-        np.testing.assert_allclose(s.J, s_ref.J, atol=1e-14)
+        np.testing.assert_allclose(s.X, s_ref.X, atol=ulps(s_ref.X, n=64))
+        np.testing.assert_allclose(s.J, s_ref.J, atol=ulps(s_ref.J, n=64))
         tau = np.array([1.0, -2.0, 0.5])
         a, a_ref = wrist.forward_dynamics(q, v, tau), robot.forward_dynamics(q, v, tau)
         np.testing.assert_allclose(a, a_ref, atol=1e-10)
@@ -126,8 +126,30 @@ def test_planar3_passes_the_checks_and_loads_as_is() -> None:
 
 def test_a_file_pinocchio_cannot_load_is_a_urdf_error(tmp_path: Path) -> None:
     path = tmp_path / "missing.urdf"
-    with pytest.raises(pinforce.URDFError, match=r"cannot read URDF .*missing\.urdf"):
+    with pytest.raises(pinforce.URDFError, match=r"URDF file not found: .*missing\.urdf"):
         model_from_urdf(path)
-    path.write_text('<robot name="r"><joint name="j" type="revolute"><parent link="a"/></joint></robot>')
+    damping = '<dynamics damping="abc"/></joint>'  # what pinforce does not read, urdfdom refuses
+    path.write_text(PLANAR3.read_text().replace("</joint>", damping, 1))
     with pytest.raises(pinforce.URDFError, match="Pinocchio cannot load URDF"):
         model_from_urdf(path)
+
+
+def test_a_urdf_file_is_read_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Checked, loaded and scanned for its meshes from one read (it was read three times)."""
+    import builtins
+    import io
+
+    path = tmp_path / "arm.urdf"
+    path.write_text(PLANAR3.read_text())
+    reads: list[str] = []
+    real_open = io.open
+
+    def counting(file, *args, **kwargs):  # type: ignore[no-untyped-def]
+        if isinstance(file, (str, Path)) and Path(file) == path:
+            reads.append(str(file))
+        return real_open(file, *args, **kwargs)
+
+    monkeypatch.setattr(io, "open", counting)  # what Path.read_text opens with
+    monkeypatch.setattr(builtins, "open", counting)  # what ElementTree.parse opens with
+    pinforce.Robot.from_urdf(path, "tip", "xz", locked_joints=[("wrist", 0.0)])
+    assert len(reads) == 1

@@ -14,7 +14,9 @@ from typing import Any, NoReturn
 
 from pinforce import signals
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
+from pinforce.cli.shipped import add_shipped_commands
 from pinforce.errors import PinforceError, SweepError
+from pinforce.shipped import find
 
 
 def add_run_arguments(parser: argparse.ArgumentParser) -> None:
@@ -122,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
     from pinforce.scenario.load import load_scenario
     from pinforce.scenario.run import format_summary, progress_bar, run_simulation, write_outputs
 
-    scenario = load_scenario(args.scenario, environment=args.env, overrides=overrides(args))
+    scenario = load_scenario(find(args.scenario), environment=args.env, overrides=overrides(args))
     with RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
         setup = build(scenario, allow_unstable=args.allow_unstable)
         signals.checkpoint()  # a signal that a library swallowed while the run was built
@@ -130,22 +132,29 @@ def run(args: argparse.Namespace) -> int:
             print(condition.describe())
         with progress_bar(setup) as progress:  # a signal stops the run, keeping what it has
             result = run_simulation(setup, reference=args.reference, progress=progress)
-        with signals.deferred():  # every file is finished before a signal is acted on
-            write_outputs(result, setup, folder.path)
+        where = write_outputs(result, setup, folder)  # all the files, or none; then a signal is acted on
         print(format_summary(result))
-        print(f"results in {folder.path}")
+        kept = f" ({folder.path} keeps its previous run)" if where != folder.path else ""
+        print(f"results in {where}{kept}")
         if not args.no_viewer and signals.received() is None:
-            from pinforce.viewing.viewer import show
+            show_live(result, where, args)
+    return exit_status(result, where)
 
-            show(
-                result,
-                folder.path,
-                hold=args.hold,
-                interactive=interactive(args),
-                speed=args.speed,
-                port=args.viewer_port,
-            )
-    return exit_status(result)
+
+def show_live(result: Any, folder: Path, args: argparse.Namespace, scene: Any = None) -> None:
+    """The run in the live viewer, as the viewer's flags ask (:func:`pinforce.viewing.viewer.show`);
+    ``scene``: the run's, if already built."""
+    from pinforce.viewing.viewer import show
+
+    show(
+        result,
+        folder,
+        hold=args.hold,
+        interactive=interactive(args),
+        speed=args.speed,
+        port=args.viewer_port,
+        scene=scene,
+    )
 
 
 def types(args: argparse.Namespace) -> int:
@@ -184,23 +193,17 @@ def view(args: argparse.Namespace) -> int:
     """``pinforce view RUN_DIR``: replay a finished run, live, or only write its animation.html."""
     from pinforce.viewing.compare import load_run
     from pinforce.viewing.recording import build_scene, write_recording
-    from pinforce.viewing.viewer import show
 
     run_dir: Path = args.run_dir
     result = load_run(run_dir)
     scene = build_scene(result)  # a folder whose run cannot be drawn: one line, exit 2
     if args.html:
         print(f"recording in {write_recording(result, run_dir, scene)}")
-    else:
-        show(
-            result,
-            run_dir,
-            scene=scene,
-            hold=args.hold,
-            interactive=interactive(args),
-            speed=args.speed,
-            port=args.viewer_port,
-        )
+        return EXIT_OK
+    show_live(result, run_dir, args, scene)
+    if signals.received() is not None:  # --hold, or a user at a terminal, stopped by a signal
+        print(f"pinforce: viewer stopped ({signals.name()})", file=sys.stderr)
+        return signals.exit_status()
     return EXIT_OK
 
 
@@ -222,7 +225,7 @@ def sweep(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise SweepError(f"--workers must be >= 1, got {args.workers}")
-    spec = load_spec(args.spec)
+    spec = load_spec(find(args.spec, "sweep"))
     out = args.out or Path("runs") / "sweeps" / spec.name
     outcome = run_sweep(
         spec,
@@ -233,6 +236,7 @@ def sweep(args: argparse.Namespace) -> int:
         resume=args.resume,
         progress=not args.no_progress,
         backend=args.backend,
+        worker_timeout=args.worker_timeout,
     )
     diverged = sum(1 for r in outcome.rows if r.get("diverged") is True)
     print(
@@ -257,7 +261,7 @@ def parser() -> argparse.ArgumentParser:
         return sub
 
     run_parser = command("run", run, "run a scenario file: simulate, write the run folder, show it")
-    run_parser.add_argument("scenario", type=Path, help="scenario TOML file")
+    run_parser.add_argument("scenario", help="scenario TOML file, or a shipped one by name (e.g. paper)")
     add_run_arguments(run_parser)
     types_parser = command(
         "types", types, "list the controller, environment and trajectory types and their keys"
@@ -265,7 +269,7 @@ def parser() -> argparse.ArgumentParser:
     types_parser.add_argument(
         "kinds", nargs="*", help="controller, environment, trajectory, robot, ... (default: all)"
     )
-    command("robots", robots, "list the arms known by name (example-robot-data)")
+    command("robots", robots, "list the arms known by name (pinforce's and example-robot-data's)")
     inspect_parser = command(
         "inspect", inspect, "describe an arm (a URDF file or a catalogue name) and its reach"
     )
@@ -284,12 +288,13 @@ def parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=Path("runs/compare"), help="output folder (default: %(default)s)"
     )
     sweep_parser = command("sweep", sweep, "run a sweep spec: a grid or Monte Carlo of scenarios")
-    sweep_parser.add_argument("spec", type=Path, help="sweep spec TOML file")
+    sweep_parser.add_argument("spec", help="sweep spec TOML file, or a shipped one by name (e.g. tiny)")
     sweep_parser.add_argument("--out", type=folder, help="output folder (default: runs/sweeps/<spec name>)")
     sweep_parser.add_argument(
         "--workers", type=int, help="local worker processes (default: the number of CPUs)"
     )
     sweep_parser.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    sweep_parser.add_argument("--worker-timeout", type=float, help="seconds with no Dask worker (default 60)")
     sweep_parser.add_argument(
         "--serial", action="store_true", help="run in this process, one run after another"
     )
@@ -303,6 +308,7 @@ def parser() -> argparse.ArgumentParser:
         help="compiled: the closed loop as native code, for the runs that support it; python: every run "
         "on the Python path (default: compiled if every run supports it, else python)",
     )
+    add_shipped_commands(commands, command)  # pinforce examples, pinforce demo
     return top
 
 

@@ -9,17 +9,17 @@ records the URDF and the package dirs so a viewer can load the meshes with
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import PinforceError, UnknownRobot, URDFError
+from pinforce.robot.build import build_model, visual_geometry
 from pinforce.robot.model import Robot
 from pinforce.robot.sources import AddedFrame, RobotSource
-from pinforce.robot.urdf import model_from_urdf
 
 
 @dataclass(frozen=True)
@@ -33,6 +33,8 @@ class Arm:
         locked_joints: joints fixed at a value [rad or m] (grippers), removed from the model.
         added_frames: frames pinforce adds (a tip where the URDF has none).
         note: one line for ``pinforce robots``.
+        shipped: the URDF in pinforce's own ``robots/`` folder (e.g. ``planar3/planar3.urdf``),
+            or "" for an example-robot-data robot.
     """
 
     name: str
@@ -41,6 +43,7 @@ class Arm:
     locked_joints: tuple[tuple[str, float], ...] = ()
     added_frames: tuple[AddedFrame, ...] = ()
     note: str = ""
+    shipped: str = ""
 
 
 ARMS: dict[str, Arm] = {
@@ -62,6 +65,13 @@ ARMS: dict[str, Arm] = {
             task_axes="yz",
             added_frames=(AddedFrame("tip", "link2", (0.0, 0.0, 0.2)),),
             note="two links in the y-z plane; 'tip' added 0.2 m along link2",
+        ),
+        Arm(
+            "planar3",
+            "tip",
+            task_axes="xz",
+            note="the paper's 3-DOF arm (Section 4), shipped with pinforce (robots/planar3)",
+            shipped="planar3/planar3.urdf",
         ),
     )
 }
@@ -103,49 +113,35 @@ def example_robot_data_file(relative: str) -> tuple[Path, tuple[str, ...]] | Non
     return (path, (str((model_dir / ".." / "..").resolve()),)) if path.is_file() else None
 
 
-def build_model(source: RobotSource) -> pin.Model:
-    """The Pinocchio model of a source: URDF, then added frames, then locked joints."""
-    model = model_from_urdf(source.urdf)
-    for frame in source.added_frames:
-        if not model.existFrame(frame.parent):
-            raise URDFError(f"cannot add frame '{frame.name}': no frame '{frame.parent}' in {source.urdf}")
-        parent = model.frames[model.getFrameId(frame.parent)]
-        placement = parent.placement * pin.SE3(np.eye(3), np.array(frame.offset, dtype=float))
-        model.addFrame(pin.Frame(frame.name, parent.parentJoint, placement, pin.FrameType.OP_FRAME))
-    if source.locked_joints:
-        model = pin.buildReducedModel(model, _lock_ids(model, source), _locked_posture(model, source))
-    return model
-
-
-def _lock_ids(model: pin.Model, source: RobotSource) -> list[int]:
-    ids = []
-    for name, _value in source.locked_joints:
-        if not model.existJointName(name):
-            raise URDFError(f"cannot lock joint '{name}': it is not in {source.urdf}")
-        ids.append(model.getJointId(name))
-    return ids
-
-
-def _locked_posture(model: pin.Model, source: RobotSource) -> np.ndarray:
-    q = pin.neutral(model)
-    for name, value in source.locked_joints:
-        q[model.joints[model.getJointId(name)].idx_q] = value
-    return q
-
-
-def load_arm(name: str, end_effector: str = "", task_axes: str = "") -> Robot:
-    """A catalogue arm by name; ``end_effector`` and ``task_axes`` default to the entry's.
+def load_arm(
+    name: str,
+    end_effector: str = "",
+    task_axes: str = "",
+    locked_joints: Sequence[tuple[str, float]] = (),
+) -> Robot:
+    """A catalogue arm by name; ``end_effector`` and ``task_axes`` default to the entry's, and
+    ``locked_joints`` (name, value [rad or m]) are locked beside the entry's own (a value given
+    here for one of those wins).
 
     Raises :class:`UnknownRobot` listing the known names.
     """
     if name not in ARMS:
         raise UnknownRobot(name, known_arms())
     arm = ARMS[name]
-    try:
-        urdf, package_dirs = _example_robot_data_urdf(name)
-    except Exception as exc:  # example-robot-data raises IOError and friends when files are missing
-        raise PinforceError(f"example-robot-data cannot find the files of '{name}': {exc}") from None
-    source = RobotSource(str(urdf), package_dirs, name, arm.locked_joints, arm.added_frames)
+    package_dirs: tuple[str, ...] = ()
+    if arm.shipped:
+        from pinforce.shipped import robot_file
+
+        urdf, erd_name = robot_file(arm.shipped), ""
+    else:
+        try:
+            urdf, package_dirs = _example_robot_data_urdf(name)
+        except Exception as exc:  # example-robot-data raises IOError and friends when files are missing
+            raise PinforceError(f"example-robot-data cannot find the files of '{name}': {exc}") from None
+        erd_name = name
+    extra = dict(locked_joints)
+    locked = tuple((j, v) for j, v in arm.locked_joints if j not in extra) + tuple(extra.items())
+    source = RobotSource(str(urdf), package_dirs, erd_name, locked, arm.added_frames)
     model = build_model(source)
     return Robot(
         model, end_effector or arm.end_effector, task_axes or arm.task_axes, name=name, source=source
@@ -160,24 +156,6 @@ def load_visual_model(robot: Robot) -> pin.GeometryModel:
     if robot.source is None:
         raise URDFError(f"robot '{robot.name}' was not built from a URDF file; it has no meshes to load")
     return visual_geometry(robot.source)
-
-
-def visual_geometry(source: RobotSource) -> pin.GeometryModel:
-    """The visual meshes of a source, for the model :func:`build_model` gives (same locked joints)."""
-    full = model_from_urdf(source.urdf)
-    try:
-        geometry = pin.buildGeomFromUrdf(
-            full, source.urdf, pin.GeometryType.VISUAL, package_dirs=list(source.package_dirs)
-        )
-    except Exception as exc:
-        raise URDFError(
-            f"cannot load the meshes of {source.urdf} with package dirs {list(source.package_dirs)}: {exc}"
-        ) from None
-    if source.locked_joints:
-        _model, geometry = pin.buildReducedModel(
-            full, geometry, _lock_ids(full, source), _locked_posture(full, source)
-        )
-    return geometry
 
 
 def describe_arms() -> list[dict[str, Any]]:

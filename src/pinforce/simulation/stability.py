@@ -1,9 +1,12 @@
-"""The step-size preflight: the largest stable step of the linearised closed loop, along the reference.
+"""The step-size preflight: the largest stable step of the linearised closed loop, along the run.
 
-The closed loop ẋ = f(t, x), x = (q, q̇), is linearised at states on the reference
-(the start, then inverse kinematics of Xd(t) with q̇ = J⁺ Ẋd) by central finite
-differences of the loop itself, so that every law, decorator and environment is
-covered without knowing its type:
+The closed loop ẋ = f(t, x), x = (q, q̇), is linearised at states of the run: on the
+reference (inverse kinematics of Xd(t) with q̇ = J⁺ Ẋd, :func:`reference_states`), and
+along the start's transient, the loop itself simulated from rest at the start over its
+first :data:`TRANSIENT` s at a small step (:func:`transient_states`), where the arm
+settles into the contact and the reference's postures say nothing of its acceleration.
+It is linearised by central finite differences of the loop itself, so that every law,
+decorator and environment is covered without knowing its type:
 
     δẋ = A_p δx + B δU,    δU = K δx,    A_p = ∂f/∂x |_U,   B = [0; M⁻¹],   K = ∂U/∂x.
 
@@ -15,7 +18,8 @@ of the integrator on this linear system is
 - RK4, law evaluated continuously: Φ = Σₖ₌₀⁴ (h A)ᵏ / k!, A = A_p + B K;
 - semi-implicit Euler: q̇⁺ = q̇ + h (A_q δq + A_v q̇), q⁺ = q + h q̇⁺;
 - a zero-order hold every m steps: Φ_p^m + Σⱼ₌₀^{m−1} Φ_pʲ Ψ K, with Φ_p, Ψ the
-  integrator's map of δẋ = A_p δx + B U for a held U.
+  integrator's map of δẋ = A_p δx + B U for a held U; with a measurement delay of d
+  periods, the map of (δx, …, δx₋d) with K acting on δx₋d (:func:`period_map`).
 
 A step is stable when the map grows no faster than the continuous closed loop:
 ln ρ(Φ) / T ≤ 1.05 max(0, max Re λ(A)) + 0.1 1/s, with T the time the map spans: a step
@@ -38,10 +42,14 @@ from pinforce.control.base import ControlOutput
 from pinforce.control.task import task_velocity
 from pinforce.robot.reach import solve_task_ik
 from pinforce.simulation.loop import ClosedLoop
+from pinforce.simulation.result import COMPLETED, INTERRUPTED
+from pinforce.simulation.simulate import simulate
 
 FD_STEP = 1e-6  # [rad] or [rad/s], the central-difference step
 GROWTH_TOLERANCE = 0.1  # [1/s], and 5 %: numerical growth beyond the physical one that still counts as stable
 RELATIVE_PRECISION = 0.01  # of the bisection on the step
+TRANSIENT = 0.05  # [s], the start's transient simulated by transient_states
+TRANSIENT_STEP = 0.25  # its step, as a fraction of the largest stable step at the start
 
 
 class Linearisation(NamedTuple):
@@ -115,9 +123,15 @@ def step_maps(A: np.ndarray, B: np.ndarray, h: float, integrator: str) -> tuple[
     return Phi, np.vstack((h * h * M_inv, h * M_inv))
 
 
-def period_map(lin: Linearisation, h: float, integrator: str, hold_every: int) -> np.ndarray:
+def period_map(lin: Linearisation, h: float, integrator: str, hold_every: int, delay: int = 0) -> np.ndarray:
     """The map over one control period: the continuous law's step if ``hold_every`` is 0, else
-    ``hold_every`` steps of the arm at a command sampled at the period's start."""
+    ``hold_every`` steps of the arm at a command sampled at the period's start.
+
+    With a measurement ``delay`` of d periods (:class:`~pinforce.control.uncertainty.Delayed`)
+    the command is computed from the state d periods old, δx⁺ = P δx + G K δx₋d, and the map
+    is that of z = (δx, δx₋₁, …, δx₋d), ((d + 1) 2n)²: P and G K in its first block row, the
+    shift below.
+    """
     if hold_every == 0:
         return step_maps(lin.A, lin.B, h, integrator)[0]
     Phi, Psi = step_maps(lin.A_p, lin.B, h, integrator)
@@ -125,14 +139,21 @@ def period_map(lin: Linearisation, h: float, integrator: str, hold_every: int) -
     for _ in range(hold_every):
         gain = Phi @ gain + Psi
         total = Phi @ total
-    return total + gain @ lin.K
+    if delay == 0:
+        return total + gain @ lin.K
+    m = total.shape[0]
+    z = np.zeros(((delay + 1) * m, (delay + 1) * m))
+    z[:m, :m] = total
+    z[:m, delay * m :] = gain @ lin.K
+    z[m:, :-m] = np.eye(delay * m)
+    return z
 
 
-def is_stable(lin: Linearisation, h: float, integrator: str, hold_every: int = 0) -> bool:
+def is_stable(lin: Linearisation, h: float, integrator: str, hold_every: int = 0, delay: int = 0) -> bool:
     """Whether the map over a period grows no faster than the continuous loop (module docstring)."""
     span = h * max(hold_every, 1)
     with np.errstate(all="ignore"):
-        rho = float(np.abs(np.linalg.eigvals(period_map(lin, h, integrator, hold_every))).max())
+        rho = float(np.abs(np.linalg.eigvals(period_map(lin, h, integrator, hold_every, delay))).max())
     if not math.isfinite(rho):
         return False
     return math.log(max(rho, 1e-300)) / span <= 1.05 * lin.growth() + GROWTH_TOLERANCE
@@ -162,20 +183,20 @@ def largest_step(lin: Linearisation, integrator: str, upper: float) -> float:
     return low
 
 
-def largest_hold(lin: Linearisation, h: float, integrator: str, upper: int) -> int:
+def largest_hold(lin: Linearisation, h: float, integrator: str, upper: int, delay: int = 0) -> int:
     """The largest number of steps m ≤ ``upper`` a command may be held at step h and stay stable
-    (0 if even m = 1 is not)."""
-    if not is_stable(lin, h, integrator, 1):
+    (0 if even m = 1 is not), its measurement ``delay`` periods late."""
+    if not is_stable(lin, h, integrator, 1, delay):
         return 0
     low = 1
-    while low < upper and is_stable(lin, h, integrator, min(2 * low, upper)):
+    while low < upper and is_stable(lin, h, integrator, min(2 * low, upper), delay):
         low = min(2 * low, upper)
     if low >= upper:
         return upper
     high = min(2 * low, upper)
     while high - low > 1:
         mid = (low + high) // 2
-        low, high = (mid, high) if is_stable(lin, h, integrator, mid) else (low, mid)
+        low, high = (mid, high) if is_stable(lin, h, integrator, mid, delay) else (low, mid)
     return low
 
 
@@ -213,3 +234,28 @@ def reference_states(
         states.append((t, q.copy(), np.linalg.pinv(robot.task_jacobian(q)) @ task_velocity(robot, ref)))
         previous = t
     return states
+
+
+def transient_states(
+    loop: ClosedLoop, q0: np.ndarray, window: float, samples: int, max_step: float
+) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """(t, q, q̇) at ``samples`` + 1 instants of the loop simulated by RK4 from rest at q0 over its first
+    ``window`` [s], at a step of at most ``max_step`` [s] and :data:`TRANSIENT_STEP` × the largest
+    stable step at the start, where the loop's own divergence cannot be mistaken for the step's.
+
+    The arm leaves the reference's postures here: a start inside a wall is pushed out, and the
+    acceleration, which the linearisation holds (∂M⁻¹/∂q (U − h)), is largest. A run that
+    diverges even so gives its states up to 10 steps before; Ctrl-C raises KeyboardInterrupt.
+    The loop is simulated as it is: the preflight's loop has no noise, delay or saturation.
+    """
+    n = loop.robot.n
+    start = largest_step(linearise(loop, 0.0, q0, np.zeros(n)), "rk4", upper=window)
+    steps = max(samples, math.ceil(window / min(max_step, TRANSIENT_STEP * start)))
+    result = simulate(loop, q0, duration=window, dt=window / steps, integrator="rk4")
+    if result.status == INTERRUPTED:
+        raise KeyboardInterrupt
+    end = len(result.t) - (1 if result.status == COMPLETED else 11)
+    if end < 0:
+        return []
+    picked = np.unique(np.linspace(0, end, samples + 1).round().astype(int))
+    return [(float(result.t[k]), result.q[k].copy(), result.v[k].copy()) for k in picked]
