@@ -434,7 +434,7 @@ def test_at_a_terminal_the_viewer_stays_up_plays_for_each_browser_and_on_enter(t
             screenshot(browser, url, _ready, timeout_s=60, settle=False)
             _read_until(master, "playing for the browser that connected", 30)
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=TIMEOUT_S) == 0
+        assert proc.wait(timeout=TIMEOUT_S) == 130  # the run completed, then Ctrl-C stopped the viewer
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -146,15 +146,8 @@ def show_live(result: Any, folder: Path, args: argparse.Namespace, scene: Any = 
     ``scene``: the run's, if already built."""
     from pinforce.viewing.viewer import show
 
-    show(
-        result,
-        folder,
-        hold=args.hold,
-        interactive=interactive(args),
-        speed=args.speed,
-        port=args.viewer_port,
-        scene=scene,
-    )
+    flags = {"hold": args.hold, "speed": args.speed, "port": args.viewer_port, "scene": scene}
+    show(result, folder, interactive=interactive(args), **flags)
 
 
 def types(args: argparse.Namespace) -> int:
