@@ -128,9 +128,9 @@ def _titles(monkeypatch) -> dict[str, list[str]]:
     titles: dict[str, list[str]] = {}
     save = plots._save
 
-    def record(fig: Any, path: Path) -> None:
+    def record(fig: Any, path: Path, *args: Any, **kwargs: Any) -> None:
         titles[Path(path).name] = [ax.get_title() for ax in fig.axes]
-        save(fig, path)
+        save(fig, path, *args, **kwargs)
 
     monkeypatch.setattr(plots, "_save", record)
     return titles

@@ -140,13 +140,13 @@ def run(args: argparse.Namespace) -> int:
     return exit_status(result, where)
 
 
-def show_live(result: Any, folder: Path, args: argparse.Namespace) -> None:
-    """The run in the live viewer, as the viewer's flags ask (:func:`pinforce.viewing.viewer.show`)."""
+def show_live(result: Any, folder: Path, args: argparse.Namespace, scene: Any = None) -> None:
+    """The run in the live viewer, as the viewer's flags ask (:func:`pinforce.viewing.viewer.show`);
+    ``scene``: the run's, if already built."""
     from pinforce.viewing.viewer import show
 
-    show(
-        result, folder, hold=args.hold, interactive=interactive(args), speed=args.speed, port=args.viewer_port
-    )
+    flags = {"hold": args.hold, "speed": args.speed, "port": args.viewer_port, "scene": scene}
+    show(result, folder, interactive=interactive(args), **flags)
 
 
 def types(args: argparse.Namespace) -> int:
@@ -188,10 +188,11 @@ def view(args: argparse.Namespace) -> int:
 
     run_dir: Path = args.run_dir
     result = load_run(run_dir)
+    scene = build_scene(result)  # a folder whose run cannot be drawn: one line, exit 2
     if args.html:
-        print(f"recording in {write_recording(result, run_dir, build_scene(result))}")
+        print(f"recording in {write_recording(result, run_dir, scene)}")
         return EXIT_OK
-    show_live(result, run_dir, args)
+    show_live(result, run_dir, args, scene)
     if signals.received() is not None:  # --hold, or a user at a terminal, stopped by a signal
         print(f"pinforce: viewer stopped ({signals.name()})", file=sys.stderr)
         return signals.exit_status()

@@ -1,8 +1,10 @@
 """The viewer's scene of a recorded run, as Meshcat commands.
 
-The arm from its URDF visuals, the desired path Xd as a line, the wall as a translucent
-surface (the environment's, as the run folder keeps it), the end-effector trail, the tool
-frame (and a pose task's desired frame) and the contact force F as an arrow scaled by |F|.
+The arm from its URDF visuals (meshes as the triangles Pinocchio loaded), the desired path Xd
+as a line, the wall as a translucent surface (the environment's, as the run folder keeps it),
+the end-effector trail, the tool frame (and a pose task's desired frame) and the contact force
+F as an arrow scaled by |F|; at most :data:`MAX_FRAMES` frames, :data:`FPS` per simulated
+second or fewer for a long run.
 A scene is built from a :class:`Result` and the metadata its run folder keeps (see
 :func:`pinforce.scenario.run.describe`), never from a live simulation, so the same run
 always gives the same commands (object ids are derived from names).
@@ -28,10 +30,12 @@ from pinforce.robot.axes import AXIS_INDEX
 from pinforce.robot.catalog import build_model, visual_geometry
 from pinforce.robot.orientation import desired_frames
 from pinforce.simulation.result import Result
+from pinforce.viewing import camera
 from pinforce.viewing.spec import SceneSpec
 from pinforce.world.environments.base import Surface
 
 FPS = 60  # frames per second of simulated time, live and recorded
+MAX_FRAMES = 6001  # 100 s at FPS; a longer run is shown at fewer frames per second
 ARROW_LENGTH = 0.25  # [m] length of the force arrow at the run's largest |F|
 TRAIL_RADIUS = 0.006  # [m]
 WALL_HEIGHT = 0.2  # [m] extent of a 2-D task's surface across the task plane
@@ -90,6 +94,10 @@ def _visual(geom: pin.GeometryObject, name: str) -> tuple[mg.Object, np.ndarray]
         offset = tf.rotation_matrix(np.pi / 2, [1.0, 0.0, 0.0])  # Meshcat's y axis onto the URDF's z
     elif kind == "Sphere":
         geometry = mg.Sphere(float(shape.radius))
+    elif getattr(shape, "num_tris", 0) > 0:  # a mesh as Pinocchio loaded it, its scale applied
+        triangles = (shape.tri_indices(i) for i in range(shape.num_tris))
+        faces = np.array([(t[0], t[1], t[2]) for t in triangles], dtype=np.uint32)
+        geometry = mg.TriangularMeshGeometry(np.asarray(shape.vertices(), dtype=np.float32), faces)
     elif Path(geom.meshPath).suffix.lower() in (".stl", ".obj", ".dae"):
         loaders = {".stl": mg.StlMeshGeometry, ".obj": mg.ObjMeshGeometry, ".dae": mg.DaeMeshGeometry}
         geometry = loaders[Path(geom.meshPath).suffix.lower()].from_file(geom.meshPath)
@@ -101,6 +109,27 @@ def _visual(geom: pin.GeometryObject, name: str) -> tuple[mg.Object, np.ndarray]
     return _object(mg.Mesh, name, geometry, material), offset
 
 
+def _check_run(result: Result, spec: SceneSpec, model: pin.Model) -> int:
+    """The end-effector frame's id, once the run's arrays are checked to fit the model it names."""
+    if not model.existFrame(spec.end_effector):
+        frames = ", ".join(f.name for f in model.frames)
+        raise ViewerError(
+            f"the run's summary.json names the end-effector frame '{spec.end_effector}', which "
+            f"{spec.urdf.name} does not have; its frames are: {frames}"
+        )
+    if result.q.shape[1] != model.nq:
+        raise ViewerError(
+            f"the run's trajectory.npz has q of {result.q.shape[1]} columns, but the arm it names "
+            f"({spec.urdf.name}) has {model.nq} joint coordinates"
+        )
+    if result.X.shape[1] != len(spec.task_axes):
+        raise ViewerError(
+            f"the run's trajectory.npz has X of {result.X.shape[1]} columns, but its task axes are "
+            f"'{spec.task_axes}'"
+        )
+    return int(model.getFrameId(spec.end_effector))
+
+
 class Scene:
     """The static objects of a run and, per frame, the updates that animate them.
 
@@ -108,20 +137,22 @@ class Scene:
         result: the recorded run. spec: its scene metadata. fps: frames per simulated second.
     """
 
-    def __init__(self, result: Result, spec: SceneSpec, fps: int = FPS) -> None:
+    def __init__(self, result: Result, spec: SceneSpec, fps: float = FPS) -> None:
         if len(result.t) < 2:
             raise ViewerError("the run recorded fewer than two samples; there is nothing to show")
-        self.fps = fps
+        duration = float(result.t[-1] - result.t[0])
+        self.fps: float = min(float(fps), (MAX_FRAMES - 1) / duration) if duration > 0 else float(fps)
+        fps = self.fps
         try:  # the model the run used (locked joints, added frames) and its meshes
             model = build_model(spec.source())
             visuals = visual_geometry(spec.source())
         except URDFError as exc:
             raise ViewerError(f"cannot show the robot: {exc}") from None
         data, vdata = model.createData(), pin.GeometryData(visuals)
-        frame_id = model.getFrameId(spec.end_effector)
+        frame_id = _check_run(result, spec, model)
         self.axes = [AXIS_INDEX[a] for a in spec.task_axes]
         t = result.t
-        times = np.arange(t[0], t[-1] + 0.5 / fps, 1.0 / fps)
+        times = t[0] + np.arange(min(round(duration * fps) + 1, MAX_FRAMES)) / fps
         self.times = times - t[0]  # (m,) [s] from the start of the run
         samples = np.minimum(np.searchsorted(t, times - 1e-9), len(t) - 1)
 
@@ -155,7 +186,7 @@ class Scene:
             self.desired = desired_frames(result.orientation_error[samples], self.tools, Xd)
         self._add_static(result, spec)
         bodies = np.array(placements)[..., :3, 3].reshape(-1, 3)  # every visual's origin in every frame
-        self._add_camera(np.concatenate([self.world(result.Xd), bodies]))
+        self._add_camera(self.world(result.Xd), bodies, spec)
         self.frames = [self._frame(j, k, placements[j], arm, result) for j, k in enumerate(samples)]
         for u in self.frames[0]:  # the first frame, for a page that does not play the animation
             if u.matrix is not None:
@@ -232,18 +263,17 @@ class Scene:
         geometry = mg.TriangularMeshGeometry(vertices, faces.tolist())
         return _object(mg.Mesh, "/meshcat/wall", geometry, material)
 
-    def _add_camera(self, points: np.ndarray) -> None:
-        """Frame ``points`` (k, 3), looking at the task plane square on from a little above and aside.
-
-        For a task plane x-z (planar3) the camera looks along the world y axis.
-        """
-        target = (points.min(0) + points.max(0)) / 2
-        size = float(np.max(points.max(0) - points.min(0)))
-        normal = np.zeros(3)
-        normal[self.normal_axis] = -1.0
-        up = np.zeros(3)
-        up[2] = 1.0
-        offset = 0.85 * size * (normal + 0.1 * up + 0.1 * np.eye(3)[self.axes[0]])
+    def _add_camera(self, task: np.ndarray, bodies: np.ndarray, spec: SceneSpec) -> None:
+        """Frame the task's points (k, 3) and the visuals' origins (m, 3), looking at the task's plane
+        obliquely (:mod:`pinforce.viewing.camera`)."""
+        if len(self.axes) == 3:
+            surface = None
+            if spec.surface is not None:  # its first triangle, in the world
+                surface = self.world(spec.surface.vertices[spec.surface.faces[0]])
+            direction = camera.view_direction(task, camera.task_normal(task, surface), np.zeros(3))
+        else:
+            direction = camera.planar_direction(self.normal_axis, self.axes[0])
+        target, offset = camera.framing(np.concatenate([task, bodies]), direction)
         # Meshcat 0.3's camera always looks at the world origin: move the scene there instead.
         self.commands.append(SetTransform(tf.translation_matrix(-target), _path("/meshcat")))
         # The camera's frame is y up: world (x, y, z) is (x, z, -y) there.
