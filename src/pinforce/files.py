@@ -14,8 +14,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from pinforce.signals import wrote
 from pinforce.errors import PinforceError
+from pinforce.signals import wrote
 
 # errno values that say the disk or the folder cannot take the files, not that pinforce is wrong
 DISK_ERRORS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EFBIG})
