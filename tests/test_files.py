@@ -100,7 +100,9 @@ def _text_file_calls_without_encoding(source: str) -> list[int]:
             continue
         modes = [k.value for k in node.keywords if k.arg == "mode"]
         mode = modes[0] if modes else node.args[at] if at is not None and len(node.args) > at else None
-        if isinstance(mode, ast.Constant) and isinstance(mode.value, str) and "b" in mode.value:
+        if mode is not None and not (isinstance(mode, ast.Constant) and isinstance(mode.value, str)):
+            continue  # not a mode we can read: zipfile's archive.open(info), which is binary, say
+        if isinstance(mode, ast.Constant) and "b" in mode.value:
             continue
         found.append(node.lineno)
     return found

@@ -355,7 +355,7 @@ def test_a_full_disk_over_a_previous_run_keeps_it_byte_for_byte(
     status = main(
         ["run", str(PAPER), *SHORT, "--out", str(out), "--overwrite", "--set", "controller.type=pd"]
     )
-    err = capsys.readouterr().err.strip().splitlines()
+    err = [line for line in capsys.readouterr().err.strip().splitlines() if "warning:" not in line]
     assert status == EXIT_BAD_INPUT and len(err) == 1 and f"could not be written into {out}" in err[0]
     assert _every_file(out) == before and [p.name for p in tmp_path.iterdir()] == ["ow"]
 

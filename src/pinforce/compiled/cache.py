@@ -208,5 +208,5 @@ def check(library: Path) -> str:
 def write_record(built: Path) -> Path:
     """The record of the library ``built`` (``sha256sum`` format), written beside it; its path."""
     record = record_of(built)
-    record.write_text(f"{hashlib.sha256(built.read_bytes()).hexdigest()}  {built.name}\n")
+    record.write_text(f"{hashlib.sha256(built.read_bytes()).hexdigest()}  {built.name}\n", encoding="utf-8")
     return record

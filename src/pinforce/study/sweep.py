@@ -233,7 +233,7 @@ class _Partial:
     def __init__(self, out: Path, columns: list[str], rows: list[dict[str, Any]]) -> None:
         self.out, self.columns = out, columns
         with _writes(out):
-            self.fh = (out / PARTIAL_NAME).open("w", newline="")
+            self.fh = (out / PARTIAL_NAME).open("w", newline="", encoding="utf-8")
         self.writer = csv.DictWriter(self.fh, fieldnames=columns)
         try:
             with _writes(out):
