@@ -58,7 +58,8 @@ def test_the_fixed_tables_are_listed(kind: str) -> None:
     assert lines[0] == f"[{kind}]"
     keys = len(FIXED[kind])
     assert lines[1 : 1 + keys] == ["  " + key.describe() for key in FIXED[kind]]
-    assert all(line.startswith("  estimator ") for line in lines[1 + keys :])  # [monitor]'s estimators
+    # [monitor]'s estimators, [robot]'s table of locked joints
+    assert all(line.startswith(("  estimator ", "  [robot.locked_joints]")) for line in lines[1 + keys :])
 
 
 def test_everything_by_default() -> None:
@@ -70,3 +71,7 @@ def test_everything_by_default() -> None:
         "[controller.nullspace]",
     ):
         assert line in text
+
+
+def test_the_robots_locked_joints_are_listed() -> None:
+    assert "  [robot.locked_joints] {joint name = value} [rad or m]" in list_types(["robot"])

@@ -37,6 +37,8 @@ def list_types(kinds: Sequence[str] = ()) -> str:
         else:
             lines.append(f"[{kind}]")
             lines += _keys(FIXED[kind], "  ")
+            if kind == "robot":
+                lines.append("  " + sections.LOCKED_JOINTS_DOC)
             if kind == "monitor":
                 lines += [
                     f'  estimator "{n}": {c.title}  ({c.__module__}:{c.__qualname__})' for n, c in ESTIMATORS

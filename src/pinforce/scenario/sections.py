@@ -57,6 +57,13 @@ ROBOT = (
 )
 
 
+# The [robot] table's own table: joint names are the URDF's, so its keys cannot be declared one by one.
+LOCKED_JOINTS_DOC = (
+    "[robot.locked_joints] {joint name = value} [rad or m]: joints held at a value and taken out of the "
+    "model, e.g. a gripper's (`pinforce inspect` writes them)"
+)
+
+
 def check_robot(table: Mapping[str, Any]) -> Params:
     """The [robot] table checked: the keys of :data:`ROBOT`, and ``locked_joints`` as a tuple of
     (joint name, value [rad or m]) pairs."""
