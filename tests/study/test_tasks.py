@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pickle
 import shutil
+import warnings
 from pathlib import Path
 
 import pytest
@@ -12,6 +13,7 @@ import pytest
 from helpers import PAPER, PLANAR3, ROOT, dump_toml, paper_table
 from helpers import TINY_SWEEP as TINY
 from pinforce.errors import SweepError
+from pinforce.scenario.typed import IgnoredKeyWarning
 from pinforce.study.executors import execute
 from pinforce.study.spec import load_spec
 from pinforce.study.tasks import expand, run_seed
@@ -49,9 +51,17 @@ def test_draws_follow_the_seed(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4), ("monitor", 101)])
 def test_shipped_specs_expand_into_valid_runs(name: str, runs: int) -> None:
+    """Each run's scenario is validated on the way. Only the study's chattering part sets a key that
+    some of its runs do not read, knowingly: law (8) is its flat series across the boundary layer."""
     path = ROOT / "examples" / "sweeps" / f"{name}.toml"
-    tasks = expand(load_spec(path))  # each run's scenario is validated on the way
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IgnoredKeyWarning)
+        tasks = expand(load_spec(path))
     assert len(tasks) == runs
+    expected = ["part chattering: controller.boundary_layer (read by 'sliding-mode', not by 'robust')"]
+    assert [str(w.message).partition(", ")[2].partition(" is set")[0] for w in caught] == (
+        expected if name == "study" else []
+    )
     assert {p.stem for p in path.parent.glob("*.toml")} == {"study", "table", "tiny", "monitor"}
 
 
@@ -103,9 +113,25 @@ def test_a_task_carries_its_urdf_and_runs_after_the_scenario_folder_is_gone(tmp_
     }
 
 
+@pytest.mark.filterwarnings("ignore::pinforce.scenario.typed.IgnoredKeyWarning")
 def test_a_task_is_small() -> None:
     tasks = expand(load_spec(ROOT / "examples" / "sweeps" / "study.toml"))
     sizes = [len(pickle.dumps(t)) for t in tasks]
     assert max(sizes) < 20_000  # bytes: the scenario table and planar3's URDF text
     by_name = expand(load_spec(ROOT / "examples" / "sweeps" / "table.toml"))  # the UR5 by name
     assert all(t.urdf_text is None for t in by_name) and max(len(pickle.dumps(t)) for t in by_name) < 5_000
+
+
+def test_a_swept_key_that_the_chosen_type_does_not_read_is_one_warning_for_the_sweep(tmp_path: Path) -> None:
+    """A grid over law (8)'s K with PD in it: PD's runs would repeat one run under two names. One line
+    names the key, the part and the types; the base scenario's own law-(8) keys, unread by PD, are not
+    warned of (TINY's grid over laws stays quiet)."""
+    spec = TINY.replace('"environment.delta_Ke" = [0.0, 200.0]', '"controller.K" = [10.0, 30.0]')
+    with pytest.warns(IgnoredKeyWarning) as caught:
+        tasks = _tasks(tmp_path, spec)
+    assert len(tasks) == 6
+    (line,) = [str(w.message) for w in caught]
+    assert "part grid: controller.K (read by " in line and "not by 'pd') is set but changes nothing" in line
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", IgnoredKeyWarning)
+        _tasks(tmp_path)

@@ -13,6 +13,7 @@ import copy
 import hashlib
 import itertools
 import json
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +24,7 @@ import numpy as np
 from pinforce.errors import PinforceError, ScenarioError, SweepError
 from pinforce.scenario.load import Scenario, parse_scenario
 from pinforce.scenario.toml import read_toml, set_dotted
+from pinforce.scenario.typed import IgnoredKeyWarning
 from pinforce.study.spec import SweepSpec, spec_error
 
 
@@ -72,8 +74,15 @@ def run_seed(seed: int, index: int) -> int:
 
 
 def expand(spec: SweepSpec) -> list[RunTask]:
-    """Every run of the spec, validated (a bad override raises :class:`SweepError` naming it)."""
+    """Every run of the spec, validated (a bad override raises :class:`SweepError` naming it).
+
+    A key that the spec sets but a run's chosen type does not read (another type of its kind does) is
+    one warning line for the whole sweep (:class:`~pinforce.scenario.typed.IgnoredKeyWarning`), naming
+    the parts where it changes nothing: a grid axis over it would otherwise repeat one run under other
+    names. The base scenario's own keys of other types (law (8)'s gains in a sweep over laws) are not
+    warned of; each run lists them in its summary."""
     base_table = read_toml(spec.scenario, f"sweep {spec.path}: base scenario", SweepError)
+    ignored: dict[str, dict[str, None]] = {}  # "controller.Kp (read by ...)" -> the parts, in order
     tasks: list[RunTask] = []
     texts: dict[Path, str] = {}
     for p_index, part in enumerate(spec.parts):
@@ -94,6 +103,13 @@ def expand(spec: SweepSpec) -> list[RunTask]:
                         raise spec_error(spec.path, f"part '{part.name}': {exc}") from None
                 try:
                     scenario = parse_scenario(table, spec.scenario)
+                    swept = {
+                        k: v for k, v in scenario.ignored.items() if k in (*spec.base, *part.base, *params)
+                    }
+                    for key, readers in swept.items():
+                        by = ", ".join(map(repr, readers))
+                        what = f"{key} (read by {by}, not by {_chosen(scenario, key)!r})"
+                        ignored.setdefault(what, {})[part.name] = None
                     text = (
                         _urdf_text(scenario.resolve(scenario.robot.urdf), texts)
                         if scenario.robot.urdf
@@ -108,7 +124,19 @@ def expand(spec: SweepSpec) -> list[RunTask]:
                         index, part.name, params, table, str(spec.scenario), spec.divergence_error_m, text
                     )
                 )
+    for what, parts in ignored.items():
+        warnings.warn(
+            f"sweep {spec.path}, part {', '.join(parts)}: {what} is set but changes nothing",
+            IgnoredKeyWarning,
+            stacklevel=2,
+        )
     return tasks
+
+
+def _chosen(scenario: Scenario, key: str) -> str:
+    """The name of the type the run chose for the kind of ``key`` ("controller.Kp": the controller)."""
+    kind = key.partition(".")[0]
+    return str(getattr(scenario, kind).name)
 
 
 def _urdf_text(path: Path, texts: dict[Path, str]) -> str:
