@@ -8,7 +8,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
+import pinforce
+from helpers import PAPER, ulps
 from pinforce.compiled import cache, codegen
+from pinforce.compiled.run import CompiledRun
 
 
 def _function(scale: float) -> ca.Function:
@@ -57,3 +60,45 @@ def test_a_failed_compilation_falls_back_with_its_reason(monkeypatch, capsys, tm
     np.testing.assert_array_equal(codegen.compiled(f)(np.ones(2))[0], np.array(f(np.ones(2))))
     assert "compiling the closed loop failed" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.so"))
+
+
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+def test_the_library_keys_on_the_flags_so_a_changed_flag_rebuilds(monkeypatch, tmp_path: Path) -> None:
+    monkeypatch.setenv("PINFORCE_CACHE_DIR", str(tmp_path))
+    compile_cache = tmp_path
+    f = _function(4.25)
+    codegen.compiled(f)
+    (first,) = compile_cache.glob("poly-*.so")
+    calls: list[list[str]] = []
+    run = codegen.subprocess.run
+
+    def spy(command: list[str], **kwargs):  # the compiler's command line, then the real call
+        calls.append(list(command))
+        return run(command, **kwargs)
+
+    monkeypatch.setattr(codegen.subprocess, "run", spy)
+    codegen.compiled(_function(4.25))  # the same code and flags: loaded, no compiler
+    assert calls == []
+    other = ("-O3", "-fPIC", "-shared")
+    assert other != codegen.FLAGS
+    monkeypatch.setattr(codegen, "FLAGS", other)
+    (out,) = codegen.compiled(_function(4.25))(np.array([0.3, -1.2]))
+    assert len(calls) == 1 and calls[0][1:4] == list(other)  # rebuilt, with the new flags
+    assert {p.name for p in compile_cache.glob("poly-*.so")} - {first.name}  # another library beside
+    np.testing.assert_allclose(out, np.array(f(np.array([0.3, -1.2]))), rtol=1e-15)
+
+
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+def test_the_chosen_flags_give_the_results_of_O3_on_the_paper_loop(monkeypatch) -> None:
+    """The optimisation level chosen for compile time (docs/performance.md) keeps the results of the
+    former -O3 to a few ulps, on the whole paper run (the same code, compiled twice)."""
+    setup = pinforce.build(pinforce.load_scenario(PAPER))
+    assert codegen.FLAGS[0] == codegen.OPTIMIZE != "-O3"
+    chosen = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0)
+    monkeypatch.setattr(codegen, "FLAGS", ("-O3", "-fPIC", "-shared"))
+    before = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0)
+    assert chosen.status == before.status == "completed"
+    for name, array in before.arrays().items():
+        got = chosen.arrays()[name]
+        assert got.shape == array.shape, name
+        np.testing.assert_allclose(got, array, rtol=0.0, atol=ulps(array), err_msg=name)

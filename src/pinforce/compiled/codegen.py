@@ -1,7 +1,8 @@
 """C code of a CasADi function, compiled once and cached by a hash of the code.
 
 The function's C source (CasADi's code generator) is compiled with the C compiler
-(``$CC``, else ``cc`` or ``gcc``) at ``-O3``, never ``-march=native``, into a shared
+(``$CC``, else ``cc`` or ``gcc``) at ``-Os`` (:data:`FLAGS`), never ``-march=native``
+nor ``-ffast-math``, into a shared
 library named by the SHA-256 of the source, the flags and CasADi's version, in the
 cache folder of :mod:`pinforce.compiled.cache` (``$PINFORCE_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/pinforce``, else ``~/.cache/pinforce``), beside a record of the
@@ -32,9 +33,24 @@ import numpy as np
 from pinforce.compiled import cache
 from pinforce.compiled.cache import cache_dir, notice
 
-__all__ = ["FLAGS", "Native", "cache_dir", "compiled", "compiler", "interpreted", "notice", "source"]
+__all__ = [
+    "FLAGS",
+    "OPTIMIZE",
+    "Native",
+    "cache_dir",
+    "compiled",
+    "compiler",
+    "interpreted",
+    "notice",
+    "source",
+]
 
-FLAGS = ("-O3", "-fPIC", "-shared")
+OPTIMIZE = "-Os"
+"""The optimisation level. The closed loop is one long straight-line function (36 000 lines of C at
+24 joints), on which GCC's -O2/-O3 passes cost 3x the compile time of -Os for the same speed:
+measured in docs/performance.md (issue 22, point 6). No level changes the results: no -ffast-math,
+no FMA contraction without -march."""
+FLAGS = (OPTIMIZE, "-fPIC", "-shared")
 
 
 def compiler() -> str | None:
@@ -95,15 +111,17 @@ def interpreted(function: ca.Function) -> Call:
     return lambda *inputs: [np.array(x) for x in function.call(list(inputs))]
 
 
-def compiled(function: ca.Function) -> Call:
-    """``function`` from a cached shared library that passes the cache's checks, compiled now if there
-    is none (or it fails them); in CasADi's interpreter if there is no C compiler or compiling fails.
-    Its outputs must be dense."""
+def compiled(function: ca.Function, flags: tuple[str, ...] | None = None) -> Call:
+    """``function`` from a cached shared library that passes the cache's checks, compiled now (with
+    ``flags``, by default :data:`FLAGS`) if there is none (or it fails them); in CasADi's interpreter if
+    there is no C compiler or compiling fails. Its outputs must be dense. The library's name keys on
+    the flags: other flags, another library."""
+    flags = FLAGS if flags is None else flags
     where = cache.folder()
     if where is None:
         return interpreted(function)
     code = source(function, where)
-    key = hashlib.sha256("\n".join((code, *FLAGS, importlib.metadata.version("casadi"))).encode())
+    key = hashlib.sha256("\n".join((code, *flags, importlib.metadata.version("casadi"))).encode())
     library = where / f"{function.name()}-{key.hexdigest()[:20]}.so"
     problem = cache.check(library)
     if not problem:
@@ -115,20 +133,21 @@ def compiled(function: ca.Function) -> Call:
         notice("no C compiler found (set CC); the compiled backend runs in CasADi's interpreter, slower")
         return interpreted(function)
     try:
-        return _build(function, cc, code, library)
+        return _build(function, (cc, *flags), code, library)
     except (OSError, subprocess.SubprocessError) as exc:  # a failure or a timeout
         notice(f"compiling the closed loop failed ({exc}); it runs in CasADi's interpreter, slower")
         return interpreted(function)
 
 
-def _build(function: ca.Function, cc: str, code: str, library: Path) -> Native:
-    """Compile ``code`` in a temporary folder beside ``library`` (the compiler's own temporary files
-    too), record its hash, load what was built, then rename the library and its record into place."""
+def _build(function: ca.Function, command: tuple[str, ...], code: str, library: Path) -> Native:
+    """Compile ``code`` (``command``: the compiler and its flags) in a temporary folder beside
+    ``library`` (the compiler's own temporary files too), record its hash, load what was built, then
+    rename the library and its record into place."""
     with cache.scratch(library.parent) as tmp:
         c_file, so_file = tmp / "loop.c", tmp / library.name
         c_file.write_text(code, encoding="utf-8")
         subprocess.run(  # in tmp, by relative names: no path of the temporary folder goes into the library
-            [cc, *FLAGS, c_file.name, "-o", so_file.name, "-lm"],
+            [*command, c_file.name, "-o", so_file.name, "-lm"],
             check=True,
             capture_output=True,
             timeout=600,
