@@ -15,7 +15,10 @@ Measured in one process and one run, after a warm-up, as medians over repeats:
 (e) the compiled backend (bench_compiled.py): the closed loop per evaluation, its
     first-use compile cost, Monte-Carlo runs per second of the paper scenario on 1
     and 2 processes on both backends, the build cost per run, and the largest |ΔX|
-    between the backends.
+    between the backends;
+(f) the first compile of N-joint serial chains (bench_compile.py): ``first_compile_s`` per
+    joint count (3, 6, 12, 24), the build from the cache, and one evaluation at the
+    chosen flags against aba and against the former -O3, interleaved.
 
 A progress bar names each stage on a terminal (quiet otherwise).
 
@@ -41,6 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import bench_compile
 import bench_compiled as compiled
 import bench_inlined as inlined
 import numpy as np
@@ -78,6 +82,9 @@ class Settings:
     mc_runs: int = 400  # Monte-Carlo runs on the compiled backend, per measurement
     mc_python_runs: int = 12  # the same on the Python path
     mc_duration: float | None = None  # [s]; None: the scenario's own (the paper's 1.5 s)
+    chain_joints: tuple[int, ...] = bench_compile.JOINT_COUNTS  # (f)'s serial chains
+    compile_repeats: int = 2  # first compiles per chain and flags, interleaved
+    compile_vs_O3: bool = True  # (f) also at the former -O3 (37-66 s at 24 joints)
 
     @classmethod
     def quick(cls) -> Settings:
@@ -91,6 +98,9 @@ class Settings:
             mc_runs=8,
             mc_python_runs=2,
             mc_duration=0.05,
+            chain_joints=(3,),
+            compile_repeats=1,
+            compile_vs_O3=False,
         )
 
 
@@ -254,7 +264,7 @@ def machine() -> dict[str, Any]:
     }
 
 
-STAGES = 8  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2
+STAGES = 9  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2, chains
 
 
 def _progress(enabled: bool) -> Any:
@@ -325,6 +335,11 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
     bar.set_description("bench: Monte Carlo, compiled")
     mc = monte_carlo(settings, scenario)
     bar.update(2)
+    bar.set_description("bench: compiling N-joint chains")
+    chains = bench_compile.compile_costs(
+        settings.chain_joints, settings.compile_repeats, settings.compile_vs_O3, settings.repeats
+    )
+    bar.update()
     bar.close()
     out: dict[str, Any] = dict(robots["planar3"])
     out.update(
@@ -342,11 +357,13 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         compile_cached_use_s=cached_use,
         compiled_vs_python_max_dx_m=compiled.max_dx(setup),
         **mc,
+        **chains,
         dt_s=dt,
         repeats=settings.repeats,
         quick=settings == Settings.quick(),
         robots=robots,
         machine=host,
+        load_average_after=list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
     )
     return out
 
@@ -416,6 +433,7 @@ def format_table(r: dict[str, Any]) -> str:
         f"{r['compile_cached_use_s']:.3f} s from the cache; compiled vs Python max |dX| "
         f"{r['compiled_vs_python_max_dx_m']:.1e} m",
     ]
+    lines += bench_compile.format_lines(r)
     if r["machine"].get("load_average"):
         lines.append(f"load average before the run: {r['machine']['load_average'][0]:.2f}")
     return "\n".join(lines)

@@ -98,6 +98,9 @@ def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
     assert results["quick"] is True
     assert {"cpu", "cpu_count", "python", "pinocchio"} <= set(results["machine"])
     assert results["robots"]["planar3"]["n"] == 3
+    assert set(results["first_compile_s"]) == {"3"}  # (f): the quick mode's one chain
+    assert results["first_compile_s"]["3"] > results["compile_cache_hit_s"]["3"] > 0.0
+    assert results["chain_eval_ratio"]["3"] > 0.0 and results["compile_flags"]["3"].startswith("-O")
     for name, row in results["robots"].items():
         assert row["euler_step_us"] > 0.0 and row["rk4_step_us"] > 0.0 and row["compiled_eval_us"] > 0.0, name
 

@@ -79,24 +79,33 @@ def test_the_library_keys_on_the_flags_so_a_changed_flag_rebuilds(monkeypatch, t
     monkeypatch.setattr(codegen.subprocess, "run", spy)
     codegen.compiled(_function(4.25))  # the same code and flags: loaded, no compiler
     assert calls == []
-    other = ("-O3", "-fPIC", "-shared")
-    assert other != codegen.FLAGS
-    monkeypatch.setattr(codegen, "FLAGS", other)
+    other = ("-O2", "-fPIC", "-shared")
+    assert other != codegen.flags_for(codegen.source(f, tmp_path))
+    monkeypatch.setattr(codegen, "flags_for", lambda code: other)
     (out,) = codegen.compiled(_function(4.25))(np.array([0.3, -1.2]))
     assert len(calls) == 1 and calls[0][1:4] == list(other)  # rebuilt, with the new flags
     assert {p.name for p in compile_cache.glob("poly-*.so")} - {first.name}  # another library beside
     np.testing.assert_allclose(out, np.array(f(np.array([0.3, -1.2]))), rtol=1e-15)
 
 
+def test_long_code_is_compiled_at_Os_short_code_at_O3() -> None:
+    """The level chosen per size (docs/performance.md): a 24-joint loop's C is about 860 000
+    characters, a 3-joint one's 57 000."""
+    assert codegen.flags_for("x" * 57_000) == ("-O3", *codegen.FLAGS)
+    assert codegen.flags_for("x" * 860_000) == ("-Os", *codegen.FLAGS)
+    assert codegen.flags_for("x" * codegen.LARGE)[0] == "-Os"
+
+
 @pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
-def test_the_chosen_flags_give_the_results_of_O3_on_the_paper_loop(monkeypatch) -> None:
-    """The optimisation level chosen for compile time (docs/performance.md) keeps the results of the
-    former -O3 to a few ulps, on the whole paper run (the same code, compiled twice)."""
+def test_Os_gives_the_results_of_O3_on_the_paper_loop(monkeypatch) -> None:
+    """The level taken for long code keeps the results of -O3 to a few ulps, on the whole paper run
+    (the same code, compiled at each level)."""
     setup = pinforce.build(pinforce.load_scenario(PAPER))
-    assert codegen.FLAGS[0] == codegen.OPTIMIZE != "-O3"
-    chosen = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0)
-    monkeypatch.setattr(codegen, "FLAGS", ("-O3", "-fPIC", "-shared"))
-    before = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0)
+    results = []
+    for level in ("-O3", "-Os"):
+        monkeypatch.setattr(codegen, "flags_for", lambda code, level=level: (level, *codegen.FLAGS))
+        results.append(CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0))
+    before, chosen = results
     assert chosen.status == before.status == "completed"
     for name, array in before.arrays().items():
         got = chosen.arrays()[name]

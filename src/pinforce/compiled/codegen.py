@@ -1,10 +1,10 @@
 """C code of a CasADi function, compiled once and cached by a hash of the code.
 
 The function's C source (CasADi's code generator) is compiled with the C compiler
-(``$CC``, else ``cc`` or ``gcc``) at ``-Os`` (:data:`FLAGS`), never ``-march=native``
-nor ``-ffast-math``, into a shared
-library named by the SHA-256 of the source, the flags and CasADi's version, in the
-cache folder of :mod:`pinforce.compiled.cache` (``$PINFORCE_CACHE_DIR``, else
+(``$CC``, else ``cc`` or ``gcc``) at ``-O3``, or ``-Os`` if it is long (:func:`flags_for`),
+never ``-march=native`` nor ``-ffast-math``, into a shared library named by the
+SHA-256 of the source, the flags and CasADi's version, in the cache folder of
+:mod:`pinforce.compiled.cache` (``$PINFORCE_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/pinforce``, else ``~/.cache/pinforce``), beside a record of the
 library's own SHA-256. A second use of the same code loads the library, once the
 cache has checked it (:func:`pinforce.compiled.cache.check`: the user's own files,
@@ -35,22 +35,31 @@ from pinforce.compiled.cache import cache_dir, notice
 
 __all__ = [
     "FLAGS",
-    "OPTIMIZE",
+    "LARGE",
     "Native",
     "cache_dir",
     "compiled",
     "compiler",
+    "flags_for",
     "interpreted",
     "notice",
     "source",
 ]
 
-OPTIMIZE = "-Os"
-"""The optimisation level. The closed loop is one long straight-line function (36 000 lines of C at
-24 joints), on which GCC's -O2/-O3 passes cost 3x the compile time of -Os for the same speed:
-measured in docs/performance.md (issue 22, point 6). No level changes the results: no -ffast-math,
-no FMA contraction without -march."""
-FLAGS = (OPTIMIZE, "-fPIC", "-shared")
+FLAGS = ("-fPIC", "-shared")  # beside the optimisation level of flags_for
+LARGE = 200_000  # [characters of C] from this size on, the code is compiled at -Os, not -O3
+
+
+def flags_for(code: str) -> tuple[str, ...]:
+    """The compiler's flags for ``code``: ``-O3`` below :data:`LARGE` characters, ``-Os`` from it on.
+
+    The closed loop is one long straight-line function (36 000 lines of C on a 24-joint arm). On such
+    code GCC's -O3 passes cost time more than linear in its length (0.4 s at 3 joints, 37 s at 24)
+    and buy nothing: -Os compiles it 3x faster and runs it as fast or faster from 12 joints on,
+    while -O3 runs a small arm 5-15 % faster for under a second of compiling (docs/performance.md,
+    issue 22, point 6). No level changes the results: no -ffast-math, and no FMA contraction
+    without -march."""
+    return ("-O3" if len(code) < LARGE else "-Os", *FLAGS)
 
 
 def compiler() -> str | None:
@@ -113,14 +122,14 @@ def interpreted(function: ca.Function) -> Call:
 
 def compiled(function: ca.Function, flags: tuple[str, ...] | None = None) -> Call:
     """``function`` from a cached shared library that passes the cache's checks, compiled now (with
-    ``flags``, by default :data:`FLAGS`) if there is none (or it fails them); in CasADi's interpreter if
-    there is no C compiler or compiling fails. Its outputs must be dense. The library's name keys on
-    the flags: other flags, another library."""
-    flags = FLAGS if flags is None else flags
+    ``flags``, by default :func:`flags_for` its code) if there is none (or it fails them); in CasADi's
+    interpreter if there is no C compiler or compiling fails. Its outputs must be dense. The
+    library's name keys on the flags: other flags, another library."""
     where = cache.folder()
     if where is None:
         return interpreted(function)
     code = source(function, where)
+    flags = flags_for(code) if flags is None else flags
     key = hashlib.sha256("\n".join((code, *flags, importlib.metadata.version("casadi"))).encode())
     library = where / f"{function.name()}-{key.hexdigest()[:20]}.so"
     problem = cache.check(library)
