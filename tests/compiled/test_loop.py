@@ -56,3 +56,22 @@ def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
         r[0] = 0.0
         kept = np.array(step(np.concatenate((q, v, np.ones(layout.held))), r, P)[1]).ravel()
         np.testing.assert_array_equal(kept[2 * n + 2 * p : 3 * n + 2 * p], np.ones(n))  # U is the held one
+
+
+@pytest.mark.parametrize("hold", [False, True])
+def test_rk4_calls_one_evaluation_so_its_code_is_not_four(tmp_path, hold: bool) -> None:
+    """The step calls :meth:`SymbolicLoop.stage` instead of inlining four evaluations: the C of an RK4
+    step is about the size of an Euler step's, as the compile time of a big arm needs (issue 22)."""
+    from pinforce.compiled.codegen import source
+
+    setup = pinforce.build(pinforce.load_scenario(PAPER))
+    law, env = controller_form(setup.controller), environment_form(setup.environment)
+    assert law is not None and env is not None
+    n, p = setup.robot.n, setup.robot.p
+    sizes = {}
+    for rk4 in (False, True):
+        layout = Layout(
+            n, p, (n, n, 1), len(law.pack(setup.controller)), len(env.pack(setup.environment)), rk4
+        )
+        sizes[rk4] = len(source(SymbolicLoop(setup.robot, law, env, layout, DT, hold).step(), tmp_path))
+    assert sizes[True] < 1.3 * sizes[False]  # four inlined evaluations made it 2.2 times as long

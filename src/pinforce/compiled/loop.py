@@ -69,6 +69,7 @@ class SymbolicLoop:
         self.model = SymbolicRobot(robot)
         self.law, self.environment, self.layout = law, environment, layout
         self.dt, self.hold = dt, hold
+        self._stages: dict[bool, ca.Function] = {}  # held or not -> one evaluation (stage)
 
     def _evaluate(
         self, q: Sym, v: Sym, ref: Reference, P: Sym, held: Sym | None
@@ -102,6 +103,30 @@ class SymbolicLoop:
         p = self.layout.p
         return Reference(r[start : start + p], r[start + p : start + 2 * p], r[start + 2 * p : start + 3 * p])
 
+    def stage(self, held: bool) -> ca.Function:
+        """One evaluation as a function of its own, (q, q̇, [Xd; Ẋd; Ẍd], P[, the held (U, terms)])
+        → (q̈, X, Ẋ, U, F, the terms, T), that :meth:`step` calls without inlining it: the C compiler
+        sees one evaluation's code, not RK4's four (a third of the compile time and less, at the same
+        speed: docs/performance.md, issue 22, point 6)."""
+        if held not in self._stages:
+            L = self.layout
+            q, v, P = ca.SX.sym("q", L.n), ca.SX.sym("v", L.n), ca.SX.sym("P", L.params)
+            r: Sym = ca.SX.sym("ref", 3 * L.p)
+            command = ca.SX.sym("held", L.held) if held else None
+            a, X, Xdot, U, F, terms, T = self._evaluate(q, v, self._reference(r, 0), P, command)
+            inputs = [q, v, r, P] + ([command] if held else [])
+            name = "held_stage" if held else "stage"
+            self._stages[held] = ca.Function(name, inputs, [a, X, Xdot, U, F, *terms, T], {"cse": True})
+        return self._stages[held]
+
+    def _call(
+        self, q: Sym, v: Sym, r: Sym, P: Sym, held: Sym | None
+    ) -> tuple[Sym, Sym, Sym, Sym, Sym, list[Sym], Sym]:
+        """:meth:`_evaluate` at (q, q̇, the reference r = [Xd; Ẋd; Ẍd]) through :meth:`stage`, a call."""
+        inputs = [q, v, r, P] + ([held] if held is not None else [])
+        a, X, Xdot, U, F, *terms, T = self.stage(held is not None).call(inputs, False, True)
+        return a, X, Xdot, U, F, terms, T
+
     def step(self) -> ca.Function:
         """(x, r, P) → (x⁺, the sample at t)."""
         L, h = self.layout, self.dt
@@ -109,22 +134,24 @@ class SymbolicLoop:
         x, P = ca.SX.sym("x", L.state), ca.SX.sym("P", L.params)
         r: Sym = ca.SX.sym("r", L.step_input)
         q, v, held = x[:n], x[n : 2 * n], x[2 * n :]
-        refs = [self._reference(r, 1 + 3 * p * i) for i in range(3 if L.rk4 else 1)]  # t [, t + h/2, t + h]
-        a1, X, Xdot, U, F, terms, T = self._evaluate(q, v, refs[0], P, None)
+        refs = [
+            r[1 + 3 * p * i : 1 + 3 * p * (i + 1)] for i in range(3 if L.rk4 else 1)
+        ]  # t [, t + h/2, t + h]
+        a1, X, Xdot, U, F, terms, T = self._call(q, v, refs[0], P, None)
         if self.hold:
             fresh = ca.vertcat(U, *terms)
             now = ca.if_else(r[0] > 0, fresh, held)
-            U, terms = now[:n], self._split(now[n:])
-            a1 = self._evaluate(q, v, refs[0], P, now)[0]
+            U, terms = now[: L.n], self._split(now[L.n :])
+            a1 = self._call(q, v, refs[0], P, now)[0]
         command = ca.vertcat(U, *terms) if self.hold else None
         if L.rk4:
             half, sixth = 0.5 * h, h / 6.0
             q2, v2 = q + half * v, v + half * a1
-            a2 = self._evaluate(q2, v2, refs[1], P, command)[0]
+            a2 = self._call(q2, v2, refs[1], P, command)[0]
             q3, v3 = q + half * v2, v + half * a2
-            a3 = self._evaluate(q3, v3, refs[1], P, command)[0]
+            a3 = self._call(q3, v3, refs[1], P, command)[0]
             q4, v4 = q + h * v3, v + h * a3
-            a4 = self._evaluate(q4, v4, refs[2], P, command)[0]
+            a4 = self._call(q4, v4, refs[2], P, command)[0]
             q_next = q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
             v_next = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         else:
