@@ -53,12 +53,12 @@ LARGE = 200_000  # [characters of C] from this size on, the code is compiled at 
 def flags_for(code: str) -> tuple[str, ...]:
     """The compiler's flags for ``code``: ``-O3`` below :data:`LARGE` characters, ``-Os`` from it on.
 
-    The closed loop is one long straight-line function (36 000 lines of C on a 24-joint arm). On such
-    code GCC's -O3 passes cost time more than linear in its length (0.4 s at 3 joints, 37 s at 24)
-    and buy nothing: -Os compiles it 3x faster and runs it as fast or faster from 12 joints on,
-    while -O3 runs a small arm 5-15 % faster for under a second of compiling (docs/performance.md,
-    issue 22, point 6). No level changes the results: no -ffast-math, and no FMA contraction
-    without -march."""
+    The closed loop's C is one evaluation (:meth:`pinforce.compiled.loop.SymbolicLoop.stage`) and
+    the step around it: 35 000 characters at 3 joints, 243 000 at 24. GCC's -O3 costs time more than
+    linear in a function's length; on long code -Os compiles it in half the time or less and runs it
+    as fast, while on short code -O3 runs 5-15 % faster for under a second of compiling
+    (docs/performance.md, issue 22, point 6). No level changes the results: no -ffast-math, and no
+    FMA contraction without -march."""
     return ("-O3" if len(code) < LARGE else "-Os", *FLAGS)
 
 
