@@ -59,19 +59,27 @@ def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
 
 
 @pytest.mark.parametrize("hold", [False, True])
-def test_rk4_calls_one_evaluation_so_its_code_is_not_four(tmp_path, hold: bool) -> None:
-    """The step calls :meth:`SymbolicLoop.stage` instead of inlining four evaluations: the C of an RK4
-    step is about the size of an Euler step's, as the compile time of a big arm needs (issue 22)."""
+def test_rk4_calls_one_evaluation_so_its_code_is_not_four(monkeypatch, tmp_path, hold: bool) -> None:
+    """From CALL_FROM joints on, the step calls :meth:`SymbolicLoop.stage` instead of inlining four
+    evaluations: the C of an RK4 step is about the size of an Euler step's, as the compile time of a
+    big arm needs (issue 22); below, the four are inlined (faster to run on a small arm)."""
+    from pinforce.compiled import loop as loop_module
     from pinforce.compiled.codegen import source
 
     setup = pinforce.build(pinforce.load_scenario(PAPER))
     law, env = controller_form(setup.controller), environment_form(setup.environment)
     assert law is not None and env is not None
     n, p = setup.robot.n, setup.robot.p
-    sizes = {}
-    for rk4 in (False, True):
-        layout = Layout(
-            n, p, (n, n, 1), len(law.pack(setup.controller)), len(env.pack(setup.environment)), rk4
-        )
-        sizes[rk4] = len(source(SymbolicLoop(setup.robot, law, env, layout, DT, hold).step(), tmp_path))
-    assert sizes[True] < 1.3 * sizes[False]  # four inlined evaluations made it 2.2 times as long
+    assert n < loop_module.CALL_FROM
+
+    def ratio() -> float:
+        sizes = []
+        for rk4 in (False, True):
+            sizes_in = (len(law.pack(setup.controller)), len(env.pack(setup.environment)))
+            layout = Layout(n, p, (n, n, 1), *sizes_in, rk4)
+            sizes.append(len(source(SymbolicLoop(setup.robot, law, env, layout, DT, hold).step(), tmp_path)))
+        return sizes[1] / sizes[0]
+
+    assert ratio() > 1.8  # planar3: four evaluations inlined
+    monkeypatch.setattr(loop_module, "CALL_FROM", n)
+    assert ratio() < 1.3  # one evaluation, called

@@ -26,6 +26,7 @@ from pinforce.robot.model import KinematicState, Robot
 from pinforce.world.trajectories.base import Reference
 
 Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
+CALL_FROM = 6  # [joints] from this many on, the step calls one evaluation (SymbolicLoop.stage)
 
 
 class Layout(NamedTuple):
@@ -122,7 +123,11 @@ class SymbolicLoop:
     def _call(
         self, q: Sym, v: Sym, r: Sym, P: Sym, held: Sym | None
     ) -> tuple[Sym, Sym, Sym, Sym, Sym, list[Sym], Sym]:
-        """:meth:`_evaluate` at (q, q̇, the reference r = [Xd; Ẋd; Ẍd]) through :meth:`stage`, a call."""
+        """:meth:`_evaluate` at (q, q̇, the reference r = [Xd; Ẋd; Ẍd]): through :meth:`stage`, a call,
+        from :data:`CALL_FROM` joints on; inlined below, where the call costs 15 % of an evaluation
+        (planar3) and compiling the four takes under a second."""
+        if self.layout.n < CALL_FROM:
+            return self._evaluate(q, v, self._reference(r, 0), P, held)
         inputs = [q, v, r, P] + ([held] if held is not None else [])
         a, X, Xdot, U, F, *terms, T = self.stage(held is not None).call(inputs, False, True)
         return a, X, Xdot, U, F, terms, T
