@@ -41,6 +41,16 @@ KINOVA = next(  # an arm of example-robot-data that is not in the catalogue; Non
     None,
 )
 
+# summary.json's condition (10) on the paper's scenario: the contract's holds and margin, and per block
+PAPER_CONDITION_10 = {
+    "holds": True,
+    "margin": 180.0,
+    "eigenvalues": [180.0, 350.0],
+    "margin_rot": None,
+    "kv_min": 200.0,
+    "kv_rot_min": None,
+}
+
 # A sweep of six short runs: a 2 x 2 grid and two Monte-Carlo samples.
 TINY_SWEEP = f"""
 name = "tiny"

@@ -112,12 +112,8 @@ def name() -> str:
 def deferred() -> Iterator[None]:
     """Signals are noted, not raised, meanwhile; one noted meanwhile (or left pending by :func:`held`)
     is raised when the outermost block ends."""
-    global _depth
-    _depth += 1
-    try:
+    with held():
         yield
-    finally:
-        _depth -= 1
     raise_pending()
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import ROOT, assert_one_line_error
+from helpers import PAPER_CONDITION_10, ROOT, assert_one_line_error
 
 CONTRACT_KEYS = {
     "scenario",
@@ -58,16 +58,6 @@ README_RUN = (  # the README's tour: any key from the command line
     "--set",
     "environment.delta_Ke=[200, 400]",
 )
-
-# summary.json's condition (10) on the paper's scenario: the contract's holds and margin, and per block
-PAPER_CONDITION_10 = {
-    "holds": True,
-    "margin": 180.0,
-    "eigenvalues": [180.0, 350.0],
-    "margin_rot": None,
-    "kv_min": 200.0,
-    "kv_rot_min": None,
-}
 
 
 def _run(*args: str | Path, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:

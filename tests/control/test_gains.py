@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER, UR5_POSE
+from helpers import PAPER, PAPER_CONDITION_10, UR5_POSE
 from pinforce.cli.main import main
 
 
@@ -20,14 +20,7 @@ def test_paper_gains_satisfy_condition_10(paper_gains: pinforce.RobustGains) -> 
     np.testing.assert_allclose(c.eigenvalues, [180.0, 350.0])
     assert "(margin 180 N/m), smallest eigenvalue of Kv = 200 N·s/m" in c.detail
     assert (c.key, c.title, c.hint) == ("condition_10", "condition (10)", "raise Kp")
-    assert c.summary() == {
-        "holds": True,
-        "margin": 180.0,
-        "eigenvalues": [180.0, 350.0],
-        "margin_rot": None,
-        "kv_min": 200.0,
-        "kv_rot_min": None,
-    }
+    assert c.summary() == PAPER_CONDITION_10
 
 
 POSE_KE = (np.diag([1000.0, 1000.0, 1000.0]), np.diag([200.0, 200.0, 500.0]))  # ur5_table_pose's table

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import PAPER, ROOT
+from helpers import PAPER, PAPER_CONDITION_10, ROOT
 from pinforce.scenario.run import FIGURES, describe, progress_bar
 from pinforce.simulation.result import jsonable
 from pinforce.viewing import plots
@@ -53,14 +53,7 @@ def test_a_law_8_runs_summary_has_condition_10_and_its_terms(runs) -> None:
     assert s["controller"] == "robust" and s["controller_title"] == "law (8)"
     assert [t["name"] for t in s["terms"]] == ["U_pd", "U_robust", "sigma"]
     assert [t["size"] for t in s["terms"]] == ["n", "n", "1"]
-    assert s["condition_10"] == {
-        "holds": True,
-        "margin": 180.0,
-        "eigenvalues": [180.0, 350.0],
-        "margin_rot": None,
-        "kv_min": 200.0,
-        "kv_rot_min": None,
-    }
+    assert s["condition_10"] == PAPER_CONDITION_10
     assert s["preconditions"] == {"condition_10": s["condition_10"]}
     assert s["K1"] == [[180.0, 0.0], [0.0, 350.0]]
     assert result.V is not None and set(result.terms) == {"U_pd", "U_robust", "sigma"}
