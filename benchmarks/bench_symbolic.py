@@ -14,7 +14,8 @@ Measured, per arm and side, interleaved over ``--rounds`` rounds (the median rep
 
 - ``build_s``: the expressions and the CasADi Function (cse on, as pinforce's step);
 - ``compile_s``: CasADi's C generation and the C compiler at pinforce's flags (codegen.FLAGS)
-  of the function mapped over ``--batch`` states, into an empty temporary folder;
+  of the function mapped over ``--batch`` states, into an empty temporary folder
+  (both the median of ``--compiles`` attempts);
 - ``compiled_us`` / ``interpreted_us``: µs per evaluation, one call over the batch divided by it
   (the compiled library through ctypes, and CasADi's interpreter), against one ``pin.aba``
   per state in a Python loop (``aba_us``);
@@ -194,18 +195,31 @@ def measure_arm(name: str, settings: argparse.Namespace, cc: str | None) -> dict
         "aba_us": lambda: [pin.aba(model, data, *(a[:, k] for a in x)) for k in range(settings.batch)]
     }
     with tempfile.TemporaryDirectory() as tmp:
+        built: dict[str, list[float]] = {side: [] for side in SIDES}
+        compiles: dict[str, list[float]] = {side: [] for side in SIDES}
+        functions: dict[str, tuple[ca.Function, ca.Function]] = {}
+        natives: dict[str, Native] = {}
+        for attempt in range(settings.compiles):  # interleaved too, each into a folder of its own
+            for side in SIDES:
+                folder = Path(tmp) / f"{side}-{attempt}"
+                folder.mkdir()
+                fd, mg, seconds = symbolic(robot, side, folder)
+                functions[side] = fd, mg
+                built[side].append(seconds)
+                if cc is not None:
+                    natives[side], seconds = compile_mapped(fd, settings.batch, folder, cc)
+                    compiles[side].append(seconds)
         for side in SIDES:
-            folder = Path(tmp) / side
-            folder.mkdir()
-            fd, mg, built = symbolic(robot, side, folder)
+            fd, mg = functions[side]
             mapped = fd.map(settings.batch, "serial")
-            row: dict[str, Any] = {"build_s": built, "instructions": int(fd.n_instructions())}
+            row: dict[str, Any] = {"build_s": statistics.median(built[side])}
+            row["instructions"] = int(fd.n_instructions())
             timers[f"{side}.interpreted_us"] = lambda m=mapped: m(*x)
             qdd = np.array(mapped(*x))
-            if cc is not None:
-                native, row["compile_s"] = compile_mapped(fd, settings.batch, folder, cc)
-                timers[f"{side}.compiled_us"] = lambda f=native: f(*x)
-                qdd = native(*x)[0]
+            if side in natives:
+                row["compile_s"] = statistics.median(compiles[side])
+                timers[f"{side}.compiled_us"] = lambda f=natives[side]: f(*x)
+                qdd = natives[side](*x)[0]
             row.update(agreement(robot, qdd, mg, tuple(a[:, : settings.states] for a in x)))
             result[side] = row
         samples: dict[str, list[float]] = {key: [] for key in timers}
@@ -232,7 +246,9 @@ def machine() -> dict[str, Any]:
     cpu = platform.processor() or platform.machine()
     try:
         text = Path("/proc/cpuinfo").read_text()
-        cpu = next((ln.split(":", 1)[1].strip() for ln in text.splitlines() if ln.startswith("model name")), cpu)
+        cpu = next(
+            (ln.split(":", 1)[1].strip() for ln in text.splitlines() if ln.startswith("model name")), cpu
+        )
     except OSError:
         pass
     return {
@@ -275,6 +291,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--batch", type=int, default=200, help="states per call (and per timing)")
     parser.add_argument("--states", type=int, default=200, help="states checked against Pinocchio")
+    parser.add_argument("--compiles", type=int, default=3, help="builds and compiles per side (median)")
     parser.add_argument("--json", type=Path, help="write the results here")
     settings = parser.parse_args(argv)
     if not adam_importable():
@@ -282,7 +299,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     arms = ("planar3",) if settings.quick else ARMS
     if settings.quick:
-        settings.rounds, settings.batch, settings.states = 3, 20, 20
+        settings.rounds, settings.batch, settings.states, settings.compiles = 3, 20, 20, 1
     settings.states = min(settings.states, settings.batch)
     cc = compiler()
     if cc is None:
