@@ -1,7 +1,7 @@
 """The dynamics on CasADi symbols: pinforce's hand-written ``compiled/symbolic.py`` against adam-robotics.
 
-For each arm (planar3, the UR5, the Panda) both build forward dynamics q̈(q, q̇, τ) of the
-fixed-base model (1) on SX symbols:
+For each arm (planar3, the UR5, the Panda, and serial chains of ``--chains`` joints) both build
+forward dynamics q̈(q, q̇, τ) of the fixed-base model (1) on SX symbols:
 
 - ``ours``: :class:`pinforce.compiled.symbolic.SymbolicRobot`, Featherstone's ABA from the
   Pinocchio model's parameters; M(q) = ∂²T/∂q̇² of its kinetic energy, G(q) by RNEA;
@@ -65,6 +65,38 @@ SKIP = (
     "PYTHONPATH=DIR"
 )
 EPS = float(np.finfo(float).eps)
+
+
+def chain_urdf(n: int) -> str:
+    """A serial chain of ``n`` revolute joints (axes z, y, y, repeated), each link 0.15 m along z,
+    1 kg, its centre of mass half way, 0.01 kg·m² about each axis; the frame ``tip`` at the end."""
+    axes = ("0 0 1", "0 1 0", "0 1 0")
+    inertia = '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>'
+    parts = [f'<robot name="chain{n}"><link name="base"/>']
+    for i in range(n):
+        parent = "base" if i == 0 else f"link{i - 1}"
+        z = 0.0 if i == 0 else 0.15
+        parts.append(
+            f'<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="link{i}"/>'
+            f'<origin xyz="0 0 {z}"/><axis xyz="{axes[i % 3]}"/>'
+            '<limit lower="-3.14" upper="3.14" effort="100" velocity="3"/></joint>'
+            f'<link name="link{i}"><inertial><origin xyz="0 0 0.075"/><mass value="1"/>{inertia}'
+            "</inertial></link>"
+        )
+    parts.append(
+        f'<joint name="tip_joint" type="fixed"><parent link="link{n - 1}"/><child link="tip"/>'
+        '<origin xyz="0 0 0.15"/></joint><link name="tip"/></robot>'
+    )
+    return "".join(parts)
+
+
+def load(name: str, folder: Path) -> Robot:
+    """A catalogue arm, or ``chain<n>``: :func:`chain_urdf` written into ``folder``."""
+    if not name.startswith("chain"):
+        return load_arm(name)
+    path = folder / f"{name}.urdf"
+    path.write_text(chain_urdf(int(name[len("chain") :])), encoding="utf-8")
+    return Robot.from_urdf(path, "tip")
 
 
 def adam_importable() -> bool:
@@ -187,7 +219,11 @@ def _per_eval_us(call: Any, batch: int) -> float:
 
 def measure_arm(name: str, settings: argparse.Namespace, cc: str | None) -> dict[str, Any]:
     """The measurements of one arm, both sides interleaved round by round."""
-    robot = load_arm(name)
+    with tempfile.TemporaryDirectory() as tmp:
+        return _measure(load(name, Path(tmp)), settings, cc)
+
+
+def _measure(robot: Robot, settings: argparse.Namespace, cc: str | None) -> dict[str, Any]:
     x = states(robot, settings.batch, seed=22)
     model, data = robot.model, robot.model.createData()
     result: dict[str, Any] = {"n": robot.n}
@@ -288,6 +324,7 @@ def report(results: dict[str, Any]) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="planar3 only, few rounds (for the test)")
+    parser.add_argument("--chains", type=int, nargs="*", default=[12], help="serial chains of n joints too")
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--batch", type=int, default=200, help="states per call (and per timing)")
     parser.add_argument("--states", type=int, default=200, help="states checked against Pinocchio")
@@ -297,7 +334,7 @@ def main(argv: list[str] | None = None) -> int:
     if not adam_importable():
         print(SKIP)
         return 0
-    arms = ("planar3",) if settings.quick else ARMS
+    arms = ("planar3",) if settings.quick else (*ARMS, *(f"chain{n}" for n in settings.chains))
     if settings.quick:
         settings.rounds, settings.batch, settings.states, settings.compiles = 3, 20, 20, 1
     settings.states = min(settings.states, settings.batch)
