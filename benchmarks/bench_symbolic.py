@@ -144,7 +144,7 @@ def symbolic(robot: Robot, side: str, folder: Path) -> tuple[ca.Function, ca.Fun
     import urdf_parser_py.xml_reflection.core as urdf_xml
     from adam.casadi import KinDynComputations
 
-    urdf_xml.on_error = lambda message: None  # "Unknown attribute": the Panda's friction, unread by adam
+    urdf_xml.on_error = lambda message: None  # the Panda's own <dynamics> attributes (D, K, mu_*)
     names = [robot.model.names[i] for i in range(1, robot.model.njoints)]
     gravity = np.concatenate((np.array(robot.model.gravity.linear), np.zeros(3)))
     kd = KinDynComputations(adam_urdf(robot, folder), names, gravity=gravity)
