@@ -90,8 +90,8 @@ def test_the_library_keys_on_the_flags_so_a_changed_flag_rebuilds(monkeypatch, t
 
 def test_long_code_is_compiled_at_Os_short_code_at_O3() -> None:
     """The level chosen per size (docs/performance.md): a 24-joint loop's C is about 243 000
-    characters, a 3-joint one's 35 000."""
-    assert codegen.flags_for("x" * 35_000) == ("-O3", *codegen.FLAGS)
+    characters, a 3-joint one's 57 000."""
+    assert codegen.flags_for("x" * 57_000) == ("-O3", *codegen.FLAGS)
     assert codegen.flags_for("x" * 243_000) == ("-Os", *codegen.FLAGS)
     assert codegen.flags_for("x" * codegen.LARGE)[0] == "-Os"
 

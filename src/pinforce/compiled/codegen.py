@@ -53,8 +53,9 @@ LARGE = 200_000  # [characters of C] from this size on, the code is compiled at 
 def flags_for(code: str) -> tuple[str, ...]:
     """The compiler's flags for ``code``: ``-O3`` below :data:`LARGE` characters, ``-Os`` from it on.
 
-    The closed loop's C is one evaluation (:meth:`pinforce.compiled.loop.SymbolicLoop.stage`) and
-    the step around it: 35 000 characters at 3 joints, 243 000 at 24. GCC's -O3 costs time more than
+    The closed loop's C is RK4's four evaluations inlined below 6 joints (57 000 characters at 3),
+    one called evaluation (:meth:`pinforce.compiled.loop.SymbolicLoop.stage`) and the step around it
+    from 6 on (243 000 at 24). GCC's -O3 costs time more than
     linear in a function's length; on long code -Os compiles it in half the time or less and runs it
     as fast, while on short code -O3 runs 5-15 % faster for under a second of compiling
     (docs/performance.md, issue 22, point 6). No level changes the results: no -ffast-math, and no
