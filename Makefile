@@ -4,6 +4,9 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# One pytest worker more than cores: the suite's subprocess, browser and playback tests wait part of
+# their time, and a third worker fills it (2 cores, idle: 4 min 38 s against 4 min 46 s with two).
+WORKERS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 1) + 1 )))
 
 .PHONY: demo test lint venv clean
 
@@ -26,7 +29,7 @@ test: $(STAMP)
 	$(BIN)/ruff check src tests examples benchmarks
 	$(BIN)/ruff format --check src tests examples benchmarks
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -n auto --durations=15
+	$(BIN)/python -m pytest -n $(WORKERS) --durations=15
 
 clean:
 	rm -rf $(VENV) runs
