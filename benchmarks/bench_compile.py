@@ -23,7 +23,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 import pinforce.compiled.run as run_module
 from pinforce import ClosedLoop, FixedPoint, PaperForceModel, Robot, RobustGains, RobustTrackingController
@@ -128,7 +127,10 @@ def compile_costs(
 ) -> dict[str, Any]:
     """For each joint count: the first compile into an empty cache at the chosen flags (and at the
     former -O3 if ``compare``), interleaved round by round, medians over ``repeats``; the build from
-    the cache; then one evaluation [µs] against one bare ``pin.aba`` (and the -O3 library's), interleaved."""
+    the cache; then one evaluation [µs] against one bare ``pin.aba`` (and the -O3 library's), interleaved
+    by bench_step's own timers (imported here: bench_step imports this module)."""
+    from bench_step import aba_timer, interleaved_medians
+
     variants: dict[str, tuple[str, ...] | None] = {"chosen": None, **({"O3": BEFORE} if compare else {})}
     loops = {n: chain_loop(n) for n in joint_counts}
     first: dict[tuple[int, str], list[float]] = {(n, v): [] for n in joint_counts for v in variants}
@@ -157,10 +159,10 @@ def compile_costs(
     if compare:
         evals["chain_eval_vs_O3"] = {}
     for n, (loop, q0) in loops.items():
-        timers = {"aba": bench_step_aba(loop.robot.model)}
+        timers = {"aba": aba_timer(loop.robot.model, 2000)}
         many = max(1, 48 // n)  # about 5 ms of native calls per sample
         timers.update({name: _eval_timer(runs[n, name], loop, q0, many) for name in variants})
-        medians = interleaved(timers, eval_repeats)
+        medians = interleaved_medians(timers, eval_repeats)
         evals["chain_eval_us"][str(n)] = 1e6 * medians["chosen"]
         evals["chain_eval_ratio"][str(n)] = medians["chosen"] / medians["aba"]
         if compare:
@@ -196,28 +198,3 @@ def _eval_timer(run: CompiledRun, loop: ClosedLoop, q0: np.ndarray, runs: int) -
         return sum(walls) / evaluations
 
     return once
-
-
-def bench_step_aba(model: pin.Model, calls: int = 2000) -> Callable[[], float]:
-    """Time [s] of one bare ``pin.aba`` call at a fixed state, averaged over ``calls``."""
-    data, rng = model.createData(), np.random.default_rng(0)
-    q, v, tau = (rng.uniform(-1.0, 1.0, model.nv) for _ in range(3))
-
-    def once() -> float:
-        start = time.perf_counter()
-        for _ in range(calls):
-            pin.aba(model, data, q, v, tau)
-        return (time.perf_counter() - start) / calls
-
-    return once
-
-
-def interleaved(timers: dict[str, Callable[[], float]], repeats: int) -> dict[str, float]:
-    """Median of each timer over ``repeats`` rounds that sample every timer in turn, after a warm-up."""
-    samples: dict[str, list[float]] = {name: [] for name in timers}
-    for round_ in range(repeats + 1):
-        for name, timer in timers.items():
-            value = timer()
-            if round_:
-                samples[name].append(value)
-    return {name: statistics.median(values) for name, values in samples.items()}
