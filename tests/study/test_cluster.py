@@ -136,18 +136,25 @@ def _group_alive(group: int) -> bool:
 
 
 @pytest.fixture
-def cluster(tmp_path: Path) -> Iterator[Cluster]:
+def scheduler(tmp_path: Path) -> Iterator[Cluster]:
+    """A scheduler alone; a test starts the workers it needs."""
     folder = tmp_path / "cluster"
     folder.mkdir()
     started = Cluster(folder)
     try:
         started.start_scheduler()
-        started.start_worker("w1")
-        started.start_worker("w2")
-        started.wait_for_workers(2)
         yield started
     finally:
         assert started.stop() == []  # scheduler and workers stopped by PID, none left
+
+
+@pytest.fixture
+def cluster(scheduler: Cluster) -> Cluster:
+    """The scheduler with two workers."""
+    scheduler.start_worker("w1")
+    scheduler.start_worker("w2")
+    scheduler.wait_for_workers(2)
+    return scheduler
 
 
 def _own_scenario_tasks(tmp_path: Path, text: str) -> list[RunTask]:
@@ -204,19 +211,6 @@ def test_a_worker_killed_mid_sweep_loses_no_row(tmp_path: Path, cluster: Cluster
 WITHOUT_PINFORCE = (  # a Dask worker in a process where pinforce cannot be imported
     "import sys; sys.modules['pinforce'] = None; from distributed.cli.dask_worker import main; main()"
 )
-
-
-@pytest.fixture
-def scheduler(tmp_path: Path) -> Iterator[Cluster]:
-    """A scheduler alone; a test starts the workers it needs."""
-    folder = tmp_path / "cluster"
-    folder.mkdir()
-    started = Cluster(folder)
-    try:
-        started.start_scheduler()
-        yield started
-    finally:
-        assert started.stop() == []
 
 
 def _spec(tmp_path: Path, text: str = TINY) -> Path:

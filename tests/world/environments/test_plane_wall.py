@@ -132,7 +132,8 @@ def test_expected_force_is_the_nominal_normal_stiffness_times_depth(p: int) -> N
     wall = PlaneWall(_tilted(p).point, _tilted(p).unit_normal, _tilted(p).Ke, 0.0, 5.0, 0.0, 0.01, 0.004)
     n = wall.unit_normal
     Xd = wall.point + np.random.default_rng(1).normal(scale=0.1, size=(7, p))
-    np.testing.assert_allclose(wall.expected_force(Xd), float(n @ wall.Ke @ n) * 0.004, rtol=1e-15)
+    expected = float(n @ wall.Ke @ n) * 0.004
+    np.testing.assert_allclose(wall.expected_force(Xd), expected, rtol=0.0, atol=ulps(expected, n=4.5))
     # Against a wall of exactly its nominal stiffness, at rest at the pressed reference, the wall pushes that.
     pressed = wall.press(pinforce.FixedPoint(wall.point))
     x = pressed.sample(0.0).Xd

@@ -25,7 +25,7 @@ def _assert_derivatives_match_finite_differences(trajectory: pinforce.Trajectory
 
 
 def _close(a: np.ndarray, b: np.ndarray) -> None:
-    np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-15 * max(1.0, float(np.abs(b).max())))
+    np.testing.assert_allclose(a, b, rtol=0.0, atol=ulps(b, 1.0, n=4.5))  # 1e-15 of max(1, |b|)
 
 
 @pytest.mark.parametrize(
