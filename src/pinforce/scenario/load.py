@@ -145,16 +145,22 @@ def warn_ignored(scenario: Scenario) -> None:
 
 def describe_ignored(scenario: Scenario) -> str:
     """One line: the keys the chosen types do not read, and which types would."""
+    return "ignored, as the chosen types do not read them: " + "; ".join(ignored_keys(scenario).values())
+
+
+def ignored_keys(scenario: Scenario) -> dict[str, str]:
+    """Each key the chosen types do not read, and what it is: "controller.K (read by 'robust', not by
+    'pd')"."""
     chosen = {
         "controller": scenario.controller,
         "environment": scenario.environment,
         "trajectory": scenario.trajectory,
     }
-    parts = []
-    for key, readers in scenario.ignored.items():
-        kind = key.partition(".")[0]
-        parts.append(f"{key} (read by {', '.join(repr(r) for r in readers)}, not by {chosen[kind].name!r})")
-    return "ignored, as the chosen types do not read them: " + "; ".join(parts)
+    return {
+        key: f"{key} (read by {', '.join(repr(r) for r in readers)}, "
+        f"not by {chosen[key.partition('.')[0]].name!r})"
+        for key, readers in scenario.ignored.items()
+    }
 
 
 def parse_scenario(

@@ -46,11 +46,16 @@ def describe_command(U: np.ndarray) -> str:
     return f"huge, U = {shown}, beyond {COMMAND_BOUND:g} N·m"
 
 
-def check_command(t: float, U: np.ndarray) -> None:
-    """:class:`NonFiniteCommand` unless |U| ≤ :data:`COMMAND_BOUND` (a NaN fails too)."""
+def is_command(U: np.ndarray) -> bool:
+    """Whether |U| ≤ :data:`COMMAND_BOUND`: False on a NaN, an inf or an |U|² that overflows."""
     with np.errstate(over="ignore"):  # a 1e308 overflows |U|²: that is what is tested
-        if not U.dot(U) <= COMMAND_BOUND2:
-            raise NonFiniteCommand(t, U)
+        return bool(U.dot(U) <= COMMAND_BOUND2)
+
+
+def check_command(t: float, U: np.ndarray) -> None:
+    """:class:`NonFiniteCommand` unless :func:`is_command`."""
+    if not is_command(U):
+        raise NonFiniteCommand(t, U)
 
 
 def sample_run(trajectory: Trajectory, times: np.ndarray, dt: float, rk4: bool) -> list[Samples]:

@@ -24,12 +24,12 @@ from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
 from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, Ahead, Stepper, euler_step
 from pinforce.simulation.loop import (
-    COMMAND_BOUND2,
     CheckedLoop,
     ClosedLoop,
     Evaluation,
     NonFiniteCommand,
     describe_command,
+    is_command,
     sample_run,
 )
 from pinforce.simulation.recorder import Recorder
@@ -246,7 +246,7 @@ def _command_cause(
     is not about such a command raises it again there, and it is the caller's to raise.
     """
     U = first.control.U
-    if not U.dot(U) <= COMMAND_BOUND2:  # NaN, inf, or |U|² overflowing
+    if not is_command(U):
         rec.count = k
         return f"simulation diverged at t = {k * dt:.4f} s: the law's command is {describe_command(U)}"
     if step is euler_step:

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from pinforce.errors import PinforceError, ScenarioError, SweepError
-from pinforce.scenario.load import Scenario, parse_scenario
+from pinforce.scenario.load import Scenario, ignored_keys, parse_scenario
 from pinforce.scenario.toml import read_toml, set_dotted
 from pinforce.scenario.typed import IgnoredKeyWarning
 from pinforce.study.spec import SweepSpec, spec_error
@@ -103,13 +103,9 @@ def expand(spec: SweepSpec) -> list[RunTask]:
                         raise spec_error(spec.path, f"part '{part.name}': {exc}") from None
                 try:
                     scenario = parse_scenario(table, spec.scenario)
-                    swept = {
-                        k: v for k, v in scenario.ignored.items() if k in (*spec.base, *part.base, *params)
-                    }
-                    for key, readers in swept.items():
-                        by = ", ".join(map(repr, readers))
-                        what = f"{key} (read by {by}, not by {_chosen(scenario, key)!r})"
-                        ignored.setdefault(what, {})[part.name] = None
+                    for key, what in ignored_keys(scenario).items():
+                        if key in (*spec.base, *part.base, *params):
+                            ignored.setdefault(what, {})[part.name] = None
                     text = (
                         _urdf_text(scenario.resolve(scenario.robot.urdf), texts)
                         if scenario.robot.urdf
@@ -131,12 +127,6 @@ def expand(spec: SweepSpec) -> list[RunTask]:
             stacklevel=2,
         )
     return tasks
-
-
-def _chosen(scenario: Scenario, key: str) -> str:
-    """The name of the type the run chose for the kind of ``key`` ("controller.Kp": the controller)."""
-    kind = key.partition(".")[0]
-    return str(getattr(scenario, kind).name)
 
 
 def _urdf_text(path: Path, texts: dict[Path, str]) -> str:
