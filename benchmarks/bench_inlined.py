@@ -44,8 +44,7 @@ def inlined_run(
     assert T is not None
     T0, T1, T2 = rec.terms
     g = law.gains
-    on_e, on_e_dot = np.vstack((g.Kp, g.C.dot(g.Lambda))), np.vstack((g.Kv, g.C))
-    p, K = g.p, g.K
+    Kp, Kv, C, Lambda, K = g.Kp, g.Kv, g.C, g.Lambda, g.K
     rows, strided, some = robot._rows, robot._strided, robot._some_rows  # Robot.update's own choice
     jacobian, place, gravity, aba, energy = (
         pin.computeFrameJacobian,
@@ -71,13 +70,13 @@ def inlined_run(
         G = gravity(model, data, q)
         x_dot = J.dot(v)
         e, e_dot = Xd - x, Xd_dot - x_dot
-        w = on_e.dot(e) + on_e_dot.dot(e_dot)
-        sigma = w.item(p)
-        U_pd = w[:p].dot(J)
-        U_robust = (K * abs(sigma)) * e_dot.dot(J)
+        sigma = C.dot(e_dot + Lambda @ e)
+        JT = J.T
+        U_pd = JT @ (Kp @ e + Kv @ e_dot)
+        U_robust = (K * abs(sigma)) * (JT @ e_dot)
         u = U_pd + U_robust + G
         f = force(x, x_dot, ref)
-        a = aba(model, data, q, v, u - f.dot(J))
+        a = aba(model, data, q, v, u - JT @ f)
         X[k], Xdot[k], U[k], F[k], T0[k], T1[k], T2[k] = x, x_dot, u, f, U_pd, U_robust, sigma
         T[k] = energy(model, data)
         if k == steps:

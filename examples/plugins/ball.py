@@ -9,7 +9,7 @@ Name it in a scenario as ``type = "ball:Ball"`` (this file beside the scenario).
 
 import numpy as np
 
-from pinforce import DELTA_KE, KE, Environment, Key, RadialOffset, Surface
+from pinforce import DELTA_KE, KE, Environment, Key, RadialOffset, Surface, ops
 
 
 class Ball(Environment):
@@ -42,14 +42,15 @@ class Ball(Environment):
         }
 
     def compute_force(self, X, Xdot, ref):
+        # written with pinforce.ops, so that it also runs on CasADi symbols (compiled, docs/extending.md)
         n = self.normal(X)
-        depth = self.radius - float(np.linalg.norm(X - self.center))
-        magnitude = float(n @ self.stiffness @ n) * depth - self.damping * float(n @ Xdot)
-        return -max(magnitude, 0.0) * n if depth > 0.0 else np.zeros(self.p)
+        depth = self.radius - ops.norm(X - self.center)
+        magnitude = ops.dot(n, ops.mul(self.stiffness, n)) * depth - self.damping * ops.dot(n, Xdot)
+        return ops.where(depth > 0.0, -ops.maximum(magnitude, 0.0) * n, ops.zeros_like(n))
 
     def normal(self, X):
-        d = np.asarray(X) - self.center
-        return d / max(float(np.linalg.norm(d)), 1e-12)
+        d = X - self.center
+        return d / ops.maximum(ops.norm(d), 1e-12)
 
     def penetration(self, X):
         return self.radius - np.linalg.norm(np.atleast_2d(X) - self.center, axis=1)

@@ -7,8 +7,8 @@ import pytest
 
 import pinforce
 from helpers import PAPER, ulps
-from pinforce.compiled.forms import controller_form, environment_form
 from pinforce.compiled.loop import Layout, SymbolicLoop
+from pinforce.compiled.run import packings
 from pinforce.simulation.integrators import STEPPERS
 
 DT = 1e-3
@@ -19,24 +19,21 @@ DT = 1e-3
 def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
     setup = pinforce.build(pinforce.load_scenario(PAPER))
     loop, robot = setup.loop, setup.robot
-    law, env = controller_form(setup.controller), environment_form(setup.environment)
-    assert law is not None and env is not None
+    law, env = packings(loop)
     n, p = robot.n, robot.p
-    layout = Layout(
-        n,
-        p,
-        (n, n, 1),
-        len(law.pack(setup.controller)),
-        len(env.pack(setup.environment)),
-        integrator == "rk4",
-    )
+    layout = Layout(n, p, (n, n, 1), law.size, env.size, integrator == "rk4")
     assert (layout.state, layout.sample) == (2 * n + n + 2 * n + 1, 3 * n + 3 * p + 2 * n + 1 + 1)
-    step = SymbolicLoop(robot, law, env, layout, DT, hold).step()
+    step = SymbolicLoop(robot, setup.controller, setup.environment, (law, env), layout, DT, hold).step()
     t = 0.3
     q, v = setup.q0 + 0.05, np.array([0.2, -0.4, 0.3])
     refs = [loop.trajectory.sample(t + s) for s in ((0.0, 0.5 * DT, DT) if layout.rk4 else (0.0,))]
     r = np.concatenate([[1.0], *[np.concatenate(ref[:3]) for ref in refs]])
-    P = np.concatenate((law.pack(setup.controller), env.pack(setup.environment)))
+    P = np.concatenate(
+        (
+            law.pack(setup.controller.parameters(), "law"),
+            env.pack(setup.environment.parameters(), "environment"),
+        )
+    )
     held = np.zeros(layout.held)
     x_next, sample = (np.array(x).ravel() for x in step(np.concatenate((q, v, held)), r, P))
     first = loop.evaluate(t, q, v)
@@ -67,17 +64,18 @@ def test_rk4_calls_one_evaluation_so_its_code_is_not_four(monkeypatch, tmp_path,
     from pinforce.compiled.codegen import source
 
     setup = pinforce.build(pinforce.load_scenario(PAPER))
-    law, env = controller_form(setup.controller), environment_form(setup.environment)
-    assert law is not None and env is not None
+    law, env = packings(setup.loop)
     n, p = setup.robot.n, setup.robot.p
     assert n < loop_module.CALL_FROM
 
     def ratio() -> float:
         sizes = []
         for rk4 in (False, True):
-            sizes_in = (len(law.pack(setup.controller)), len(env.pack(setup.environment)))
-            layout = Layout(n, p, (n, n, 1), *sizes_in, rk4)
-            sizes.append(len(source(SymbolicLoop(setup.robot, law, env, layout, DT, hold).step(), tmp_path)))
+            layout = Layout(n, p, (n, n, 1), law.size, env.size, rk4)
+            symbolic = SymbolicLoop(
+                setup.robot, setup.controller, setup.environment, (law, env), layout, DT, hold
+            )
+            sizes.append(len(source(symbolic.step(), tmp_path)))
         return sizes[1] / sizes[0]
 
     assert ratio() > 1.8  # planar3: four evaluations inlined

@@ -26,6 +26,8 @@ VARIANTS = {
         "controller.boundary_layer": 0.05,
         "simulation.integrator": "euler",
     },
+    "saturated": {"uncertainty.torque_limit": 40.0, "simulation.duration": 0.4},
+    "model-error": {"uncertainty.mass_scale": 1.2, "simulation.duration": 0.4},
 }
 
 
@@ -59,8 +61,8 @@ def test_every_shipped_scenario_runs_compiled_as_in_python(path) -> None:
 @pytest.mark.parametrize(
     ("path", "reason"),
     [
-        ("monitor/monitor_step.toml", "'law (8), monitored' is wrapped in Observed"),
-        ("plugins/joint_pd_on_ball.toml", "(JointPD) has no compiled form"),
+        ("monitor/monitor_step.toml", "(Observed) did not run on CasADi symbols"),
+        ("plugins/joint_pd_on_ball.toml", "(JointPD) did not run on CasADi symbols"),
     ],
 )
 def test_the_other_shipped_scenarios_take_the_python_path(path: str, reason: str) -> None:
@@ -73,8 +75,10 @@ def test_the_other_shipped_scenarios_take_the_python_path(path: str, reason: str
     ("overrides", "reason"),
     [
         ({"controller.type": "impedance"}, "'impedance control' (ImpedanceController)"),
-        ({"uncertainty.noise_q": 1e-4, "simulation.control_period": 1e-3}, "wrapped in NoisyMeasurement"),
-        ({"uncertainty.torque_limit": 40.0}, "the law 'law (8)' is wrapped in Saturated"),
+        (
+            {"uncertainty.noise_q": 1e-4, "simulation.control_period": 1e-3},
+            "(NoisyMeasurement) did not run on CasADi symbols",
+        ),
     ],
 )
 def test_a_run_without_a_compiled_form_is_refused_naming_what(overrides, reason) -> None:
@@ -123,7 +127,6 @@ def test_other_gains_and_stiffness_reuse_the_compiled_code(compile_cache) -> Non
 class TaskDamping(pinforce.Controller):
     """A plug-in written with operations that work on numpy arrays and CasADi symbols alike."""
 
-    symbolic = True
     TERMS = (pinforce.Term("U_task", "N·m", "Jᵀ[Kp e + Kv ė]"),)
 
     def __init__(self, Kp: np.ndarray, Kv: np.ndarray) -> None:
@@ -134,7 +137,7 @@ class TaskDamping(pinforce.Controller):
         return pinforce.ControlOutput(U + state.G, (U,))
 
 
-def test_a_plug_in_that_opts_in_runs_compiled_as_in_python() -> None:
+def test_a_plug_in_runs_compiled_as_in_python_with_its_gains_as_parameters(compile_cache) -> None:
     setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.3}))
     law = TaskDamping(np.diag([300.0, 500.0]), np.diag([200.0, 350.0]))
     loop = pinforce.ClosedLoop(setup.robot, law, setup.environment, setup.loop.trajectory)
@@ -142,9 +145,16 @@ def test_a_plug_in_that_opts_in_runs_compiled_as_in_python() -> None:
     python = pinforce.simulate(loop, setup.q0, duration=0.3, dt=5e-4)
     np.testing.assert_allclose(compiled.X, python.X, rtol=0.0, atol=1e-9)
     np.testing.assert_allclose(compiled.terms["U_task"], python.terms["U_task"], rtol=0.0, atol=1e-8)
+    libraries = set(compile_cache.glob("*.so"))
+    stiffer = TaskDamping(np.diag([900.0, 700.0]), np.diag([250.0, 300.0]))
+    loop = pinforce.ClosedLoop(setup.robot, stiffer, setup.environment, setup.loop.trajectory)
+    again = CompiledRun(loop, duration=0.3, dt=5e-4)
+    assert set(compile_cache.glob("*.so")) == libraries  # its gains are inputs: nothing compiled
+    python = pinforce.simulate(loop, setup.q0, duration=0.3, dt=5e-4)
+    np.testing.assert_allclose(again.run(stiffer, setup.environment, setup.q0).X, python.X, atol=1e-9)
 
 
-def test_a_plug_in_that_opts_in_wrongly_is_refused_with_its_reason() -> None:
+def test_a_plug_in_that_reads_a_float_off_a_value_is_refused_with_its_reason() -> None:
     class Floats(TaskDamping):
         def compute(self, state, ref):
             return pinforce.ControlOutput(state.G * float(ref.Xd[0]))
@@ -152,7 +162,7 @@ def test_a_plug_in_that_opts_in_wrongly_is_refused_with_its_reason() -> None:
     setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.1}))
     law = Floats(np.eye(2), np.eye(2))
     loop = pinforce.ClosedLoop(setup.robot, law, setup.environment, setup.loop.trajectory)
-    with pytest.raises(pinforce.PinforceError, match="did not run on CasADi symbols"):
+    with pytest.raises(pinforce.PinforceError, match="on CasADi symbols"):
         CompiledRun(loop, duration=0.1, dt=5e-4)
 
 
@@ -166,3 +176,14 @@ def test_without_a_compiler_the_run_is_the_same_in_the_interpreter(monkeypatch, 
     result = CompiledRun.from_setup(setup).run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
     assert "no C compiler found" in capsys.readouterr().err and not list(tmp_path.iterdir())
     np.testing.assert_allclose(result.X, pinforce.run_simulation(setup).X, rtol=0.0, atol=1e-9)
+
+
+def test_a_plug_in_environment_written_with_ops_compiles_with_its_numbers_as_parameters() -> None:
+    """examples/plugins/ball.py under PD: no opting in, the same run as on the Python path."""
+    overrides = {"controller.type": "pd", "controller.Kp": [300.0, 300.0], "controller.Kv": [30.0, 30.0]}
+    overrides["simulation.duration"] = 0.5
+    path = ROOT / "examples" / "plugins" / "joint_pd_on_ball.toml"
+    setup = pinforce.build(pinforce.load_scenario(path, overrides=overrides), allow_unstable=True)
+    assert unsupported(setup.loop) == ""
+    assert {"Ke", "delta_Ke", "damping"} <= set(setup.environment.parameters())
+    assert _compare(setup) <= 1e-9

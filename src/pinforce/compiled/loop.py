@@ -4,29 +4,41 @@ One step maps the state x = (q, q̇, U_held, terms_held) and the step's inputs
 r = (resample, Xd, Ẋd, Ẍd at t [, at t + h/2, at t + h for RK4]) to the next state and
 the sample recorded at t, exactly as :func:`pinforce.simulate` does:
 
-    q̈ = ABA(q, q̇, U − Jᵀ F)                         (1), U from the law, F from the environment
-    Euler (semi-implicit): q̇⁺ = q̇ + h q̈,  q⁺ = q + h q̇⁺
-    RK4: the classical four stages, the reference sampled at t, t + h/2, t + h
+    q̈ = ABA(q, q̇, U − Jᵀ F)   (1), U from the law, F from the environment,
+
+then semi-implicit Euler, or RK4 with the reference sampled at t, t + h/2 and t + h.
 
 With a control period (zero-order hold) the law is sampled when ``resample`` is 1
 and held otherwise, RK4's stages included. The run is the step accumulated over
 the steps (``mapaccum``), the numbers of the law and the environment (P) an input.
+The evaluation is :meth:`ClosedLoop.evaluate` and the step the integrator's own
+(:data:`~pinforce.simulation.integrators.STEPPERS`), on symbols, with the run's law
+and environment on symbols (:mod:`pinforce.compiled.traced`): this module holds the
+order of a step's parts and the layout of its vectors, no formula of a law, an
+environment, the dynamics' closure or an integrator.
 """
 
 from __future__ import annotations
 
-from functools import partial
 from typing import Any, NamedTuple
 
 import casadi as ca
 
-from pinforce.compiled.forms import Form
-from pinforce.compiled.symbolic import SymbolicRobot
+from pinforce.compiled.traced import Packing, Traced, on_symbols
+from pinforce.control.base import Controller, ControlOutput
 from pinforce.robot.model import KinematicState, Robot
+from pinforce.simulation.integrators import STEPPERS
+from pinforce.simulation.loop import ClosedLoop, Evaluation
+from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Reference
 
 Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
 CALL_FROM = 6  # [joints] from this many on, the step calls one evaluation (SymbolicLoop.stage)
+
+
+def _sym(name: str, *shape: int) -> Sym:
+    """A CasADi symbol, typed as the numbers it stands for are (the loop's own code takes both)."""
+    return ca.SX.sym(name, *shape)
 
 
 class Layout(NamedTuple):
@@ -61,109 +73,164 @@ class Layout(NamedTuple):
         return self.law_params + self.environment_params
 
 
+def _sx(value: Any) -> Sym:
+    """A value as a CasADi expression (a numpy array of numbers, e.g. a zero force, becomes one)."""
+    return ca.SX(value)
+
+
+class _Guarded:
+    """A law or an environment on symbols whose failure there is one line naming it (:func:`on_symbols`),
+    its outputs CasADi expressions (a numpy array of numbers, e.g. a zero force, becomes one)."""
+
+    def __init__(self, obj: Any, what: str) -> None:
+        self.obj, self.what = obj, what
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        with on_symbols(self.what):
+            U, terms = self.obj.compute(state, ref)
+            return ControlOutput(_sx(U), tuple(_sx(term) for term in terms))
+
+    def compute_force(self, X: Sym, Xdot: Sym, ref: Reference) -> Sym:
+        with on_symbols(self.what):
+            return _sx(self.obj.compute_force(X, Xdot, ref))
+
+
+class _OnSymbols(ClosedLoop):
+    """:meth:`ClosedLoop.evaluate` itself, on symbols: its robot a
+    :class:`~pinforce.compiled.traced.SymbolicModel`, its law and environment on the slices of P.
+    ``T`` is the kinetic energy [J] of the last evaluation's state."""
+
+    def __init__(self, model: Any, controller: Any, environment: Any) -> None:
+        self.robot, self.controller, self.environment = model, controller, environment
+
+    @property
+    def T(self) -> Sym:
+        return self.robot.last_kinetic_energy()
+
+
+class _Calling:
+    """The loop whose every evaluation is a call of :meth:`SymbolicLoop.stage`, not its inlined code."""
+
+    def __init__(self, symbolic: SymbolicLoop, P: Sym) -> None:
+        self.symbolic, self.P, self.T = symbolic, P, None
+
+    def evaluate(
+        self, t: float, q: Sym, v: Sym, held: ControlOutput | None = None, ref: Reference | None = None
+    ) -> Evaluation:
+        assert ref is not None  # the compiled step always passes its reference
+        inputs = [q, v, ca.vertcat(ref.Xd, ref.Xd_dot, ref.Xd_ddot), self.P]
+        if held is not None:
+            inputs.append(ca.vertcat(held.U, *held.terms))
+        a, X, Xdot, U, F, *terms, self.T = self.symbolic.stage(held is not None).call(inputs, False, True)
+        state = KinematicState(q, v, X, Xdot, None, None)  # type: ignore[arg-type]
+        return Evaluation(a, state, ref, ControlOutput(U, tuple(terms)), F)
+
+
 class SymbolicLoop:
-    """Robot (1) + a law's form + an environment's form, as CasADi functions of one step and of a run."""
+    """Robot (1) + a law + an environment on symbols, as CasADi functions of one step and of a run;
+    ``packings`` say where the law's and the environment's parameters lie in P."""
 
     def __init__(
-        self, robot: Robot, law: Form, environment: Form, layout: Layout, dt: float, hold: bool
+        self,
+        robot: Robot,
+        controller: Controller,
+        environment: Environment,
+        packings: tuple[Packing, Packing],
+        layout: Layout,
+        dt: float,
+        hold: bool,
     ) -> None:
-        self.model = SymbolicRobot(robot)
-        self.law, self.environment, self.layout = law, environment, layout
-        self.dt, self.hold = dt, hold
+        self.robot, self.controller, self.environment, self.packings = (
+            robot,
+            controller,
+            environment,
+            packings,
+        )
+        self.layout, self.dt, self.hold = layout, dt, hold
         self._stages: dict[bool, ca.Function] = {}  # held or not -> one evaluation (stage)
 
-    def _evaluate(
-        self, q: Sym, v: Sym, ref: Reference, P: Sym, held: Sym | None
-    ) -> tuple[Sym, Sym, Sym, Sym, Sym, list[Sym], Sym]:
-        """q̈, X, Ẋ, U, F, the terms and T at (q, q̇); the held (U, terms) if given."""
-        L = self.layout
-        kin = self.model.kinematics(q)
-        X, J = self.model.task(kin)
-        Xdot = J @ v
-        if held is None:
-            state = KinematicState(q, v, X, Xdot, J, self.model.gravity_torque(kin))
-            solve = partial(self.model.solve_mass, kin)  # M⁻¹ B, for a law that needs it
-            U, terms = self.law.build(P[: L.law_params], state, ref, L.p, solve)
-            terms = [ca.SX(term) for term in terms]
-        else:
-            U, terms = held[: L.n], self._split(held[L.n :])
-        F = self.environment.build(P[L.law_params :], X, Xdot, ref, L.p)
-        a, T = self.model.forward_dynamics(kin, v, U - J.T @ F)
-        return a, X, Xdot, U, F, terms, T
+    def _inline(self, P: Sym) -> _OnSymbols:
+        """The loop on symbols, the law's and the environment's numbers the slices of P."""
+        law, environment = self.packings
+        traced = Traced()
+        controller, env = self.controller, self.environment
+        with on_symbols(f"the controller '{controller.label}' ({type(controller).__name__})"):
+            on_law = traced.on(controller, law, P[: self.layout.law_params])
+        with on_symbols(f"the environment '{env.title}' ({type(env).__name__})"):
+            on_env = traced.on(env, environment, P[self.layout.law_params :])
+        return _OnSymbols(
+            traced.model(self.robot),
+            _Guarded(on_law, f"the controller '{controller.label}' ({type(controller).__name__})"),
+            _Guarded(on_env, f"the environment '{env.title}' ({type(env).__name__})"),
+        )
 
-    def evaluation(self) -> ca.Function:
-        """(q, q̇, [Xd; Ẋd; Ẍd], P) → (q̈, U, F, the terms): one evaluation, to check against Python."""
-        L = self.layout
-        q, v, P = ca.SX.sym("q", L.n), ca.SX.sym("v", L.n), ca.SX.sym("P", L.params)
-        r: Sym = ca.SX.sym("ref", 3 * L.p)
-        a, _, _, U, F, terms, _ = self._evaluate(q, v, self._reference(r, 0), P, None)
-        return ca.Function("evaluation", [q, v, r, P], [a, U, F, *terms])
+    def _loop(self, P: Sym) -> _OnSymbols | _Calling:
+        """The loop the step evaluates: inlined below :data:`CALL_FROM` joints, where a call costs 15 %
+        of an evaluation (planar3) and compiling RK4's four takes under a second; calls above."""
+        return self._inline(P) if self.layout.n < CALL_FROM else _Calling(self, P)
 
     def _reference(self, r: Sym, start: int) -> Reference:
         """The (Xd, Ẋd, Ẍd) stored from ``start`` in r."""
         p = self.layout.p
         return Reference(r[start : start + p], r[start + p : start + 2 * p], r[start + 2 * p : start + 3 * p])
 
+    def _held(self, values: Sym) -> ControlOutput:
+        """The held (U, terms) stored in ``values``."""
+        n = self.layout.n
+        return ControlOutput(values[:n], tuple(self._split(values[n:])))
+
+    def evaluation(self) -> ca.Function:
+        """(q, q̇, [Xd; Ẋd; Ẍd], P) → (q̈, U, F, the terms): one evaluation, to check against Python."""
+        L = self.layout
+        q, v, P = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params)
+        r: Sym = _sym("ref", 3 * L.p)
+        first = self._inline(P).evaluate(0.0, q, v, None, self._reference(r, 0))
+        return ca.Function(
+            "evaluation", [q, v, r, P], [first.a, first.control.U, first.F, *first.control.terms]
+        )
+
     def stage(self, held: bool) -> ca.Function:
         """One evaluation as a function of its own, (q, q̇, [Xd; Ẋd; Ẍd], P[, the held (U, terms)])
-        → (q̈, X, Ẋ, U, F, the terms, T), that :meth:`step` calls without inlining it: the C compiler
+        → (q̈, X, Ẋ, U, F, the terms, T), that the step calls without inlining it: the C compiler
         sees one evaluation's code, not RK4's four (a third of the compile time and less, at the same
         speed: docs/performance.md, issue 22, point 6)."""
         if held not in self._stages:
             L = self.layout
-            q, v, P = ca.SX.sym("q", L.n), ca.SX.sym("v", L.n), ca.SX.sym("P", L.params)
-            r: Sym = ca.SX.sym("ref", 3 * L.p)
-            command = ca.SX.sym("held", L.held) if held else None
-            a, X, Xdot, U, F, terms, T = self._evaluate(q, v, self._reference(r, 0), P, command)
+            q, v, P = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params)
+            r: Sym = _sym("ref", 3 * L.p)
+            command = _sym("held", L.held) if held else None
+            loop = self._inline(P)
+            ev = loop.evaluate(0.0, q, v, self._held(command) if held else None, self._reference(r, 0))
+            outputs = [ev.a, ev.state.X, ev.state.Xdot, ev.control.U, ev.F, *ev.control.terms, loop.T]
             inputs = [q, v, r, P] + ([command] if held else [])
-            name = "held_stage" if held else "stage"
-            self._stages[held] = ca.Function(name, inputs, [a, X, Xdot, U, F, *terms, T], {"cse": True})
+            self._stages[held] = ca.Function(
+                "held_stage" if held else "stage", inputs, outputs, {"cse": True}
+            )
         return self._stages[held]
 
-    def _call(
-        self, q: Sym, v: Sym, r: Sym, P: Sym, held: Sym | None
-    ) -> tuple[Sym, Sym, Sym, Sym, Sym, list[Sym], Sym]:
-        """:meth:`_evaluate` at (q, q̇, the reference r = [Xd; Ẋd; Ẍd]): through :meth:`stage`, a call,
-        from :data:`CALL_FROM` joints on; inlined below, where the call costs 15 % of an evaluation
-        (planar3) and compiling the four takes under a second."""
-        if self.layout.n < CALL_FROM:
-            return self._evaluate(q, v, self._reference(r, 0), P, held)
-        inputs = [q, v, r, P] + ([held] if held is not None else [])
-        a, X, Xdot, U, F, *terms, T = self.stage(held is not None).call(inputs, False, True)
-        return a, X, Xdot, U, F, terms, T
-
     def step(self) -> ca.Function:
-        """(x, r, P) → (x⁺, the sample at t)."""
+        """(x, r, P) → (x⁺, the sample at t): the first evaluation at t, with the law sampled or held,
+        then the integrator's own step (:data:`~pinforce.simulation.integrators.STEPPERS`) on symbols."""
         L, h = self.layout, self.dt
         n, p = L.n, L.p
-        x, P = ca.SX.sym("x", L.state), ca.SX.sym("P", L.params)
-        r: Sym = ca.SX.sym("r", L.step_input)
-        q, v, held = x[:n], x[n : 2 * n], x[2 * n :]
-        refs = [
-            r[1 + 3 * p * i : 1 + 3 * p * (i + 1)] for i in range(3 if L.rk4 else 1)
-        ]  # t [, t + h/2, t + h]
-        a1, X, Xdot, U, F, terms, T = self._call(q, v, refs[0], P, None)
+        x, P = _sym("x", L.state), _sym("P", L.params)
+        r: Sym = _sym("r", L.step_input)
+        q, v = x[:n], x[n : 2 * n]
+        refs = [self._reference(r, 1 + 3 * p * i) for i in range(3 if L.rk4 else 1)]  # t [, t + h/2, t + h]
+        loop = self._loop(P)
+        held: ControlOutput | None = None
         if self.hold:
-            fresh = ca.vertcat(U, *terms)
-            now = ca.if_else(r[0] > 0, fresh, held)
-            U, terms = now[: L.n], self._split(now[L.n :])
-            a1 = self._call(q, v, refs[0], P, now)[0]
-        command = ca.vertcat(U, *terms) if self.hold else None
-        if L.rk4:
-            half, sixth = 0.5 * h, h / 6.0
-            q2, v2 = q + half * v, v + half * a1
-            a2 = self._call(q2, v2, refs[1], P, command)[0]
-            q3, v3 = q + half * v2, v + half * a2
-            a3 = self._call(q3, v3, refs[1], P, command)[0]
-            q4, v4 = q + h * v3, v + h * a3
-            a4 = self._call(q4, v4, refs[2], P, command)[0]
-            q_next = q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            v_next = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        else:
-            v_next = v + h * a1
-            q_next = q + h * v_next
-        x_next = ca.vertcat(q_next, v_next, command if command is not None else held)
-        sample = ca.vertcat(q, v, X, Xdot, U, F, *terms, T)
+            fresh = loop.evaluate(0.0, q, v, None, refs[0]).control
+            held = self._held(ca.if_else(r[0] > 0, ca.vertcat(fresh.U, *fresh.terms), x[2 * n :]))
+        first = loop.evaluate(0.0, q, v, held, refs[0])
+        T: Sym = loop.T
+        stepper = STEPPERS["rk4" if L.rk4 else "euler"]
+        ahead = (refs[1], refs[2]) if L.rk4 else None
+        q_next, v_next = stepper(loop, 0.0, q, v, h, first, held, ahead)  # type: ignore[arg-type]
+        kept: Sym = ca.vertcat(held.U, *held.terms) if held is not None else x[2 * n :]
+        x_next = ca.vertcat(q_next, v_next, kept)
+        control, state = first.control, first.state
+        sample = ca.vertcat(q, v, state.X, state.Xdot, control.U, first.F, *control.terms, T)
         return ca.Function("step", [x, r, P], [x_next, sample], {"cse": True})
 
     def _split(self, values: Sym) -> list[Sym]:

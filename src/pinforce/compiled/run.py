@@ -12,15 +12,14 @@ from __future__ import annotations
 
 import time
 
-import casadi as ca
 import numpy as np
 import pinocchio as pin
 
 from pinforce.compiled.codegen import compiled
-from pinforce.compiled.forms import CONTROLLER_FORMS, Form, controller_form, environment_form
 from pinforce.compiled.loop import Layout, SymbolicLoop
 from pinforce.compiled.symbolic import unsupported as unsupported_robot
-from pinforce.control.base import Controller, ControllerDecorator
+from pinforce.compiled.traced import Packing
+from pinforce.control.base import Controller
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
 from pinforce.scenario.build import Setup
@@ -32,32 +31,63 @@ from pinforce.world.environments.base import Environment
 
 
 def unsupported(loop: ClosedLoop) -> str:
-    """Why the loop cannot be compiled ("" if it can): a law, a wrapper or an environment without a
-    compiled form, a pose task, or a joint that is not a one-axis joint."""
+    """Why the loop cannot be compiled ("" if it can): a pose task, a joint that is not a one-axis
+    joint, or a law or environment whose code does not run on CasADi symbols or gives other values
+    there than on numbers (:func:`trace`)."""
+    reason = _unsupported_robot(loop)
+    if reason:
+        return reason
+    try:
+        trace(loop, Layout(loop.robot.n, loop.robot.p, (), 0, 0, False), 1e-3, False).evaluation()
+    except PinforceError as exc:
+        return str(exc)
+    return ""
+
+
+def _unsupported_robot(loop: ClosedLoop) -> str:
+    """Why the loop's robot has no compiled form ("" if it has one)."""
     if loop.robot.r:
         return f"a pose task (robot.rotation_axes = '{loop.robot.rotation_axes}') has no compiled form"
-    if controller_form(loop.controller) is None:
-        controller, kind = loop.controller, type(loop.controller).__name__
-        if isinstance(controller, ControllerDecorator):
-            return f"the law '{controller.inner.label}' is wrapped in {kind}, which has no compiled form"
-        return f"the controller '{controller.label}' ({kind}) has no compiled form"
-    if environment_form(loop.environment) is None:
-        return f"the environment '{loop.environment.title}' has no compiled form"
     return unsupported_robot(loop.robot)
 
 
-def _check_plug_in(loop: ClosedLoop, evaluation: ca.Function, P: np.ndarray) -> None:
-    """Raise ValueError unless the symbolic evaluation gives the Python loop's q̈ and U at a test state
-    (``float()`` of a symbol is NaN in CasADi, silently: this is where such a law is caught)."""
+def packings(loop: ClosedLoop) -> tuple[Packing, Packing]:
+    """Where the parameters of the loop's law and environment lie in P."""
+    return Packing.of(loop.controller.parameters()), Packing.of(loop.environment.parameters())
+
+
+def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLoop:
+    """The loop on symbols, its law and environment checked at a test state: a
+    :class:`PinforceError` naming the part whose code does not run on symbols, or gives there other
+    q̈, U or F than on numbers (``float()`` of a symbol is NaN in CasADi, silently: this is where such
+    a law is caught)."""
+    law, environment = packings(loop)
+    layout = layout._replace(law_params=law.size, environment_params=environment.size)
+    symbolic = SymbolicLoop(
+        loop.robot, loop.controller, loop.environment, (law, environment), layout, dt, hold
+    )
+    evaluation = symbolic.evaluation()
     robot = loop.robot
     q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
     v = np.linspace(-0.2, 0.2, robot.n)
     ref = loop.trajectory.sample(0.1)
     expected = loop.evaluate(0.1, q, v, None, ref)
-    a, U = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P)[:2])
-    scale = 1.0 + float(np.abs(expected.a).max()) + float(np.abs(expected.control.U).max())
-    if not max(np.abs(a - expected.a).max(), np.abs(U - expected.control.U).max()) <= 1e-9 * scale:
-        raise ValueError("its compute gives other values on symbols than on numbers")
+    P = np.concatenate(
+        (
+            law.pack(loop.controller.parameters(), "law"),
+            environment.pack(loop.environment.parameters(), "environment"),
+        )
+    )
+    a, U, F = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P)[:3])
+    pairs = ((a, expected.a), (U, expected.control.U), (F, expected.F))
+    for name, (value, number) in zip(("q̈", "U", "F"), pairs, strict=True):
+        if not np.abs(value - number).max() <= 1e-9 * (1.0 + float(np.abs(number).max())):
+            raise PinforceError(
+                f"the controller '{loop.controller.label}' or the environment '{loop.environment.title}' "
+                f"gives another {name} on CasADi symbols than on numbers (a float() or a branch on a "
+                "value: write it with pinforce.ops, docs/extending.md)"
+            )
+    return symbolic
 
 
 class CompiledRun:
@@ -74,7 +104,7 @@ class CompiledRun:
         control_period: float | None = None,
         max_joint_speed: float = 100.0,
     ) -> None:
-        reason = unsupported(loop)
+        reason = _unsupported_robot(loop)
         if reason:
             raise PinforceError(f"cannot compile this run: {reason}")
         if integrator not in INTEGRATORS:
@@ -84,18 +114,13 @@ class CompiledRun:
         self.max_joint_speed = max_joint_speed
         self.steps = steps_of(duration, dt)
         hold_every = steps_of(control_period, dt, "control period") if control_period else 0
-        self.law: Form = controller_form(controller)  # type: ignore[assignment]
-        self.environment: Form = environment_form(loop.environment)  # type: ignore[assignment]
         n, p = robot.n, robot.p
         terms = tuple({"n": n, "p": p, "task": p, "1": 1}[term.size] for term in controller.terms)
-        self.layout = Layout(
-            n,
-            p,
-            terms,
-            len(self.law.pack(controller)),
-            len(self.environment.pack(loop.environment)),
-            integrator == "rk4",
-        )
+        try:
+            symbolic = trace(loop, Layout(n, p, terms, 0, 0, integrator == "rk4"), dt, bool(hold_every))
+        except PinforceError as exc:
+            raise PinforceError(f"cannot compile this run: {exc}") from None
+        self.packings, self.layout = symbolic.packings, symbolic.layout
         self.terms = controller.terms
         self.times = np.arange(self.steps + 1) * self.dt
         grids = sample_run(loop.trajectory, self.times, dt, self.layout.rk4)
@@ -106,17 +131,7 @@ class CompiledRun:
         if hold_every:
             columns[0][::hold_every] = 1.0
         self.inputs = np.hstack(columns).T  # (r, samples): one column per step
-        symbolic = SymbolicLoop(robot, self.law, self.environment, self.layout, self.dt, bool(hold_every))
-        try:  # a plug-in's compute, if it says symbolic = True, is checked against its numbers
-            function = symbolic.run(self.steps + 1)
-            if type(controller) not in CONTROLLER_FORMS:
-                _check_plug_in(loop, symbolic.evaluation(), self.params(controller, loop.environment))
-        except Exception as exc:
-            raise PinforceError(
-                f"the controller '{controller.label}' did not run on CasADi symbols "
-                f"({type(exc).__name__}: {exc})"
-            ) from None
-        self.function = compiled(function)
+        self.function = compiled(symbolic.run(self.steps + 1))
 
     @classmethod
     def from_setup(cls, setup: Setup) -> CompiledRun:
@@ -132,8 +147,11 @@ class CompiledRun:
         )
 
     def params(self, controller: Controller, environment: Environment) -> np.ndarray:
-        """P: the numbers of this law and environment, of the compiled types."""
-        return np.concatenate((self.law.pack(controller), self.environment.pack(environment)))
+        """P: the parameters of this law and environment, of the structure it was compiled for."""
+        law, env = self.packings
+        return np.concatenate(
+            (law.pack(controller.parameters(), "law"), env.pack(environment.parameters(), "environment"))
+        )
 
     def run(
         self,

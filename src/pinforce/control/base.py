@@ -16,10 +16,12 @@ recorder, the figures and the summaries ask it for these; none tests its type.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
+from pinforce.parameters import Models, parameters, with_parameters
 from pinforce.registry import Registry
 from pinforce.robot.model import KinematicState
 from pinforce.schema import Key, Params
@@ -30,6 +32,7 @@ if TYPE_CHECKING:
     from pinforce.control.lyapunov import Lyapunov
     from pinforce.world.environments.base import Environment
 
+C = TypeVar("C", bound="Controller")
 SIZES = ("n", "p", "task", "1")  # a term per joint, per position axis, per task row, or a scalar
 
 
@@ -89,9 +92,9 @@ class Controller(ABC):
     TERMS: ClassVar[tuple[Term, ...]] = ()
     title: ClassVar[str] = "controller"
     type_name: ClassVar[str] = ""  # set by the registry
-    symbolic: ClassVar[bool] = False
-    """True if :meth:`compute` also runs on CasADi symbols (``@``, ``+``, ``.T``, ``ca.fabs``, no
-    ``float()``): the compiled backend then compiles it (docs/performance.md)."""
+    PARAMETER_KEYS: ClassVar[tuple[str, ...] | None] = None
+    """The keys of its table that change only its parameters (:mod:`pinforce.parameters`), so that a
+    sweep over them reuses one compiled code; None: its keys of kind "number" and "gain"."""
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> Controller:
@@ -135,9 +138,26 @@ class Controller(ABC):
         """The actuator limits (n,) [N·m] the command is clipped to, if any."""
         return None
 
+    @classmethod
+    def parameter_keys(cls) -> tuple[str, ...]:
+        """:attr:`PARAMETER_KEYS`, or its keys of kind "number" and "gain" if it declares none."""
+        if cls.PARAMETER_KEYS is not None:
+            return cls.PARAMETER_KEYS
+        return tuple(key.name for key in cls.KEYS if key.kind in ("number", "gain"))
+
+    def parameters(self) -> dict[str, np.ndarray]:
+        """Its numbers by name (:func:`pinforce.parameters.parameters`)."""
+        return parameters(self)
+
+    def with_parameters(self: C, values: Mapping[str, Any], models: Models | None = None) -> C:
+        """A copy with these numbers (or symbols) in place of its own (:mod:`pinforce.parameters`)."""
+        return with_parameters(self, values, models)
+
     @abstractmethod
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        """The command at this state; must not keep references to the state's arrays."""
+        """The command at this state; must not keep references to the state's arrays. Written with
+        numpy's operators and :mod:`pinforce.ops`, it also runs on CasADi symbols (the compiled
+        backend: docs/extending.md)."""
 
 
 class ControllerDecorator(Controller):

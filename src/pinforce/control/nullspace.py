@@ -16,8 +16,8 @@ not part of the paper; it is off in the paper scenario.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
+from pinforce import ops
 from pinforce.control.base import Controller, ControllerDecorator, ControlOutput, Term
 from pinforce.errors import InvalidGain
 from pinforce.matrices import as_matrix, min_eigenvalue
@@ -77,15 +77,13 @@ class NullSpacePosture(ControllerDecorator):
         for name, A in (("nullspace.Kp", self.Kp), ("nullspace.Kv", self.Kv)):
             if min_eigenvalue(A) < 0.0:
                 raise InvalidGain(f"gain {name} must be positive semidefinite, got {A.tolist()}")
-        self._eye = np.eye(n)
 
     def null_torque(self, state: KinematicState) -> np.ndarray:
         """τ_null = (I − Jᵀ J̄ᵀ) τ₀ at the state, (n,) [N·m]; J is the whole task's, rotation rows too."""
-        tau0 = self.Kp @ pin.difference(self.robot.model, state.q, self.posture) - self.Kv @ state.v
+        tau0 = self.Kp @ self.robot.difference(state.q, self.posture) - self.Kv @ state.v
         J = state.J if state.pose is None else state.pose.J_task
-        M = self.robot.mass_matrix(state.q)
-        Minv_JT = np.linalg.solve(M, J.T)  # (n, p)
-        Jbar = Minv_JT @ np.linalg.inv(J @ Minv_JT)  # (n, p)
+        Minv_JT = self.robot.solve_mass(state.q, J.T)  # M⁻¹ Jᵀ (n, p)
+        Jbar = Minv_JT @ ops.inv(J @ Minv_JT)  # (n, p)
         return tau0 - J.T @ (Jbar.T @ tau0)
 
     @property

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pinforce import ops
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
 from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, condition_10, task_gain
@@ -53,5 +54,5 @@ class PDController(Controller):
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         e, e_dot, J = task_error(state, ref)
-        U_pd = (self.Kp.dot(e) + self.Kv.dot(e_dot)).dot(J)
+        U_pd = ops.mul_t(J, ops.mul(self.Kp, e) + ops.mul(self.Kv, e_dot))
         return ControlOutput(U_pd + state.G, (U_pd,))

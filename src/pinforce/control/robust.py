@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-
+from pinforce import ops
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
 from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, LAMBDA, LAMBDA_ROT, RobustGains, condition_10
@@ -70,18 +69,6 @@ class RobustTrackingController(Controller):
             )
         )
 
-    @property
-    def gains(self) -> RobustGains:
-        return self._gains
-
-    @gains.setter
-    def gains(self, gains: RobustGains) -> None:
-        self._gains = gains
-        # [Kp e + Kv ė; σ] = [Kp; C Λ] e + [Kv; C] ė: the PD force and σ (9) in two products
-        self._on_e = np.vstack((gains.Kp, gains.C.dot(gains.Lambda)))  # (p + 1, p)
-        self._on_e_dot = np.vstack((gains.Kv, gains.C))  # (p + 1, p)
-        self._p, self._K = gains.p, gains.K
-
     def check_dimension(self, p: int) -> None:
         """Raise :class:`InvalidGain` if the gains are not for a task space of dimension p."""
         if self.gains.p != p:
@@ -96,15 +83,10 @@ class RobustTrackingController(Controller):
         return Lyapunov(self.gains.Kp, self.gains.Kv, self.gains.K, environment)
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        """Law (8)-(9) at one state.
-
-        ``f.dot(J)`` is Jᵀ f: on arrays this small the method costs half of ``J.T @ f``
-        or ``np.dot`` (no dispatch, no transposed view); see docs/performance.md.
-        """
-        p = self._p
+        """Law (8)-(9) at one state: σ = C (ė + Λ e), U = Jᵀ[Kp e + Kv ė] + K|σ| Jᵀ ė + G."""
+        g = self.gains
         e, e_dot, J = task_error(state, ref)  # (p,) [m], (p,) [m/s], (p, n)
-        w = self._on_e.dot(e) + self._on_e_dot.dot(e_dot)  # (p + 1,): [Kp e + Kv ė; σ]
-        sigma = w.item(p)  # (9), a float
-        U_pd = w[:p].dot(J)  # Jᵀ [Kp e + Kv ė]
-        U_robust = (self._K * abs(sigma)) * e_dot.dot(J)  # Jᵀ ė K σ sign(σ)
+        sigma = ops.dot(g.C, e_dot + ops.mul(g.Lambda, e))  # (9)
+        U_pd = ops.mul_t(J, ops.mul(g.Kp, e) + ops.mul(g.Kv, e_dot))  # Jᵀ [Kp e + Kv ė]
+        U_robust = (g.K * abs(sigma)) * ops.mul_t(J, e_dot)  # Jᵀ ė K σ sign(σ)
         return ControlOutput(U_pd + U_robust + state.G, (U_pd, U_robust, sigma))

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pinforce import ops
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Term
 from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, LAMBDA, LAMBDA_ROT, task_gain
@@ -135,9 +136,9 @@ class SlidingModeController(Controller):
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         g = self.gains
         e, e_dot, J = task_error(state, ref)
-        s = e_dot + g.Lambda @ e
-        switch = np.sign(s) if g.boundary_layer == 0.0 else np.clip(s / g.boundary_layer, -1.0, 1.0)
-        JT = J.T
-        U_pd = JT @ (g.Kp @ e + g.Kv @ e_dot)
-        U_switch = JT @ (g.eta @ switch)
+        s = e_dot + ops.mul(g.Lambda, e)
+        phi = g.boundary_layer
+        switch = ops.where(phi == 0.0, ops.sign(s), ops.clip(s / ops.where(phi == 0.0, 1.0, phi), -1.0, 1.0))
+        U_pd = ops.mul_t(J, ops.mul(g.Kp, e) + ops.mul(g.Kv, e_dot))
+        U_switch = ops.mul_t(J, ops.mul(g.eta, switch))
         return ControlOutput(U_pd + U_switch + state.G, (U_pd, U_switch, s))

@@ -22,6 +22,7 @@ from collections import deque
 import numpy as np
 import pinocchio as pin
 
+from pinforce import ops
 from pinforce.control.base import Controller, ControllerDecorator, ControlOutput
 from pinforce.errors import PinforceError
 from pinforce.robot.model import KinematicState, Robot
@@ -180,7 +181,7 @@ class Saturated(ControllerDecorator):
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         out = self.inner.compute(state, ref)
-        return out._replace(U=np.clip(out.U, -self.limits, self.limits))
+        return out._replace(U=ops.clip(out.U, -self.limits, self.limits))
 
 
 def saturated_fraction(U: np.ndarray, limits: np.ndarray | None) -> float:

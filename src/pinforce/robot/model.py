@@ -288,6 +288,14 @@ class Robot:
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, LOCAL_WORLD_ALIGNED)
         return np.ascontiguousarray(J[self.task_rows])
 
+    def solve_mass(self, q: np.ndarray, B: np.ndarray) -> np.ndarray:
+        """M(q)⁻¹ B (n, k) [rad/s² per N·m] for B (n, k)."""
+        return np.linalg.solve(self.mass_matrix(q), B)
+
+    def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """q1 ⊖ q0 (n,) [rad]: the velocity that takes q0 to q1 in unit time (``pin.difference``)."""
+        return pin.difference(self.model, q0, q1)
+
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia M(q) by CRBA, symmetric, shape (n, n) [kg·m²]."""
         M = pin.crba(self.model, self.data, q)

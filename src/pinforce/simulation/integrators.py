@@ -1,4 +1,7 @@
-"""Fixed-step integrators of the closed loop on (q, q̇): classical RK4 and semi-implicit Euler."""
+"""Fixed-step integrators of the closed loop on (q, q̇): classical RK4 and semi-implicit Euler.
+
+Each step is written once, for numbers (:func:`pinforce.simulate`) and for CasADi symbols (the
+compiled step, :mod:`pinforce.compiled.loop`, passes a loop on symbols)."""
 
 from __future__ import annotations
 
@@ -7,6 +10,7 @@ from collections.abc import Callable
 import numpy as np
 
 from pinforce.control.base import ControlOutput
+from pinforce.ops import is_symbolic
 from pinforce.simulation.loop import ClosedLoop, Evaluation
 from pinforce.world.trajectories.base import Reference
 
@@ -34,7 +38,7 @@ def rk4_step(
     small an array times an array costs less than a float times one, for the same products.
     """
     a1, evaluate = first.a, loop.evaluate
-    half, whole, sixth = _factors(h, len(v))
+    half, whole, sixth = _factors(h, v)
     mid, end = ahead if ahead is not None else (None, None)
     q2, v2 = q + half * v, v + half * a1
     a2 = evaluate(t + 0.5 * h, q2, v2, held, mid).a
@@ -50,8 +54,12 @@ def rk4_step(
 _FACTORS: dict[tuple[float, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
 
-def _factors(h: float, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """h/2, h and h/6 as read-only arrays (n,), made once per step size and length."""
+def _factors(h: float, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | tuple[float, ...]:
+    """h/2, h and h/6 as read-only arrays of q̇'s length (n,), made once per step size and length;
+    on symbols (the compiled step) the floats."""
+    if is_symbolic(v):
+        return 0.5 * h, h, h / 6.0
+    n = len(v)
     key = (h, n)
     if key not in _FACTORS:
         half, whole, sixth = (np.full(n, x) for x in (0.5 * h, h, h / 6.0))

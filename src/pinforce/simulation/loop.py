@@ -20,6 +20,7 @@ import numpy as np
 
 from pinforce.control.base import Controller, ControlOutput
 from pinforce.errors import PinforceError
+from pinforce.ops import mul_t
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Reference, Samples, Trajectory
@@ -129,7 +130,7 @@ class ClosedLoop:
             ref = self.reference(t)
         control = self.controller.compute(state, ref) if held is None else held
         F = self.environment.compute_force(state.X, state.Xdot, ref)
-        a = self.robot.forward_dynamics(q, v, control.U - F.dot(state.J))  # U − Jᵀ F
+        a = self.robot.forward_dynamics(q, v, control.U - mul_t(state.J, F))  # U − Jᵀ F
         return _new(Evaluation, (a, state, ref, control, F))
 
 

@@ -36,8 +36,6 @@ from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
 from pinforce.world.trajectories.base import Samples
 
-_new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__
-
 
 def steps_of(duration: float, dt: float, what: str = "duration") -> int:
     """The number of steps of dt [s] in duration [s]; a :class:`PinforceError` unless both are
@@ -149,77 +147,44 @@ def _run(
 ) -> tuple[str, str]:
     """The steps of :func:`simulate` from (q, v), recorded into ``rec``; returns (status, message).
 
-    Each step is :meth:`ClosedLoop.evaluate` written out (the same calls in the same order:
-    ``tests/simulation/test_simulate.py`` checks the runs against it bit for bit), the
-    recording, the step, and the divergence test, with every method bound once: on arrays
-    of 2-9 entries the cost is a count of Python operations, whatever they compute
-    (docs/performance.md). Semi-implicit Euler is written out too, into the recorder's next
-    rows: the step's q and q̇ are those rows, which are therefore not written again. So is
-    :meth:`Recorder.write`, unless the recorder's is another.
+    Each step is the loop's evaluation at t (:meth:`ClosedLoop.evaluate`: the law sampled, or
+    its command held), its record (:meth:`Recorder.write`), the integrator's step
+    (:data:`~pinforce.simulation.integrators.STEPPERS`) and the divergence test: the same code
+    the compiled backend runs on symbols (:mod:`pinforce.compiled.loop`).
     """
-    robot = loop.robot
-    update, dynamics, energy = robot.update, robot.forward_dynamics, robot.last_kinetic_energy
-    law, force = loop.controller.compute, loop.environment.compute_force
-    Q, V, X, Xdot, U, F, T, terms = rec.q, rec.v, rec.X, rec.Xdot, rec.U, rec.F, rec.T, rec.terms
+    evaluate, write = loop.evaluate, rec.write
     # RK4's references at t + h/2 and t + h, read as the run's own are; none for Euler
     aheads: Iterator[Ahead] = (
-        zip(stages[0].references(), stages[1].references(), strict=True) if stages else repeat(None, len(Q))
+        zip(stages[0].references(), stages[1].references(), strict=True)
+        if stages
+        else repeat(None, len(rec.q))
     )
-    # a recorder whose write is its own (a subclass's, or one set on the instance) writes each sample
-    plain = type(rec).write is Recorder.write and "write" not in vars(rec)
-    three = len(terms) == 3
-    T0, T1, T2 = terms if three else (U, U, U)  # (U: any array; unused unless three)
-    euler = step is euler_step
-    h = np.full(robot.n, dt)  # an array times an array costs less than a float times one; same products
-    steps = len(Q) - 1
+    steps = len(rec.q) - 1
     every = max(steps // 100, 1) if progress is not None else 0
-    Q[0], V[0] = q, v
-    q, v = Q[0], V[0]
     held: ControlOutput | None = None
     isfinite, bound2 = math.isfinite, bound * bound
     try:
         for k, ref, ahead in zip(range(steps + 1), grid.references(), aheads, strict=True):
-            state = update(q, v)
-            if not hold_every:
-                control = law(state, ref)
-            elif k % hold_every == 0:
-                control = held = law(state, ref)
-            else:
-                control = held  # type: ignore[assignment]
-            f = force(state.X, state.Xdot, ref)
-            a = dynamics(q, v, control.U - f.dot(state.J))  # U − Jᵀ F
-            if plain:  # Recorder.write written out
-                X[k], Xdot[k], U[k], F[k] = state.X, state.Xdot, control.U, f
-                if three:  # law (8), sliding mode, force/position: unpacked, a third of zip's cost
-                    T0[k], T1[k], T2[k] = control.terms
-                else:
-                    for array, value in zip(terms, control.terms, strict=True):
-                        array[k] = value
-                if T is not None:
-                    T[k] = energy()
-                rec.count = k + 1
-            else:
-                rec.write(q, v, _new(Evaluation, (a, state, ref, control, f)))
+            t = k * dt
+            if hold_every and k % hold_every == 0:
+                held = None  # a sample of the law, held until the next
+            first = evaluate(t, q, v, held, ref)
+            if hold_every:
+                held = first.control
+            write(q, v, first)
             if every and k % every == 0 and progress is not None:
                 progress(k, steps)
             if k == steps:
                 break
-            if euler:  # euler_step: q̇⁺ = q̇ + h q̈, q⁺ = q + h q̇⁺
-                v = np.add(v, h * a, V[k + 1])
-                q = np.add(q, h * v, Q[k + 1])
-            else:
-                first = _new(Evaluation, (a, state, ref, control, f))
-                try:
-                    q, v = step(loop, k * dt, q, v, dt, first, held, ahead)
-                except Exception:  # a stage's law fed a state that an earlier stage's command broke?
-                    if not (cause := _command_cause(loop, rec, step, k, dt, first, held, ahead)):
-                        raise
-                    return DIVERGED, cause
-                Q[k + 1], V[k + 1] = q, v
+            try:
+                q, v = step(loop, t, q, v, dt, first, held, ahead)
+            except Exception:  # a stage's law fed a state that an earlier stage's command broke?
+                if not (cause := _command_cause(loop, rec, step, k, dt, first, held, ahead)):
+                    raise
+                return DIVERGED, cause
             # |q̇|² ≤ bound² bounds every speed and fails on a NaN; |q|² is non-finite if q is. Past them
             # divergence() decides: speeds within √n of the bound fail the first and are no divergence.
             if not (v.dot(v) <= bound2 and isfinite(q.dot(q))) and (reason := divergence(q, v, bound)):
-                first = _new(Evaluation, (a, state, ref, control, f))
                 cause = _command_cause(loop, rec, step, k, dt, first, held, ahead)
                 return DIVERGED, cause or diverged_message(k * dt, dt, reason)
     except KeyboardInterrupt:

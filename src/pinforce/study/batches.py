@@ -16,14 +16,16 @@ import json
 import math
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from pinforce.compiled.codegen import notice
-from pinforce.compiled.forms import CONTROLLER_FORMS, ENVIRONMENT_FORMS
 from pinforce.compiled.run import CompiledRun, unsupported
 from pinforce.context import ControllerContext, TrajectoryContext
+from pinforce.control.base import CONTROLLERS
 from pinforce.control.uncertainty import scaled_model
 from pinforce.errors import PinforceError
+from pinforce.registry import Registry
 from pinforce.scenario.build import Setup, build, build_environment, build_law, decorate, with_model
 from pinforce.scenario.load import Scenario
 from pinforce.scenario.run import explain_divergence
@@ -31,12 +33,10 @@ from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.metrics import run_metrics
 from pinforce.study.plugins import guarded
 from pinforce.study.tasks import RunTask
+from pinforce.world.environments.base import ENVIRONMENTS
 
 BACKENDS = ("compiled", "python")
-INPUTS = {
-    "controller": {cls.type_name: form.keys for cls, form in CONTROLLER_FORMS.items()},
-    "environment": {cls.type_name: form.keys for cls, form in ENVIRONMENT_FORMS.items()},
-}
+REGISTRIES: dict[str, Registry[Any]] = {"controller": CONTROLLERS, "environment": ENVIRONMENTS}
 MAX_BATCH = 64  # runs per job: few enough that the progress bar moves and the workers share the load
 
 
@@ -52,13 +52,23 @@ class Job:
 def group_key(task: RunTask) -> str:
     """What a run shares with the others of its group: its table without the compiled inputs and the seed."""
     table = dict(task.table)  # the sections it changes are copied, the others shared
-    for section, inputs in INPUTS.items():
+    for section, registry in REGISTRIES.items():
         values = table.get(section, {})
-        left_out = inputs.get(values.get("type", ""), ())
+        left_out = _parameter_keys(registry, values.get("type", ""), Path(task.scenario_path).parent)
         table[section] = {k: v for k, v in values.items() if k not in left_out}
     table["uncertainty"] = {k: v for k, v in table.get("uncertainty", {}).items() if k != "seed"}
     text = json.dumps([table, task.scenario_path, task.urdf_text], sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _parameter_keys(registry: Registry[Any], name: str, folder: Path) -> tuple[str, ...]:
+    """The keys of type ``name``'s table that change only its parameters; none if it is not found
+    (then its runs are grouped by their whole table, and its build says what is wrong)."""
+    try:
+        keys: tuple[str, ...] = registry.get(name, (folder,)).parameter_keys()
+    except Exception:
+        return ()
+    return keys
 
 
 def python_reason(task: RunTask) -> str:

@@ -12,12 +12,14 @@ the metrics and the saved run ask it what to draw (:meth:`Environment.surface`,
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
 from pinforce.errors import PinforceError
 from pinforce.matrices import as_matrix
+from pinforce.parameters import Models, parameters, with_parameters
 from pinforce.registry import Registry
 from pinforce.schema import Key, Params
 from pinforce.world.trajectories.base import Reference, Trajectory
@@ -35,6 +37,9 @@ DELTA_KE = Key(
     minimum=-1e9,
     maximum=1e9,
 )
+
+
+E = TypeVar("E", bound="Environment")
 
 
 class Surface(NamedTuple):
@@ -94,7 +99,24 @@ class Environment(ABC):
 
     @abstractmethod
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        """F (p,) [N] at task position X (p,) [m] and velocity Ẋ (p,) [m/s]."""
+        """F (p,) [N] at task position X (p,) [m] and velocity Ẋ (p,) [m/s]. Written with numpy's
+        operators and :mod:`pinforce.ops`, it also runs on CasADi symbols (the compiled backend)."""
+
+    PARAMETER_KEYS: ClassVar[tuple[str, ...]] = ()
+    """The keys of its table that change only its parameters (:mod:`pinforce.parameters`), not the
+    reference it presses nor its structure: a sweep over them reuses one compiled code."""
+
+    @classmethod
+    def parameter_keys(cls) -> tuple[str, ...]:
+        return cls.PARAMETER_KEYS
+
+    def parameters(self) -> dict[str, np.ndarray]:
+        """Its numbers by name (:func:`pinforce.parameters.parameters`)."""
+        return parameters(self)
+
+    def with_parameters(self: E, values: Mapping[str, Any], models: Models | None = None) -> E:
+        """A copy with these numbers (or symbols) in place of its own."""
+        return with_parameters(self, values, models)
 
     def stiffness_at(self, X: np.ndarray, ref: Reference) -> np.ndarray:
         """The true stiffness Ke + ΔKe (p, p) [N/m] acting at X (p,) [m] and the reference; the

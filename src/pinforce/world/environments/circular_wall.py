@@ -7,11 +7,18 @@ from typing import Any
 
 import numpy as np
 
+from pinforce import ops
 from pinforce.context import EnvironmentContext
 from pinforce.errors import PinforceError
 from pinforce.schema import Key, Params
 from pinforce.world.environments.base import DELTA_KE, ENVIRONMENTS, KE, Environment, Surface
-from pinforce.world.environments.contact import check_surface, friction_force, surface_keys, surface_values
+from pinforce.world.environments.contact import (
+    SURFACE_NUMBERS,
+    check_surface,
+    surface_keys,
+    surface_values,
+    wall_force,
+)
 from pinforce.world.trajectories.base import Reference, Trajectory
 from pinforce.world.trajectories.offsets import RadialOffset
 
@@ -39,6 +46,7 @@ class CircularWall(Environment):
     """
 
     title = "circular wall"
+    PARAMETER_KEYS = SURFACE_NUMBERS
     KEYS = (
         KE,
         DELTA_KE,
@@ -87,9 +95,6 @@ class CircularWall(Environment):
         self.radius = float(radius)
         self.depth = float(depth)
         self.damping, self.friction, self.slip_velocity = check_surface(damping, friction, slip_velocity)
-        self._zero = np.zeros(2)
-        self._c = (float(self.center[0]), float(self.center[1]))
-        self._S = tuple(tuple(float(x) for x in row) for row in self.stiffness)
 
     @classmethod
     def from_params(cls, params: Params, context: EnvironmentContext) -> CircularWall:
@@ -155,22 +160,11 @@ class CircularWall(Environment):
         return np.einsum("ki,ij,kj->k", n, self.Ke, n) * self.depth
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        """F = n max(0, kₙ δ + b δ̇) (+ friction) inside the wall, 0 outside; in plain floats (hot path)."""
-        x, y = X.tolist()  # one call for both floats
-        cx, cy = self._c
-        dx, dy = x - cx, y - cy
-        r = math.hypot(dx, dy)
+        """F = n max(0, kₙ δ + b nᵀẊ) + F_t beyond the radius, n = (X − c)/|X − c|, δ = |X − c| − R,
+        kₙ = nᵀ(Ke + ΔKe)n (:func:`wall_force`, whose normal out of the solid is −n)."""
+        d = X - self.center
+        r = ops.norm(d)
+        n = d / r
         depth = r - self.radius
-        if depth <= 0.0:
-            return self._zero
-        nx, ny = dx / r, dy / r
-        (s00, s01), (s10, s11) = self._S
-        k_normal = nx * (s00 * nx + s01 * ny) + ny * (s10 * nx + s11 * ny)  # nᵀ(Ke + ΔKe)n
-        x_dot, y_dot = Xdot.tolist()
-        magnitude = k_normal * depth + self.damping * (nx * x_dot + ny * y_dot)
-        if magnitude <= 0.0:
-            return self._zero
-        F = np.array([nx * magnitude, ny * magnitude])
-        if self.friction:
-            F += friction_force(np.array([nx, ny]), Xdot, magnitude, self.friction, self.slip_velocity)
-        return F
+        magnitude = ops.dot(n, ops.mul(self.stiffness, n)) * depth + self.damping * ops.dot(n, Xdot)
+        return wall_force(depth, magnitude, -n, Xdot, self.friction, self.slip_velocity)

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from pinforce import ops
 from pinforce.errors import PinforceError
 from pinforce.schema import Key
 
@@ -41,6 +42,8 @@ def surface_keys(depth: float) -> tuple[Key, ...]:
 
 
 SURFACE = ("damping", "friction", "slip_velocity", "depth")
+SURFACE_NUMBERS = ("Ke", "delta_Ke", "damping", "friction", "slip_velocity")
+"""A wall's keys that change only its numbers; not ``depth``, which moves the reference it presses."""
 
 
 def surface_values(source: Any) -> dict[str, float]:
@@ -70,5 +73,24 @@ def friction_force(
     with f_n ≥ 0 the normal force [N] and n the wall's unit normal. |F_t| → μ f_n once
     |v_t| ≫ v_s; the robot feels −F_t, against its motion, so friction only dissipates.
     """
-    v_t = Xdot - float(n @ Xdot) * n
-    return (friction * normal_force / math.sqrt(float(v_t @ v_t) + slip_velocity**2)) * v_t
+    v_t = Xdot - ops.dot(n, Xdot) * n
+    return (friction * normal_force / ops.sqrt(ops.dot(v_t, v_t) + slip_velocity**2)) * v_t
+
+
+def wall_force(
+    depth: float, magnitude: float, n: np.ndarray, Xdot: np.ndarray, friction: float, slip_velocity: float
+) -> np.ndarray:
+    """What a spring-damper wall with unit normal n (p,) out of the solid feels from the tool:
+
+        F = −n f + F_t   while penetrated (δ > 0) and pushed (f > 0),   F = 0 otherwise,
+
+    with f = ``magnitude`` the normal force [N] and F_t the friction of :func:`friction_force`.
+    On numbers the zero of a free tool, or of a frictionless wall's F_t, is not computed."""
+    touching = ops.logical_and(depth > 0.0, magnitude > 0.0)
+    if not ops.is_symbolic(touching):
+        if not touching:
+            return ops.zeros_like(n)
+        if not ops.is_symbolic(friction) and friction == 0.0:
+            return (-magnitude) * n
+    F = (-magnitude) * n + friction_force(n, Xdot, magnitude, friction, slip_velocity)
+    return ops.where(touching, F, ops.zeros_like(F))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pinforce import ops
 from pinforce.context import EnvironmentContext
 from pinforce.schema import Params
 from pinforce.world.environments.base import ENVIRONMENTS, Environment
@@ -18,7 +19,6 @@ class FreeSpace(Environment):
 
     def __init__(self, p: int) -> None:
         super().__init__(0.0, 0.0, p)
-        self._zero = np.zeros(p)
 
     @classmethod
     def from_params(cls, params: Params, context: EnvironmentContext) -> FreeSpace:
@@ -28,4 +28,4 @@ class FreeSpace(Environment):
         return {}
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        return self._zero
+        return ops.zeros_like(X)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pinforce import ops
 from pinforce.context import EnvironmentContext
 from pinforce.schema import Params
 from pinforce.world.environments.base import DELTA_KE, ENVIRONMENTS, KE, Environment
@@ -21,6 +22,7 @@ class PaperForceModel(Environment):
     """
 
     title = "force model (7)"
+    PARAMETER_KEYS = ("Ke", "delta_Ke")
     KEYS = (KE, DELTA_KE)
     passive = False
 
@@ -29,4 +31,4 @@ class PaperForceModel(Environment):
         return cls(params.Ke, params.delta_Ke, context.robot.p)
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        return self.stiffness.dot(ref.Xd - X)
+        return ops.mul(self.stiffness, ref.Xd - X)

@@ -6,11 +6,18 @@ from typing import Any
 
 import numpy as np
 
+from pinforce import ops
 from pinforce.context import EnvironmentContext
 from pinforce.errors import PinforceError
 from pinforce.schema import Key, Params
 from pinforce.world.environments.base import DELTA_KE, ENVIRONMENTS, KE, Environment, Surface
-from pinforce.world.environments.contact import check_surface, friction_force, surface_keys, surface_values
+from pinforce.world.environments.contact import (
+    SURFACE_NUMBERS,
+    check_surface,
+    surface_keys,
+    surface_values,
+    wall_force,
+)
 from pinforce.world.trajectories.base import Reference, Trajectory
 from pinforce.world.trajectories.circle3d import plane_basis
 from pinforce.world.trajectories.offsets import Shifted
@@ -42,6 +49,7 @@ class PlaneWall(Environment):
     """
 
     title = "plane wall"
+    PARAMETER_KEYS = SURFACE_NUMBERS
     KEYS = (
         KE,
         DELTA_KE,
@@ -91,7 +99,6 @@ class PlaneWall(Environment):
         self.unit_normal = n / np.linalg.norm(n)
         self.depth = float(depth)
         self.normal_stiffness = float(self.unit_normal @ self.stiffness @ self.unit_normal)
-        self._zero = np.zeros(P.size)
 
     @classmethod
     def from_params(cls, params: Params, context: EnvironmentContext) -> PlaneWall:
@@ -147,13 +154,8 @@ class PlaneWall(Environment):
         )
 
     def compute_force(self, X: np.ndarray, Xdot: np.ndarray, ref: Reference) -> np.ndarray:
-        depth = float((self.point - X) @ self.unit_normal)
-        if depth <= 0.0:
-            return self._zero
-        magnitude = self.normal_stiffness * depth - self.damping * float(self.unit_normal @ Xdot)
-        if magnitude <= 0.0:
-            return self._zero
-        F = (-magnitude) * self.unit_normal
-        if self.friction:
-            F += friction_force(self.unit_normal, Xdot, magnitude, self.friction, self.slip_velocity)
-        return F
+        """F = −n max(0, kₙ δ − b nᵀẊ) + F_t below the plane, δ = nᵀ(P − X) (:func:`wall_force`)."""
+        n = self.unit_normal
+        depth = ops.dot(self.point - X, n)
+        magnitude = self.normal_stiffness * depth - self.damping * ops.dot(n, Xdot)
+        return wall_force(depth, magnitude, n, Xdot, self.friction, self.slip_velocity)

@@ -1,0 +1,140 @@
+"""A law or an environment on CasADi symbols: its own code, its parameters as symbols.
+
+:func:`pinforce.parameters.with_parameters` gives a copy of the object whose numbers are
+slices of one symbol vector P (:class:`Packing`), and whose robot (a law's own model) is
+a :class:`SymbolicModel`; the copy's own ``compute`` or ``compute_force`` then builds
+its expression. Nothing here holds a formula of a law or a wall: a change to one is a
+change to its type's module, and the compiled code follows (docs/performance.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any, NamedTuple
+
+import casadi as ca
+import numpy as np
+
+from pinforce.compiled.symbolic import Kinematics, SymbolicRobot
+from pinforce.errors import PinforceError
+from pinforce.robot.model import KinematicState, Robot
+
+Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
+
+
+@contextmanager
+def on_symbols(what: str) -> Iterator[None]:
+    """A :class:`PinforceError` of one line naming ``what`` (a law, an environment) if its code fails on
+    symbols meanwhile: an ``if`` on a value, a numpy function CasADi does not take, ... CasADi's
+    numpy mode is its legacy one meanwhile, silently (its notice of a numpy function called on a
+    symbol would reach the terminal; the check of :func:`~pinforce.compiled.run.trace` says it)."""
+    mode = ca.GlobalOptions.getNumpyMode()
+    ca.GlobalOptions.setNumpyMode(-1)
+    try:
+        yield
+    except PinforceError:
+        raise
+    except Exception as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        raise PinforceError(f"{what} did not run on CasADi symbols ({type(exc).__name__}: {first})") from None
+    finally:
+        ca.GlobalOptions.setNumpyMode(mode)
+
+
+class Packing(NamedTuple):
+    """Where each parameter (:mod:`pinforce.parameters`) lies in the flat vector P: names and shapes,
+    in order; a matrix column by column, as CasADi stores it."""
+
+    names: tuple[str, ...]
+    shapes: tuple[tuple[int, ...], ...]
+
+    @classmethod
+    def of(cls, values: dict[str, np.ndarray]) -> Packing:
+        return cls(tuple(values), tuple(np.shape(v) for v in values.values()))
+
+    def describe(self) -> str:
+        return ", ".join(f"{name} {shape}" for name, shape in zip(self.names, self.shapes, strict=True))
+
+    @property
+    def size(self) -> int:
+        return sum(int(np.prod(shape)) for shape in self.shapes)
+
+    def pack(self, values: dict[str, np.ndarray], what: str) -> np.ndarray:
+        """P of these values; a :class:`PinforceError` if they are not of this packing's names and shapes."""
+        given = Packing.of(values)
+        if given != self:
+            raise PinforceError(
+                f"the {what}'s parameters {given.describe()} differ from those it was compiled for, "
+                f"{self.describe()}"
+            )
+        if not values:
+            return np.zeros(0)
+        return np.concatenate([np.ravel(v, order="F") for v in values.values()])
+
+    def symbols(self, P: Sym) -> dict[str, Sym]:
+        """Each parameter as a slice of P, in its shape: a scalar 1 × 1, a vector a column."""
+        out, start = {}, 0
+        for name, shape in zip(self.names, self.shapes, strict=True):
+            size = int(np.prod(shape))
+            part = P[start : start + size]
+            out[name] = ca.reshape(part, shape[0], shape[1]) if len(shape) == 2 else part
+            start += size
+        return out
+
+
+class SymbolicModel:
+    """A :class:`~pinforce.robot.model.Robot`'s answers on symbols, for a type that asks its own model:
+    the kinematic state, G(q), M(q)⁻¹ B, q1 ⊖ q0 (one-axis joints: q1 − q0)."""
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.symbolic = SymbolicRobot(robot)
+        self.model, self.n, self.p, self.r = robot.model, robot.n, robot.p, robot.r
+        self._last: tuple[Sym, Kinematics] | None = None
+        self._T: Sym = None
+
+    def kinematics(self, q: Sym) -> Kinematics:
+        """The kinematics pass at q, computed once for the same symbol."""
+        if self._last is None or self._last[0] is not q:
+            self._last = (q, self.symbolic.kinematics(q))
+        return self._last[1]
+
+    def update(self, q: Sym, v: Sym) -> KinematicState:
+        kin = self.kinematics(q)
+        X, J = self.symbolic.task(kin)
+        return KinematicState(q, v, X, J @ v, J, self.symbolic.gravity_torque(kin))
+
+    def forward_dynamics(self, q: Sym, v: Sym, tau: Sym) -> Sym:
+        """q̈ = ABA(q, q̇, τ) (1); its state's kinetic energy is :meth:`last_kinetic_energy`."""
+        a, self._T = self.symbolic.forward_dynamics(self.kinematics(q), v, tau)
+        return a
+
+    def last_kinetic_energy(self) -> Sym:
+        """T = ½ q̇ᵀ M q̇ [J] at the last :meth:`forward_dynamics`' state."""
+        return self._T
+
+    def gravity(self, q: Sym) -> Sym:
+        return self.symbolic.gravity_torque(self.kinematics(q))
+
+    def solve_mass(self, q: Sym, B: Sym) -> Sym:
+        return self.symbolic.solve_mass(self.kinematics(q), ca.SX(B))
+
+    def difference(self, q0: Sym, q1: Sym) -> Sym:
+        return q1 - q0
+
+
+class Traced:
+    """Objects put on symbols: each robot's :class:`SymbolicModel` made once."""
+
+    def __init__(self) -> None:
+        self._models: dict[int, SymbolicModel] = {}
+
+    def model(self, robot: Robot) -> SymbolicModel:
+        if id(robot) not in self._models:
+            self._models[id(robot)] = SymbolicModel(robot)
+        return self._models[id(robot)]
+
+    def on(self, obj: Any, packing: Packing, P: Sym) -> Any:
+        """A copy of ``obj`` (a law or an environment) with its parameters the slices of P."""
+        return obj.with_parameters(packing.symbols(P), self.model)

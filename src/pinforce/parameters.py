@@ -1,0 +1,107 @@
+"""The parameters protocol: an object's numbers by name, and a copy of it with others in their place.
+
+A law's gains, a wall's stiffness, a wrapper's limits are its *parameters*: the
+float arrays and floats among its public attributes, and those of the laws,
+environments and value objects (dataclasses) it holds, named by their path
+(``"gains.Kp"``, ``"inner.limits"``). Integers, booleans, strings and other
+objects are its *structure*. The compiled backend (:mod:`pinforce.compiled.traced`)
+replaces every parameter by a CasADi symbol of its shape and calls the object's own
+``compute`` on symbols: one source for both engines, and a run with other numbers
+reuses the compiled code. A :class:`~pinforce.robot.model.Robot` the object holds (a
+law's own model) is replaced too, by the symbolic model ``models`` gives.
+
+:class:`~pinforce.control.base.Controller` and
+:class:`~pinforce.world.environments.base.Environment` implement the protocol with
+these functions (``parameters()`` / ``with_parameters(values)``); a type whose numbers
+live elsewhere overrides them.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from collections.abc import Callable, Iterator, Mapping
+from typing import Any, TypeVar
+
+import numpy as np
+
+T = TypeVar("T")
+Models = Callable[[Any], Any]  # a Robot -> the model that takes its place (its symbolic model)
+
+
+def parameters(obj: object) -> dict[str, np.ndarray]:
+    """The object's parameters by name (see the module), as float arrays; each held object once."""
+    out: dict[str, np.ndarray] = {}
+    _collect(obj, "", out, set())
+    return out
+
+
+def with_parameters(obj: T, values: Mapping[str, Any], models: Models | None = None) -> T:
+    """A shallow copy of ``obj`` whose parameters named in ``values`` are those values (numbers or
+    symbols) and whose robots are ``models(robot)``; an object held twice stays one object."""
+    return _replace(obj, "", values, models, {})
+
+
+def _robot_type() -> type:
+    from pinforce.robot.model import Robot
+
+    return Robot
+
+
+def _nested(value: object) -> bool:
+    """Whether a held value's own parameters count: a law, an environment or a value object."""
+    from pinforce.control.base import Controller
+    from pinforce.world.environments.base import Environment
+
+    if isinstance(value, (Controller, Environment)):
+        return True
+    return dataclasses.is_dataclass(value) and not isinstance(value, type)
+
+
+def _fields(obj: object) -> Iterator[tuple[str, Any]]:
+    """The public attributes of obj, in the order they were set."""
+    for name, value in vars(obj).items():
+        if not name.startswith("_"):
+            yield name, value
+
+
+def _number(value: object) -> np.ndarray | None:
+    """The value as a float array if it is a parameter, else None."""
+    if isinstance(value, (bool, np.bool_)):
+        return None
+    if isinstance(value, (float, np.floating)):
+        return np.asarray(value, dtype=float)
+    if isinstance(value, np.ndarray) and value.dtype.kind == "f":
+        return value
+    return None
+
+
+def _collect(obj: object, prefix: str, out: dict[str, np.ndarray], seen: set[int]) -> None:
+    if id(obj) in seen:
+        return
+    seen.add(id(obj))
+    for name, value in _fields(obj):
+        number = _number(value)
+        if number is not None:
+            out[prefix + name] = number
+        elif _nested(value):
+            _collect(value, f"{prefix}{name}.", out, seen)
+
+
+def _replace(
+    obj: T, prefix: str, values: Mapping[str, Any], models: Models | None, memo: dict[int, Any]
+) -> T:
+    if id(obj) in memo:
+        return memo[id(obj)]
+    new = copy.copy(obj)
+    memo[id(obj)] = new
+    robot = _robot_type()
+    for name, value in _fields(obj):
+        key = prefix + name
+        if key in values:
+            object.__setattr__(new, name, values[key])
+        elif models is not None and isinstance(value, robot):
+            object.__setattr__(new, name, models(value))
+        elif _nested(value):
+            object.__setattr__(new, name, _replace(value, key + ".", values, models, memo))
+    return new
