@@ -208,7 +208,7 @@ def _sweep_run(task: tuple[str, float]) -> float:
     start = time.process_time()
     path, duration = task
     scenario = load_scenario(path, overrides={"simulation.duration": duration})
-    run_simulation(build(scenario))
+    run_simulation(build(scenario), backend="python")
     return time.process_time() - start
 
 
@@ -321,9 +321,9 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
     from pinforce import run_simulation
 
     bar.set_description("bench: the paper scenario")
-    wall = interleaved_medians({"paper": lambda: run_simulation(setup).wall_time_s}, settings.paper_repeats)[
-        "paper"
-    ]
+    wall = interleaved_medians(
+        {"paper": lambda: run_simulation(setup, backend="python").wall_time_s}, settings.paper_repeats
+    )["paper"]
     bar.update()
     bar.set_description("bench: sweep, Python path")
     one, cpu_one = sweep_runs_per_second(1, scenario, settings)
@@ -343,6 +343,8 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
     bar.close()
     out: dict[str, Any] = dict(robots["planar3"])
     out.update(
+        python_euler_ratio=robots["planar3"]["euler_ratio"],  # the reference path (issue 22)
+        **{f"python_euler_ratio_{name}": row["euler_ratio"] for name, row in robots.items()},
         paper_scenario_wall_s=wall,
         paper_scenario_duration_s=setup.scenario.simulation.duration,
         real_time_factor=setup.scenario.simulation.duration / wall,

@@ -7,9 +7,8 @@ Name it in a scenario as ``type = "joint_pd:JointPD"`` (this file beside the sce
 """
 
 import numpy as np
-import pinocchio as pin
 
-from pinforce import Controller, ControlOutput, Key, Term
+from pinforce import Controller, ControlOutput, Key, Term, ops
 from pinforce.matrices import as_matrix
 
 
@@ -19,6 +18,7 @@ class JointPD(Controller):
         Key("Kp_joint", "gain", 100.0, "N·m/rad", "joint stiffness: scalar, per joint or n x n", minimum=0.0),
         Key("Kv_joint", "gain", 10.0, "N·m·s/rad", "joint damping: scalar, per joint or n x n", minimum=0.0),
     )
+    STATE = ("q_d",)  # the reference posture, one IK step per call from the last
     TERMS = (
         Term("U_joint_pd", "N·m", "Kp (q_d ⊖ q) + Kv (q̇_d − q̇)"),
         Term("joint_error", "rad", "|q_d ⊖ q|", "1"),
@@ -33,10 +33,12 @@ class JointPD(Controller):
         return cls(context.model, context.q0, params.Kp_joint, params.Kv_joint)
 
     def compute(self, state, ref):
+        # written with pinforce.ops and the model's own methods, so that it also runs on CasADi
+        # symbols (compiled, docs/extending.md); q_d, which each call moves, is its STATE
         model = self.model
-        J_pinv = np.linalg.pinv(model.jacobian(self.q_d))
-        self.q_d = pin.integrate(model.model, self.q_d, J_pinv @ (ref.Xd - model.position(self.q_d)))
-        v_d = np.linalg.pinv(model.jacobian(self.q_d)) @ ref.Xd_dot
-        e = pin.difference(model.model, state.q, self.q_d)
+        J_pinv = ops.pinv(model.jacobian(self.q_d))
+        self.q_d = model.integrate(self.q_d, J_pinv @ (ref.Xd - model.position(self.q_d)))
+        v_d = ops.pinv(model.jacobian(self.q_d)) @ ref.Xd_dot
+        e = model.difference(state.q, self.q_d)
         U_pd = self.Kp @ e + self.Kv @ (v_d - state.v)
-        return ControlOutput(U_pd + state.G, (U_pd, float(np.linalg.norm(e))))
+        return ControlOutput(U_pd + state.G, (U_pd, ops.norm(e)))

@@ -153,6 +153,12 @@ def solve(A: Value, B: Value) -> Value:
     return np.linalg.solve(A, B)
 
 
+def pinv(A: Value) -> Value:
+    """The Moore-Penrose pseudo-inverse A⁺ (m, k) of A (k, m): numpy's by SVD on numbers, CasADi's
+    (Aᵀ(A Aᵀ)⁻¹ for a wide A of full rank) on symbols."""
+    return ca.pinv(A) if is_symbolic(A) else np.linalg.pinv(A)
+
+
 def inv(A: Value) -> Value:
     """A⁻¹ of a square A (k, k)."""
     return ca.inv(A) if is_symbolic(A) else np.linalg.inv(A)

@@ -4,11 +4,16 @@ A law's gains, a wall's stiffness, a wrapper's limits are its *parameters*: the
 float arrays and floats among its public attributes, and those of the laws,
 environments and value objects (dataclasses) it holds, named by their path
 (``"gains.Kp"``, ``"inner.limits"``). Integers, booleans, strings and other
-objects are its *structure*. The compiled backend (:mod:`pinforce.compiled.traced`)
-replaces every parameter by a CasADi symbol of its shape and calls the object's own
-``compute`` on symbols: one source for both engines, and a run with other numbers
-reuses the compiled code. A :class:`~pinforce.robot.model.Robot` the object holds (a
-law's own model) is replaced too, by the symbolic model ``models`` gives.
+objects are its *structure*. The attributes a type names in its ``STATE`` (a tuple of
+names, e.g. a law's reference posture that each call moves) are its *state*: what
+one call of ``compute`` leaves for the next (:func:`states`, :func:`set_states`); the
+compiled backend carries them in the loop's state vector.
+
+The compiled backend (:mod:`pinforce.compiled.traced`) replaces every parameter by a
+CasADi symbol of its shape and calls the object's own ``compute`` on symbols: one
+source for both engines, and a run with other numbers reuses the compiled code. A
+:class:`~pinforce.robot.model.Robot` the object holds (a law's own model) is replaced
+too, by the symbolic model ``models`` gives.
 
 :class:`~pinforce.control.base.Controller` and
 :class:`~pinforce.world.environments.base.Environment` implement the protocol with
@@ -40,6 +45,24 @@ def with_parameters(obj: T, values: Mapping[str, Any], models: Models | None = N
     """A shallow copy of ``obj`` whose parameters named in ``values`` are those values (numbers or
     symbols) and whose robots are ``models(robot)``; an object held twice stays one object."""
     return _replace(obj, "", values, models, {})
+
+
+def states(obj: object) -> dict[str, np.ndarray]:
+    """The object's states by path (its ``STATE`` attributes, and those of the objects it holds), as
+    they are (the arrays themselves, or symbols)."""
+    out: dict[str, Any] = {}
+    _collect(obj, "", out, set(), state=True)
+    return out
+
+
+def set_states(obj: object, values: Mapping[str, Any]) -> None:
+    """Set the object's states (by path, as :func:`states` names them) to these values, in place."""
+    for path, value in values.items():
+        *held, name = path.split(".")
+        target = obj
+        for part in held:
+            target = getattr(target, part)
+        object.__setattr__(target, name, value)
 
 
 def _robot_type() -> type:
@@ -76,16 +99,22 @@ def _number(value: object) -> np.ndarray | None:
     return None
 
 
-def _collect(obj: object, prefix: str, out: dict[str, np.ndarray], seen: set[int]) -> None:
+def _collect(obj: object, prefix: str, out: dict[str, Any], seen: set[int], state: bool = False) -> None:
+    """Its parameters into ``out`` (or, if ``state``, its states), and those of the objects it holds."""
     if id(obj) in seen:
         return
     seen.add(id(obj))
+    named = getattr(type(obj), "STATE", ())
     for name, value in _fields(obj):
+        if name in named:
+            if state:
+                out[prefix + name] = value
+            continue
         number = _number(value)
-        if number is not None:
+        if number is not None and not state:
             out[prefix + name] = number
-        elif _nested(value):
-            _collect(value, f"{prefix}{name}.", out, seen)
+        elif number is None and _nested(value):
+            _collect(value, f"{prefix}{name}.", out, seen, state)
 
 
 def _replace(

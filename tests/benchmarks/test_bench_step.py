@@ -22,6 +22,8 @@ PLANAR3_KEYS = (
     "euler_step_us",
     "rk4_step_us",
     "euler_ratio",
+    "python_euler_ratio",
+    "python_euler_ratio_panda",
     "rk4_ratio_per_eval",
     "paper_scenario_wall_s",
     "real_time_factor",

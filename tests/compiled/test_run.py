@@ -11,7 +11,10 @@ from helpers import PAPER, ROOT
 from pinforce.compiled.run import CompiledRun, unsupported
 from pinforce.scenario.run import explain_divergence
 
-SHIPPED = sorted((ROOT / "examples" / "scenarios").glob("*.toml"))
+SHIPPED = [
+    *sorted((ROOT / "examples" / "scenarios").glob("*.toml")),
+    ROOT / "examples" / "plugins" / "joint_pd_on_ball.toml",  # a plug-in law with a state, and a wall
+]
 VARIANTS = {
     "euler": {"simulation.integrator": "euler"},
     "held": {"simulation.control_period": 2e-3, "simulation.duration": 0.4},
@@ -59,14 +62,10 @@ def test_every_shipped_scenario_runs_compiled_as_in_python(path) -> None:
 
 
 @pytest.mark.parametrize(
-    ("path", "reason"),
-    [
-        ("monitor/monitor_step.toml", "(Observed) did not run on CasADi symbols"),
-        ("plugins/joint_pd_on_ball.toml", "(JointPD) did not run on CasADi symbols"),
-    ],
+    ("path", "reason"), [("monitor/monitor_step.toml", "(Observed) did not run on CasADi symbols")]
 )
 def test_the_other_shipped_scenarios_take_the_python_path(path: str, reason: str) -> None:
-    """As docs/performance.md says: the monitor, and a plug-in law that does not opt in."""
+    """As docs/performance.md says: the monitor."""
     setup = pinforce.build(pinforce.load_scenario(ROOT / "examples" / path))
     assert reason in unsupported(setup.loop)
 

@@ -45,14 +45,14 @@ def test_runs_that_differ_in_gains_stiffness_or_seed_share_a_group(tmp_path: Pat
 
 
 def test_the_plan_compiles_what_supports_it_and_says_what_does_not(tmp_path: Path) -> None:
-    _, tasks = _tasks(tmp_path, TINY)  # its 'noise' part wraps the law in noise and model error
-    jobs, notices = batches.plan(tasks, None, 2)
-    assert not any(job.compiled for job in jobs) and len(jobs) == len(tasks)
-    wrapped = "the law 'law (8)' is wrapped in NoisyMeasurement, which has no compiled form"
-    assert notices == [f"the Python path runs this sweep: {wrapped}"]
-    jobs, notices = batches.plan(tasks, "compiled", 2)
-    assert sorted(t.index for job in jobs if job.compiled for t in job.tasks) == [0, 1, 2, 3]
-    assert notices == [f"{wrapped}: those runs take the Python path"]
+    """By default as with --backend compiled: each group that has a compiled form runs compiled, the
+    others (here the 'noise' part, which wraps the law in noise) alone on the Python path."""
+    _, tasks = _tasks(tmp_path, TINY)
+    for backend in (None, "compiled"):
+        jobs, notices = batches.plan(tasks, backend, 2)
+        assert sorted(t.index for job in jobs if job.compiled for t in job.tasks) == [0, 1, 2, 3]
+        assert len(notices) == 1 and notices[0].endswith(": those runs take the Python path")
+        assert "(NoisyMeasurement) did not run on CasADi symbols" in notices[0]
     jobs, notices = batches.plan(tasks, "python", 2)
     assert not notices and not any(job.compiled for job in jobs)
     _, grid = _tasks(tmp_path, GRID)

@@ -54,6 +54,12 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
     )
+    parser.add_argument(
+        "--backend",
+        choices=("compiled", "python"),
+        help="compiled: the closed loop as native code; python: the reference path (default: compiled "
+        "wherever the run has a compiled form and a C compiler exists, else python)",
+    )
 
 
 def overrides(args: argparse.Namespace) -> dict[str, Any]:
@@ -130,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
         for condition in setup.preconditions:
             print(condition.describe())
         with progress_bar(setup) as progress:  # a signal stops the run, keeping what it has
-            result = run_simulation(setup, reference=args.reference, progress=progress)
+            result = run_simulation(setup, reference=args.reference, progress=progress, backend=args.backend)
         where = write_outputs(result, setup, folder)  # all the files, or none; then a signal is acted on
         print(format_summary(result))
         kept = f" ({folder.path} keeps its previous run)" if where != folder.path else ""
@@ -298,7 +304,7 @@ def parser() -> argparse.ArgumentParser:
         "--backend",
         choices=("compiled", "python"),
         help="compiled: the closed loop as native code, for the runs that support it; python: every run "
-        "on the Python path (default: compiled if every run supports it, else python)",
+        "on the Python path (default: compiled for each group of runs that supports it, python for the rest)",
     )
     add_shipped_commands(commands, command)  # pinforce examples, pinforce demo
     return top

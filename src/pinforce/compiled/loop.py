@@ -26,6 +26,7 @@ import casadi as ca
 
 from pinforce.compiled.traced import Packing, Traced, on_symbols
 from pinforce.control.base import Controller, ControlOutput
+from pinforce.parameters import set_states, states
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.simulation.integrators import STEPPERS
 from pinforce.simulation.loop import ClosedLoop, Evaluation
@@ -41,6 +42,9 @@ def _sym(name: str, *shape: int) -> Sym:
     return ca.SX.sym(name, *shape)
 
 
+NO_STATES = Packing((), ())  # a law that keeps no state across calls
+
+
 class Layout(NamedTuple):
     """Sizes of the run's vectors: state x, step input r, recorded sample, P of the law and environment."""
 
@@ -50,6 +54,7 @@ class Layout(NamedTuple):
     law_params: int
     environment_params: int
     rk4: bool
+    discrete: int = 0  # the law's states across calls (its STATE), flat
 
     @property
     def held(self) -> int:
@@ -57,7 +62,8 @@ class Layout(NamedTuple):
 
     @property
     def state(self) -> int:
-        return 2 * self.n + self.held
+        """q, q̇, the held (U, terms), the law's states."""
+        return 2 * self.n + self.held + self.discrete
 
     @property
     def step_input(self) -> int:
@@ -100,8 +106,9 @@ class _OnSymbols(ClosedLoop):
     :class:`~pinforce.compiled.traced.SymbolicModel`, its law and environment on the slices of P.
     ``T`` is the kinetic energy [J] of the last evaluation's state."""
 
-    def __init__(self, model: Any, controller: Any, environment: Any) -> None:
+    def __init__(self, model: Any, controller: Any, environment: Any, law: Any) -> None:
         self.robot, self.controller, self.environment = model, controller, environment
+        self.law = law  # the law on symbols itself, whose states its calls move
 
     @property
     def T(self) -> Sym:
@@ -139,6 +146,7 @@ class SymbolicLoop:
         layout: Layout,
         dt: float,
         hold: bool,
+        discrete: Packing = NO_STATES,
     ) -> None:
         self.robot, self.controller, self.environment, self.packings = (
             robot,
@@ -146,11 +154,12 @@ class SymbolicLoop:
             environment,
             packings,
         )
-        self.layout, self.dt, self.hold = layout, dt, hold
+        self.layout, self.dt, self.hold, self.discrete = layout, dt, hold, discrete
         self._stages: dict[bool, ca.Function] = {}  # held or not -> one evaluation (stage)
 
-    def _inline(self, P: Sym) -> _OnSymbols:
-        """The loop on symbols, the law's and the environment's numbers the slices of P."""
+    def _inline(self, P: Sym, d: Sym | None = None) -> _OnSymbols:
+        """The loop on symbols, the law's and the environment's numbers the slices of P, the law's
+        states those of d."""
         law, environment = self.packings
         traced = Traced()
         controller, env = self.controller, self.environment
@@ -158,16 +167,28 @@ class SymbolicLoop:
             on_law = traced.on(controller, law, P[: self.layout.law_params])
         with on_symbols(f"the environment '{env.title}' ({type(env).__name__})"):
             on_env = traced.on(env, environment, P[self.layout.law_params :])
+        if d is not None:
+            set_states(on_law, self.discrete.symbols(d))
         return _OnSymbols(
             traced.model(self.robot),
             _Guarded(on_law, f"the controller '{controller.label}' ({type(controller).__name__})"),
             _Guarded(on_env, f"the environment '{env.title}' ({type(env).__name__})"),
+            on_law,
         )
 
-    def _loop(self, P: Sym) -> _OnSymbols | _Calling:
+    def _loop(self, P: Sym, d: Sym) -> _OnSymbols | _Calling:
         """The loop the step evaluates: inlined below :data:`CALL_FROM` joints, where a call costs 15 %
-        of an evaluation (planar3) and compiling RK4's four takes under a second; calls above."""
-        return self._inline(P) if self.layout.n < CALL_FROM else _Calling(self, P)
+        of an evaluation (planar3) and compiling RK4's four takes under a second, and for a law with
+        states (each call moves them); calls above."""
+        if self.layout.n < CALL_FROM or self.layout.discrete:
+            return self._inline(P, d)
+        return _Calling(self, P)
+
+    def _states(self, loop: _OnSymbols | _Calling) -> Sym:
+        """The law's states after the calls so far, flat as :attr:`discrete` packs them."""
+        assert isinstance(loop, _OnSymbols)
+        now = states(loop.law)
+        return ca.vertcat(*(ca.vec(_sx(now[name])) for name in self.discrete.names))
 
     def _reference(self, r: Sym, start: int) -> Reference:
         """The (Xd, Ẋd, Ẍd) stored from ``start`` in r."""
@@ -180,14 +201,14 @@ class SymbolicLoop:
         return ControlOutput(values[:n], tuple(self._split(values[n:])))
 
     def evaluation(self) -> ca.Function:
-        """(q, q̇, [Xd; Ẋd; Ẍd], P) → (q̈, U, F, the terms): one evaluation, to check against Python."""
+        """(q, q̇, [Xd; Ẋd; Ẍd], P, the law's states) → (q̈, U, F, the terms): one evaluation, to check
+        against Python."""
         L = self.layout
-        q, v, P = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params)
+        q, v, P, d = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params), _sym("d", L.discrete)
         r: Sym = _sym("ref", 3 * L.p)
-        first = self._inline(P).evaluate(0.0, q, v, None, self._reference(r, 0))
-        return ca.Function(
-            "evaluation", [q, v, r, P], [first.a, first.control.U, first.F, *first.control.terms]
-        )
+        first = self._inline(P, d).evaluate(0.0, q, v, None, self._reference(r, 0))
+        outputs = [first.a, first.control.U, first.F, *first.control.terms]
+        return ca.Function("evaluation", [q, v, r, P, d], outputs)
 
     def stage(self, held: bool) -> ca.Function:
         """One evaluation as a function of its own, (q, q̇, [Xd; Ẋd; Ẍd], P[, the held (U, terms)])
@@ -216,19 +237,23 @@ class SymbolicLoop:
         x, P = _sym("x", L.state), _sym("P", L.params)
         r: Sym = _sym("r", L.step_input)
         q, v = x[:n], x[n : 2 * n]
+        before, d = x[2 * n : 2 * n + L.held], x[2 * n + L.held :]
         refs = [self._reference(r, 1 + 3 * p * i) for i in range(3 if L.rk4 else 1)]  # t [, t + h/2, t + h]
-        loop = self._loop(P)
+        loop = self._loop(P, d)
         held: ControlOutput | None = None
         if self.hold:
             fresh = loop.evaluate(0.0, q, v, None, refs[0]).control
-            held = self._held(ca.if_else(r[0] > 0, ca.vertcat(fresh.U, *fresh.terms), x[2 * n :]))
+            held = self._held(ca.if_else(r[0] > 0, ca.vertcat(fresh.U, *fresh.terms), before))
         first = loop.evaluate(0.0, q, v, held, refs[0])
         T: Sym = loop.T
         stepper = STEPPERS["rk4" if L.rk4 else "euler"]
         ahead = (refs[1], refs[2]) if L.rk4 else None
         q_next, v_next = stepper(loop, 0.0, q, v, h, first, held, ahead)  # type: ignore[arg-type]
-        kept: Sym = ca.vertcat(held.U, *held.terms) if held is not None else x[2 * n :]
-        x_next = ca.vertcat(q_next, v_next, kept)
+        kept: Sym = ca.vertcat(held.U, *held.terms) if held is not None else before
+        d_next: Sym = self._states(loop) if L.discrete else d
+        if L.discrete and self.hold:  # the law ran only if it was sampled
+            d_next = ca.if_else(r[0] > 0, d_next, d)
+        x_next = ca.vertcat(q_next, v_next, kept, d_next)
         control, state = first.control, first.state
         sample = ca.vertcat(q, v, state.X, state.Xdot, control.U, first.F, *control.terms, T)
         return ca.Function("step", [x, r, P], [x_next, sample], {"cse": True})

@@ -22,6 +22,7 @@ from pinforce.compiled.traced import Packing
 from pinforce.control.base import Controller
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
+from pinforce.parameters import set_states, states
 from pinforce.scenario.build import Setup
 from pinforce.simulation.integrators import INTEGRATORS
 from pinforce.simulation.loop import ClosedLoop, sample_run
@@ -62,23 +63,29 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
     q̈, U or F than on numbers (``float()`` of a symbol is NaN in CasADi, silently: this is where such
     a law is caught)."""
     law, environment = packings(loop)
-    layout = layout._replace(law_params=law.size, environment_params=environment.size)
+    start = {name: np.array(value, dtype=float) for name, value in states(loop.controller).items()}
+    discrete = Packing.of(start)
+    layout = layout._replace(law_params=law.size, environment_params=environment.size, discrete=discrete.size)
     symbolic = SymbolicLoop(
-        loop.robot, loop.controller, loop.environment, (law, environment), layout, dt, hold
+        loop.robot, loop.controller, loop.environment, (law, environment), layout, dt, hold, discrete
     )
     evaluation = symbolic.evaluation()
     robot = loop.robot
     q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
     v = np.linspace(-0.2, 0.2, robot.n)
     ref = loop.trajectory.sample(0.1)
-    expected = loop.evaluate(0.1, q, v, None, ref)
+    try:
+        expected = loop.evaluate(0.1, q, v, None, ref)
+    finally:  # a law's states, which that call moved, as they were
+        set_states(loop.controller, {name: value.copy() for name, value in start.items()})
     P = np.concatenate(
         (
             law.pack(loop.controller.parameters(), "law"),
             environment.pack(loop.environment.parameters(), "environment"),
         )
     )
-    a, U, F = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P)[:3])
+    d = discrete.pack(start, "law's state")
+    a, U, F = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P, d)[:3])
     pairs = ((a, expected.a), (U, expected.control.U), (F, expected.F))
     for name, (value, number) in zip(("q̈", "U", "F"), pairs, strict=True):
         if not np.abs(value - number).max() <= 1e-9 * (1.0 + float(np.abs(number).max())):
@@ -120,7 +127,7 @@ class CompiledRun:
             symbolic = trace(loop, Layout(n, p, terms, 0, 0, integrator == "rk4"), dt, bool(hold_every))
         except PinforceError as exc:
             raise PinforceError(f"cannot compile this run: {exc}") from None
-        self.packings, self.layout = symbolic.packings, symbolic.layout
+        self.packings, self.layout, self.discrete = symbolic.packings, symbolic.layout, symbolic.discrete
         self.terms = controller.terms
         self.times = np.arange(self.steps + 1) * self.dt
         grids = sample_run(loop.trajectory, self.times, dt, self.layout.rk4)
@@ -162,11 +169,12 @@ class CompiledRun:
     ) -> Result:
         """The run from (q0, 0) with this law and environment (of the types it was compiled for)."""
         L = self.layout
-        x0 = np.concatenate((q0, np.zeros(L.n + L.held)))
+        initial = {name: np.array(value, dtype=float) for name, value in states(controller).items()}
+        x0 = np.concatenate((q0, np.zeros(L.n + L.held), self.discrete.pack(initial, "law's state")))
         start = time.perf_counter()
-        recorded, states = self.function(x0, self.inputs, self.params(controller, environment))
+        recorded, stepped = self.function(x0, self.inputs, self.params(controller, environment))
         wall = time.perf_counter() - start
-        samples, after = recorded.T, states.T
+        samples, after = recorded.T, stepped.T
         count, status, message = self._cut(after)
         return self._result(samples[:count], count, lyapunov, status, message, wall)
 

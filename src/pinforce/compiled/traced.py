@@ -120,6 +120,17 @@ class SymbolicModel:
     def solve_mass(self, q: Sym, B: Sym) -> Sym:
         return self.symbolic.solve_mass(self.kinematics(q), ca.SX(B))
 
+    def position(self, q: Sym) -> Sym:
+        """X (p,) of the task at q (2)."""
+        return self.symbolic.task(self.kinematics(q))[0]
+
+    def jacobian(self, q: Sym) -> Sym:
+        """J (p, n) of the task at q (3)."""
+        return self.symbolic.task(self.kinematics(q))[1]
+
+    def integrate(self, q: Sym, v: Sym) -> Sym:
+        return q + v
+
     def difference(self, q0: Sym, q1: Sym) -> Sym:
         return q1 - q0
 

@@ -92,6 +92,9 @@ class Controller(ABC):
     TERMS: ClassVar[tuple[Term, ...]] = ()
     title: ClassVar[str] = "controller"
     type_name: ClassVar[str] = ""  # set by the registry
+    STATE: ClassVar[tuple[str, ...]] = ()
+    """The attributes that one call of :meth:`compute` leaves for the next (its state across calls,
+    :func:`pinforce.parameters.states`); none: a function of the state and the reference alone."""
     PARAMETER_KEYS: ClassVar[tuple[str, ...] | None] = None
     """The keys of its table that change only its parameters (:mod:`pinforce.parameters`), so that a
     sweep over them reuses one compiled code; None: its keys of kind "number" and "gain"."""

@@ -292,6 +292,10 @@ class Robot:
         """M(q)⁻¹ B (n, k) [rad/s² per N·m] for B (n, k)."""
         return np.linalg.solve(self.mass_matrix(q), B)
 
+    def integrate(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """q ⊕ v (nq,): the configuration that q̇ = v reaches from q in unit time (``pin.integrate``)."""
+        return pin.integrate(self.model, q, v)
+
     def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
         """q1 ⊖ q0 (n,) [rad]: the velocity that takes q0 to q1 in unit time (``pin.difference``)."""
         return pin.difference(self.model, q0, q1)

@@ -7,6 +7,7 @@ files are in the run folder, a signal is only noted, and acted on once they are.
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -15,6 +16,8 @@ from typing import Any
 import numpy as np
 
 from pinforce import signals
+from pinforce.compiled.choose import Choice, choose
+from pinforce.compiled.run import CompiledRun
 from pinforce.errors import PinforceError
 from pinforce.files import UnwritableFolder
 from pinforce.monitoring.monitor import summary_params
@@ -78,26 +81,47 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
 
 
 def run_simulation(
-    setup: Setup, reference: bool = False, progress: Callable[[int, int], None] | None = None
+    setup: Setup,
+    reference: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    backend: str | None = None,
 ) -> Result:
     """Simulate the scenario (fixed step, or the adaptive reference if asked); never raises on divergence.
-    ``progress(done, steps)`` is called along a fixed-step run. A signal that arrives once the loop has
-    ended is left pending (:func:`pinforce.signals.held`) for :func:`write_outputs` to act on once the
-    files are written; one left pending by an earlier run is raised before this one starts."""
+
+    ``backend`` (:func:`pinforce.compiled.choose.choose`): None runs it compiled wherever the run has a
+    compiled form, else on the Python path; the summary's ``backend`` says which, and
+    ``backend_reason`` why it fell back. ``progress(done, steps)`` is called along a fixed-step run
+    on the Python path. A signal that arrives once the loop has ended, or while the compiled run
+    runs, is left pending (:func:`pinforce.signals.held`) for :func:`write_outputs` to act on once
+    the files are written; one left pending by an earlier run is raised before this one starts."""
     signals.raise_pending()
-    signals.simulation_started()
     sim = setup.scenario.simulation
     common: dict[str, Any] = dict(
         duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
     )
+    choice, compile_s = Choice("python"), None
     if reference:
         if setup.scenario.monitor.enabled or setup.scenario.passivity.enabled:
             raise PinforceError(
                 "the monitor and the passivity observer act at control instants; the reference "
                 "solution integrates the continuous law: run without --reference"
             )
+        if backend == "compiled":
+            raise PinforceError("--reference integrates on the Python path; drop --backend compiled")
+    else:
+        choice = choose(setup.loop, backend)
+    if choice.backend == "compiled":
+        start = time.perf_counter()
+        compiled = CompiledRun.from_setup(setup)  # built, or loaded from the cache
+        compile_s = time.perf_counter() - start
+        signals.simulation_started()
+        with signals.held():  # one native call: a signal meanwhile is acted on once the files are written
+            result = compiled.run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
+    elif reference:
+        signals.simulation_started()
         result = simulate_adaptive(setup.loop, setup.q0, **common)
     else:
+        signals.simulation_started()
         result = simulate(
             setup.loop,
             setup.q0,
@@ -108,6 +132,11 @@ def run_simulation(
         )
     with signals.held():  # the loop has ended: what it recorded is summed up and saved first
         annotate(result, setup, reference)
+        result.metadata["backend"] = "python (adaptive reference)" if reference else choice.backend
+        if choice.reason:
+            result.metadata["backend_reason"] = choice.reason
+        if compile_s is not None:
+            result.metadata["compile_s"] = compile_s
     return result
 
 
@@ -250,8 +279,23 @@ def format_summary(result: Result) -> str:
         f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
         f"final {1e3 * s['final_error_m']:.2f} mm;{_orientation(s)} "
         f"max |U| {s['max_abs_torque_nm']:.2f} N·m; "
-        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N" + warning + "".join(lines)
+        f"max |F| {s['max_force_n']:.2f} N, rms {s['rms_force_n']:.2f} N"
+        + _backend(s)
+        + warning
+        + "".join(lines)
     )
+
+
+def _backend(summary: dict[str, Any]) -> str:
+    """The backend line: compiled, with the time its code took to build or load, or the Python path
+    and why it fell back."""
+    backend = summary.get("backend")
+    if backend is None:
+        return ""
+    if "compile_s" in summary:
+        return f"\n  backend: compiled (its native code built or loaded in {summary['compile_s']:.2f} s)"
+    reason = summary.get("backend_reason")
+    return f"\n  backend: {backend}" + (f", as {reason}" if reason else "")
 
 
 def _orientation(summary: dict[str, Any]) -> str:

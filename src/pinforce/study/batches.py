@@ -35,7 +35,6 @@ from pinforce.study.plugins import guarded
 from pinforce.study.tasks import RunTask
 from pinforce.world.environments.base import ENVIRONMENTS
 
-BACKENDS = ("compiled", "python")
 REGISTRIES: dict[str, Registry[Any]] = {"controller": CONTROLLERS, "environment": ENVIRONMENTS}
 MAX_BATCH = 64  # runs per job: few enough that the progress bar moves and the workers share the load
 
@@ -82,18 +81,15 @@ def python_reason(task: RunTask) -> str:
 
 
 def plan(tasks: list[RunTask], backend: str | None, workers: int) -> tuple[list[Job], list[str]]:
-    """The jobs of a sweep, and the notices to show: ``backend`` None is the compiled backend if every
-    run supports it, else the Python path; "compiled" runs the runs that support it compiled."""
-    python = [Job((t,), False) for t in tasks]
+    """The jobs of a sweep, and the notices to show: ``backend`` None or "compiled" runs each group of
+    runs that has a compiled form compiled, and the others on the Python path; "python" every run."""
     if backend == "python":
-        return python, []
+        return [Job((t,), False) for t in tasks], []
     groups: dict[str, list[RunTask]] = {}
     for task in tasks:
         groups.setdefault(group_key(task), []).append(task)
     reasons = {key: python_reason(runs[0]) for key, runs in groups.items()}
     notices = sorted({reason for reason in reasons.values() if reason})
-    if backend is None and notices:
-        return python, [f"the Python path runs this sweep: {n}" for n in notices]
     jobs: list[Job] = []
     for key, runs in groups.items():
         if reasons[key]:

@@ -18,12 +18,13 @@ from pathlib import Path
 from typing import Any
 
 from pinforce import signals
+from pinforce.compiled.choose import BACKENDS
 from pinforce.errors import PinforceError, SweepError
 from pinforce.files import write_text
 from pinforce.scenario.build import build
 from pinforce.scenario.folder import FolderLock
 from pinforce.study import cluster, executors, pool
-from pinforce.study.batches import BACKENDS, plan
+from pinforce.study.batches import plan
 from pinforce.study.outcome import SweepOutcome
 from pinforce.study.plugins import guarded
 from pinforce.study.report import write_report
