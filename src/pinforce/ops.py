@@ -141,6 +141,13 @@ def concatenate(parts: Sequence[Value]) -> Value:
     return np.concatenate(parts)
 
 
+def shift(line: Value, row: Value) -> tuple[Value, Value]:
+    """A delay line's step: (its first row (m,), the line (k, m) without it and with ``row`` (m,) last)."""
+    if is_symbolic(line, row):
+        return line[0, :].T, ca.vertcat(line[1:, :], _column(row).T)
+    return line[0], np.vstack((line[1:], row))
+
+
 def zeros_like(a: Value) -> Value:
     """Zeros of a's shape."""
     return ca.SX.zeros(a.shape) if is_symbolic(a) else np.zeros(a.shape)

@@ -31,6 +31,12 @@ VARIANTS = {
     },
     "saturated": {"uncertainty.torque_limit": 40.0, "simulation.duration": 0.4},
     "model-error": {"uncertainty.mass_scale": 1.2, "simulation.duration": 0.4},
+    "delayed-saturated": {  # the delay line a state of the loop, across control periods
+        "uncertainty.delay_steps": 1,
+        "uncertainty.torque_limit": 40.0,
+        "simulation.control_period": 1e-3,
+        "simulation.duration": 0.6,
+    },
 }
 
 

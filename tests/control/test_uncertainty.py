@@ -93,7 +93,7 @@ def test_noise_is_reproducible_and_changes_the_command(robot, paper_gains) -> No
 
 
 def test_delay_uses_the_measurement_of_steps_calls_ago(robot, paper_gains) -> None:
-    delayed, law = Delayed(_law(paper_gains), 2), _law(paper_gains)
+    delayed, law = Delayed(_law(paper_gains), 2, scaled_model(robot, 1.0), Q0), _law(paper_gains)
     states = [robot.update(Q0 + 0.01 * k, np.zeros(3)) for k in range(4)]
     ref = _ref(states[0])
     got = [delayed.compute(s, ref).U for s in states]

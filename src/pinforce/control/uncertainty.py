@@ -17,8 +17,6 @@ The decorators compose, innermost first: model error, noise, delay, saturation.
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 import pinocchio as pin
 
@@ -136,21 +134,29 @@ class NoisyMeasurement(ControllerDecorator):
 class Delayed(ControllerDecorator):
     """The controller computes from the state measured ``steps`` calls (control periods) ago.
 
-    Until ``steps`` measurements exist it uses the oldest one (the start state).
-    The reference is the current one: the controller knows the time, only its
-    measurement is late.
+    A delay line (its :attr:`STATE`, ``line`` (steps, nq + n)) holds the last ``steps``
+    measurements (q, q̇), oldest first, and the start (q0, 0) until as many exist; each call
+    takes the oldest out and puts the new one in (:func:`pinforce.ops.shift`). The delayed
+    kinematic state is computed again at the delayed measurement by ``robot`` (the plant's
+    model, with data of its own): the same numbers the plant computed then. The reference is
+    the current one: the controller knows the time, only its measurement is late.
     """
 
-    def __init__(self, inner: Controller, steps: int) -> None:
+    STATE = ("line",)
+
+    def __init__(self, inner: Controller, steps: int, robot: Robot, q0: np.ndarray) -> None:
         if steps < 0:
             raise PinforceError(f"delay must be a whole number of control periods >= 0, got {steps}")
         super().__init__(inner)
-        self.steps = int(steps)
-        self._states: deque[KinematicState] = deque(maxlen=self.steps + 1)
+        self.steps, self.robot = int(steps), robot
+        self.line = np.tile(np.concatenate((q0, np.zeros(robot.n))), (self.steps, 1))
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        self._states.append(state.copy())
-        return self.inner.compute(self._states[0], ref)
+        if not self.steps:
+            return self.inner.compute(state, ref)
+        oldest, self.line = ops.shift(self.line, ops.concatenate((state.q, state.v)))
+        nq = self.robot.model.nq
+        return self.inner.compute(self.robot.update(oldest[:nq], oldest[nq:]), ref)
 
 
 class Saturated(ControllerDecorator):

@@ -221,7 +221,7 @@ def decorate(
     if u.noise_q > 0.0 or u.noise_v > 0.0:
         controller = NoisyMeasurement(controller, model, u.noise_q, u.noise_v, u.seed)
     if u.delay_steps > 0:
-        controller = Delayed(controller, u.delay_steps)
+        controller = Delayed(controller, u.delay_steps, scaled_model(robot, 1.0), context.q0)
     controller = sensing(controller, sensor)
     limits = torque_limits(scenario, robot)
     if limits is not None:
