@@ -13,7 +13,9 @@ The compiled backend (:mod:`pinforce.compiled.traced`) replaces every parameter 
 CasADi symbol of its shape and calls the object's own ``compute`` on symbols: one
 source for both engines, and a run with other numbers reuses the compiled code. A
 :class:`~pinforce.robot.model.Robot` the object holds (a law's own model) is replaced
-too, by the symbolic model ``models`` gives.
+too, by the symbolic model ``models`` gives, and so is a random generator it draws from
+(``numpy.random.Generator``), by what ``models`` gives for it (the compiled run's draws,
+computed ahead by the generator itself).
 
 :class:`~pinforce.control.base.Controller` and
 :class:`~pinforce.world.environments.base.Environment` implement the protocol with
@@ -43,7 +45,8 @@ def parameters(obj: object) -> dict[str, np.ndarray]:
 
 def with_parameters(obj: T, values: Mapping[str, Any], models: Models | None = None) -> T:
     """A shallow copy of ``obj`` whose parameters named in ``values`` are those values (numbers or
-    symbols) and whose robots are ``models(robot)``; an object held twice stays one object."""
+    symbols) and whose robots and random generators are ``models(them)``; an object held twice stays
+    one object."""
     return _replace(obj, "", values, models, {})
 
 
@@ -53,6 +56,24 @@ def states(obj: object) -> dict[str, np.ndarray]:
     out: dict[str, Any] = {}
     _collect(obj, "", out, set(), state=True)
     return out
+
+
+def generators(obj: object) -> dict[str, np.random.Generator]:
+    """The random generators the object and the objects it holds draw from, by path."""
+    out: dict[str, np.random.Generator] = {}
+    _walk_generators(obj, "", out, set())
+    return out
+
+
+def _walk_generators(obj: object, prefix: str, out: dict[str, np.random.Generator], seen: set[int]) -> None:
+    if id(obj) in seen:
+        return
+    seen.add(id(obj))
+    for name, value in _fields(obj):
+        if isinstance(value, np.random.Generator):
+            out[prefix + name] = value
+        elif _nested(value):
+            _walk_generators(value, f"{prefix}{name}.", out, seen)
 
 
 def set_states(obj: object, values: Mapping[str, Any]) -> None:
@@ -129,7 +150,7 @@ def _replace(
         key = prefix + name
         if key in values:
             object.__setattr__(new, name, values[key])
-        elif models is not None and isinstance(value, robot):
+        elif models is not None and isinstance(value, (robot, np.random.Generator)):
             object.__setattr__(new, name, models(value))
         elif _nested(value):
             object.__setattr__(new, name, _replace(value, key + ".", values, models, memo))

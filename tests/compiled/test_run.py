@@ -37,6 +37,19 @@ VARIANTS = {
         "simulation.control_period": 1e-3,
         "simulation.duration": 0.6,
     },
+    "noisy": {  # the draws the generator's own, computed ahead, one per control period
+        "uncertainty.noise_q": 1e-4,
+        "uncertainty.noise_v": 1e-3,
+        "simulation.control_period": 1e-3,
+        "simulation.duration": 0.6,
+    },
+    "noisy-delayed-model-error": {
+        "uncertainty.noise_q": 1e-4,
+        "uncertainty.delay_steps": 1,
+        "uncertainty.mass_scale": 1.1,
+        "simulation.control_period": 1e-3,
+        "simulation.duration": 0.6,
+    },
 }
 
 
@@ -80,10 +93,6 @@ def test_the_other_shipped_scenarios_take_the_python_path(path: str, reason: str
     ("overrides", "reason"),
     [
         ({"controller.type": "impedance"}, "'impedance control' (ImpedanceController)"),
-        (
-            {"uncertainty.noise_q": 1e-4, "simulation.control_period": 1e-3},
-            "(NoisyMeasurement) did not run on CasADi symbols",
-        ),
     ],
 )
 def test_a_run_without_a_compiled_form_is_refused_naming_what(overrides, reason) -> None:

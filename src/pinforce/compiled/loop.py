@@ -24,9 +24,9 @@ from typing import Any, NamedTuple
 
 import casadi as ca
 
-from pinforce.compiled.traced import Packing, Traced, on_symbols
+from pinforce.compiled.traced import Draw, Packing, Traced, on_symbols
 from pinforce.control.base import Controller, ControlOutput
-from pinforce.parameters import set_states, states
+from pinforce.parameters import generators, set_states, states
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.simulation.integrators import STEPPERS
 from pinforce.simulation.loop import ClosedLoop, Evaluation
@@ -35,6 +35,11 @@ from pinforce.world.trajectories.base import Reference
 
 Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
 CALL_FROM = 6  # [joints] from this many on, the step calls one evaluation (SymbolicLoop.stage)
+
+
+def _draws(calls: list[Draw]) -> Sym:
+    """The symbols of the random draws, one after the other: an input of the step (size 0 if none)."""
+    return ca.vertcat(*(call.symbol for call in calls)) if calls else _sym("w", 0)
 
 
 def _sym(name: str, *shape: int) -> Sym:
@@ -106,9 +111,10 @@ class _OnSymbols(ClosedLoop):
     :class:`~pinforce.compiled.traced.SymbolicModel`, its law and environment on the slices of P.
     ``T`` is the kinetic energy [J] of the last evaluation's state."""
 
-    def __init__(self, model: Any, controller: Any, environment: Any, law: Any) -> None:
+    def __init__(self, model: Any, controller: Any, environment: Any, law: Any, draws: list[Draw]) -> None:
         self.robot, self.controller, self.environment = model, controller, environment
         self.law = law  # the law on symbols itself, whose states its calls move
+        self.draws = draws  # its random generators' calls so far
 
     @property
     def T(self) -> Sym:
@@ -155,13 +161,15 @@ class SymbolicLoop:
             packings,
         )
         self.layout, self.dt, self.hold, self.discrete = layout, dt, hold, discrete
+        self.generators = {id(g): path for path, g in generators(controller).items()}
+        self.step_draws: list[Draw] = []  # the step's calls of the generators, once it is built
         self._stages: dict[bool, ca.Function] = {}  # held or not -> one evaluation (stage)
 
     def _inline(self, P: Sym, d: Sym | None = None) -> _OnSymbols:
         """The loop on symbols, the law's and the environment's numbers the slices of P, the law's
         states those of d."""
         law, environment = self.packings
-        traced = Traced()
+        traced = Traced(self.generators)
         controller, env = self.controller, self.environment
         with on_symbols(f"the controller '{controller.label}' ({type(controller).__name__})"):
             on_law = traced.on(controller, law, P[: self.layout.law_params])
@@ -174,13 +182,14 @@ class SymbolicLoop:
             _Guarded(on_law, f"the controller '{controller.label}' ({type(controller).__name__})"),
             _Guarded(on_env, f"the environment '{env.title}' ({type(env).__name__})"),
             on_law,
+            traced.draws,
         )
 
     def _loop(self, P: Sym, d: Sym) -> _OnSymbols | _Calling:
         """The loop the step evaluates: inlined below :data:`CALL_FROM` joints, where a call costs 15 %
         of an evaluation (planar3) and compiling RK4's four takes under a second, and for a law with
         states (each call moves them); calls above."""
-        if self.layout.n < CALL_FROM or self.layout.discrete:
+        if self.layout.n < CALL_FROM or self.layout.discrete or self.generators:
             return self._inline(P, d)
         return _Calling(self, P)
 
@@ -206,9 +215,11 @@ class SymbolicLoop:
         L = self.layout
         q, v, P, d = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params), _sym("d", L.discrete)
         r: Sym = _sym("ref", 3 * L.p)
-        first = self._inline(P, d).evaluate(0.0, q, v, None, self._reference(r, 0))
+        loop = self._inline(P, d)
+        first = loop.evaluate(0.0, q, v, None, self._reference(r, 0))
         outputs = [first.a, first.control.U, first.F, *first.control.terms]
-        return ca.Function("evaluation", [q, v, r, P, d], outputs)
+        self.evaluation_draws = list(loop.draws)
+        return ca.Function("evaluation", [q, v, r, P, d, _draws(loop.draws)], outputs)
 
     def stage(self, held: bool) -> ca.Function:
         """One evaluation as a function of its own, (q, q̇, [Xd; Ẋd; Ẍd], P[, the held (U, terms)])
@@ -256,7 +267,9 @@ class SymbolicLoop:
         x_next = ca.vertcat(q_next, v_next, kept, d_next)
         control, state = first.control, first.state
         sample = ca.vertcat(q, v, state.X, state.Xdot, control.U, first.F, *control.terms, T)
-        return ca.Function("step", [x, r, P], [x_next, sample], {"cse": True})
+        self.step_draws = list(loop.draws) if isinstance(loop, _OnSymbols) else []
+        w = _draws(self.step_draws)
+        return ca.Function("step", [x, r, P, w], [x_next, sample], {"cse": True})
 
     def _split(self, values: Sym) -> list[Sym]:
         out, start = [], 0
@@ -266,9 +279,11 @@ class SymbolicLoop:
         return out
 
     def run(self, samples: int) -> ca.Function:
-        """(x0, R (r, samples), P) → (the samples (sample, samples), the states after each step)."""
+        """(x0, R (r, samples), P, W (draws, samples)) → (the samples (sample, samples), the states
+        after each step); W's column k holds the random draws of step k, in the order of the calls."""
         L = self.layout
         steps = self.step().mapaccum("steps", samples)
         x0, R, P = ca.MX.sym("x0", L.state), ca.MX.sym("R", L.step_input, samples), ca.MX.sym("P", L.params)
-        states, recorded = steps(x0, R, ca.repmat(P, 1, samples))
-        return ca.Function("run", [x0, R, P], [ca.densify(recorded), ca.densify(states)])
+        W = ca.MX.sym("W", sum(draw.size for draw in self.step_draws), samples)
+        states, recorded = steps(x0, R, ca.repmat(P, 1, samples), W)
+        return ca.Function("run", [x0, R, P, W], [ca.densify(recorded), ca.densify(states)])

@@ -10,6 +10,7 @@ of the law and the environment (P) and the start state are inputs.
 
 from __future__ import annotations
 
+import copy
 import time
 
 import numpy as np
@@ -22,7 +23,7 @@ from pinforce.compiled.traced import Packing
 from pinforce.control.base import Controller
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
-from pinforce.parameters import set_states, states
+from pinforce.parameters import generators, set_states, states
 from pinforce.scenario.build import Setup
 from pinforce.simulation.integrators import INTEGRATORS
 from pinforce.simulation.loop import ClosedLoop, sample_run
@@ -74,10 +75,16 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
     q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
     v = np.linspace(-0.2, 0.2, robot.n)
     ref = loop.trajectory.sample(0.1)
+    drawn = {path: copy.deepcopy(g) for path, g in generators(loop.controller).items()}
     try:
         expected = loop.evaluate(0.1, q, v, None, ref)
-    finally:  # a law's states, which that call moved, as they were
+    finally:  # a law's states and random generators, which that call moved, as they were
         set_states(loop.controller, {name: value.copy() for name, value in start.items()})
+        for path, g in generators(loop.controller).items():
+            g.bit_generator.state = copy.deepcopy(drawn[path].bit_generator.state)
+    w = np.concatenate(
+        [np.zeros(0)] + [drawn[c.path].standard_normal(c.size) for c in symbolic.evaluation_draws]
+    )
     P = np.concatenate(
         (
             law.pack(loop.controller.parameters(), "law"),
@@ -85,7 +92,7 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
         )
     )
     d = discrete.pack(start, "law's state")
-    a, U, F = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P, d)[:3])
+    a, U, F = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P, d, w)[:3])
     pairs = ((a, expected.a), (U, expected.control.U), (F, expected.F))
     for name, (value, number) in zip(("q̈", "U", "F"), pairs, strict=True):
         if not np.abs(value - number).max() <= 1e-9 * (1.0 + float(np.abs(number).max())):
@@ -139,6 +146,9 @@ class CompiledRun:
             columns[0][::hold_every] = 1.0
         self.inputs = np.hstack(columns).T  # (r, samples): one column per step
         self.function = compiled(symbolic.run(self.steps + 1))
+        self.draws = [(draw.path, draw.size) for draw in symbolic.step_draws]
+        # the samples whose evaluation calls the law, and so draws: all, or one a control period
+        self.drawing = np.arange(self.steps + 1)[:: hold_every or 1]
 
     @classmethod
     def from_setup(cls, setup: Setup) -> CompiledRun:
@@ -172,11 +182,30 @@ class CompiledRun:
         initial = {name: np.array(value, dtype=float) for name, value in states(controller).items()}
         x0 = np.concatenate((q0, np.zeros(L.n + L.held), self.discrete.pack(initial, "law's state")))
         start = time.perf_counter()
-        recorded, stepped = self.function(x0, self.inputs, self.params(controller, environment))
+        P, W = self.params(controller, environment), self._draws(controller)
+        recorded, stepped = self.function(x0, self.inputs, P, W)
         wall = time.perf_counter() - start
         samples, after = recorded.T, stepped.T
         count, status, message = self._cut(after)
         return self._result(samples[:count], count, lyapunov, status, message, wall)
+
+    def _draws(self, controller: Controller) -> np.ndarray:
+        """W (draws, samples): each sample's random draws, by the law's own generators (copies: the
+        law's are not moved), in the order the Python path draws them; zero where the law is held."""
+        W = np.zeros((sum(size for _, size in self.draws), self.steps + 1))
+        if not self.draws:
+            return W
+        given = generators(controller)
+        per_call = {path: sum(size for p, size in self.draws if p == path) for path, _ in self.draws}
+        drawn = {
+            path: copy.deepcopy(given[path]).standard_normal((len(self.drawing), total))
+            for path, total in per_call.items()
+        }
+        row, used = 0, dict.fromkeys(per_call, 0)
+        for path, size in self.draws:
+            W[row : row + size, self.drawing] = drawn[path][:, used[path] : used[path] + size].T
+            row, used[path] = row + size, used[path] + size
+        return W
 
     def _cut(self, after: np.ndarray) -> tuple[int, str, str]:
         """How many samples :func:`simulate` keeps, its status and its message, from the states

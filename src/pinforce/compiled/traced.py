@@ -135,15 +135,45 @@ class SymbolicModel:
         return q1 - q0
 
 
+class Draw(NamedTuple):
+    """One call of a random generator on symbols: the generator's path in the law, the draw's size,
+    and its symbol (k,), an input of the compiled step."""
+
+    path: str
+    size: int
+    symbol: Sym
+
+
+class SymbolicDraws:
+    """A random generator's stand-in on symbols: each ``standard_normal(k)`` is a fresh symbol,
+    recorded in the order of the calls, that the compiled run feeds with the generator's own draws
+    (:meth:`~pinforce.compiled.run.CompiledRun.run`), computed ahead in the same order."""
+
+    def __init__(self, path: str, calls: list[Draw]) -> None:
+        self.path, self.calls = path, calls
+
+    def standard_normal(self, size: int) -> Sym:
+        symbol = ca.SX.sym(f"w{len(self.calls)}", size)
+        self.calls.append(Draw(self.path, int(size), symbol))
+        return symbol
+
+
 class Traced:
-    """Objects put on symbols: each robot's :class:`SymbolicModel` made once."""
+    """Objects put on symbols: each robot's :class:`SymbolicModel` made once, each random generator's
+    :class:`SymbolicDraws` (``paths``: the generators' paths in the law, by id)."""
 
-    def __init__(self) -> None:
-        self._models: dict[int, SymbolicModel] = {}
+    def __init__(self, paths: dict[int, str] | None = None) -> None:
+        self._models: dict[int, Any] = {}
+        self.paths = paths or {}
+        self.draws: list[Draw] = []  # the calls of the generators, in order
 
-    def model(self, robot: Robot) -> SymbolicModel:
+    def model(self, robot: Any) -> Any:
+        """The stand-in of a robot, or of a random generator."""
         if id(robot) not in self._models:
-            self._models[id(robot)] = SymbolicModel(robot)
+            if isinstance(robot, np.random.Generator):
+                self._models[id(robot)] = SymbolicDraws(self.paths.get(id(robot), "?"), self.draws)
+            else:
+                self._models[id(robot)] = SymbolicModel(robot)
         return self._models[id(robot)]
 
     def on(self, obj: Any, packing: Packing, P: Sym) -> Any:

@@ -125,9 +125,12 @@ class NoisyMeasurement(ControllerDecorator):
         self.rng = np.random.default_rng(seed)
 
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        n = len(state.v)
-        q = state.q + self.sigma_q * self.rng.standard_normal(len(state.q))
-        v = state.v + self.sigma_v * self.rng.standard_normal(n)
+        """One draw z of nq + n standard normals per call (the same numbers as nq, then n); on the
+        compiled backend z is the generator's own draw for that call, computed ahead."""
+        nq = self.model.model.nq
+        z = self.rng.standard_normal(nq + self.model.n)
+        q = state.q + self.sigma_q * z[:nq]
+        v = state.v + self.sigma_v * z[nq:]
         return self.inner.compute(self.model.update(q, v), ref)
 
 
