@@ -6,8 +6,8 @@ command on numbers (the Python path) and builds its expression on CasADi symbols
 compiled backend, :mod:`pinforce.compiled.traced`). Each function tests whether an
 operand is a symbol and calls numpy or CasADi:
 
-- vectors are (k,) arrays on numbers and (k, 1) columns on symbols: ``dot``, ``outer``,
-  ``concatenate`` and ``zeros_like`` hide the difference; ``@`` of a matrix and a vector
+- vectors are (k,) arrays on numbers and (k, 1) columns on symbols: ``dot``,
+  ``concatenate``, ``shift`` and ``zeros_like`` hide the difference; ``@`` of a matrix and a vector
   needs nothing, but on numbers ``mul(A, x)`` and ``mul_t(A, x)`` (Aᵀ x) cost half of it;
 - a branch on a value is ``where(condition, a, b)``: on numbers it picks one, on
   symbols it is CasADi's ``if_else``; an ``if`` on a symbol fails (CasADi cannot tell
@@ -18,7 +18,7 @@ Why a namespace of our own, not CasADi's numpy mode or the array API: numpy mode
 global switch of the CasADi module that every user of it in the process sees, it
 keeps vectors as columns so that ``np.dot`` of two fails, and on numbers it changes
 nothing, so shapes differ between the two engines silently; CasADi implements no
-array API. Fifteen functions, each a type test and one call, cost the Python path
+array API. Sixteen functions, each a type test and one call, cost the Python path
 less than a written-out copy costs its readers (docs/performance.md).
 """
 
@@ -67,13 +67,6 @@ def mul_t(A: Value, b: Value) -> Value:
     return _column(A).T @ _column(b)
 
 
-def outer(a: Value, b: Value) -> Value:
-    """a bᵀ (k, m) of two vectors (k,), (m,)."""
-    if is_symbolic(a, b):
-        return _column(a) @ _column(b).T
-    return np.outer(a, b)
-
-
 def norm(a: Value) -> Value:
     """|a|, the Euclidean norm of a vector."""
     if is_symbolic(a):
@@ -88,14 +81,6 @@ def sqrt(x: Value) -> Value:
     return ca.sqrt(x) if isinstance(x, _SYMBOLIC) else math.sqrt(x)
 
 
-def sin(x: Value) -> Value:
-    return ca.sin(x) if is_symbolic(x) else np.sin(x)
-
-
-def cos(x: Value) -> Value:
-    return ca.cos(x) if is_symbolic(x) else np.cos(x)
-
-
 def sign(x: Value) -> Value:
     return ca.sign(x) if is_symbolic(x) else np.sign(x)
 
@@ -103,11 +88,6 @@ def sign(x: Value) -> Value:
 def maximum(a: Value, b: Value) -> Value:
     """The elementwise larger of a and b."""
     return ca.fmax(a, b) if is_symbolic(a, b) else np.maximum(a, b)
-
-
-def minimum(a: Value, b: Value) -> Value:
-    """The elementwise smaller of a and b."""
-    return ca.fmin(a, b) if is_symbolic(a, b) else np.minimum(a, b)
 
 
 def clip(x: Value, low: Value, high: Value) -> Value:
@@ -151,13 +131,6 @@ def shift(line: Value, row: Value) -> tuple[Value, Value]:
 def zeros_like(a: Value) -> Value:
     """Zeros of a's shape."""
     return ca.SX.zeros(a.shape) if is_symbolic(a) else np.zeros(a.shape)
-
-
-def solve(A: Value, B: Value) -> Value:
-    """A⁻¹ B for a square A (k, k) and B (k,) or (k, m)."""
-    if is_symbolic(A, B):
-        return ca.solve(A, B)
-    return np.linalg.solve(A, B)
 
 
 def pinv(A: Value) -> Value:

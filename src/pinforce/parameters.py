@@ -93,11 +93,9 @@ def _robot_type() -> type:
 
 
 def _nested(value: object) -> bool:
-    """Whether a held value's own parameters count: a law, an environment or a value object."""
-    from pinforce.control.base import Controller
-    from pinforce.world.environments.base import Environment
-
-    if isinstance(value, (Controller, Environment)):
+    """Whether a held value's own parameters count: an object of the protocol (a law, an environment)
+    or a value object (a dataclass)."""
+    if not isinstance(value, type) and callable(getattr(value, "with_parameters", None)):
         return True
     return dataclasses.is_dataclass(value) and not isinstance(value, type)
 

@@ -442,7 +442,8 @@ def waiting(scenario_file, tmp_path: Path):
             if example
             else ["-m", "pinforce", "run"]
         )
-        command = [sys.executable, *program, str(path), "--no-viewer", *map(str, args)]
+        # the Python path: the waiting law's side effects are its own code's, which a compiled run skips
+        command = [sys.executable, *program, str(path), "--no-viewer", "--backend", "python", *map(str, args)]
         proc = subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd, env=env
         )

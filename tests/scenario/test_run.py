@@ -97,7 +97,9 @@ def test_format_summary_names_the_law_actually_run(runs) -> None:
     )
     assert impedance.startswith("paper: impedance control on planar3 against circular wall: completed")
     assert "law (8)" not in impedance
-    assert len(robust.splitlines()) == 2 and "error rms" in robust.splitlines()[1]
+    assert len(robust.splitlines()) == 3 and "error rms" in robust.splitlines()[1]
+    assert robust.splitlines()[2].startswith("  backend: compiled (its native code built or loaded in")
+    assert "backend: python, as the controller 'impedance control' (ImpedanceController)" in impedance
     assert "orientation" not in robust + impedance  # position tasks
 
 
@@ -209,7 +211,7 @@ def test_a_run_shows_its_progress_on_a_terminal_only(monkeypatch: pytest.MonkeyP
             seen.append(done)
             progress(done, steps)
 
-        pinforce.run_simulation(setup, progress=report)
+        pinforce.run_simulation(setup, progress=report, backend="python")  # compiled: one call, no steps
     shown = terminal.getvalue()
     assert "paper" in shown and "step" in shown  # the bar, named after the scenario
     assert seen[-1] == 400 and len(seen) == 101

@@ -176,9 +176,13 @@ def test_unknown_integrator_and_wrong_start_state_are_refused(robot, paper_gains
 def test_progress_is_reported_a_hundred_times_and_ends_at_the_last_step() -> None:
     setup = pinforce.build(pinforce.load_scenario(PAPER, overrides={"simulation.duration": 0.5}))
     calls: list[tuple[int, int]] = []
-    result = pinforce.run_simulation(setup, progress=lambda done, steps: calls.append((done, steps)))
+    report = lambda done, steps: calls.append((done, steps))  # noqa: E731
+    result = pinforce.run_simulation(setup, progress=report, backend="python")
     assert len(calls) == 101 and calls[-1] == (result.steps, result.steps) == (1000, 1000)
     assert [done for done, _ in calls] == sorted(done for done, _ in calls)
+    calls.clear()  # compiled: one native call, reported done once it returns
+    pinforce.run_simulation(setup, progress=report)
+    assert calls == [(1000, 1000)]
 
 
 def _by_the_seams(loop, q, v, dt: float, steps: int, integrator: str, hold_every: int = 0) -> list:

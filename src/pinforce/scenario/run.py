@@ -91,9 +91,10 @@ def run_simulation(
     ``backend`` (:func:`pinforce.compiled.choose.choose`): None runs it compiled wherever the run has a
     compiled form, else on the Python path; the summary's ``backend`` says which, and
     ``backend_reason`` why it fell back. ``progress(done, steps)`` is called along a fixed-step run
-    on the Python path. A signal that arrives once the loop has ended, or while the compiled run
-    runs, is left pending (:func:`pinforce.signals.held`) for :func:`write_outputs` to act on once
-    the files are written; one left pending by an earlier run is raised before this one starts."""
+    on the Python path, and once at its end on the compiled one. A signal that arrives once the
+    loop has ended, or while the compiled run runs, is left pending (:func:`pinforce.signals.held`)
+    for :func:`write_outputs` to act on once the files are written; one left pending by an earlier
+    run is raised before this one starts."""
     signals.raise_pending()
     sim = setup.scenario.simulation
     common: dict[str, Any] = dict(
@@ -117,6 +118,8 @@ def run_simulation(
         signals.simulation_started()
         with signals.held():  # one native call: a signal meanwhile is acted on once the files are written
             result = compiled.run(setup.controller, setup.environment, setup.q0, setup.lyapunov)
+        if progress is not None:
+            progress(result.steps, result.steps)
     elif reference:
         signals.simulation_started()
         result = simulate_adaptive(setup.loop, setup.q0, **common)
