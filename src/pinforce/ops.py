@@ -18,7 +18,7 @@ Why a namespace of our own, not CasADi's numpy mode or the array API: numpy mode
 global switch of the CasADi module that every user of it in the process sees, it
 keeps vectors as columns so that ``np.dot`` of two fails, and on numbers it changes
 nothing, so shapes differ between the two engines silently; CasADi implements no
-array API. Sixteen functions, each a type test and one call, cost the Python path
+array API. Seventeen functions, each a type test and one call, cost the Python path
 less than a written-out copy costs its readers (docs/performance.md).
 """
 
@@ -65,6 +65,13 @@ def mul_t(A: Value, b: Value) -> Value:
     if type(A) is np.ndarray and type(b) is np.ndarray:
         return b.dot(A)
     return _column(A).T @ _column(b)
+
+
+def outer(a: Value, b: Value) -> Value:
+    """a bᵀ (k, m) of two vectors (k,), (m,)."""
+    if is_symbolic(a, b):
+        return _column(a) @ _column(b).T
+    return np.outer(a, b)
 
 
 def norm(a: Value) -> Value:

@@ -35,7 +35,7 @@ def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
         )
     )
     held = np.zeros(layout.held)
-    x_next, sample = (np.array(x).ravel() for x in step(np.concatenate((q, v, held)), r, P))
+    x_next, sample = (np.array(x).ravel() for x in step(np.concatenate((q, v, held)), r, P, np.zeros(0)))
     first = loop.evaluate(t, q, v)
     q_next, v_next = STEPPERS[integrator](loop, t, q, v, DT, first, first.control if hold else None)
     np.testing.assert_allclose(x_next[:n], q_next, rtol=0.0, atol=ulps(q_next, n=64))
@@ -51,7 +51,7 @@ def test_a_step_is_the_python_loops(integrator: str, hold: bool) -> None:
             x_next[2 * n :], np.concatenate((control.U, *control.terms[:2], [control.terms[2]])), atol=1e-11
         )
         r[0] = 0.0
-        kept = np.array(step(np.concatenate((q, v, np.ones(layout.held))), r, P)[1]).ravel()
+        kept = np.array(step(np.concatenate((q, v, np.ones(layout.held))), r, P, np.zeros(0))[1]).ravel()
         np.testing.assert_array_equal(kept[2 * n + 2 * p : 3 * n + 2 * p], np.ones(n))  # U is the held one
 
 

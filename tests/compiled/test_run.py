@@ -37,6 +37,8 @@ VARIANTS = {
         "simulation.control_period": 1e-3,
         "simulation.duration": 0.6,
     },
+    "impedance": {"controller.type": "impedance", "simulation.duration": 0.5},  # M⁻¹ Jᵀ, H, J̇q̇
+    "force-position": {"controller.type": "force-position", "simulation.duration": 0.5},  # the wall's normal
     "noisy": {  # the draws the generator's own, computed ahead, one per control period
         "uncertainty.noise_q": 1e-4,
         "uncertainty.noise_v": 1e-3,
@@ -92,7 +94,10 @@ def test_the_other_shipped_scenarios_take_the_python_path(path: str, reason: str
 @pytest.mark.parametrize(
     ("overrides", "reason"),
     [
-        ({"controller.type": "impedance"}, "'impedance control' (ImpedanceController)"),
+        (
+            {"passivity.enabled": True, "simulation.control_period": 1e-3},
+            "(Observed) did not run on CasADi symbols",
+        )
     ],
 )
 def test_a_run_without_a_compiled_form_is_refused_naming_what(overrides, reason) -> None:

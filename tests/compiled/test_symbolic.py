@@ -32,11 +32,12 @@ def test_the_symbolic_robot_is_pinocchios(robot: pinforce.Robot) -> None:
     kin = s.kinematics(q)
     X, J = s.task(kin)
     a, T = s.forward_dynamics(kin, v, tau)
-    f = ca.Function("f", [q, v, tau], [X, J, s.gravity_torque(kin), a, T])
+    H = s.nonlinear_effects(kin, v)
+    f = ca.Function("f", [q, v, tau], [X, J, s.gravity_torque(kin), a, T, H, s.bias_acceleration(kin, v)])
     rng = np.random.default_rng(7)
     for _ in range(5):
         qn, vn, tn = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-5, 5, n)
-        X_s, J_s, G_s, a_s, T_s = (np.array(x) for x in f(qn, vn, tn))
+        X_s, J_s, G_s, a_s, T_s, H_s, b_s = (np.array(x) for x in f(qn, vn, tn))
         state = robot.update(qn, vn)
         expected = {
             "X": (X_s.ravel(), state.X),
@@ -44,6 +45,8 @@ def test_the_symbolic_robot_is_pinocchios(robot: pinforce.Robot) -> None:
             "G": (G_s.ravel(), state.G),
             "aba": (a_s.ravel(), pin.aba(robot.model, robot.data, qn, vn, tn)),
             "T": (T_s.ravel(), [robot.kinetic_energy(qn, vn)]),
+            "H + G": (H_s.ravel(), robot.nonlinear_effects(qn, vn)),
+            "J̇q̇": (b_s.ravel(), robot.task_bias_acceleration(qn, vn)),
         }
         for name, (got, want) in expected.items():
             scale = max(1.0, float(np.abs(want).max()))

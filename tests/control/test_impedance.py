@@ -9,7 +9,6 @@ import pytest
 from scipy.linalg import expm
 
 import pinforce
-from pinforce.control.impedance import task_bias_acceleration
 from pinforce.control.uncertainty import scaled_model
 from pinforce.schema import check_table
 from pinforce.world.trajectories.base import Reference
@@ -23,7 +22,7 @@ def test_bias_acceleration_matches_finite_differences(robot) -> None:
     J_plus = robot.jacobian(pinforce_integrate(robot, q, v, h))
     J_minus = robot.jacobian(pinforce_integrate(robot, q, v, -h))
     Jdot_v = (J_plus - J_minus) / (2 * h) @ v
-    np.testing.assert_allclose(task_bias_acceleration(robot, q, v), Jdot_v, atol=1e-6)
+    np.testing.assert_allclose(robot.task_bias_acceleration(q, v), Jdot_v, atol=1e-6)
 
 
 def pinforce_integrate(robot, q, v, h):
@@ -44,7 +43,7 @@ def test_task_acceleration_is_the_target_impedance(robot) -> None:
         ref = Reference(s.X + rng.normal(scale=0.02, size=2), rng.normal(size=2), rng.normal(size=2))
         F = env.compute_force(s.X, s.Xdot, ref)
         a = robot.forward_dynamics(q, v, ctrl.compute(s, ref).U - s.J.T @ F)
-        Xddot = s.J @ a + task_bias_acceleration(robot, q, v)
+        Xddot = s.J @ a + robot.task_bias_acceleration(q, v)
         e, e_dot = ref.Xd - s.X, ref.Xd_dot - s.Xdot
         target = ref.Xd_ddot + np.linalg.solve(gains.Md, gains.Kd @ e + gains.Dd @ e_dot - F)
         np.testing.assert_allclose(Xddot, target, atol=1e-8)
@@ -183,7 +182,7 @@ def test_in_a_pose_task_the_6d_acceleration_is_the_target_impedance() -> None:
         )
         F = env.compute_force(s.X, s.Xdot, ref)
         a = robot.forward_dynamics(q, v, ctrl.compute(s, ref).U - s.J.T @ F)
-        acceleration = s.pose.J_task @ a + task_bias_acceleration(robot, q, v)
+        acceleration = s.pose.J_task @ a + robot.task_bias_acceleration(q, v)
         e, e_dot, _ = task_error(s, ref)
         wrench = np.concatenate((F, np.zeros(3)))
         assert ref.omega_d_dot is not None
@@ -198,7 +197,7 @@ def test_the_rotation_rows_of_the_bias_acceleration_are_the_derivative_of_j_omeg
     h = 1e-6
     J_plus, J_minus = (robot.task_jacobian(pinforce_integrate(robot, q, v, s * h)) for s in (1.0, -1.0))
     np.testing.assert_allclose(
-        task_bias_acceleration(robot, q, v), (J_plus - J_minus) / (2 * h) @ v, atol=1e-6
+        robot.task_bias_acceleration(q, v), (J_plus - J_minus) / (2 * h) @ v, atol=1e-6
     )
 
 

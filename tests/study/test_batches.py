@@ -16,7 +16,7 @@ from pinforce.study.table import CSV_NAME, read_table
 from pinforce.study.tasks import expand
 
 GRID = TINY.split('[[part]]\nname = "noise"')[0]  # law (8) and PD against two ΔKe: all compile
-IMPEDANCE = GRID + '[[part]]\nname = "impedance"\n[part.base]\n"controller.type" = "impedance"\n'
+PASSIVITY = GRID + '[[part]]\nname = "passivity"\n[part.base]\n"passivity.enabled" = true\n'
 MONTE_CARLO = (
     GRID
     + """
@@ -47,14 +47,14 @@ def test_runs_that_differ_in_gains_stiffness_or_seed_share_a_group(tmp_path: Pat
 
 def test_the_plan_compiles_what_supports_it_and_says_what_does_not(tmp_path: Path) -> None:
     """By default as with --backend compiled: each group that has a compiled form runs compiled, the
-    others (here impedance control) alone on the Python path."""
-    _, tasks = _tasks(tmp_path, IMPEDANCE)
+    others (here the passivity observer's) alone on the Python path."""
+    _, tasks = _tasks(tmp_path, PASSIVITY)
     for backend in (None, "compiled"):
         jobs, notices = batches.plan(tasks, backend, 2)
         assert sorted(t.index for job in jobs if job.compiled for t in job.tasks) == [0, 1, 2, 3]
         assert sorted(t.index for job in jobs if not job.compiled for t in job.tasks) == [4]
         assert len(notices) == 1 and notices[0].endswith(": those runs take the Python path")
-        assert "(ImpedanceController) did not run on CasADi symbols" in notices[0]
+        assert "(Observed) did not run on CasADi symbols" in notices[0]
     _, tasks = _tasks(tmp_path, TINY)  # its noise and model error compile too
     assert all(job.compiled for job in batches.plan(tasks, None, 2)[0])
     jobs, notices = batches.plan(tasks, "python", 2)

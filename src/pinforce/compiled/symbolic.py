@@ -158,6 +158,18 @@ class SymbolicRobot:
         rows = [int(a) for a in self.axes]
         return position[rows], J[rows, :]
 
+    def bias_acceleration(self, kin: Kinematics, v: Sym) -> Sym:
+        """J̇ q̇ (p,) [m/s²] of (4): the end-effector point's classical acceleration at q̈ = 0, in the
+        world's axes: R (a + ω̇ × r + ω × (v + ω × r)) of its joint's spatial (v, ω), (a, ω̇), r the
+        frame's offset in the joint's frame."""
+        vel, acc = self._velocities(kin, v, ca.SX.zeros(6))
+        i = self.frame_joint - 1
+        r = ca.DM(self.frame_placement)
+        w, w_dot = vel[i][3:], acc[i][3:]
+        classical = acc[i][:3] + ca.cross(w_dot, r) + ca.cross(w, vel[i][:3] + ca.cross(w, r))
+        R, _ = kin.world[i]
+        return (R @ classical)[[int(a) for a in self.axes]]
+
     def _act_inv(self, R: Sym, p: Sym, m: Sym) -> Sym:
         """A motion m [linear; angular] of the parent in the child's frame: (Rᵀ(v − p × ω), Rᵀ ω)."""
         v, w = m[:3], m[3:]
@@ -181,13 +193,36 @@ class SymbolicRobot:
 
     def gravity_torque(self, kin: Kinematics) -> Sym:
         """G(q) (n,) [N·m] by RNEA with q̇ = q̈ = 0."""
-        a: list[Sym] = []
-        f: list[Sym] = []
+        return self.nonlinear_effects(kin)
+
+    def _velocities(self, kin: Kinematics, v: Sym, base: Sym) -> tuple[list[Sym], list[Sym]]:
+        """Each body's spatial velocity vᵢ and acceleration aᵢ at q̈ = 0 (in its own frame), the
+        base accelerating by ``base``: vᵢ = X vₚ + S q̇ᵢ, aᵢ = X aₚ + vᵢ × S q̇ᵢ."""
+        vel: list[Sym] = []
+        acc: list[Sym] = []
         for i, joint in enumerate(self.joints):
             R, p = kin.local[i]
-            parent = self._base_acceleration() if joint.parent == 0 else a[joint.parent - 1]
-            a.append(self._act_inv(R, p, parent))
-            f.append(ca.DM(self.inertias[i]) @ a[i])
+            vJ = self._subspace(i) * v[i]
+            vel.append(vJ if joint.parent == 0 else self._act_inv(R, p, vel[joint.parent - 1]) + vJ)
+            parent = base if joint.parent == 0 else acc[joint.parent - 1]
+            acc.append(self._act_inv(R, p, parent) + self._cross_motion(vel[i], vJ))
+        return vel, acc
+
+    def nonlinear_effects(self, kin: Kinematics, v: Sym | None = None) -> Sym:
+        """H(q, q̇) + G(q) (n,) [N·m] of model (1) by RNEA with q̈ = 0; G alone without q̇."""
+        a: list[Sym] = []
+        f: list[Sym] = []
+        if v is None:
+            for i, joint in enumerate(self.joints):
+                R, p = kin.local[i]
+                parent = self._base_acceleration() if joint.parent == 0 else a[joint.parent - 1]
+                a.append(self._act_inv(R, p, parent))
+                f.append(ca.DM(self.inertias[i]) @ a[i])
+        else:
+            vel, a = self._velocities(kin, v, self._base_acceleration())
+            for i in range(self.n):
+                inertia = ca.DM(self.inertias[i])
+                f.append(inertia @ a[i] + self._cross_force(vel[i], inertia @ vel[i]))
         G: list[Sym] = [ca.SX(0)] * self.n
         for i in reversed(range(self.n)):
             G[i] = (self._subspace(i).T @ f[i])[0]

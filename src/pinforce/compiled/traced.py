@@ -114,6 +114,12 @@ class SymbolicModel:
         """T = ½ q̇ᵀ M q̇ [J] at the last :meth:`forward_dynamics`' state."""
         return self._T
 
+    def nonlinear_effects(self, q: Sym, v: Sym) -> Sym:
+        return self.symbolic.nonlinear_effects(self.kinematics(q), v)
+
+    def task_bias_acceleration(self, q: Sym, v: Sym) -> Sym:
+        return self.symbolic.bias_acceleration(self.kinematics(q), v)
+
     def gravity(self, q: Sym) -> Sym:
         return self.symbolic.gravity_torque(self.kinematics(q))
 

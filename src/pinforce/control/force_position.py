@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pinforce import ops
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Term
 from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, task_gain
@@ -174,18 +175,16 @@ class ForcePositionController(Controller):
     def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
         g = self.gains
         normal = self.push_direction(state.X)
-        F_m = np.asarray(self.environment.compute_force(state.X, state.Xdot, ref), dtype=float)
-        f = float(normal @ F_m)
+        F_m = self.environment.compute_force(state.X, state.Xdot, ref)
+        f = ops.dot(normal, F_m)
         e, e_dot, J = task_error(state, ref)
-        n = np.zeros(g.p)
-        n[: self._p] = normal
-        S = self._eye - np.outer(n, n)
+        n = normal if g.p == self._p else ops.concatenate((normal, np.zeros(g.p - self._p)))
+        S = self._eye - ops.outer(n, n)
         f_cmd = (
             g.force_setpoint
             + g.force_gain * (g.force_setpoint - f)
-            - g.normal_damping * float(normal @ state.Xdot)
+            - g.normal_damping * ops.dot(normal, state.Xdot)
         )
-        JT = J.T
-        U_motion = JT @ (S @ (g.Kp @ e + g.Kv @ e_dot))
-        U_force = JT @ (n * f_cmd)
+        U_motion = ops.mul_t(J, ops.mul(S, ops.mul(g.Kp, e) + ops.mul(g.Kv, e_dot)))
+        U_force = ops.mul_t(J, n * f_cmd)
         return ControlOutput(U_motion + U_force + state.G, (U_motion, U_force, f - g.force_setpoint))

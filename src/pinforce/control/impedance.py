@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
+from pinforce import ops
 from pinforce.context import ControllerContext
 from pinforce.control.base import CONTROLLERS, Controller, ControlOutput, Precondition, Term
 from pinforce.control.gains import KP, KP_ROT, KV, KV_ROT, padded, stiffness_condition, task_gain
@@ -53,18 +53,6 @@ class ImpedanceGains:
     @property
     def p(self) -> int:
         return int(self.Kd.shape[0])
-
-
-def task_bias_acceleration(robot: Robot, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """J̇ q̇ of (4): the task acceleration at q̈ = 0, shape (p + r,) [m/s², rad/s²]; a pose task's
-    rotation rows are those of the tool's angular acceleration ω̇ (world-aligned)."""
-    model, data = robot.model, robot.data
-    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
-    acc = pin.getFrameClassicalAcceleration(model, data, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
-    linear = np.asarray(acc.linear)[robot.axes]
-    if not robot.r:
-        return linear.copy()
-    return np.concatenate((linear, np.asarray(acc.angular)[robot.rotation_rows]))
 
 
 @CONTROLLERS.register("impedance")
@@ -139,7 +127,7 @@ class ImpedanceController(Controller):
         self.gains = gains
         self.model = model
         self.environment = environment
-        self._Md_inv = np.linalg.inv(gains.Md)
+        self.Md_inv = np.linalg.inv(gains.Md)  # a parameter too: a sweep over Md sets both
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> ImpedanceController:
@@ -168,14 +156,22 @@ class ImpedanceController(Controller):
         g, model = self.gains, self.model
         q, v = state.q, state.v
         e, e_dot, J = task_error(state, ref)
-        F_m = np.zeros(g.p)
-        if self.environment is not None:
-            F_m[: model.p] = self.environment.compute_force(state.X, state.Xdot, ref)
-        M = model.mass_matrix(q)
-        Lambda_x = np.linalg.inv(J @ np.linalg.solve(M, J.T))
-        a = task_acceleration(ref, state) + self._Md_inv @ (g.Kd @ e + g.Dd @ e_dot - F_m)
-        Fx = Lambda_x @ (a - task_bias_acceleration(model, q, v)) + F_m
+        F_m = self.measured_force(state, ref)
+        Lambda_x = ops.inv(ops.mul(J, model.solve_mass(q, J.T)))  # (J M⁻¹ Jᵀ)⁻¹
+        a = task_acceleration(ref, state) + ops.mul(
+            self.Md_inv, ops.mul(g.Kd, e) + ops.mul(g.Dd, e_dot) - F_m
+        )
+        Fx = ops.mul(Lambda_x, a - model.task_bias_acceleration(q, v)) + F_m
         G = model.gravity(q)
         H = model.nonlinear_effects(q, v) - G
-        U_task = J.T @ Fx
+        U_task = ops.mul_t(J, Fx)
         return ControlOutput(U_task + H + G, (U_task, H))
+
+    def measured_force(self, state: KinematicState, ref: Reference) -> np.ndarray:
+        """F_m (p + r,) [N]: the environment's force on the position rows, zero on a pose task's
+        rotation rows; zero without force feedback."""
+        p, rows = self.model.p, self.gains.p
+        if self.environment is None:
+            return np.zeros(rows)
+        F = self.environment.compute_force(state.X, state.Xdot, ref)
+        return F if rows == p else ops.concatenate((F, np.zeros(rows - p)))

@@ -300,6 +300,14 @@ class Robot:
         """q1 ⊖ q0 (n,) [rad]: the velocity that takes q0 to q1 in unit time (``pin.difference``)."""
         return pin.difference(self.model, q0, q1)
 
+    def task_bias_acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """J̇ q̇ of (4): the task acceleration at q̈ = 0 (p + r,) [m/s², rad/s²]; a pose task's
+        rotation rows are those of the tool's angular acceleration ω̇ (world-aligned)."""
+        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self.model.nv))
+        acc = pin.getFrameClassicalAcceleration(self.model, self.data, self.frame_id, LOCAL_WORLD_ALIGNED)
+        linear = np.asarray(acc.linear)[self.axes]
+        return np.concatenate((linear, np.asarray(acc.angular)[self.rotation_rows])) if self.r else linear
+
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia M(q) by CRBA, symmetric, shape (n, n) [kg·m²]."""
         M = pin.crba(self.model, self.data, q)

@@ -139,7 +139,7 @@ class CircularWall(Environment):
     def normal(self, X: np.ndarray) -> np.ndarray:
         """−(X − c)/|X − c|: out of the solid is towards the centre."""
         d = X - self.center
-        return -(d / max(float(np.linalg.norm(d)), 1e-12))
+        return -(d / ops.maximum(ops.norm(d), 1e-12))
 
     def normal_stiffness(self, X: np.ndarray) -> float:
         """kₙ = nᵀ(Ke + ΔKe)n at X [N/m]."""
