@@ -27,6 +27,7 @@ from pinforce.parameters import generators, set_states, states
 from pinforce.scenario.build import Setup
 from pinforce.simulation.integrators import INTEGRATORS
 from pinforce.simulation.loop import ClosedLoop, sample_run
+from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import diverged_message, divergence, steps_of
 from pinforce.world.environments.base import Environment
@@ -227,31 +228,13 @@ class CompiledRun:
         message: str,
         wall: float,
     ) -> Result:
+        """The run's :class:`Result`, made by the recorder of the Python path from these samples."""
         L = self.layout
         n, p = L.n, L.p
         cuts = np.cumsum([n, n, p, p, n, p, *L.terms, 1])[:-1]
         q, v, X, Xdot, U, F, *terms, T = np.split(samples, cuts, axis=1)
-        Xd, Xd_dot = self.reference.Xd[:count].copy(), self.reference.Xd_dot[:count].copy()
-        recorded_terms = {
-            term.name: (array[:, 0] if term.size == "1" else array)
-            for term, array in zip(self.terms, terms, strict=True)
-        }
-        V = lyapunov.values(T[:, 0], X - Xd) if lyapunov is not None else None
-        return Result(
-            t=self.times[:count].copy(),
-            q=q,
-            v=v,
-            X=X,
-            Xdot=Xdot,
-            Xd=Xd,
-            Xd_dot=Xd_dot,
-            U=U,
-            F=F,
-            dt=self.dt,
-            integrator=self.integrator,
-            terms=recorded_terms,
-            V=V,
-            status=status,
-            message=message,
-            wall_time_s=wall,
+        recorder = Recorder(
+            count, self.robot, self.terms, lyapunov, (self.times[:count].copy(), self.reference)
         )
+        recorder.fill(count, q, v, X, Xdot, U, F, terms, T[:, 0])
+        return recorder.result(self.dt, self.integrator, status, message, wall)

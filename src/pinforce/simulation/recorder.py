@@ -80,6 +80,28 @@ class Recorder:
             self.T[k] = self._energy()
         self.count = k + 1
 
+    def fill(
+        self,
+        count: int,
+        q: np.ndarray,
+        v: np.ndarray,
+        X: np.ndarray,
+        Xdot: np.ndarray,
+        U: np.ndarray,
+        F: np.ndarray,
+        terms: list[np.ndarray],
+        T: np.ndarray,
+    ) -> None:
+        """The first ``count`` samples at once, of a run computed elsewhere (the compiled backend):
+        arrays (count, ·), each term's as its :attr:`terms` are, T (count,) [J]."""
+        for name, array in zip(("q", "v", "X", "Xdot", "U", "F"), (q, v, X, Xdot, U, F), strict=True):
+            getattr(self, name)[:count] = array
+        for mine, array in zip(self.terms, terms, strict=True):
+            mine[:count] = array.reshape(mine[:count].shape)
+        if self.T is not None:
+            self.T[:count] = T
+        self.count = count
+
     def result(self, dt: float, integrator: str, status: str, message: str, wall: float) -> Result:
         """The samples so far; V (17) = T + ½ Yᵀ K1 Y over all of them at once."""
         k = self.count
