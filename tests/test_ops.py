@@ -8,6 +8,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from helpers import ulps
@@ -73,3 +74,21 @@ def test_a_branch_on_a_symbol_is_casadi_s_if_else_and_on_numbers_picks_one() -> 
     assert ops.where(True, "a", "b") == "a" and ops.logical_and(1.0 > 0.0, 2.0 > 3.0) is False
     with pytest.raises(Exception, match=r"[Ss]ymbolic"):  # an `if` on a symbol cannot be traced
         bool(x > 0.0)
+
+
+@pytest.mark.parametrize("theta", [0.0, 1e-9, 1e-4, 1e-3, 0.5, 2.0, np.pi - 1e-3, np.pi - 1e-6, np.pi])
+def test_the_so3_log_on_symbols_is_pinocchio_s_near_zero_and_pi_too(theta: float) -> None:
+    """Its three branches (Taylor below 1e-3 rad, θ/(2 sin θ) w, the axis from the symmetric part
+    near π) against pin.log3, on seeded axes; at π itself ω and −ω are both logarithms."""
+    R = ca.SX.sym("R", 3, 3)
+    log = ca.Function("log", [R], [ops.log3(R)])
+    rng = np.random.default_rng(int(1e6 * theta) % 2**32)
+    for _ in range(20):
+        axis = rng.standard_normal(3)
+        rotation = pin.exp3(theta * axis / np.linalg.norm(axis))
+        got, want = np.array(log(rotation)).ravel(), pin.log3(rotation)
+        error = (
+            np.abs(got - want).max() if theta < np.pi else min(abs(got - want).max(), abs(got + want).max())
+        )
+        assert error <= ulps(np.pi, n=2048), (theta, got, want)
+        np.testing.assert_array_equal(ops.log3(rotation), want)  # on numbers, Pinocchio's own

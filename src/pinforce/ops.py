@@ -18,7 +18,7 @@ Why a namespace of our own, not CasADi's numpy mode or the array API: numpy mode
 global switch of the CasADi module that every user of it in the process sees, it
 keeps vectors as columns so that ``np.dot`` of two fails, and on numbers it changes
 nothing, so shapes differ between the two engines silently; CasADi implements no
-array API. Seventeen functions, each a type test and one call, cost the Python path
+array API. Eighteen functions, each a type test and one call, cost the Python path
 less than a written-out copy costs its readers (docs/performance.md).
 """
 
@@ -30,6 +30,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+import pinocchio as pin
 
 Value = Any  # a numpy array or float, or a CasADi SX/MX/DM expression
 
@@ -149,6 +150,34 @@ def pinv(A: Value) -> Value:
 def inv(A: Value) -> Value:
     """A⁻¹ of a square A (k, k)."""
     return ca.inv(A) if is_symbolic(A) else np.linalg.inv(A)
+
+
+def log3(R: Value) -> Value:
+    """ω (3,) [rad] with exp(ω̂) = R, of a rotation R (3, 3), |ω| = θ ∈ [0, π]: Pinocchio's
+    ``log3`` on numbers; on symbols, with w = (R − Rᵀ)^∨ = 2 sin θ a and c = cos θ = (tr R − 1)/2,
+
+        θ = atan2(|w|/2, c),   ω = θ/(2 sin θ) w,
+
+    θ/(2 sin θ) = ½ + θ²/12 + 7θ⁴/720 below 1e-3 rad (its Taylor series, exact to rounding), and
+    within 1e-3 of π, where w vanishes, the axis from R's symmetric part
+    B = (R + Rᵀ)/2 − c I = (1 − c) a aᵀ: its column k of the largest Bₖₖ over √(Bₖₖ (1 − c)),
+    turned to w's side (at π itself, ω and −ω are both logarithms)."""
+    if not is_symbolic(R):
+        return pin.log3(R)
+    w = ca.vertcat(R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1])
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    theta = ca.atan2(0.5 * ca.norm_2(w), c)
+    small = 0.5 + theta**2 / 12.0 + 7.0 * theta**4 / 720.0
+    generic = ca.if_else(theta < 1e-3, small, theta / (2.0 * ca.sin(ca.fmax(theta, 1e-3))))
+    B = 0.5 * (R + R.T) - c * ca.SX.eye(3)
+    columns = [B[:, k] / ca.sqrt(ca.fmax(B[k, k] * (1.0 - c), 1e-300)) for k in range(3)]
+    largest = ca.if_else(
+        ca.logic_and(B[0, 0] >= B[1, 1], B[0, 0] >= B[2, 2]),
+        columns[0],
+        ca.if_else(B[1, 1] >= B[2, 2], columns[1], columns[2]),
+    )
+    axis = ca.if_else(ca.dot(largest, w) < 0.0, -largest, largest)
+    return ca.if_else(theta > math.pi - 1e-3, theta * axis, generic * w)
 
 
 def _column(a: Value) -> Value:

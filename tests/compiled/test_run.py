@@ -73,9 +73,6 @@ def _compare(setup: pinforce.Setup) -> float:
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_every_shipped_scenario_runs_compiled_as_in_python(path) -> None:
     setup = pinforce.build(pinforce.load_scenario(path))
-    if setup.robot.r:  # a pose task runs in Python, and a sweep of it says why
-        assert "a pose task" in unsupported(setup.loop)
-        return
     assert unsupported(setup.loop) == ""
     dx = _compare(setup)
     print(f"{path.stem}: max |dX| = {dx:.2e} m")

@@ -23,6 +23,7 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 import casadi as ca
+import numpy as np
 
 from pinforce.compiled.traced import Draw, Packing, Traced, on_symbols
 from pinforce.control.base import Controller, ControlOutput
@@ -31,10 +32,21 @@ from pinforce.robot.model import KinematicState, Robot
 from pinforce.simulation.integrators import STEPPERS
 from pinforce.simulation.loop import ClosedLoop, Evaluation
 from pinforce.world.environments.base import Environment
-from pinforce.world.trajectories.base import Reference
+from pinforce.world.trajectories.base import Reference, Samples
 
 Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
 CALL_FROM = 6  # [joints] from this many on, the step calls one evaluation (SymbolicLoop.stage)
+
+
+def flat_reference(samples: Samples) -> np.ndarray:
+    """The reference at N samples as the compiled step reads it (N, Layout.reference): Xd, Ẋd, Ẍd,
+    and a pose task's R_d column by column, ω_d and ω̇_d."""
+    parts = [samples.Xd, samples.Xd_dot, samples.Xd_ddot]
+    if samples.R_d is not None:
+        assert samples.omega_d is not None and samples.omega_d_dot is not None
+        R_d = np.asarray(samples.R_d)
+        parts += [R_d.transpose(0, 2, 1).reshape(len(R_d), 9), samples.omega_d, samples.omega_d_dot]
+    return np.hstack(parts)
 
 
 def _draws(calls: list[Draw]) -> Sym:
@@ -60,6 +72,12 @@ class Layout(NamedTuple):
     environment_params: int
     rk4: bool
     discrete: int = 0  # the law's states across calls (its STATE), flat
+    pose: bool = False  # a pose task: the reference has R_d, ω_d and ω̇_d too
+
+    @property
+    def reference(self) -> int:
+        """One reference: Xd, Ẋd, Ẍd [, R_d (column by column), ω_d, ω̇_d]."""
+        return 3 * self.p + (15 if self.pose else 0)
 
     @property
     def held(self) -> int:
@@ -72,7 +90,7 @@ class Layout(NamedTuple):
 
     @property
     def step_input(self) -> int:
-        return 1 + (9 if self.rk4 else 3) * self.p
+        return 1 + (3 if self.rk4 else 1) * self.reference
 
     @property
     def sample(self) -> int:
@@ -131,7 +149,7 @@ class _Calling:
         self, t: float, q: Sym, v: Sym, held: ControlOutput | None = None, ref: Reference | None = None
     ) -> Evaluation:
         assert ref is not None  # the compiled step always passes its reference
-        inputs = [q, v, ca.vertcat(ref.Xd, ref.Xd_dot, ref.Xd_ddot), self.P]
+        inputs = [q, v, ca.vertcat(*(ca.vec(x) for x in ref if x is not None)), self.P]
         if held is not None:
             inputs.append(ca.vertcat(held.U, *held.terms))
         a, X, Xdot, U, F, *terms, self.T = self.symbolic.stage(held is not None).call(inputs, False, True)
@@ -200,9 +218,14 @@ class SymbolicLoop:
         return ca.vertcat(*(ca.vec(_sx(now[name])) for name in self.discrete.names))
 
     def _reference(self, r: Sym, start: int) -> Reference:
-        """The (Xd, Ẋd, Ẍd) stored from ``start`` in r."""
+        """The reference stored from ``start`` in r, as :func:`flat_reference` lays it out."""
         p = self.layout.p
-        return Reference(r[start : start + p], r[start + p : start + 2 * p], r[start + 2 * p : start + 3 * p])
+        Xd, Xd_dot, Xd_ddot = (r[start + i * p : start + (i + 1) * p] for i in range(3))
+        if not self.layout.pose:
+            return Reference(Xd, Xd_dot, Xd_ddot)
+        at = start + 3 * p
+        R_d = ca.reshape(r[at : at + 9], 3, 3)
+        return Reference(Xd, Xd_dot, Xd_ddot, R_d, r[at + 9 : at + 12], r[at + 12 : at + 15])
 
     def _held(self, values: Sym) -> ControlOutput:
         """The held (U, terms) stored in ``values``."""
@@ -214,7 +237,7 @@ class SymbolicLoop:
         against Python."""
         L = self.layout
         q, v, P, d = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params), _sym("d", L.discrete)
-        r: Sym = _sym("ref", 3 * L.p)
+        r: Sym = _sym("ref", L.reference)
         loop = self._inline(P, d)
         first = loop.evaluate(0.0, q, v, None, self._reference(r, 0))
         outputs = [first.a, first.control.U, first.F, *first.control.terms]
@@ -229,7 +252,7 @@ class SymbolicLoop:
         if held not in self._stages:
             L = self.layout
             q, v, P = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params)
-            r: Sym = _sym("ref", 3 * L.p)
+            r: Sym = _sym("ref", L.reference)
             command = _sym("held", L.held) if held else None
             loop = self._inline(P)
             ev = loop.evaluate(0.0, q, v, self._held(command) if held else None, self._reference(r, 0))
@@ -244,12 +267,14 @@ class SymbolicLoop:
         """(x, r, P) → (x⁺, the sample at t): the first evaluation at t, with the law sampled or held,
         then the integrator's own step (:data:`~pinforce.simulation.integrators.STEPPERS`) on symbols."""
         L, h = self.layout, self.dt
-        n, p = L.n, L.p
+        n = L.n
         x, P = _sym("x", L.state), _sym("P", L.params)
         r: Sym = _sym("r", L.step_input)
         q, v = x[:n], x[n : 2 * n]
         before, d = x[2 * n : 2 * n + L.held], x[2 * n + L.held :]
-        refs = [self._reference(r, 1 + 3 * p * i) for i in range(3 if L.rk4 else 1)]  # t [, t + h/2, t + h]
+        refs = [
+            self._reference(r, 1 + L.reference * i) for i in range(3 if L.rk4 else 1)
+        ]  # t [, t + h/2, t + h]
         loop = self._loop(P, d)
         held: ControlOutput | None = None
         if self.hold:

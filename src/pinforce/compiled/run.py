@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.compiled.codegen import compiled
-from pinforce.compiled.loop import Layout, SymbolicLoop
+from pinforce.compiled.loop import Layout, SymbolicLoop, flat_reference
 from pinforce.compiled.symbolic import unsupported as unsupported_robot
 from pinforce.compiled.traced import Packing
 from pinforce.control.base import Controller
@@ -31,13 +31,14 @@ from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import diverged_message, divergence, steps_of
 from pinforce.world.environments.base import Environment
+from pinforce.world.trajectories.base import Samples
 
 
 def unsupported(loop: ClosedLoop) -> str:
-    """Why the loop cannot be compiled ("" if it can): a pose task, a joint that is not a one-axis
-    joint, or a law or environment whose code does not run on CasADi symbols or gives other values
-    there than on numbers (:func:`trace`)."""
-    reason = _unsupported_robot(loop)
+    """Why the loop cannot be compiled ("" if it can): a joint that is not a one-axis joint, or a
+    law or environment whose code does not run on CasADi symbols or gives other values there than
+    on numbers (:func:`trace`)."""
+    reason = unsupported_robot(loop.robot)
     if reason:
         return reason
     try:
@@ -45,13 +46,6 @@ def unsupported(loop: ClosedLoop) -> str:
     except PinforceError as exc:
         return str(exc)
     return ""
-
-
-def _unsupported_robot(loop: ClosedLoop) -> str:
-    """Why the loop's robot has no compiled form ("" if it has one)."""
-    if loop.robot.r:
-        return f"a pose task (robot.rotation_axes = '{loop.robot.rotation_axes}') has no compiled form"
-    return unsupported_robot(loop.robot)
 
 
 def packings(loop: ClosedLoop) -> tuple[Packing, Packing]:
@@ -67,7 +61,12 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
     law, environment = packings(loop)
     start = {name: np.array(value, dtype=float) for name, value in states(loop.controller).items()}
     discrete = Packing.of(start)
-    layout = layout._replace(law_params=law.size, environment_params=environment.size, discrete=discrete.size)
+    layout = layout._replace(
+        law_params=law.size,
+        environment_params=environment.size,
+        discrete=discrete.size,
+        pose=bool(loop.robot.r),
+    )
     symbolic = SymbolicLoop(
         loop.robot, loop.controller, loop.environment, (law, environment), layout, dt, hold, discrete
     )
@@ -93,7 +92,8 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
         )
     )
     d = discrete.pack(start, "law's state")
-    a, U, F = (np.array(x).ravel() for x in evaluation(q, v, np.concatenate(ref[:3]), P, d, w)[:3])
+    r = flat_reference(Samples._make(None if x is None else np.asarray(x)[None] for x in ref))[0]
+    a, U, F = (np.array(x).ravel() for x in evaluation(q, v, r, P, d, w)[:3])
     pairs = ((a, expected.a), (U, expected.control.U), (F, expected.F))
     for name, (value, number) in zip(("q̈", "U", "F"), pairs, strict=True):
         if not np.abs(value - number).max() <= 1e-9 * (1.0 + float(np.abs(number).max())):
@@ -119,7 +119,7 @@ class CompiledRun:
         control_period: float | None = None,
         max_joint_speed: float = 100.0,
     ) -> None:
-        reason = _unsupported_robot(loop)
+        reason = unsupported_robot(loop.robot)
         if reason:
             raise PinforceError(f"cannot compile this run: {reason}")
         if integrator not in INTEGRATORS:
@@ -130,7 +130,9 @@ class CompiledRun:
         self.steps = steps_of(duration, dt)
         hold_every = steps_of(control_period, dt, "control period") if control_period else 0
         n, p = robot.n, robot.p
-        terms = tuple({"n": n, "p": p, "task": p, "1": 1}[term.size] for term in controller.terms)
+        terms = tuple(
+            {"n": n, "p": p, "task": robot.task_dim, "1": 1}[term.size] for term in controller.terms
+        )
         try:
             symbolic = trace(loop, Layout(n, p, terms, 0, 0, integrator == "rk4"), dt, bool(hold_every))
         except PinforceError as exc:
@@ -142,7 +144,7 @@ class CompiledRun:
         self.reference = grids[0]
         columns = [np.zeros((self.steps + 1, 1))]
         for grid in grids:
-            columns += [grid.Xd, grid.Xd_dot, grid.Xd_ddot]
+            columns.append(flat_reference(grid))
         if hold_every:
             columns[0][::hold_every] = 1.0
         self.inputs = np.hstack(columns).T  # (r, samples): one column per step

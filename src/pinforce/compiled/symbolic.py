@@ -104,6 +104,8 @@ class SymbolicRobot:
         frame = model.frames[robot.frame_id]
         self.frame_joint = int(frame.parentJoint)
         self.frame_placement = np.array(frame.placement.translation, dtype=float)
+        self.frame_rotation = np.array(frame.placement.rotation, dtype=float)
+        self.rotation_rows = [int(a) for a in np.arange(3)[robot.rotation_rows]] if robot.r else []
 
     def _motion(self, joint: Joint, qi: Sym) -> tuple[Sym, Sym]:
         """The joint's own placement (R, p) at qi: Rodrigues' rotation about its axis, or a slide."""
@@ -138,8 +140,16 @@ class SymbolicRobot:
 
     def task(self, kin: Kinematics) -> tuple[Sym, Sym]:
         """X (p,) [m] of the end-effector frame, and J (p, n) [m/rad], its translation Jacobian
-        in the world's axes: column j is R_j a_j × (X − p_j) (revolute) or R_j a_j (prismatic)
-        for the joints j that carry the frame, 0 for the others."""
+        in the world's axes (:meth:`frame`'s rows)."""
+        position, J, _ = self.frame(kin)
+        rows = [int(a) for a in self.axes]
+        return position[rows], J[rows, :]
+
+    def frame(self, kin: Kinematics) -> tuple[Sym, Sym, Sym]:
+        """The end-effector frame's position (3,) [m], its Jacobian (6, n) in the world's axes at the
+        frame (LOCAL_WORLD_ALIGNED: column j is [R_j a_j × (X − p_j); R_j a_j] (revolute) or
+        [R_j a_j; 0] (prismatic) for the joints j that carry the frame, 0 for the others), and its
+        rotation R (3, 3), world ← tool."""
         R, p = kin.world[self.frame_joint - 1]
         position = p + R @ ca.DM(self.frame_placement)
         chain, j = set(), self.frame_joint
@@ -149,26 +159,28 @@ class SymbolicRobot:
         columns = []
         for i, joint in enumerate(self.joints):
             if i not in chain:
-                columns.append(ca.SX.zeros(3))
+                columns.append(ca.SX.zeros(6))
                 continue
             Ri, pi = kin.world[i]
             axis = Ri @ ca.DM(joint.axis)
-            columns.append(axis if joint.kind == PRISMATIC else ca.cross(axis, position - pi))
-        J = ca.horzcat(*columns)
-        rows = [int(a) for a in self.axes]
-        return position[rows], J[rows, :]
+            if joint.kind == PRISMATIC:
+                columns.append(ca.vertcat(axis, ca.SX.zeros(3)))
+            else:
+                columns.append(ca.vertcat(ca.cross(axis, position - pi), axis))
+        return position, ca.horzcat(*columns), R @ ca.DM(self.frame_rotation)
 
     def bias_acceleration(self, kin: Kinematics, v: Sym) -> Sym:
-        """J̇ q̇ (p,) [m/s²] of (4): the end-effector point's classical acceleration at q̈ = 0, in the
-        world's axes: R (a + ω̇ × r + ω × (v + ω × r)) of its joint's spatial (v, ω), (a, ω̇), r the
-        frame's offset in the joint's frame."""
+        """J̇ q̇ (p + r,) [m/s², rad/s²] of (4): the end-effector point's classical acceleration at
+        q̈ = 0, in the world's axes: R (a + ω̇ × r + ω × (v + ω × r)) of its joint's spatial (v, ω),
+        (a, ω̇), r the frame's offset in the joint's frame; a pose task's rows of R ω̇ below."""
         vel, acc = self._velocities(kin, v, ca.SX.zeros(6))
         i = self.frame_joint - 1
         r = ca.DM(self.frame_placement)
         w, w_dot = vel[i][3:], acc[i][3:]
         classical = acc[i][:3] + ca.cross(w_dot, r) + ca.cross(w, vel[i][:3] + ca.cross(w, r))
         R, _ = kin.world[i]
-        return (R @ classical)[[int(a) for a in self.axes]]
+        linear = (R @ classical)[[int(a) for a in self.axes]]
+        return ca.vertcat(linear, (R @ w_dot)[self.rotation_rows]) if self.rotation_rows else linear
 
     def _act_inv(self, R: Sym, p: Sym, m: Sym) -> Sym:
         """A motion m [linear; angular] of the parent in the child's frame: (Rᵀ(v − p × ω), Rᵀ ω)."""

@@ -18,7 +18,7 @@ import numpy as np
 
 from pinforce.compiled.symbolic import Kinematics, SymbolicRobot
 from pinforce.errors import PinforceError
-from pinforce.robot.model import KinematicState, Robot
+from pinforce.robot.model import KinematicState, Pose, Robot
 
 Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
 
@@ -101,9 +101,19 @@ class SymbolicModel:
         return self._last[1]
 
     def update(self, q: Sym, v: Sym) -> KinematicState:
+        """The kinematic state (2)-(3) at (q, q̇), as :meth:`Robot.update` gives it; a pose task's
+        rotation rows in its ``pose``."""
         kin = self.kinematics(q)
-        X, J = self.symbolic.task(kin)
-        return KinematicState(q, v, X, J @ v, J, self.symbolic.gravity_torque(kin))
+        G = self.symbolic.gravity_torque(kin)
+        if not self.r:
+            X, J = self.symbolic.task(kin)
+            return KinematicState(q, v, X, J @ v, J, G)
+        position, J6, R = self.symbolic.frame(kin)
+        J_task = J6[[int(row) for row in self.robot.task_rows], :]
+        velocity, p = J_task @ v, self.p
+        pose = Pose(R, velocity[p:], J_task, self.symbolic.rotation_rows)
+        axes = [int(a) for a in self.robot.axes]
+        return KinematicState(q, v, position[axes], velocity[:p], J_task[:p, :], G, pose)
 
     def forward_dynamics(self, q: Sym, v: Sym, tau: Sym) -> Sym:
         """q̈ = ABA(q, q̇, τ) (1); its state's kinetic energy is :meth:`last_kinetic_energy`."""

@@ -16,8 +16,8 @@ on the tool about the axis that turns it towards R_d.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
+from pinforce import ops
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.world.trajectories.base import Reference
 
@@ -31,9 +31,9 @@ def task_error(state: KinematicState, ref: Reference) -> tuple[np.ndarray, np.nd
     if ref.R_d is None or ref.omega_d is None:
         raise ValueError("a pose task needs a reference with an orientation (R_d, ω_d)")
     rows = pose.rows
-    e_R = pin.log3(ref.R_d.dot(pose.R.T))[rows]
-    e = np.concatenate((ref.Xd - state.X, e_R))
-    e_dot = np.concatenate((ref.Xd_dot - state.Xdot, ref.omega_d[rows] - pose.omega))
+    e_R = ops.log3(ops.mul(ref.R_d, pose.R.T))[rows]
+    e = ops.concatenate((ref.Xd - state.X, e_R))
+    e_dot = ops.concatenate((ref.Xd_dot - state.Xdot, ref.omega_d[rows] - pose.omega))
     return e, e_dot, pose.J_task
 
 
@@ -50,4 +50,4 @@ def task_acceleration(ref: Reference, state: KinematicState) -> np.ndarray:
     if state.pose is None:
         return ref.Xd_ddot
     assert ref.omega_d_dot is not None
-    return np.concatenate((ref.Xd_ddot, ref.omega_d_dot[state.pose.rows]))
+    return ops.concatenate((ref.Xd_ddot, ref.omega_d_dot[state.pose.rows]))

@@ -45,7 +45,7 @@ class Pose(NamedTuple):
     R: np.ndarray  # (3, 3) the tool's orientation, world ← tool
     omega: np.ndarray  # (r,) [rad/s] the task's rows of the tool's angular velocity ω
     J_task: np.ndarray  # (p + r, n) the position rows J, then the rotation rows J_ω
-    rows: slice | np.ndarray  # which of ω's three world axes the task has
+    rows: slice | np.ndarray | list[int]  # which of ω's three world axes the task has (a list on symbols)
 
 
 class KinematicState(NamedTuple):
