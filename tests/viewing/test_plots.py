@@ -39,7 +39,7 @@ class Drawn:
     ydata: list[list[np.ndarray]]  # each axes' lines' values
     ylabels: list[str]
     legends: list[list[str]]  # each axes' legend entries
-    texts: list[str]  # the figure's own texts (a caption)
+    texts: list[str]  # the figure's own texts (a caption), its wrapping undone
 
     @property
     def title(self) -> str:
@@ -56,7 +56,7 @@ def _drawn(fig: Figure) -> Drawn:
         legends=[
             [t.get_text() for t in ax.get_legend().get_texts()] if ax.get_legend() else [] for ax in axes
         ],
-        texts=[t.get_text() for t in fig.texts],
+        texts=[" ".join(t.get_text().split()) for t in fig.texts],
     )
 
 
@@ -167,7 +167,7 @@ def test_fig1_shades_the_environments_solid_side_and_draws_its_surface(
 ) -> None:
     _, _, figures = draw(environment=environment)
     legend = figures["fig1_path.png"].legends[0]
-    assert sorted(legend) == sorted(["desired $X_d$", "end effector $X$", "start", "end", *shaded])
+    assert sorted(legend) == sorted(["desired Xd", "end effector X", "start", "end", *shaded])
 
 
 @pytest.mark.parametrize(
@@ -192,7 +192,7 @@ def test_the_shading_after_the_motion_is_named_in_each_figures_legend(
 ) -> None:
     """The motion ends at 0.6 s of a 1 s run: Fig. 2, 3, 4 and 6 shade the rest and say what it is."""
     saved: list[Figure] = []
-    monkeypatch.setattr(plots, "_save", lambda fig, path, caption=None: saved.append(fig))
+    monkeypatch.setattr(plots, "_save", lambda fig, *args, **kwargs: saved.append(fig))
     t = np.linspace(0.0, 1.0, 11)
     two, three = np.ones((len(t), 2)), np.full((len(t), 3), 0.01)
     result = pinforce.Result(
@@ -338,7 +338,7 @@ def test_the_orientation_figure_dots_the_axes_not_held_and_shades_the_settling(
     """A task holding only some rotation axes: the others' components dotted and named so; the time after
     the motion shaded as in Fig. 3."""
     saved: list[Figure] = []
-    monkeypatch.setattr(plots, "_save", lambda fig, path: saved.append(fig))
+    monkeypatch.setattr(plots, "_save", lambda fig, *args, **kwargs: saved.append(fig))
     t = np.linspace(0.0, 1.0, 11)
     e_R = np.stack([0.01 * t, -0.02 * t, 0.03 * t], axis=1)
     zeros = np.zeros((len(t), 3))

@@ -14,7 +14,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from pinforce.simulation.result import Result
-from pinforce.viewing.plots import _mark_end, _save
+from pinforce.viewing.canvas import Margins, save
+from pinforce.viewing.plots import _mark_end
 
 
 def estimated_quantities(terms: dict[str, np.ndarray]) -> list[str]:
@@ -56,7 +57,8 @@ def plot_monitor(
         _mark_end(ax, motion_end, float(t[-1]))
     axs[-1].set_xlabel("t [s]")
     fig.suptitle(f"Monitor of condition (10)\n{title}", fontsize=10)
-    _save(fig, path)
+    twin = "Kp_added" in panels  # the scale on Kv has its axis on the right
+    save(fig, path, margins=Margins(left=0.9, right=0.8 if twin else 0.2, top=0.9, hgap=0.5))
 
 
 def _estimate(ax: Axes, t: np.ndarray, terms: dict[str, np.ndarray], x: str, z: float) -> None:

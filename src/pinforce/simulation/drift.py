@@ -17,13 +17,13 @@ from pinforce.simulation.result import Result
 
 
 def self_motion_speed(robot: Robot, result: Result) -> np.ndarray:
-    """|(I − J⁺J) q̇| per sample, (N,) [rad/s]: how fast the joints move without moving the task."""
-    eye = np.eye(robot.n)
-    speeds = np.empty(len(result.t))
-    for k, (q, v) in enumerate(zip(result.q, result.v, strict=True)):
-        J = robot.jacobian(q)
-        speeds[k] = float(np.linalg.norm((eye - np.linalg.pinv(J) @ J) @ v))
-    return speeds
+    """|(I − J⁺J) q̇| per sample, (N,) [rad/s]: how fast the joints move without moving the task.
+
+    The pseudo-inverses of the N Jacobians (N, p, n) are taken as one stack (numpy's batched SVD), not
+    one call per sample."""
+    J = np.stack([robot.jacobian(q) for q in result.q]) if len(result.t) else np.zeros((0, robot.p, robot.n))
+    null = np.eye(robot.n) - np.linalg.pinv(J) @ J  # (N, n, n): the projector onto the null space of J
+    return np.linalg.norm(np.einsum("kij,kj->ki", null, result.v), axis=1)
 
 
 def joint_drift(robot: Robot, result: Result) -> dict[str, float]:

@@ -89,6 +89,8 @@ def plot_comparison(labels: list[str], results: list[Result], path: Path) -> Non
     """Tracking error, contact force and the largest joint torque against time, one line per run."""
     from matplotlib.figure import Figure
 
+    from pinforce.viewing.canvas import Margins, save
+
     fig = Figure(figsize=(7.0, 6.4))
     axs = fig.subplots(3, 1, sharex=True)
     for label, r in zip(labels, results, strict=True):
@@ -103,9 +105,7 @@ def plot_comparison(labels: list[str], results: list[Result], path: Path) -> Non
     axs[0].legend(fontsize=8)
     for ax in axs:
         ax.grid(alpha=0.3)
-    fig.tight_layout()
-    with atomic(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+    save(fig, path, margins=Margins(left=0.9, top=0.45))
 
 
 def compare(run_dirs: list[Path], out_dir: Path) -> list[dict[str, Any]]:

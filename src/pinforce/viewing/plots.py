@@ -4,23 +4,24 @@ the joints, and a pose task's orientation error.
 Figures are made with matplotlib's object interface (``Figure``), so no backend is
 chosen and importing pinforce has no side effect. They ask the environment what to
 draw (its penetration depth) and the controller which terms it computed; each is
-titled with the controller actually run.
+titled with the controller actually run. Each is laid out at fixed margins and drawn
+once (:mod:`pinforce.viewing.canvas`); labels are plain text (Xd, not TeX's X_d),
+since the first mathtext label of a process costs more than a figure.
 """
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
 
 from pinforce.control.base import Term
-from pinforce.files import atomic
 from pinforce.simulation.result import Result
+from pinforce.viewing.canvas import Margins
+from pinforce.viewing.canvas import save as _save
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Plane
 from pinforce.world.trajectories.circle3d import plane_basis
@@ -35,8 +36,9 @@ PAPER_FIG2 = (
     "The paper's Fig. 2 (Section 4) shows 'the smooth profile' of its three torques, in words only: it "
     "states no values (no peak, no scale) to set beside these."
 )
-EXPECTED_FORCE = "expected: nominal Ke × depth of $X_d$ (law (8) has no force setpoint)"
+EXPECTED_FORCE = "expected: nominal Ke × depth of Xd (law (8) has no force setpoint)"
 FORCE_SETPOINT = "setpoint of the law (force/position control)"
+TWO_LINE_YLABELS = Margins(left=0.95)  # a joint's name over its unit
 
 
 def plot_path(result: Result, axes_names: str, environment: Environment, path: Path, title: str) -> None:
@@ -47,8 +49,8 @@ def plot_path(result: Result, axes_names: str, environment: Environment, path: P
     lo = np.minimum(result.X.min(0), result.Xd.min(0)) - pad
     hi = np.maximum(result.X.max(0), result.Xd.max(0)) + pad
     _shade_solid(ax, environment, lo, hi)
-    ax.plot(result.Xd[:, 0], result.Xd[:, 1], "k--", lw=1.2, label="desired $X_d$")
-    ax.plot(result.X[:, 0], result.X[:, 1], "C3", lw=1.6, label="end effector $X$")
+    ax.plot(result.Xd[:, 0], result.Xd[:, 1], "k--", lw=1.2, label="desired Xd")
+    ax.plot(result.X[:, 0], result.X[:, 1], "C3", lw=1.6, label="end effector X")
     ax.plot(*result.X[0], "o", color="C2", label="start")
     ax.plot(*result.X[-1], "s", color="C0", label="end")
     ax.set_xlim(lo[0], hi[0])
@@ -59,7 +61,7 @@ def plot_path(result: Result, axes_names: str, environment: Environment, path: P
     ax.set_title(f"End-effector path (Fig. 1)\nunder {title}", fontsize=10)
     ax.legend(loc="lower center", fontsize=8, ncol=3)
     ax.grid(alpha=0.3)
-    _save(fig, path, PAPER_FIG1, apart=ax)
+    _save(fig, path, PAPER_FIG1, Margins(left=0.8, top=0.58), apart=ax)
 
 
 def _shade_solid(ax: Axes, environment: Environment, lo: np.ndarray, hi: np.ndarray) -> None:
@@ -101,7 +103,7 @@ def plot_torques(
     axs[0, 0].legend(fontsize=7, loc="upper right", ncol=min(4, 2 + len(joint_terms)))
     axs[0, 0].set_title(f"Joint torques (Fig. 2)\nof {title}", fontsize=10)
     axs[-1, 0].set_xlabel("t [s]")
-    _save(fig, path, PAPER_FIG2)
+    _save(fig, path, PAPER_FIG2, TWO_LINE_YLABELS)
 
 
 def plot_error_force(
@@ -142,7 +144,7 @@ def plot_error_force(
     if top > 0.0:  # room above the curves for the legend
         axs[1].set_ylim(0.0, 1.7 * top)
     axs[1].legend(fontsize=7, loc="upper right")
-    _save(fig, path)
+    _save(fig, path, margins=Margins(left=0.85))
 
 
 def plot_joints(
@@ -177,7 +179,7 @@ def plot_joints(
         ax.grid(alpha=0.3)
         _mark_end(ax, motion_end, float(result.t[-1]))
     axs[0].legend(fontsize=7, ncol=min(4, len(joint_names) + 1), loc="upper right")
-    _save(fig, path)
+    _save(fig, path, margins=TWO_LINE_YLABELS)
 
 
 def plot_orientation(
@@ -205,7 +207,7 @@ def plot_orientation(
         ax.grid(alpha=0.3)
         _mark_end(ax, motion_end, float(result.t[-1]))
     axs[1].legend(fontsize=8, loc="best", ncol=3)
-    _save(fig, path)
+    _save(fig, path, margins=Margins(left=0.85))
 
 
 def _mark_end(ax: Axes, motion_end: float | None, t_end: float) -> None:
@@ -233,8 +235,8 @@ def plot_path_in_plane(
     fig = Figure(figsize=(10.0, 4.4))
     ax, side = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.0, 1.3]})
     rel, rel_d = result.X - center, result.Xd - center
-    ax.plot(rel_d @ u, rel_d @ w, "k--", lw=1.2, label="desired $X_d$")
-    ax.plot(rel @ u, rel @ w, "C3", lw=1.4, label="end effector $X$")
+    ax.plot(rel_d @ u, rel_d @ w, "k--", lw=1.2, label="desired Xd")
+    ax.plot(rel @ u, rel @ w, "C3", lw=1.4, label="end effector X")
     ax.plot(rel[0] @ u, rel[0] @ w, "o", color="C2", label="start")
     ax.plot(rel[-1] @ u, rel[-1] @ w, "s", color="C0", label="end")
     ax.set_aspect("equal")
@@ -250,8 +252,8 @@ def plot_path_in_plane(
     else:
         height, height_d = rel @ n, rel_d @ n
         label = f"along n = {_vec(n)} [mm]"
-    side.plot(result.t, 1e3 * height_d, "k--", lw=1.2, label="desired $X_d$")
-    side.plot(result.t, 1e3 * height, "C3", lw=1.4, label="end effector $X$")
+    side.plot(result.t, 1e3 * height_d, "k--", lw=1.2, label="desired Xd")
+    side.plot(result.t, 1e3 * height, "C3", lw=1.4, label="end effector X")
     lo = 1e3 * min(float(np.min(height)), float(np.min(height_d)))
     hi = 1e3 * max(float(np.max(height)), float(np.max(height_d)))
     pad = 0.25 * max(hi - lo, 1.0)
@@ -264,39 +266,7 @@ def plot_path_in_plane(
     side.set_title("Across the plane: pressing into the surface", fontsize=9)
     side.legend(loc="lower right", fontsize=7)
     side.grid(alpha=0.3)
-    _save(fig, path, PAPER_FIG1, apart=ax)
-
-
-def _save(fig: Figure, path: Path, caption: str | None = None, apart: Axes | None = None) -> None:
-    """Lay the figure out (a caption in small type under it), the x tick labels of ``apart`` (a panel of
-    equal aspect, whose width follows its data) kept from overlapping, and write it atomically."""
-    rect = (0.0, 0.0, 1.0, 1.0)
-    if caption is not None:
-        fig.text(0.01, 0.005, caption, fontsize=7, color="0.3", va="bottom", wrap=True)
-        rect = (0.0, 0.36 / fig.get_figheight(), 1.0, 1.0)  # two lines of 7 pt: 0.36 in
-    fig.tight_layout(rect=rect)
-    if apart is not None and not _ticks_apart(fig, apart):
-        apart.tick_params(axis="x", labelrotation=90)  # still too narrow: upright labels
-        fig.tight_layout(rect=rect)
-    with atomic(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-
-
-def _ticks_apart(fig: Figure, ax: Axes) -> bool:
-    """Fewer x ticks on ``ax`` until no two of their labels overlap as the figure is drawn (labels such
-    as −0.175 in a panel that equal aspect made narrow); whether that was achieved."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    renderer = FigureCanvasAgg(fig).get_renderer()
-    for bins in (None, 5, 4, 3, 2):
-        if bins is not None:
-            ax.xaxis.set_major_locator(MaxNLocator(nbins=bins))
-        fig.draw(renderer)
-        labels = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text()]
-        boxes = [t.get_window_extent(renderer) for t in labels]
-        if not any(a.overlaps(b) for a, b in itertools.pairwise(boxes)):
-            return True
-    return False
+    _save(fig, path, PAPER_FIG1, Margins(left=0.85, wgap=1.0), apart=ax)
 
 
 def _vec(v: np.ndarray) -> str:
