@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -14,9 +15,11 @@ import pytest
 
 import pinforce
 from helpers import PAPER, PAPER_CONDITION_10, ROOT
+from pinforce.scenario.figures import figure_worker_for
 from pinforce.scenario.run import FIGURES, describe, progress_bar
 from pinforce.simulation.result import jsonable
 from pinforce.viewing import plots
+from pinforce.viewing.worker import FigureWorker, cpus
 
 
 @pytest.fixture(scope="module")
@@ -213,3 +216,57 @@ def test_a_run_shows_its_progress_on_a_terminal_only(monkeypatch: pytest.MonkeyP
     shown = terminal.getvalue()
     assert "paper" in shown and "step" in shown  # the bar, named after the scenario
     assert seen[-1] == 400 and len(seen) == 101
+
+
+needs_worker = pytest.mark.skipif(
+    not hasattr(os, "fork") or cpus() < 2, reason="a figure worker needs fork and two CPUs"
+)
+
+
+@needs_worker
+def test_a_figure_worker_writes_the_same_files_as_a_run_without_one(runs, tmp_path: Path) -> None:
+    """Forked before the files are written (as `pinforce run` forks it before the simulation), it draws
+    every figure, byte for byte as this process would."""
+    setup, result = runs["robust"]
+    alone = pinforce.write_outputs(result, setup, tmp_path / "alone")
+    with figure_worker_for(setup) as worker:
+        assert worker is not None
+        beside = pinforce.write_outputs(result, setup, tmp_path / "beside", worker)
+        assert worker.pid == 0  # answered and reaped
+    names = {p.name for p in alone.iterdir()}
+    assert names == {p.name for p in beside.iterdir()} == {"summary.json", "trajectory.npz", *FIGURES}
+    for name in FIGURES:
+        assert (alone / name).read_bytes() == (beside / name).read_bytes(), name
+
+
+@needs_worker
+def test_the_figures_are_drawn_here_when_the_worker_fails(runs, tmp_path: Path) -> None:
+    """A worker that draws nothing and fails, leaving a temporary file behind: this process draws every
+    figure itself, and the stray is gone."""
+    setup, result = runs["robust"]
+
+    def fail(task: tuple[pinforce.Result, Path], part: int, parts: int) -> None:
+        (task[1] / ".fig2_control.stray.png").write_bytes(b"half")
+        raise RuntimeError("no figure")
+
+    worker = FigureWorker.start(lambda: None, fail)
+    assert worker is not None
+    out = pinforce.write_outputs(result, setup, tmp_path / "run", worker)
+    assert {p.name for p in out.iterdir()} == {"summary.json", "trajectory.npz", *FIGURES}
+    assert all((out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for name in FIGURES)
+
+
+def test_the_terminal_line_gives_the_total_beside_the_simulations_wall_and_the_compile_time(runs) -> None:
+    _, result = runs["robust"]
+    plain = pinforce.format_summary(result).splitlines()
+    timed = pinforce.format_summary(result, total_s=1.234).splitlines()
+    wall = f"{result.wall_time_s:.2f} s wall"
+    assert wall in plain[0] and "in all" not in plain[0]
+    assert f"{wall}, " in timed[0] and timed[0].endswith("real time; 1.23 s in all)")
+    assert timed[1:] == plain[1:]
+    compiled = pinforce.Result(**{**result.__dict__, "compile_time_s": 12.5})
+    lines = pinforce.format_summary(compiled, total_s=14.0).splitlines()
+    assert lines[0] == timed[0].replace("1.23 s in all", "14.00 s in all")
+    assert lines[1] == "  compiled the closed loop for this run in 12.50 s (outside the simulation's wall)"
+    assert lines[2:] == plain[1:]
+    assert compiled.summary()["compile_time_s"] == 12.5 and "compile_time_s" not in result.summary()

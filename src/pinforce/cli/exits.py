@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from pinforce import signals
+from pinforce.cli import clock
 from pinforce.errors import PinforceError
 from pinforce.files import DISK_ERRORS
 from pinforce.registry import plugin_failure
@@ -55,6 +56,7 @@ def guard() -> Iterator[None]:
     """
     if threading.current_thread() is threading.main_thread():
         signals.install()
+    clock.command_start()  # the command's wall time counts from here, or from its process's start
     previous, stdout = warnings.showwarning, sys.stdout
     warnings.showwarning = _one_line_warning
     for stream in (stdout, sys.stderr):

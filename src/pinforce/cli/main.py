@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from pinforce import signals
+from pinforce.cli import clock
 from pinforce.cli.arguments import SPEED_HELP, playback_speed
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
 from pinforce.cli.shipped import add_shipped_commands
@@ -119,6 +120,7 @@ def port_number(text: str) -> int:
 def run(args: argparse.Namespace) -> int:
     """``pinforce run``: load, build, simulate, write, view."""
     from pinforce.scenario.build import build
+    from pinforce.scenario.figures import figure_worker_for
     from pinforce.scenario.folder import RunFolder
     from pinforce.scenario.load import load_scenario
     from pinforce.scenario.run import format_summary, progress_bar, run_simulation, write_outputs
@@ -127,12 +129,13 @@ def run(args: argparse.Namespace) -> int:
     with RunFolder(args.out, scenario.name, overwrite=args.overwrite) as folder:
         setup = build(scenario, allow_unstable=args.allow_unstable)
         signals.checkpoint()  # a signal that a library swallowed while the run was built
-        for condition in setup.preconditions:
-            print(condition.describe())
-        with progress_bar(setup) as progress:  # a signal stops the run, keeping what it has
-            result = run_simulation(setup, reference=args.reference, progress=progress)
-        where = write_outputs(result, setup, folder)  # all the files, or none; then a signal is acted on
-        print(format_summary(result))
+        with figure_worker_for(setup) as worker:  # matplotlib imported beside the simulation
+            for condition in setup.preconditions:
+                print(condition.describe())
+            with progress_bar(setup) as progress:  # a signal stops the run, keeping what it has
+                result = run_simulation(setup, reference=args.reference, progress=progress)
+            where = write_outputs(result, setup, folder, worker)  # all the files, or none; then signals
+        print(format_summary(result, total_s=clock.elapsed()))  # since the command started
         kept = f" ({folder.path} keeps its previous run)" if where != folder.path else ""
         print(f"results in {where}{kept}")
         if not args.no_viewer and signals.received() is None:

@@ -21,13 +21,15 @@ from pinforce.monitoring.monitor import summary_params
 from pinforce.monitoring.passivity import observed_at_every_step
 from pinforce.monitoring.summary import monitor_summary, warning_lines
 from pinforce.scenario.build import Setup
-from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE, RunFolder
+from pinforce.scenario.folder import FIGURES as FIGURES  # the run's figures, as tests and users import them
+from pinforce.scenario.folder import RunFolder
 from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift, tool_rotation
 from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.loop import NonFiniteCommand
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
+from pinforce.viewing.worker import FigureWorker
 
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
@@ -159,21 +161,24 @@ def progress_bar(setup: Setup, delay: float = 2.0) -> Iterator[Callable[[int, in
         yield update
 
 
-def write_outputs(result: Result, setup: Setup, out_dir: str | Path | RunFolder) -> Path:
+def write_outputs(
+    result: Result, setup: Setup, out_dir: str | Path | RunFolder, worker: FigureWorker | None = None
+) -> Path:
     """Write summary.json, trajectory.npz and the figures into out_dir; returns the folder that holds them.
     Figures 1 to 4 always, fig5_monitor.png with the monitor or the passivity observer,
-    fig6_orientation.png for a pose task.
+    fig6_orientation.png for a pose task (:mod:`pinforce.scenario.figures`); drawn by ``worker``
+    (:func:`figure_worker_for`) beside the writing if one is given.
 
     Into a :class:`RunFolder`, the files are staged and committed (:meth:`RunFolder.commit`): all of
     them, or none if one cannot be written, the folder then as it was (a full disk, say: raises
     :class:`UnwritableFolder`, exit status 2, or 1 for a run that diverged). Signals wait meanwhile.
     """
     if not isinstance(out_dir, RunFolder):
-        return _write_files(result, setup, Path(out_dir))
+        return _write_files(result, setup, Path(out_dir), worker)
     folder = out_dir
     with signals.deferred():  # every file is finished, and committed, before a signal is acted on
         try:
-            _write_files(result, setup, folder.files)
+            _write_files(result, setup, folder.files, worker)
             return folder.commit(complete=result.status == COMPLETED)
         except OSError as exc:  # a full disk, a quota, a folder made read-only: never a bug of pinforce
             folder.discard()
@@ -186,54 +191,32 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path | RunFolder)
             ) from None
 
 
-def _write_files(result: Result, setup: Setup, out: Path) -> Path:
-    from pinforce.simulation.drift import self_motion_speed
-    from pinforce.simulation.metrics import force_target
-    from pinforce.viewing.plots import (
-        plot_error_force,
-        plot_joints,
-        plot_orientation,
-        plot_path,
-        plot_path_in_plane,
-        plot_torques,
-    )
+def _write_files(result: Result, setup: Setup, out: Path, worker: FigureWorker | None = None) -> Path:
+    """The arrays and the summary, then the figures: by ``worker`` meanwhile if there is one and it
+    draws them all, else here (:mod:`pinforce.viewing.worker`)."""
+    from pinforce.scenario.figures import draw_figures, remove_strays
 
+    sent = worker is not None and worker.send((result, out))
     result.save(out)
-    if len(result.t) >= 2:
-        model = setup.robot.model
-        joint_names = [model.names[i] for i in range(1, model.njoints)]
-        title = setup.controller.label
-        terms = setup.controller.terms
-        if setup.robot.p == 3:
-            plot_path_in_plane(
-                result, setup.loop.trajectory.plane(), setup.environment, out / FIGURES[0], title
-            )
-        else:
-            plot_path(result, setup.robot.task_axes, setup.environment, out / FIGURES[0], title)
-        end = setup.loop.trajectory.duration
-        plot_torques(result, joint_names, terms, out / FIGURES[1], title, motion_end=end)
-        target = force_target(result, setup)
-        setpoint = setup.loop.controller.force_target() is not None  # else the force a designer expects
-        figure3 = out / FIGURES[2]
-        plot_error_force(result, terms, figure3, f"{setup.scenario.name}: {title}", target, end, setpoint)
-        lower, upper = setup.robot.position_limits
-        speeds = self_motion_speed(setup.robot, result) if setup.robot.n > setup.robot.p else None
-        plot_joints(result, joint_names, (lower, upper), speeds, out / FIGURES[3], title, end)
-        if result.orientation_error is not None:  # a pose task
-            rotation_axes = setup.robot.rotation_axes
-            plot_orientation(
-                result, rotation_axes, out / ORIENTATION_FIGURE, f"{setup.scenario.name}: {title}", end
-            )
-        if "margin_low" in result.terms or "E_observed" in result.terms:
-            from pinforce.monitoring.figure import plot_monitor
-
-            plot_monitor(result, out / MONITOR_FIGURE, f"{setup.scenario.name}: {title}", end)
+    if worker is None or not (sent and worker.wait()):
+        if sent:
+            remove_strays(out)  # what a worker that was cut short may have left half written
+        draw_figures(result, setup, out)
     return out
 
 
-def format_summary(result: Result) -> str:
-    """A few lines for the terminal; a pose task's orientation error beside the position error."""
+def format_summary(result: Result, total_s: float | None = None) -> str:
+    """A few lines for the terminal; a pose task's orientation error beside the position error;
+    ``total_s``, the command's wall time so far [s], beside the simulation's; the compile time of a
+    compiled loop built for the run on a line of its own."""
     s = result.summary()
+    total = f"; {total_s:.2f} s in all" if total_s is not None else ""
+    compiled = (
+        f"\n  compiled the closed loop for this run in {result.compile_time_s:.2f} s "
+        "(outside the simulation's wall)"
+        if result.compile_time_s is not None
+        else ""
+    )
     limit = s.get("joint_limit_exceeded")
     lines = [f"\n  {line}" for line in warning_lines(s)]
     warning = (
@@ -246,7 +229,7 @@ def format_summary(result: Result) -> str:
         f"{s['scenario']}: {s.get('controller_title', s.get('controller'))} on {s['robot']} against "
         f"{s.get('environment_title', s['environment'])}: {s['status']} "
         f"({s['steps']} steps of {s['dt_s']:g} s, {s['wall_time_s']:.2f} s wall, "
-        f"{s['real_time_factor']:.1f}x real time)\n"
+        f"{s['real_time_factor']:.1f}x real time{total}){compiled}\n"
         f"  error rms {1e3 * s['rms_error_m']:.2f} mm, max {1e3 * s['max_error_m']:.2f} mm, "
         f"final {1e3 * s['final_error_m']:.2f} mm;{_orientation(s)} "
         f"max |U| {s['max_abs_torque_nm']:.2f} N·m; "

@@ -36,7 +36,9 @@ class Result:
     U (N, n) [N·m]; F (N, p) [N]. ``terms``: the controller's named terms by name,
     (N, n), (N, p) or (N,) in the units its ``terms`` metadata gives; V (N,) [J] is
     the Lyapunov function (17) for the laws that have it, else None. ``orientation_error``
-    (N, 3) [rad] is log(R_d Rᵀ) of a pose task (world-aligned), else None.
+    (N, 3) [rad] is log(R_d Rᵀ) of a pose task (world-aligned), else None. The run's timing [s]:
+    ``wall_time_s`` of its stepping loop only, and ``compile_time_s`` of building its compiled loop
+    when a run built one (the compiled backend's first use; None otherwise).
     """
 
     t: np.ndarray
@@ -56,6 +58,7 @@ class Result:
     status: str = COMPLETED
     message: str = ""
     wall_time_s: float = 0.0
+    compile_time_s: float | None = None  # [s] building its compiled loop (first use), not in wall_time_s
     metadata: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -113,6 +116,8 @@ class Result:
             wall_time_s=self.wall_time_s,
             real_time_factor=duration / self.wall_time_s if self.wall_time_s > 0 else float("inf"),
         )
+        if self.compile_time_s is not None:
+            out["compile_time_s"] = self.compile_time_s
         return out
 
     def _orientation_summary(self) -> dict[str, float]:
@@ -162,6 +167,7 @@ class Result:
             status=summary["status"],
             message=summary["message"],
             wall_time_s=summary["wall_time_s"],
+            compile_time_s=summary.get("compile_time_s"),
             metadata={k: summary[k] for k in METADATA if k in summary},
         )
 

@@ -31,7 +31,7 @@ from pinforce.files import atomic
 DPI = 120  # [dots per inch] of the written PNGs
 PNG_OPTIONS = {"compress_level": 1}  # zlib level 1: about 1.4x the bytes of level 6, a third of its time
 CAPTION_PT = 7.0  # [pt] the caption's type size
-CAPTION_IN = 0.36  # [in] the room kept under the panels for a caption of two lines
+CAPTION_LINE_IN = 0.18  # [in] the room kept under the panels per line of caption
 CHAR_WIDTH_EM = 0.56  # an upper bound of DejaVu Sans' mean character width, in em, for wrapping
 
 
@@ -54,7 +54,11 @@ def lay_out(fig: Figure, margins: Margins, caption: str | None = None) -> None:
     """Place the panels of ``fig``'s grid at ``margins`` (the caption's room added under them) and write
     the caption, wrapped to the figure's width, in small grey type at its foot."""
     W, H = fig.get_figwidth(), fig.get_figheight()
-    bottom = margins.bottom + (CAPTION_IN if caption is not None else 0.0)
+    text = None
+    if caption is not None:
+        chars = int((W - 0.1) * 72.0 / (CHAR_WIDTH_EM * CAPTION_PT))  # characters that fit on a line
+        text = textwrap.fill(caption, width=chars)
+    bottom = margins.bottom + (CAPTION_LINE_IN * (text.count("\n") + 1) if text is not None else 0.0)
     grid = fig.axes[0].get_gridspec()
     if grid is None:
         raise ValueError("a figure laid out by lay_out has its panels on a grid (Figure.subplots)")
@@ -69,9 +73,7 @@ def lay_out(fig: Figure, margins: Margins, caption: str | None = None) -> None:
         hspace=margins.hgap / h,
         wspace=margins.wgap / w,
     )
-    if caption is not None:
-        chars = int((W - 0.1) * 72.0 / (CHAR_WIDTH_EM * CAPTION_PT))  # characters that fit on a line
-        text = textwrap.fill(caption, width=chars)
+    if text is not None:
         fig.text(0.05 / W, 0.04 / H, text, fontsize=CAPTION_PT, color="0.3", va="bottom")
 
 

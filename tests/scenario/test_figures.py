@@ -1,0 +1,59 @@
+"""A run's figures as independent jobs: the parts of any split draw each figure once between them, the
+same files as one part; and a half-written figure's temporary file is what remove_strays removes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import pinforce
+from helpers import PAPER
+from pinforce.scenario.figures import draw_figures, figure_jobs, remove_strays
+from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
+
+MONITORED = {"simulation.duration": 0.05, "simulation.control_period": 0.0005, "monitor.enabled": True}
+
+
+@pytest.fixture(scope="module")
+def run() -> tuple[pinforce.Setup, pinforce.Result]:
+    """The paper scenario for 0.05 s, with the monitor on (five figures)."""
+    scenario = pinforce.load_scenario(PAPER, overrides=MONITORED)
+    setup = pinforce.build(scenario)
+    return setup, pinforce.run_simulation(setup)
+
+
+def test_the_jobs_are_the_runs_figures(run, tmp_path: Path) -> None:
+    setup, result = run
+    assert [name for name, _ in figure_jobs(result, setup, tmp_path)] == [*FIGURES, MONITOR_FIGURE]
+    assert not list(tmp_path.iterdir())  # listing the jobs draws nothing
+
+
+@pytest.mark.parametrize("parts", [2, 3])
+def test_the_parts_of_a_split_draw_each_figure_once(run, tmp_path: Path, parts: int) -> None:
+    setup, result = run
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    assert draw_figures(result, setup, whole) == [*FIGURES, MONITOR_FIGURE]
+    split = tmp_path / "split"
+    split.mkdir()
+    drawn = [draw_figures(result, setup, split, part, parts) for part in range(parts)]
+    assert sorted(name for names in drawn for name in names) == sorted([*FIGURES, MONITOR_FIGURE])
+    assert all(names for names in drawn)
+    for name in (*FIGURES, MONITOR_FIGURE):
+        assert (whole / name).read_bytes() == (split / name).read_bytes(), name
+
+
+def test_a_run_of_one_sample_has_no_figures(run, tmp_path: Path) -> None:
+    setup, result = run
+    one = pinforce.Result(**{**result.__dict__, "t": result.t[:1]})
+    assert figure_jobs(one, setup, tmp_path) == []
+
+
+def test_remove_strays_removes_figures_temporaries_only(tmp_path: Path) -> None:
+    kept = ["fig1_path.png", ".fig1_path.png", "summary.json", ".trajectory.x1y2.npz", "notes.txt"]
+    strays = [".fig1_path.k3j_9a.png", ".fig5_monitor.abc.png", ".fig6_orientation.q.png"]
+    for name in kept + strays:
+        (tmp_path / name).write_bytes(b"x")
+    remove_strays(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(kept)
