@@ -18,7 +18,9 @@ Measured in one process and one run, after a warm-up, as medians over repeats:
     between the backends;
 (f) the first compile of N-joint serial chains (bench_compile.py): ``first_compile_s`` per
     joint count (3, 6, 12, 24), the build from the cache, and one evaluation at the
-    chosen flags against aba and against the former -O3, interleaved.
+    chosen flags against aba and against the former -O3, interleaved;
+(g) the time to the first result (bench_run.py): ``pinforce run`` of the paper scenario without
+    the viewer, end to end in fresh processes, ``run_wall_s`` (median wall) and ``run_cpu_s``.
 
 A progress bar names each stage on a terminal (quiet otherwise).
 
@@ -47,6 +49,7 @@ from typing import Any
 import bench_compile
 import bench_compiled as compiled
 import bench_inlined as inlined
+import bench_run
 import numpy as np
 import pinocchio as pin
 
@@ -85,6 +88,8 @@ class Settings:
     chain_joints: tuple[int, ...] = bench_compile.JOINT_COUNTS  # (f)'s serial chains
     compile_repeats: int = 2  # first compiles per chain and flags, interleaved
     compile_vs_O3: bool = True  # (f) also at the former -O3 (37-66 s at 24 joints)
+    run_repeats: int = 5  # (g) runs of the command, after a warm-up
+    run_overrides: tuple[str, ...] = ()  # (g) --set KEY=VALUE for the command
 
     @classmethod
     def quick(cls) -> Settings:
@@ -101,6 +106,8 @@ class Settings:
             chain_joints=(3,),
             compile_repeats=1,
             compile_vs_O3=False,
+            run_repeats=1,
+            run_overrides=("simulation.duration=0.05",),
         )
 
 
@@ -264,7 +271,8 @@ def machine() -> dict[str, Any]:
     }
 
 
-STAGES = 9  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2, chains
+STAGES = 10  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2,
+# chains, the command end to end
 
 
 def _progress(enabled: bool) -> Any:
@@ -340,6 +348,9 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         settings.chain_joints, settings.compile_repeats, settings.compile_vs_O3, settings.repeats
     )
     bar.update()
+    bar.set_description("bench: pinforce run, end to end")
+    command = bench_run.run_wall(scenario, settings.run_repeats, settings.run_overrides)
+    bar.update()
     bar.close()
     out: dict[str, Any] = dict(robots["planar3"])
     out.update(
@@ -358,6 +369,7 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         compiled_vs_python_max_dx_m=compiled.max_dx(setup),
         **mc,
         **chains,
+        **command,
         dt_s=dt,
         repeats=settings.repeats,
         quick=settings == Settings.quick(),
@@ -434,6 +446,7 @@ def format_table(r: dict[str, Any]) -> str:
         f"{r['compiled_vs_python_max_dx_m']:.1e} m",
     ]
     lines += bench_compile.format_lines(r)
+    lines.append(bench_run.format_line(r))
     if r["machine"].get("load_average"):
         lines.append(f"load average before the run: {r['machine']['load_average'][0]:.2f}")
     return "\n".join(lines)

@@ -34,6 +34,8 @@ PLANAR3_KEYS = (
     "mc_python_runs_per_s_2proc",
     "compile_first_use_s",
     "inlined_ratio",
+    "run_wall_s",
+    "run_cpu_s",
 )
 
 
@@ -99,6 +101,7 @@ def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
     assert {"cpu", "cpu_count", "python", "pinocchio"} <= set(results["machine"])
     assert results["robots"]["planar3"]["n"] == 3
     assert set(results["first_compile_s"]) == {"3"}  # (f): the quick mode's one chain
+    assert results["run_repeats"] == len(results["run_wall_samples_s"]) == 1  # (g): one run after a warm-up
     assert results["first_compile_s"]["3"] > results["compile_cache_hit_s"]["3"] > 0.0
     assert results["chain_eval_ratio"]["3"] > 0.0 and results["compile_flags"]["3"].startswith("-O")
     for name, row in results["robots"].items():
