@@ -9,7 +9,7 @@ import pytest
 
 import pinforce
 from helpers import PAPER
-from pinforce.scenario.figures import draw_figures, figure_jobs, remove_strays
+from pinforce.scenario.figures import draw_figures, figure_jobs, remove_strays, share
 from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
 
 MONITORED = {"simulation.duration": 0.05, "simulation.control_period": 0.0005, "monitor.enabled": True}
@@ -57,3 +57,17 @@ def test_remove_strays_removes_figures_temporaries_only(tmp_path: Path) -> None:
         (tmp_path / name).write_bytes(b"x")
     remove_strays(tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(kept)
+
+
+@pytest.mark.parametrize(("count", "parts"), [(4, 2), (5, 2), (6, 2), (6, 3), (1, 2), (0, 2)])
+def test_the_shares_deal_every_job_once_back_and_forth(count: int, parts: int) -> None:
+    shares = [share(count, part, parts) for part in range(parts)]
+    assert sorted(i for s in shares for i in s) == list(range(count))
+    assert max(map(len, shares)) - min(map(len, shares)) <= 1
+    assert share(count, 0, 1) == list(range(count))
+
+
+def test_two_shares_of_four_pair_the_first_with_the_last() -> None:
+    """Figures 1 and 4 (the cheapest and the dearest) in one process, 2 and 3 in the other."""
+    assert [share(4, 0, 2), share(4, 1, 2)] == [[0, 3], [1, 2]]
+    assert [share(6, 0, 2), share(6, 1, 2)] == [[0, 3, 4], [1, 2, 5]]

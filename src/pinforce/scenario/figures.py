@@ -2,8 +2,8 @@
 the passivity observer, fig6_orientation.png for a pose task.
 
 Each job draws one figure from the result and the set-up and writes it atomically; they are independent
-of each other, so that a part of them (``part`` of ``parts``, every ``parts``-th from the ``part``-th) can
-be drawn in another process (:mod:`pinforce.viewing.worker`) with the same result.
+of each other, so that a part of them (``part`` of ``parts``, :func:`share`) can be drawn in another
+process (:mod:`pinforce.viewing.worker`) with the same result.
 """
 
 from __future__ import annotations
@@ -88,9 +88,20 @@ def figure_worker_for(setup: Setup) -> AbstractContextManager[FigureWorker | Non
     return figure_worker(prepare, draw)
 
 
+def share(count: int, part: int, parts: int) -> list[int]:
+    """The jobs of ``part`` of ``parts`` among ``count`` (their indices): dealt out back and forth, 0 1 1 0
+    0 1 ... for two parts, so that each part has as many as the others, give or take one, and figures of
+    about the same cost (the later ones, with more panels, cost a little more) are spread evenly."""
+    return [
+        i for i in range(count) if (i % parts if (i // parts) % 2 == 0 else parts - 1 - i % parts) == part
+    ]
+
+
 def draw_figures(result: Result, setup: Setup, out: Path, part: int = 0, parts: int = 1) -> list[str]:
-    """Draw and write ``part`` of ``parts`` of the run's figures (all by default); their file names."""
-    jobs = figure_jobs(result, setup, out)[part::parts]
+    """Draw and write ``part`` of ``parts`` of the run's figures (all by default, else
+    :func:`share`); their file names."""
+    every = figure_jobs(result, setup, out)
+    jobs = [every[i] for i in share(len(every), part, parts)]
     for _, job in jobs:
         job()
     return [name for name, _ in jobs]
