@@ -270,3 +270,34 @@ def test_the_terminal_line_gives_the_total_beside_the_simulations_wall_and_the_c
     assert lines[1] == "  compiled the closed loop for this run in 12.50 s (outside the simulation's wall)"
     assert lines[2:] == plain[1:]
     assert compiled.summary()["compile_time_s"] == 12.5 and "compile_time_s" not in result.summary()
+
+
+@needs_worker
+@pytest.mark.parametrize(
+    ("path", "overrides"),
+    [
+        (PAPER, {"controller.type": "force-position"}),
+        (
+            ROOT / "examples" / "monitor" / "monitor_step.toml",
+            {"adaptation.enabled": True},
+        ),  # gains that move
+    ],
+    ids=["force-position", "adaptation"],
+)
+def test_a_worker_forked_before_the_simulation_draws_what_this_process_draws_after_it(
+    tmp_path: Path, path: Path, overrides: dict[str, object]
+) -> None:
+    """As `pinforce run` does: the worker holds the set-up as built, the simulation then runs here (the
+    adaptive law free to raise its gains meanwhile); its figures are those drawn here from the set-up as
+    run."""
+    scenario = pinforce.load_scenario(path, overrides={**overrides, "simulation.duration": 0.1})
+    setup = pinforce.build(scenario)
+    with figure_worker_for(setup) as worker:
+        assert worker is not None
+        result = pinforce.run_simulation(setup)
+        beside = pinforce.write_outputs(result, setup, tmp_path / "beside", worker)
+    here = pinforce.write_outputs(result, setup, tmp_path / "here")
+    figures = sorted(p.name for p in here.glob("*.png"))
+    assert figures == sorted(p.name for p in beside.glob("*.png")) and len(figures) >= 4
+    for name in figures:
+        assert (here / name).read_bytes() == (beside / name).read_bytes(), name
