@@ -139,3 +139,28 @@ def _ended(pid: int) -> bool:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
     except (OSError, IndexError):
         return True
+
+
+def test_a_worker_that_does_not_take_its_task_in_time_is_given_up(tmp_path: Path) -> None:
+    """A worker stuck before reading (here in its preparation): a task larger than the pipe is not sent
+    within the time allowed, and the worker is ended."""
+    import time
+
+    worker = FigureWorker.start(lambda: time.sleep(60), _write_parts)
+    assert worker is not None
+    pid = worker.pid
+    started = time.perf_counter()
+    assert not worker.send((str(tmp_path), 2, b"x" * (1 << 22)), timeout=0.5)  # 4 MiB: more than a pipe holds
+    assert not worker.wait()
+    assert time.perf_counter() - started < 30.0 and _gone(pid)
+
+
+def test_a_large_task_is_sent_whole(tmp_path: Path) -> None:
+    def write_size(task: tuple[str, bytes], part: int, parts: int) -> None:
+        Path(task[0], f"{part}.size").write_text(str(len(task[1])))
+
+    with figure_worker(lambda: None, write_size) as worker:
+        assert worker is not None
+        assert worker.send((str(tmp_path), bytes(range(256)) * (1 << 15)))  # 8 MiB
+        assert worker.wait()
+    assert {p.read_text() for p in tmp_path.iterdir()} == {str(1 << 23)}

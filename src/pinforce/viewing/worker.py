@@ -26,6 +26,7 @@ import pickle
 import select
 import signal
 import sys
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -79,16 +80,17 @@ class FigureWorker:
         os.close(answer_w)
         return cls(pid, task_w, answer_r)
 
-    def send(self, task: Any) -> bool:
-        """Hand the worker its task (pickled); False if it could not take it (then :meth:`wait` is
-        False too)."""
+    def send(self, task: Any, timeout: float = TIMEOUT_S) -> bool:
+        """Hand the worker its task (pickled), waiting up to ``timeout`` [s] for it to take it; False if
+        it could not (then :meth:`wait` is False too)."""
         if self._task_fd is None:
             return False
         try:
-            _write_all(self._task_fd, pickle.dumps(task, protocol=pickle.HIGHEST_PROTOCOL))
-            self.sent = True
-        except (OSError, pickle.PicklingError, TypeError, AttributeError):
-            pass  # a worker gone, or a task that does not pickle: the parent draws
+            self.sent = _write_all(
+                self._task_fd, pickle.dumps(task, protocol=pickle.HIGHEST_PROTOCOL), timeout
+            )
+        except Exception:  # a worker gone (EPIPE), or a task that does not pickle: the parent draws
+            self.sent = False
         os.close(self._task_fd)
         self._task_fd = None
         return self.sent
@@ -188,10 +190,22 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
-def _write_all(fd: int, data: bytes) -> None:
+def _write_all(fd: int, data: bytes, timeout: float) -> bool:
+    """Write ``data`` to the pipe ``fd``; False if the reader has not taken it all within ``timeout``
+    [s] (a worker that hangs)."""
+    deadline = time.monotonic() + timeout
+    os.set_blocking(fd, False)
     view = memoryview(data)
     while view:
-        view = view[os.write(fd, view) :]
+        try:
+            view = view[os.write(fd, view) :]
+            continue
+        except BlockingIOError:  # the pipe is full: wait until the worker reads
+            pass
+        remaining = deadline - time.monotonic()
+        if remaining <= 0.0 or not select.select([], [fd], [], remaining)[1]:
+            return False
+    return True
 
 
 def _read_all(fd: int) -> bytes:
