@@ -19,9 +19,9 @@ _started = IMPORTED  # [s] the current command's start, perf_counter's clock
 def process_age() -> float | None:
     """Seconds since this process started, from /proc; None where it cannot say."""
     try:
-        with open("/proc/self/stat") as f:
+        with open("/proc/self/stat", encoding="utf-8", errors="replace") as f:
             fields = f.read().rsplit(")", 1)[1].split()  # after the command's name, which may hold spaces
-        with open("/proc/uptime") as f:
+        with open("/proc/uptime", encoding="ascii") as f:
             uptime = float(f.read().split()[0])
         start = int(fields[19]) / os.sysconf("SC_CLK_TCK")  # field 22 of proc(5): starttime
     except (OSError, ValueError, IndexError):
