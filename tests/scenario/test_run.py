@@ -301,3 +301,27 @@ def test_a_worker_forked_before_the_simulation_draws_what_this_process_draws_aft
     assert figures == sorted(p.name for p in beside.glob("*.png")) and len(figures) >= 4
     for name in figures:
         assert (here / name).read_bytes() == (beside / name).read_bytes(), name
+
+
+@needs_worker
+def test_a_failed_write_waits_for_the_worker_before_it_is_raised(
+    runs, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The arrays cannot be written (a full disk): the error comes out once the worker, which was
+    drawing into the same folder, has ended; nothing lands there after it."""
+    import errno
+
+    setup, result = runs["robust"]
+
+    def full(self: pinforce.Result, out: Path) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    (tmp_path / "run").mkdir()
+    with figure_worker_for(setup) as worker:
+        assert worker is not None
+        monkeypatch.setattr(pinforce.Result, "save", full)
+        with pytest.raises(OSError, match="No space"):
+            pinforce.write_outputs(result, setup, tmp_path / "run", worker)
+        assert worker.pid == 0  # answered and reaped before the error was raised
+    drawn = sorted(p.name for p in (tmp_path / "run").iterdir())
+    assert drawn == sorted(FIGURES)  # the worker's figures, whole, and no temporary file

@@ -10,7 +10,7 @@ import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,7 +29,9 @@ from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.loop import NonFiniteCommand
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
-from pinforce.viewing.worker import FigureWorker
+
+if TYPE_CHECKING:
+    from pinforce.viewing.worker import FigureWorker
 
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
@@ -167,7 +169,7 @@ def write_outputs(
     """Write summary.json, trajectory.npz and the figures into out_dir; returns the folder that holds them.
     Figures 1 to 4 always, fig5_monitor.png with the monitor or the passivity observer,
     fig6_orientation.png for a pose task (:mod:`pinforce.scenario.figures`); drawn by ``worker``
-    (:func:`figure_worker_for`) beside the writing if one is given.
+    (:func:`pinforce.scenario.figures.figure_worker_for`) beside the writing if one is given.
 
     Into a :class:`RunFolder`, the files are staged and committed (:meth:`RunFolder.commit`): all of
     them, or none if one cannot be written, the folder then as it was (a full disk, say: raises
@@ -197,8 +199,11 @@ def _write_files(result: Result, setup: Setup, out: Path, worker: FigureWorker |
     from pinforce.scenario.figures import draw_figures, remove_strays
 
     sent = worker is not None and worker.send((result, out))
-    result.save(out)
-    if worker is None or not (sent and worker.wait()):
+    try:
+        result.save(out)
+    finally:  # the worker done, or ended, before anything else touches the folder (a full disk, say)
+        drawn = worker is not None and sent and worker.wait()
+    if not drawn:
         if sent:
             remove_strays(out)  # what a worker that was cut short may have left half written
         draw_figures(result, setup, out)
