@@ -3,6 +3,9 @@ same files as one part; and a half-written figure's temporary file is what remov
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +14,7 @@ import pinforce
 from helpers import PAPER
 from pinforce.scenario.figures import draw_figures, figure_jobs, remove_strays, share
 from pinforce.scenario.folder import FIGURES, MONITOR_FIGURE
+from pinforce.viewing.worker import cpus
 
 MONITORED = {"simulation.duration": 0.05, "simulation.control_period": 0.0005, "monitor.enabled": True}
 
@@ -71,3 +75,20 @@ def test_two_shares_of_four_pair_the_first_with_the_last() -> None:
     """Figures 1 and 4 (the cheapest and the dearest) in one process, 2 and 3 in the other."""
     assert [share(4, 0, 2), share(4, 1, 2)] == [[0, 3], [1, 2]]
     assert [share(6, 0, 2), share(6, 1, 2)] == [[0, 3, 4], [1, 2, 5]]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork") or cpus() < 2, reason="a figure worker needs fork and two CPUs")
+def test_pinforce_run_leaves_matplotlib_to_the_figure_worker(tmp_path: Path) -> None:
+    """`pinforce run --no-viewer` draws every figure, and its own process imports none of matplotlib,
+    Pillow, SciPy or the mesh libraries: the worker imports what drawing needs (issue 22, point 7)."""
+    code = (
+        "import sys\n"
+        "from pinforce.cli import main\n"
+        f"status = main(['run', {str(PAPER)!r}, '--no-viewer', '--out', {str(tmp_path / 'run')!r},"
+        " '--set', 'simulation.duration=0.05'])\n"
+        "heavy = ('matplotlib', 'PIL', 'scipy', 'trimesh', 'yourdfpy', 'meshcat')\n"
+        "print(status, sorted(m for m in heavy if m in sys.modules))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.splitlines()[-1] == "0 []"
+    assert set(FIGURES) <= {p.name for p in (tmp_path / "run").iterdir()}
