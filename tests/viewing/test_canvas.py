@@ -98,3 +98,25 @@ def test_save_writes_a_png_and_nothing_else(tmp_path: Path) -> None:
     save(fig, tmp_path / "f.png", CAPTION)
     assert [p.name for p in tmp_path.iterdir()] == ["f.png"]
     assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_upright_tick_labels_get_room_above_the_axis_label_and_the_caption(tmp_path: Path) -> None:
+    """A panel too narrow for any number of ticks side by side (a flat path of 0.15 m at x = 0.1495 to
+    0.15, as a short UR5 run draws): upright labels, and the panels raised so that the labels, the axis
+    label and the caption do not overlap as drawn."""
+    fig = Figure(figsize=(10.0, 4.4), dpi=120)
+    ax, side = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.0, 1.3]})
+    ax.plot([0.1495, 0.15, 0.1499], [0.0, 0.0145, 0.007])
+    ax.set_aspect("equal")
+    ax.set_xlabel("u = (1, 0, 0) [m]")
+    side.plot([0.0, 1.0], [0.0, 1.0])
+    save(fig, tmp_path / "f.png", PAPER_FIG1, Margins(left=0.85, wgap=1.0), apart=ax)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    labels = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text()]
+    assert labels and all(t.get_rotation() == 90.0 for t in labels)
+    lowest_tick = min(t.get_window_extent(renderer).y0 for t in labels)
+    axis_label = ax.xaxis.label.get_window_extent(renderer)
+    (caption,) = fig.texts
+    assert axis_label.y1 <= lowest_tick
+    assert caption.get_window_extent(renderer).y1 <= axis_label.y0

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import itertools
 import textwrap
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from matplotlib.axes import Axes
@@ -32,6 +32,7 @@ DPI = 120  # [dots per inch] of the written PNGs
 PNG_OPTIONS = {"compress_level": 1}  # zlib level 1: about 1.4x the bytes of level 6, a third of its time
 CAPTION_PT = 7.0  # [pt] the caption's type size
 CAPTION_LINE_IN = 0.18  # [in] the room kept under the panels per line of caption
+TICK_ROOM_IN = 0.25  # [in] a tick's length, and the pads around its label and the axis label
 CHAR_WIDTH_EM = 0.56  # an upper bound of DejaVu Sans' mean character width, in em, for wrapping
 
 
@@ -50,15 +51,26 @@ class Margins:
     wgap: float = 0.95
 
 
-def lay_out(fig: Figure, margins: Margins, caption: str | None = None) -> None:
+def lay_out(fig: Figure, margins: Margins, caption: str | None = None) -> int:
     """Place the panels of ``fig``'s grid at ``margins`` (the caption's room added under them) and write
-    the caption, wrapped to the figure's width, in small grey type at its foot."""
+    the caption, wrapped to the figure's width, in small grey type at its foot; its number of lines."""
     W, H = fig.get_figwidth(), fig.get_figheight()
     text = None
     if caption is not None:
         chars = int((W - 0.1) * 72.0 / (CHAR_WIDTH_EM * CAPTION_PT))  # characters that fit on a line
         text = textwrap.fill(caption, width=chars)
-    bottom = margins.bottom + (CAPTION_LINE_IN * (text.count("\n") + 1) if text is not None else 0.0)
+    lines = text.count("\n") + 1 if text is not None else 0
+    place(fig, margins, lines)
+    if text is not None:
+        fig.text(0.05 / W, 0.04 / H, text, fontsize=CAPTION_PT, color="0.3", va="bottom")
+    return lines
+
+
+def place(fig: Figure, margins: Margins, caption_lines: int = 0) -> None:
+    """Place the panels of ``fig``'s grid at ``margins``, ``caption_lines`` lines of caption under them
+    (the formula of the module)."""
+    W, H = fig.get_figwidth(), fig.get_figheight()
+    bottom = margins.bottom + CAPTION_LINE_IN * caption_lines
     grid = fig.axes[0].get_gridspec()
     if grid is None:
         raise ValueError("a figure laid out by lay_out has its panels on a grid (Figure.subplots)")
@@ -73,8 +85,6 @@ def lay_out(fig: Figure, margins: Margins, caption: str | None = None) -> None:
         hspace=margins.hgap / h,
         wspace=margins.wgap / w,
     )
-    if text is not None:
-        fig.text(0.05 / W, 0.04 / H, text, fontsize=CAPTION_PT, color="0.3", va="bottom")
 
 
 def save(
@@ -85,12 +95,26 @@ def save(
     apart: Axes | None = None,
 ) -> None:
     """Lay ``fig`` out (:func:`lay_out`), keep the x tick labels of ``apart`` (a panel of equal aspect,
-    whose width follows its data) from overlapping, and write it to ``path`` atomically as PNG."""
-    lay_out(fig, margins, caption)
+    whose width follows its data) from overlapping, upright if fewer ticks do not do (with the room
+    they take under the panels), and write it to ``path`` atomically as PNG."""
+    lines = lay_out(fig, margins, caption)
     if apart is not None and not ticks_apart(fig, apart):
         apart.tick_params(axis="x", labelrotation=90)  # still too narrow: upright labels
+        bottom = upright_room(fig, apart)
+        if bottom > margins.bottom:
+            place(fig, replace(margins, bottom=bottom), lines)
     with atomic(path) as tmp:
         fig.savefig(tmp, dpi=DPI, pil_kwargs=PNG_OPTIONS)
+
+
+def upright_room(fig: Figure, ax: Axes) -> float:
+    """The room under ``ax`` [in] its x tick labels and axis label take: the tallest label, the axis
+    label's height, and the ticks' length and pads (:data:`TICK_ROOM_IN`)."""
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    labels = [t for t in ax.get_xticklabels() if t.get_visible() and t.get_text()]
+    tallest = max((t.get_window_extent(renderer).height for t in labels), default=0.0)
+    axis_label = ax.xaxis.label.get_window_extent(renderer).height if ax.get_xlabel() else 0.0
+    return (tallest + axis_label) / fig.dpi + TICK_ROOM_IN
 
 
 def ticks_apart(fig: Figure, ax: Axes) -> bool:
