@@ -21,10 +21,10 @@ def test_a_run_with_a_compiled_form_runs_compiled_by_default_and_as_asked() -> N
     assert choose(setup.loop, None) == ("compiled", "")
     assert choose(setup.loop, "python") == ("python", "")
     compiled = pinforce.run_simulation(setup)
-    assert compiled.metadata["backend"] == "compiled" and compiled.metadata["compile_s"] >= 0.0
+    assert compiled.metadata["backend"] == "compiled" and compiled.compile_time_s >= 0.0
     assert "backend_reason" not in compiled.metadata
     python = pinforce.run_simulation(setup, backend="python")
-    assert python.metadata["backend"] == "python" and "compile_s" not in python.metadata
+    assert python.metadata["backend"] == "python" and python.compile_time_s is None
     assert abs(compiled.X - python.X).max() <= 1e-9
 
 

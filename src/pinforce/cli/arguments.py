@@ -19,3 +19,14 @@ def playback_speed(text: str) -> float:
     if not SPEEDS[0] <= speed <= SPEEDS[1]:  # nan, inf, 0 and negatives fail too
         raise argparse.ArgumentTypeError(f"speed '{text}' is out of range; {accepted}")
     return speed
+
+
+def add_backend_argument(parser: argparse.ArgumentParser) -> None:
+    """``--backend`` of ``pinforce run`` and ``pinforce sweep`` (:mod:`pinforce.compiled.choose`)."""
+    parser.add_argument(
+        "--backend",
+        choices=("compiled", "python"),  # compiled.choose.BACKENDS, without importing CasADi here
+        help="python: the reference path; compiled: the closed loop as native code (default: compiled "
+        "wherever a run, or a sweep's group of runs, has a compiled form and a C compiler exists, else "
+        "python; a run asked to compile without one is refused)",
+    )
