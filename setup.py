@@ -13,7 +13,7 @@ from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
 SHIPPED = ("robots", "examples")  # folders of the repository, kept at the same relative places
-SUFFIXES = (".md", ".py", ".toml", ".urdf")
+SUFFIXES = (".md", ".py", ".toml", ".urdf", ".xml")
 
 
 def shipped_files(root: Path = ROOT) -> list[Path]:

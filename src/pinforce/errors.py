@@ -15,6 +15,10 @@ class URDFError(PinforceError):
     """A URDF file is missing, unreadable or malformed."""
 
 
+class MJCFError(PinforceError):
+    """An MJCF scene is missing, cannot be read by MuJoCo or Pinocchio, or reads differently in each."""
+
+
 class FrameNotFound(PinforceError):
     """A frame name does not exist in the robot model."""
 

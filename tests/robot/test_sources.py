@@ -109,4 +109,5 @@ def test_a_source_describes_what_a_viewer_needs(workspace: Path) -> None:
         "robot_locked_joints": {"finger": 0.01},
         "robot_added_frames": [{"name": "tip", "parent": "b", "offset_m": [0.0, 0.0, 0.2]}],
         "robot_missing_meshes": ["package://arm_description/meshes/gone.stl"],
+        "robot_mjcf": "",
     }

@@ -133,7 +133,7 @@ def test_an_unknown_key_is_refused_listing_the_allowed_ones() -> None:
             ["unknown key 'colour'; the keys allowed at the top level are: name, description"],
         ),
         ({"simulation.durations": 1.0}, ["unknown key 'simulation.durations'", "duration, dt, integrator"]),
-        ({"robot.frame": "tip"}, ["unknown key 'robot.frame'", "urdf, name, end_effector"]),
+        ({"robot.frame": "tip"}, ["unknown key 'robot.frame'", "urdf, name, mjcf, end_effector"]),
         ({"uncertainty.noise": 0.1}, ["unknown key 'uncertainty.noise'", "noise_q, noise_v"]),
         ({"controller.nullspace.gain": 1.0}, ["unknown key 'controller.nullspace.gain'", "enabled, posture"]),
         # The old subtables are gone: their keys are flat in [controller] and [environment].

@@ -237,8 +237,9 @@ def _moving_joint(m: Any, body: int, locked: Sequence[bool]) -> int | None:
         )
     j = joints[0]
     if m.jnt_type[j] not in (HINGE, SLIDE):
+        joint = f"joint '{m.joint(j).name}'" if m.joint(j).name else f"joint #{j} (unnamed)"
         raise PinforceError(
-            f"MuJoCo joint '{m.joint(j).name}' of body '{name}' is neither a hinge nor a slide, which an arm "
+            f"MuJoCo {joint} of body '{name or f'#{body}'}' is neither a hinge nor a slide, which an arm "
             "is made of"
         )
     if m.qpos0[m.jnt_qposadr[j]] != 0.0:

@@ -1,5 +1,6 @@
 """The Pinocchio model of a :class:`~pinforce.robot.sources.RobotSource`: its URDF read once and
-checked (:func:`~pinforce.robot.urdf.model_from_urdf_text`), then the added frames, then the
+checked (:func:`~pinforce.robot.urdf.model_from_urdf_text`), or its MJCF scene read and checked
+equal to MuJoCo's reading (:func:`~pinforce.robot.mjcf.model_from_mjcf`), then the added frames, then the
 locked joints (``pin.buildReducedModel``, as the catalogue locks the Panda's fingers and
 ``[robot] locked_joints`` locks a gripper); and the visual meshes of the same model.
 """
@@ -10,24 +11,34 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import URDFError
+from pinforce.robot.mjcf import model_from_mjcf
 from pinforce.robot.sources import RobotSource
-from pinforce.robot.urdf import model_from_urdf_text, read_urdf
+from pinforce.robot.urdf import model_from_urdf_text, quiet_stderr, read_urdf
 
 
 def build_model(source: RobotSource, text: str | None = None) -> pin.Model:
-    """The model of a source: URDF (``text`` if given, else the file read once), then added frames,
-    then locked joints. Raises :class:`URDFError` naming the file and what is wrong."""
-    text = read_urdf(source.urdf) if text is None else text
-    model = model_from_urdf_text(text, source.urdf, [name for name, _ in source.locked_joints])
+    """The model of a source: URDF (``text`` if given, else the file read once) or MJCF scene, then
+    added frames, then locked joints. Raises :class:`URDFError` (:class:`~pinforce.errors.MJCFError`)
+    naming the file and what is wrong."""
+    model = full_model(source, text)
     for frame in source.added_frames:
         if not model.existFrame(frame.parent):
-            raise URDFError(f"cannot add frame '{frame.name}': no frame '{frame.parent}' in {source.urdf}")
+            raise URDFError(f"cannot add frame '{frame.name}': no frame '{frame.parent}' in {source.file}")
         parent = model.frames[model.getFrameId(frame.parent)]
         placement = parent.placement * pin.SE3(np.eye(3), np.array(frame.offset, dtype=float))
         model.addFrame(pin.Frame(frame.name, parent.parentJoint, placement, pin.FrameType.OP_FRAME))
     if source.locked_joints:
         model = pin.buildReducedModel(model, lock_ids(model, source), locked_posture(model, source))
     return model
+
+
+def full_model(source: RobotSource, text: str | None = None) -> pin.Model:
+    """The model of the source's file (URDF ``text`` if given), before frames are added and joints
+    locked."""
+    if source.mjcf:
+        return model_from_mjcf(source.mjcf)
+    text = read_urdf(source.urdf) if text is None else text
+    return model_from_urdf_text(text, source.urdf, [name for name, _ in source.locked_joints])
 
 
 def lock_ids(model: pin.Model, source: RobotSource) -> list[int]:
@@ -37,7 +48,7 @@ def lock_ids(model: pin.Model, source: RobotSource) -> list[int]:
     for name, _value in source.locked_joints:
         if not model.existJointName(name):
             raise URDFError(
-                f"cannot lock joint '{name}': {source.urdf} has no such movable joint; it has "
+                f"cannot lock joint '{name}': {source.file} has no such movable joint; it has "
                 f"{', '.join(list(model.names)[1:])}"
             )
         ids.append(model.getJointId(name))
@@ -53,7 +64,7 @@ def locked_posture(model: pin.Model, source: RobotSource) -> np.ndarray:
         lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
         if lo < hi and not lo <= value <= hi:
             raise URDFError(
-                f"cannot lock joint '{name}' at {value:g}: its limits in {source.urdf} are [{lo:g}, {hi:g}]"
+                f"cannot lock joint '{name}' at {value:g}: its limits in {source.file} are [{lo:g}, {hi:g}]"
             )
         q[joint.idx_q] = value
     return q
@@ -64,14 +75,18 @@ def visual_geometry(source: RobotSource) -> pin.GeometryModel:
 
     Pinocchio reads the file itself for the meshes (relative mesh paths resolve against its folder),
     on the model of the checked text."""
-    full = model_from_urdf_text(read_urdf(source.urdf), source.urdf, [n for n, _ in source.locked_joints])
+    full = full_model(source)
     try:
-        geometry = pin.buildGeomFromUrdf(
-            full, source.urdf, pin.GeometryType.VISUAL, package_dirs=list(source.package_dirs)
-        )
+        if source.mjcf:
+            with quiet_stderr():
+                geometry = pin.buildGeomFromMJCF(full, source.mjcf, pin.GeometryType.VISUAL)
+        else:
+            geometry = pin.buildGeomFromUrdf(
+                full, source.urdf, pin.GeometryType.VISUAL, package_dirs=list(source.package_dirs)
+            )
     except Exception as exc:
         raise URDFError(
-            f"cannot load the meshes of {source.urdf} with package dirs {list(source.package_dirs)}: {exc}"
+            f"cannot load the meshes of {source.file} with package dirs {list(source.package_dirs)}: {exc}"
         ) from None
     if source.locked_joints:
         _model, geometry = pin.buildReducedModel(

@@ -154,6 +154,21 @@ class Robot:
         return cls(model, end_effector, task_axes, name=model.name, source=source)
 
     @classmethod
+    def from_mjcf(
+        cls,
+        path: str | Path,
+        end_effector: str,
+        task_axes: str = "xyz",
+        locked_joints: Sequence[tuple[str, float]] = (),
+    ) -> Robot:
+        """The arm of a MuJoCo scene (MJCF file), read by Pinocchio and checked equal to MuJoCo's
+        reading of it (:func:`pinforce.robot.mjcf.model_from_mjcf`): what a MuJoCo plant simulates is
+        then the law's model. ``source.mjcf`` is the file, for the plant to load."""
+        source = RobotSource("", locked_joints=tuple(locked_joints), mjcf=str(Path(path).resolve()))
+        model = build_model(source)
+        return cls(model, end_effector, task_axes, name=model.name, source=source)
+
+    @classmethod
     def from_urdf_text(
         cls,
         text: str,

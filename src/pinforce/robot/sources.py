@@ -33,12 +33,13 @@ class RobotSource:
     """The files a robot model was built from, enough to rebuild it and its meshes.
 
     Attributes:
-        urdf: absolute path of the URDF file.
+        urdf: absolute path of the URDF file ("" for a model read from an MJCF scene).
         package_dirs: folders that ``package://`` mesh URIs resolve against.
         example_robot_data: the example-robot-data name, or "" for a URDF given by path.
         locked_joints: (joint name, value [rad or m]) pairs removed from the model by
             ``pin.buildReducedModel`` (e.g. the Panda's fingers).
         added_frames: frames added to the model (e.g. the tip of the double pendulum).
+        mjcf: absolute path of the MuJoCo scene (MJCF) the model was read from instead, or "".
     """
 
     urdf: str
@@ -46,6 +47,12 @@ class RobotSource:
     example_robot_data: str = ""
     locked_joints: tuple[tuple[str, float], ...] = ()
     added_frames: tuple[AddedFrame, ...] = ()
+    mjcf: str = ""
+
+    @property
+    def file(self) -> str:
+        """The model's file: the MJCF scene, or else the URDF."""
+        return self.mjcf or self.urdf
 
     def describe(self) -> dict[str, Any]:
         """The keys a run's summary records so that a viewer can find the robot's meshes."""
@@ -57,7 +64,8 @@ class RobotSource:
             "robot_added_frames": [
                 {"name": f.name, "parent": f.parent, "offset_m": list(f.offset)} for f in self.added_frames
             ],
-            "robot_missing_meshes": missing_meshes(Path(self.urdf), self.package_dirs),
+            "robot_missing_meshes": missing_meshes(Path(self.urdf), self.package_dirs) if self.urdf else [],
+            "robot_mjcf": self.mjcf,
         }
 
 

@@ -20,6 +20,7 @@ __all__ = [
     "check_urdf_text",
     "model_from_urdf",
     "model_from_urdf_text",
+    "quiet_stderr",
     "read_urdf",
 ]
 
@@ -59,7 +60,7 @@ def model_from_urdf_text(text: str, path: str | Path = "<text>", locked: Collect
 
     check_urdf_text(text, path, locked)
     try:
-        with _quiet_stderr():  # urdfdom prints its complaints straight to file descriptor 2
+        with quiet_stderr():  # urdfdom prints its complaints straight to file descriptor 2
             model = pin.buildModelFromXML(text)
         if model.nq == model.nv:
             return model
@@ -69,7 +70,7 @@ def model_from_urdf_text(text: str, path: str | Path = "<text>", locked: Collect
             joint.set("type", "revolute")
             if joint.find("limit") is None:
                 ET.SubElement(joint, "limit")
-        with _quiet_stderr():
+        with quiet_stderr():
             revolute = pin.buildModelFromXML(ET.tostring(root, encoding="unicode"))
     except Exception as exc:
         raise URDFError(f"Pinocchio cannot load URDF {path}: {exc}") from exc
@@ -83,7 +84,7 @@ def model_from_urdf_text(text: str, path: str | Path = "<text>", locked: Collect
 
 
 @contextmanager
-def _quiet_stderr() -> Iterator[None]:
+def quiet_stderr() -> Iterator[None]:
     """Send what C++ code writes to file descriptor 2 to nowhere meanwhile."""
     sys.stderr.flush()
     saved = os.dup(2)

@@ -58,7 +58,7 @@ class Setup:
 
 def load_robot(scenario: Scenario) -> Robot:
     """The scenario's robot: a URDF file (meshes found through package dirs), its text if the scenario
-    carries it, or a catalogue arm by name."""
+    carries it, a catalogue arm by name, or the arm of a MuJoCo scene (MJCF)."""
     from pinforce.robot.catalog import load_arm
 
     rs = scenario.robot
@@ -66,6 +66,8 @@ def load_robot(scenario: Scenario) -> Robot:
     if rs.name:
         axes = rs.task_axes or ("xyz" if rs.rotation_axes else "")
         robot = load_arm(rs.name, rs.end_effector, axes, locked)
+    elif rs.mjcf:
+        robot = Robot.from_mjcf(scenario.resolve(rs.mjcf), rs.end_effector, rs.task_axes or "xyz", locked)
     elif scenario.urdf_text is not None:
         text = scenario.urdf_text
         robot = Robot.from_urdf_text(text, rs.end_effector, rs.task_axes or "xyz", rs.urdf, locked)

@@ -234,14 +234,17 @@ def _table(table: dict[str, Any], key: str, prefix: str = "") -> dict[str, Any]:
 def _check_across(s: Scenario) -> None:
     """The checks that span keys or tables."""
     r, sim, u = s.robot, s.simulation, s.uncertainty
-    if bool(r.urdf) == bool(r.name):
+    given = [key for key in ("urdf", "name", "mjcf") if r[key]]
+    if len(given) != 1:
         raise ScenarioError(
-            "[robot] needs exactly one of 'urdf' (a URDF file) and 'name' (an example-robot-data arm)"
-            if not r.urdf
-            else "[robot] has both 'urdf' and 'name'; keep one"
+            "[robot] needs exactly one of 'urdf' (a URDF file), 'name' (an arm of the catalogue) and "
+            "'mjcf' (a MuJoCo scene)"
+            if not given
+            else f"[robot] has {'both ' if len(given) == 2 else ''}{' and '.join(repr(k) for k in given)}; "
+            "keep one"
         )
-    if r.urdf and not r.end_effector:
-        raise ScenarioError("missing key 'robot.end_effector' (a robot given by urdf needs its frame)")
+    if (r.urdf or r.mjcf) and not r.end_effector:
+        raise ScenarioError(f"missing key 'robot.end_effector' (a robot given by {given[0]} needs its frame)")
     if r.urdf.startswith(EXAMPLE_ROBOT_DATA):
         example_robot_data_path(r.urdf)  # refused at load, not when the run is built
     for key, example in (("task_axes", "'xz'"), ("rotation_axes", "'xyz'")):

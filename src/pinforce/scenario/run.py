@@ -53,7 +53,7 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "controller_title": controller.label,
         "terms": [term._asdict() for term in controller.terms],
         "robot": robot.name,
-        "urdf": robot.source.urdf if robot.source is not None else str(s.resolve(s.robot.urdf).resolve()),
+        "urdf": robot.source.file if robot.source is not None else str(s.resolve(s.robot.urdf).resolve()),
         "end_effector": robot.end_effector,
         "task_axes": robot.task_axes,
         "environment": s.environment.name,

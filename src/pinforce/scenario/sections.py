@@ -20,7 +20,7 @@ ROBOT = (
         "urdf",
         "string",
         "",
-        doc='a URDF file (relative to the scenario, or "example-robot-data:PATH"); or give name',
+        doc='a URDF file (relative to the scenario, or "example-robot-data:PATH"); or give name or mjcf',
     ),
     Key(
         "name",
@@ -28,7 +28,13 @@ ROBOT = (
         "",
         doc="an arm of the catalogue: planar3 or one of example-robot-data (see `pinforce robots`)",
     ),
-    Key("end_effector", "string", "", doc="the frame whose position is X; required with urdf"),
+    Key(
+        "mjcf",
+        "string",
+        "",
+        doc="a MuJoCo scene (.xml, relative to the scenario): its arm, checked equal in Pinocchio and MuJoCo",
+    ),
+    Key("end_effector", "string", "", doc="the frame whose position is X; required with urdf or mjcf"),
     Key("task_axes", "string", "", doc='world axes of the task space, e.g. "xz"; "xyz" by default with urdf'),
     Key(
         "rotation_axes",

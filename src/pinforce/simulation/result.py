@@ -24,6 +24,7 @@ OPTIONAL = ("V", "orientation_error")  # arrays some runs record
 METADATA = (
     *("scenario", "robot", "environment", "controller", "controller_title", "terms", "surface"),
     *("urdf", "end_effector", "task_axes", "robot_package_dirs", "robot_locked_joints", "robot_added_frames"),
+    "robot_mjcf",
 )
 
 

@@ -29,9 +29,12 @@ class SceneSpec:
     package_dirs: tuple[str, ...] = ()
     locked_joints: tuple[tuple[str, float], ...] = ()
     added_frames: tuple[AddedFrame, ...] = ()
+    mjcf: bool = False  # the file ``urdf`` is a MuJoCo scene (MJCF), the model's file all the same
 
     def source(self) -> RobotSource:
         """The robot's source, with the URDF's own folder as a last package dir."""
+        if self.mjcf:
+            return RobotSource("", (), "", self.locked_joints, self.added_frames, mjcf=str(self.urdf))
         dirs = (*self.package_dirs, str(self.urdf.parent))
         return RobotSource(str(self.urdf), dirs, "", self.locked_joints, self.added_frames)
 
@@ -76,6 +79,7 @@ class SceneSpec:
             dirs,
             locked,
             added,
+            bool(metadata.get("robot_mjcf")),
         )
 
 
