@@ -305,3 +305,51 @@ def test_a_pose_tasks_robot_and_reference_carry_the_orientation() -> None:
     assert ref.R_d is not None
     np.testing.assert_allclose(setup.robot.orientation(setup.q0), ref.R_d, atol=1e-8)  # the start holds R_d
     np.testing.assert_allclose(setup.robot.position(setup.q0), ref.Xd, atol=1e-8)
+
+
+MJCF_SCENARIO = ROOT / "examples" / "mjcf" / "planar3_mjcf.toml"
+
+
+def test_an_mjcf_robot_runs_as_the_same_arm_from_its_urdf() -> None:
+    """[robot] mjcf: planar3's MuJoCo scene drives the same run as planar3.urdf, sample for sample
+    (the two files give Pinocchio the same numbers), and the run records the scene as its file."""
+    short = {"simulation.duration": 0.3}
+    scene = _build(MJCF_SCENARIO, **short)
+    urdf = _build(MJCF_SCENARIO, **short, **{"robot.mjcf": "", "robot.urdf": str(PLANAR3)})
+    assert scene.robot.source is not None and scene.robot.source.mjcf.endswith("planar3_scene.xml")
+    a, b = pinforce.run_simulation(scene), pinforce.run_simulation(urdf)
+    assert a.status == b.status == "completed"
+    for name in ("q", "v", "X", "U", "F"):
+        np.testing.assert_array_equal(a.arrays()[name], b.arrays()[name], err_msg=name)
+    assert np.abs(a.arrays()["F"]).max() > 1.0  # the stroke presses on the table
+
+
+@pytest.mark.parametrize(
+    ("overrides", "words"),
+    [
+        ({"robot.urdf": str(PLANAR3)}, "[robot] has both 'urdf' and 'mjcf'; keep one"),
+        ({"robot.end_effector": ""}, "a robot given by mjcf needs its frame"),
+        ({"robot.mjcf": "absent.xml"}, "MJCF file not found"),
+    ],
+)
+def test_an_mjcf_robot_given_wrongly_is_one_line(overrides, words) -> None:
+    with pytest.raises(pinforce.PinforceError) as info:
+        _build(MJCF_SCENARIO, **overrides)
+    assert words in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_scene_mujoco_cannot_build_exits_2_in_one_line_writing_nothing(tmp_path, capfd) -> None:
+    """A mesh MuJoCo cannot read: `pinforce run` exits 2 with one line, MuJoCo's own output kept off
+    the terminal (file descriptor 2 holds that line only), and no run folder is begun."""
+    from pinforce.cli.main import main
+
+    scene = (ROOT / "examples" / "mjcf" / "planar3_scene.xml").read_text()
+    broken = '<asset><mesh name="gone" file="gone.stl"/></asset><worldbody><geom type="mesh" mesh="gone"/>'
+    (tmp_path / "planar3_scene.xml").write_text(scene.replace("<worldbody>", broken, 1))
+    (tmp_path / "scene.toml").write_text(MJCF_SCENARIO.read_text())
+    status = main(["run", str(tmp_path / "scene.toml"), "--no-viewer", "--out", str(tmp_path / "run")])
+    err = capfd.readouterr().err
+    lines = err.strip().splitlines()
+    assert status == 2 and len(lines) == 1 and "Traceback" not in err, err
+    assert "MuJoCo cannot read MJCF" in lines[0] and "gone.stl" in lines[0]
+    assert not (tmp_path / "run").exists()

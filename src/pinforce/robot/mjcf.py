@@ -14,6 +14,7 @@ not part of the arm, and is refused); its geoms fixed to the world are the envir
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,9 +22,10 @@ import pinocchio as pin
 
 from pinforce.errors import MJCFError, PinforceError
 from pinforce.plants.mujoco_model import check_same_model
+from pinforce.robot.sources import RobotSource
 from pinforce.robot.urdf import quiet_stderr
 
-__all__ = ["model_from_mjcf", "mujoco_model", "scene_geoms"]
+__all__ = ["mjcf_source", "model_from_mjcf", "mujoco_model", "scene_geoms"]
 
 
 def mujoco_model(path: str | Path) -> Any:
@@ -39,6 +41,11 @@ def mujoco_model(path: str | Path) -> Any:
             return mujoco.MjModel.from_xml_path(str(path))
     except Exception as exc:
         raise MJCFError(f"MuJoCo cannot read MJCF {path}: {_one_line(exc)}") from None
+
+
+def mjcf_source(path: str | Path, locked_joints: Sequence[tuple[str, float]] = ()) -> RobotSource:
+    """The source of the arm of a MuJoCo scene: ``Robot.from_source(mjcf_source(path), "tip")``."""
+    return RobotSource("", locked_joints=tuple(locked_joints), mjcf=str(Path(path).resolve()))
 
 
 def model_from_mjcf(path: str | Path, mj_model: Any | None = None) -> pin.Model:

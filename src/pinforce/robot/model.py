@@ -154,19 +154,9 @@ class Robot:
         return cls(model, end_effector, task_axes, name=model.name, source=source)
 
     @classmethod
-    def from_mjcf(
-        cls,
-        path: str | Path,
-        end_effector: str,
-        task_axes: str = "xyz",
-        locked_joints: Sequence[tuple[str, float]] = (),
-    ) -> Robot:
-        """The arm of a MuJoCo scene (MJCF file), read by Pinocchio and checked equal to MuJoCo's
-        reading of it (:func:`pinforce.robot.mjcf.model_from_mjcf`): what a MuJoCo plant simulates is
-        then the law's model. ``source.mjcf`` is the file, for the plant to load."""
-        source = RobotSource("", locked_joints=tuple(locked_joints), mjcf=str(Path(path).resolve()))
-        model = build_model(source)
-        return cls(model, end_effector, task_axes, name=model.name, source=source)
+    def from_source(cls, source: RobotSource, end_effector: str, task_axes: str = "xyz") -> Robot:
+        """The arm of a source's file: its URDF, or its MuJoCo scene (:mod:`pinforce.robot.mjcf`)."""
+        return cls(build_model(source), end_effector, task_axes, source=source)
 
     @classmethod
     def from_urdf_text(

@@ -60,6 +60,7 @@ def load_robot(scenario: Scenario) -> Robot:
     """The scenario's robot: a URDF file (meshes found through package dirs), its text if the scenario
     carries it, a catalogue arm by name, or the arm of a MuJoCo scene (MJCF)."""
     from pinforce.robot.catalog import load_arm
+    from pinforce.robot.mjcf import mjcf_source
 
     rs = scenario.robot
     locked = rs.locked_joints
@@ -67,7 +68,9 @@ def load_robot(scenario: Scenario) -> Robot:
         axes = rs.task_axes or ("xyz" if rs.rotation_axes else "")
         robot = load_arm(rs.name, rs.end_effector, axes, locked)
     elif rs.mjcf:
-        robot = Robot.from_mjcf(scenario.resolve(rs.mjcf), rs.end_effector, rs.task_axes or "xyz", locked)
+        robot = Robot.from_source(
+            mjcf_source(scenario.resolve(rs.mjcf), locked), rs.end_effector, rs.task_axes or "xyz"
+        )
     elif scenario.urdf_text is not None:
         text = scenario.urdf_text
         robot = Robot.from_urdf_text(text, rs.end_effector, rs.task_axes or "xyz", rs.urdf, locked)
