@@ -25,7 +25,7 @@ from pinforce.plants.mujoco_model import check_same_model
 from pinforce.robot.sources import RobotSource
 from pinforce.robot.urdf import quiet_stderr
 
-__all__ = ["mjcf_source", "model_from_mjcf", "mujoco_model", "scene_geoms"]
+__all__ = ["mjcf_source", "model_from_mjcf", "mujoco_model", "one_line", "scene_geoms"]
 
 
 def mujoco_model(path: str | Path) -> Any:
@@ -40,7 +40,7 @@ def mujoco_model(path: str | Path) -> Any:
         with quiet_stderr():
             return mujoco.MjModel.from_xml_path(str(path))
     except Exception as exc:
-        raise MJCFError(f"MuJoCo cannot read MJCF {path}: {_one_line(exc)}") from None
+        raise MJCFError(f"MuJoCo cannot read MJCF {path}: {one_line(exc)}") from None
 
 
 def mjcf_source(path: str | Path, locked_joints: Sequence[tuple[str, float]] = ()) -> RobotSource:
@@ -58,7 +58,7 @@ def model_from_mjcf(path: str | Path, mj_model: Any | None = None) -> pin.Model:
         with quiet_stderr():
             model = pin.buildModelFromMJCF(str(path))
     except Exception as exc:
-        raise MJCFError(f"Pinocchio cannot read MJCF {path}: {_one_line(exc)}") from None
+        raise MJCFError(f"Pinocchio cannot read MJCF {path}: {one_line(exc)}") from None
     try:
         check_same_model(model, mj)
     except PinforceError as exc:
@@ -88,6 +88,6 @@ def scene_geoms(mj_model: Any) -> list[str]:
     return names
 
 
-def _one_line(exc: BaseException) -> str:
+def one_line(exc: BaseException) -> str:
     """An exception's message on one line (MuJoCo's and Pinocchio's span several)."""
     return "; ".join(line.strip() for line in str(exc).splitlines() if line.strip()) or type(exc).__name__

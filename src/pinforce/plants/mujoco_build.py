@@ -1,0 +1,276 @@
+"""The MuJoCo model of a pinforce arm: the robot's own file compiled by MuJoCo and checked equal
+to the law's Pinocchio model, for the MuJoCo plant to simulate.
+
+The plant calls two functions, with its own additions in between::
+
+    spec = arm_spec(robot)       # mujoco.MjSpec: the arm, a site at the end effector
+    ...                          # the plant adds the environment, the tool geom, its options
+    arm = compile_arm(spec, robot)   # MujocoArm: the model, checked; index maps; the site
+
+or :func:`arm_model` for both at once. What goes in:
+
+- **a URDF robot** (``robot.source.urdf``): its text is rewritten before MuJoCo parses it. Every
+  collision mesh is resolved to an absolute path, ``package://`` URIs against the source's package
+  dirs and the URDF's own folder, relative paths against the URDF's folder (the same rules as the
+  viewer's, :func:`pinforce.robot.sources.resolve_mesh`); visual geometry is dropped (MuJoCo
+  cannot read the .dae meshes arms ship with, and collisions are what a plant touches with).
+  Fixed links are fused into their joint's body (``fusestatic``). A joint the source locks (the
+  Panda's fingers) becomes a fixed joint at its value: its origin times the joint's motion,
+  ``T = T_origin · (R(a, θ), 0)`` for a revolute joint of axis a at θ, ``(I, a d)`` for a
+  prismatic one at d, so that MuJoCo has exactly Pinocchio's joints. Masses come from the
+  ``<inertial>`` elements only (``inertiafromgeom="false"``), as Pinocchio reads them.
+- **an MJCF scene** (``robot.source.mjcf``, :mod:`pinforce.robot.mjcf`): the file itself, with
+  its geometry (its environment).
+
+At compile, :func:`pinforce.plants.mujoco_model.check_same_model` compares MuJoCo's bodies with
+Pinocchio's (masses, inertias, joint axes and limits, to 1e-9): geoms that the plant adds to the
+arm must be massless (``mass=0``), or the check refuses them. The site ``end_effector`` sits at
+the robot's end-effector frame (placed from both models' reference poses, then checked equal to
+Pinocchio's frame at 1e-9 of the arm's size). What cannot be built is one line
+(:class:`~pinforce.errors.URDFError` for a URDF, :class:`~pinforce.errors.MJCFError` for a
+scene): a mesh that is missing or that MuJoCo cannot read, a joint type it does not support,
+a difference between the two models; MuJoCo's own output is kept off the terminal.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from pinforce.errors import MJCFError, PinforceError, URDFError
+from pinforce.plants.mujoco_model import check_same_model
+from pinforce.robot.mjcf import one_line
+from pinforce.robot.model import Robot
+from pinforce.robot.sources import RobotSource, resolve_mesh
+from pinforce.robot.urdf import quiet_stderr, read_urdf
+
+__all__ = ["SITE", "MujocoArm", "arm_model", "arm_spec", "compile_arm", "urdf_for_mujoco"]
+
+SITE = "end_effector"  # the site :func:`arm_spec` puts at the robot's end-effector frame
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")  # URDF joints the arm may have
+MESH_SUFFIXES = (".stl", ".obj", ".msh")  # the mesh files MuJoCo reads without a plug-in
+
+
+class MujocoArm(NamedTuple):
+    """The compiled arm and how its arrays map to the law's model.
+
+    Attributes:
+        model: ``mujoco.MjModel``, checked equal to ``robot.model``.
+        qpos: (nq,) int, MuJoCo's qpos address of Pinocchio's q[i].
+        dof: (nv,) int, MuJoCo's dof address of Pinocchio's v[i] (and of the torque U[i]).
+        site: the id of the site :data:`SITE` at the end-effector frame.
+    """
+
+    model: Any
+    qpos: np.ndarray
+    dof: np.ndarray
+    site: int
+
+
+def arm_model(robot: Robot) -> MujocoArm:
+    """The arm's MuJoCo model as it comes: :func:`compile_arm` of :func:`arm_spec`."""
+    return compile_arm(arm_spec(robot), robot)
+
+
+def arm_spec(robot: Robot) -> Any:
+    """The editable MuJoCo model (``mujoco.MjSpec``) of the robot's file, with the site :data:`SITE`
+    at its end-effector frame; one-line :class:`URDFError` or :class:`MJCFError` if MuJoCo
+    cannot read it."""
+    import mujoco
+
+    source = _source(robot)
+    with _refusing(source):
+        if source.mjcf:
+            if source.locked_joints:
+                raise MJCFError(
+                    f"the MuJoCo plant does not lock joints of an MJCF scene ({source.mjcf}): make "
+                    f"{', '.join(n for n, _ in source.locked_joints)} fixed in the scene itself"
+                )
+            spec = mujoco.MjSpec.from_file(source.mjcf)
+        else:
+            spec = mujoco.MjSpec.from_string(urdf_for_mujoco(source))
+        probe = spec.copy().compile()
+    _add_site(spec, probe, robot)
+    return spec
+
+
+def compile_arm(spec: Any, robot: Robot, tol: float = 1e-9) -> MujocoArm:
+    """Compile ``spec`` (from :func:`arm_spec`, with what the plant added) and check it is the
+    robot's arm: :func:`~pinforce.plants.mujoco_model.check_same_model` at ``tol``, Pinocchio's
+    joints all in MuJoCo, and the site at the end-effector frame. One line if not."""
+    import mujoco
+
+    source = _source(robot)
+    with _refusing(source):
+        model = spec.compile()
+        check_same_model(robot.model, model, tol=tol)
+    names = list(robot.model.names)[1:]
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names]
+    if -1 in ids or model.njnt != len(names):  # check_same_model compares moving joints; the rest
+        raise _error(
+            source, f"MuJoCo's joints {[model.joint(j).name for j in range(model.njnt)]} are not {names}"
+        )
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE)
+    arm = MujocoArm(
+        model,
+        np.array([model.jnt_qposadr[j] for j in ids]),
+        np.array([model.jnt_dofadr[j] for j in ids]),
+        site,
+    )
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    q = pin.neutral(robot.model)
+    robot_data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, robot_data, q)
+    want = robot_data.oMf[robot.frame_id].translation
+    scale = max(1.0, float(np.abs(data.xpos).max()))
+    if site < 0 or np.linalg.norm(data.site_xpos[site] - want) > tol * scale:
+        raise _error(source, f"the site '{SITE}' is not at the end-effector frame '{robot.end_effector}'")
+    return arm
+
+
+def urdf_for_mujoco(source: RobotSource, text: str | None = None) -> str:
+    """The source's URDF (``text``, else its file) as MuJoCo is to read it: collision meshes at
+    absolute paths, no visual geometry, locked joints fixed at their value, and the compiler
+    options above. :class:`URDFError` of one line for a missing or unreadable mesh, or a joint
+    type that is not revolute, continuous, prismatic or fixed."""
+    path = Path(source.urdf)
+    root = ET.fromstring(read_urdf(path) if text is None else text)
+    locked = dict(source.locked_joints)
+    for joint in root.iter("joint"):
+        kind = joint.get("type")
+        if kind is None:  # a <transmission>'s reference to a joint
+            continue
+        if kind not in JOINT_TYPES:
+            raise URDFError(
+                f"joint '{joint.get('name')}' of {path} is {kind}; the MuJoCo plant takes "
+                f"{', '.join(JOINT_TYPES)} joints"
+            )
+        if joint.get("name") in locked:
+            _fix(joint, locked[str(joint.get("name"))])
+    dirs = (*source.package_dirs, str(path.parent))
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        for mesh in link.iter("mesh"):
+            name = mesh.get("filename", "")
+            found = resolve_mesh(name, path, dirs)
+            if found is None:
+                raise URDFError(
+                    f"mesh {name} of link '{link.get('name')}' in {path} is not found (package dirs "
+                    f"{list(dirs)}); give [robot] package_dirs"
+                )
+            if found.suffix.lower() not in MESH_SUFFIXES:
+                raise URDFError(
+                    f"MuJoCo cannot read mesh {found.name} of link '{link.get('name')}' in {path}: it "
+                    f"reads {', '.join(MESH_SUFFIXES)} collision meshes; convert it or remove the collision"
+                )
+            mesh.set("filename", str(found.resolve()))
+    for old in root.findall("mujoco"):
+        root.remove(old)
+    extension = ET.SubElement(root, "mujoco")
+    ET.SubElement(
+        extension,
+        "compiler",
+        strippath="false",
+        discardvisual="true",
+        fusestatic="true",
+        inertiafromgeom="false",
+        balanceinertia="false",
+        angle="radian",
+    )
+    return ET.tostring(root, encoding="unicode")
+
+
+def _fix(joint: ET.Element, value: float) -> None:
+    """A revolute or prismatic URDF joint, in place, made fixed at ``value`` [rad or m]."""
+    origin = joint.find("origin")
+    if origin is None:
+        origin = ET.SubElement(joint, "origin")
+    xyz = np.array([float(x) for x in origin.get("xyz", "0 0 0").split()])
+    rpy = np.array([float(x) for x in origin.get("rpy", "0 0 0").split()])
+    axis_element = joint.find("axis")
+    axis = np.array(
+        [
+            float(x)
+            for x in (axis_element.get("xyz", "1 0 0") if axis_element is not None else "1 0 0").split()
+        ]
+    )
+    axis = axis / np.linalg.norm(axis)
+    if joint.get("type") == "prismatic":
+        motion = pin.SE3(np.eye(3), axis * value)
+    else:
+        motion = pin.SE3(pin.AngleAxis(value, axis).matrix(), np.zeros(3))
+    placed = pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz) * motion
+    origin.set("xyz", " ".join(repr(float(x)) for x in placed.translation))
+    origin.set("rpy", " ".join(repr(float(x)) for x in pin.rpy.matrixToRpy(placed.rotation)))
+    joint.set("type", "fixed")
+
+
+def _add_site(spec: Any, probe: Any, robot: Robot) -> None:
+    """The site :data:`SITE` on the MuJoCo body of the end-effector frame's joint, at the frame:
+    placement in that body = (its world pose at qpos0)⁻¹ · (the frame's at q = neutral)."""
+    import mujoco
+
+    frame = robot.model.frames[robot.frame_id]
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, pin.neutral(robot.model))
+    world = data.oMf[robot.frame_id]
+    if frame.parentJoint == 0:
+        body, pose = spec.worldbody, world
+    else:
+        name = robot.model.names[frame.parentJoint]
+        j = mujoco.mj_name2id(probe, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if j < 0:
+            raise PinforceError(f"MuJoCo's model has no joint '{name}', which carries '{robot.end_effector}'")
+        b = int(probe.jnt_bodyid[j])
+        probe_data = mujoco.MjData(probe)
+        mujoco.mj_kinematics(probe, probe_data)
+        oMb = pin.SE3(pin.Quaternion(*probe_data.xquat[b]).matrix(), probe_data.xpos[b].copy())
+        body, pose = spec.body(probe.body(b).name), oMb.actInv(world)
+    quaternion = pin.Quaternion(pose.rotation)
+    body.add_site(
+        name=SITE,
+        pos=pose.translation,
+        quat=[quaternion.w, quaternion.x, quaternion.y, quaternion.z],
+        size=[0.005, 0.005, 0.005],
+        group=4,
+    )
+
+
+@contextmanager
+def _refusing(source: RobotSource) -> Iterator[None]:
+    """What MuJoCo raises, and a model difference, as the source's one-line error; MuJoCo's output
+    to file descriptor 2 kept off the terminal meanwhile."""
+    import mujoco
+
+    try:
+        with quiet_stderr():
+            yield
+    except (URDFError, MJCFError):
+        raise
+    except PinforceError as exc:
+        raise _error(source, str(exc)) from None
+    except (ValueError, mujoco.FatalError) as exc:
+        raise _error(source, f"MuJoCo cannot build it: {one_line(exc)}") from None
+
+
+def _error(source: RobotSource, what: str) -> PinforceError:
+    """The one-line error of the source's file."""
+    if source.mjcf:
+        return MJCFError(f"the MuJoCo model of MJCF {source.mjcf}: {what}")
+    return URDFError(f"the MuJoCo model of URDF {source.urdf}: {what}")
+
+
+def _source(robot: Robot) -> RobotSource:
+    if robot.source is None:
+        raise PinforceError(
+            f"the MuJoCo plant needs the file of robot '{robot.name}' (a URDF or MJCF path, not its text)"
+        )
+    return robot.source
