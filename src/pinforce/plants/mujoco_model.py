@@ -137,7 +137,7 @@ def pinocchio_bodies(model: pin.Model) -> dict[str, MobileBody]:
     data = model.createData()
     q = pin.neutral(model)
     pin.forwardKinematics(model, data, q)
-    J = pin.computeJointJacobians(model, data, q)  # (6, nv), world frame
+    J = np.reshape(pin.computeJointJacobians(model, data, q), (6, model.nv))  # world frame (one joint: (6,))
     bodies: dict[str, MobileBody] = {}
     for j in range(1, model.njoints):
         joint = model.joints[j]

@@ -1,0 +1,214 @@
+"""arm_model: the MuJoCo model of a pinforce arm is the law's model. Checked independently of
+check_same_model by MuJoCo's own kinematics and dynamics against Pinocchio's at seeded random
+states (the end-effector site's pose, the mass matrix M(q), the bias forces C(q, q̇)q̇ + g(q)); and
+what cannot be built is one line, with nothing from MuJoCo on the terminal."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from helpers import ROOT, ulps
+from pinforce.errors import MJCFError, PinforceError, URDFError
+from pinforce.plants.mujoco_build import SITE, arm_model, arm_spec, compile_arm, urdf_for_mujoco
+from pinforce.plants.mujoco_model import model_differences
+from pinforce.robot.catalog import load_arm
+from pinforce.robot.mjcf import mjcf_source
+from pinforce.robot.model import Robot
+
+SCENE = ROOT / "examples" / "mjcf" / "planar3_scene.xml"
+FINGERS = (("panda_finger_joint1", 0.03), ("panda_finger_joint2", 0.01))
+
+
+def _robot(name: str) -> Robot:
+    if name == "planar3_scene":
+        return Robot.from_source(mjcf_source(SCENE), "tip", "xz")
+    if name == "panda_open":  # the fingers locked apart: their mass is off the hand's axis
+        return load_arm("panda", locked_joints=FINGERS)
+    return load_arm(name)
+
+
+@pytest.mark.parametrize(
+    "name", ["planar3", "ur5", "panda", "panda_open", "double_pendulum", "planar3_scene"]
+)
+def test_mujoco_moves_and_weighs_the_arm_as_pinocchio_does(name: str) -> None:
+    robot = _robot(name)
+    arm = arm_model(robot)
+    m, model = arm.model, robot.model
+    assert m.nq == model.nq and sorted(arm.qpos) == list(range(m.nq)) and sorted(arm.dof) == list(range(m.nv))
+    assert m.site(arm.site).name == SITE
+    d, pd = mujoco.MjData(m), model.createData()
+    rng = np.random.default_rng(7)
+    for _ in range(4):
+        q = rng.uniform(-1.0, 1.0, model.nq)
+        v = rng.uniform(-1.0, 1.0, model.nv)
+        d.qpos[arm.qpos], d.qvel[arm.dof] = q, v
+        mujoco.mj_forward(m, d)
+        pin.framesForwardKinematics(model, pd, q)
+        pose = pd.oMf[robot.frame_id]
+        x = d.site_xpos[arm.site]
+        np.testing.assert_allclose(x, pose.translation, rtol=0, atol=ulps(x, pose.translation, 1.0, n=32))
+        np.testing.assert_allclose(
+            d.site_xmat[arm.site].reshape(3, 3), pose.rotation, rtol=0, atol=ulps(1.0, n=32)
+        )
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        Mp = pin.crba(model, pd, q)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        np.testing.assert_allclose(M[np.ix_(arm.dof, arm.dof)], Mp, rtol=0, atol=1e-12 * np.abs(Mp).max())
+        bias = pin.rnea(model, pd, q, v, np.zeros(model.nv))
+        np.testing.assert_allclose(d.qfrc_bias[arm.dof], bias, rtol=0, atol=1e-12 * np.abs(bias).max())
+
+
+def test_a_locked_joint_is_fixed_where_pinocchio_locks_it() -> None:
+    """The Panda's fingers locked apart: MuJoCo's hand carries them there. Fixed at other values
+    in MuJoCo, the lumped hand's centre of mass differs, and the check names it."""
+    robot = load_arm("panda", locked_joints=FINGERS)
+    assert robot.source is not None
+    same = mujoco.MjModel.from_xml_string(urdf_for_mujoco(robot.source))
+    assert model_differences(robot.model, same) == []
+    elsewhere = dataclasses.replace(
+        robot.source, locked_joints=(("panda_finger_joint1", 0.0), ("panda_finger_joint2", 0.0))
+    )
+    other = mujoco.MjModel.from_xml_string(urdf_for_mujoco(elsewhere))
+    found = model_differences(robot.model, other)
+    assert found and all("panda_link7" in line for line in found)
+    assert any("centre of mass" in line for line in found)
+
+
+def test_the_plant_may_add_geometry_not_mass() -> None:
+    """A tool geom on the arm and a table in the world: the same arm (a geom's mass does not count,
+    the bodies' inertias are given). A body added to the arm with a mass is refused, naming it."""
+    robot = load_arm("planar3")
+    spec = arm_spec(robot)
+    site = spec.site(SITE)
+    site.parent.add_geom(
+        name="tool", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0], pos=site.pos, mass=0.1
+    )
+    spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.4, 0.3, 0.02], mass=5.0)
+    arm = compile_arm(spec, robot)
+    assert {"tool", "table"} <= {arm.model.geom(g).name for g in range(arm.model.ngeom)}
+    heavy = arm_spec(robot)
+    site = heavy.site(SITE)
+    weight = site.parent.add_body(name="weight", pos=site.pos, mass=0.1, inertia=[1e-5, 1e-5, 1e-5])
+    weight.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0])
+    with pytest.raises(
+        URDFError, match=r"body 'link3' .*mass \[kg\] differs: Pinocchio \[0.6075\], MuJoCo \[0.7075\]"
+    ) as caught:
+        compile_arm(heavy, robot)
+    assert "\n" not in str(caught.value)
+
+
+def _tetrahedron() -> bytes:
+    """A binary STL of a tetrahedron with 0.1 m edges along the axes."""
+    corners = np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]], dtype="<f4")
+    faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
+    records = np.zeros(len(faces), dtype=[("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
+    records["corners"] = np.stack([corners[list(f)] for f in faces])
+    return bytes(80) + np.uint32(len(faces)).tobytes() + records.tobytes()
+
+
+def _arm_urdf(mesh: str = "", joint: str = "revolute", moments: float = 0.002) -> str:
+    """A one-joint arm whose link collides through ``mesh`` (a URDF filename), if given."""
+    collision = f'<collision><geometry><mesh filename="{mesh}"/></geometry></collision>' if mesh else ""
+    return f"""<robot name="one">
+  <link name="base"/>
+  <joint name="j" type="{joint}"><parent link="base"/><child link="bar"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+  <link name="bar">
+    <inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
+      <inertia ixx="{moments}" iyy="{moments}" izz="{moments}" ixy="0" ixz="0" iyz="0"/></inertial>
+    {collision}
+  </link>
+  <joint name="tip_joint" type="fixed"><parent link="bar"/><child link="tip"/><origin xyz="0.2 0 0"/></joint>
+  <link name="tip"/>
+</robot>
+"""
+
+
+@pytest.fixture
+def package(tmp_path: Path) -> Path:
+    """A package folder ``one_description`` with an STL mesh and a URDF, under tmp_path/share."""
+    root = tmp_path / "share" / "one_description"
+    (root / "meshes").mkdir(parents=True)
+    (root / "urdf").mkdir()
+    (root / "meshes" / "bar.stl").write_bytes(_tetrahedron())
+    return root
+
+
+@pytest.mark.parametrize("mesh", ["package://one_description/meshes/bar.stl", "../meshes/bar.stl"])
+def test_a_mesh_is_found_by_package_or_relative_path(package: Path, mesh: str) -> None:
+    urdf = package / "urdf" / "one.urdf"
+    urdf.write_text(_arm_urdf(mesh))
+    robot = Robot.from_urdf(urdf, "tip", "xy", package_dirs=[str(package.parent)])
+    arm = arm_model(robot)
+    assert arm.model.nmesh == 1 and arm.model.ngeom == 1
+    assert arm.model.geom_type[0] == mujoco.mjtGeom.mjGEOM_MESH
+
+
+@pytest.mark.parametrize(
+    ("mesh", "words"),
+    [
+        (
+            "package://one_description/meshes/gone.stl",
+            "mesh package://one_description/meshes/gone.stl of link 'bar'",
+        ),
+        ("../meshes/bar.dae", "MuJoCo cannot read mesh bar.dae of link 'bar'"),
+        ("../meshes/broken.stl", "MuJoCo cannot build it"),
+    ],
+)
+def test_a_mesh_mujoco_cannot_read_is_one_line(
+    package: Path, capfd: pytest.CaptureFixture[str], mesh: str, words: str
+) -> None:
+    (package / "meshes" / "bar.dae").write_text("<COLLADA/>")
+    (package / "meshes" / "broken.stl").write_text("solid nothing\nfacet\n")
+    urdf = package / "urdf" / "one.urdf"
+    urdf.write_text(_arm_urdf(mesh))
+    robot = Robot.from_urdf(urdf, "tip", "xy", package_dirs=[str(package.parent)])
+    capfd.readouterr()
+    with pytest.raises(URDFError) as caught:
+        arm_model(robot)
+    message = str(caught.value)
+    assert words in message and "\n" not in message and str(urdf) in message
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+def test_a_joint_type_mujoco_does_not_take_is_one_line(package: Path) -> None:
+    robot = Robot.from_urdf(_write(package, _arm_urdf()), "tip", "xy")
+    assert robot.source is not None
+    with pytest.raises(
+        URDFError, match=r"^joint 'j' of .* is planar; the MuJoCo plant takes revolute, continuous"
+    ):
+        urdf_for_mujoco(robot.source, _arm_urdf(joint="planar"))
+
+
+def test_a_link_mujoco_cannot_weigh_is_its_one_line(package: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    """Pinocchio takes a link of next to no inertia (1e-20 kg·m²); MuJoCo does not, and says so in
+    one line."""
+    robot = Robot.from_urdf(_write(package, _arm_urdf(moments=1e-20)), "tip", "xy")
+    capfd.readouterr()
+    with pytest.raises(URDFError, match=r"MuJoCo cannot build it: .*inertia.*Element name 'bar'") as caught:
+        arm_model(robot)
+    assert "\n" not in str(caught.value)
+    assert capfd.readouterr().err == ""
+
+
+def test_a_robot_without_a_file_or_with_a_locked_scene_joint_is_refused() -> None:
+    text = (ROOT / "robots" / "planar3" / "planar3.urdf").read_text()
+    with pytest.raises(PinforceError, match="the MuJoCo plant needs the file of robot"):
+        arm_model(Robot.from_urdf_text(text, "tip", "xz"))
+    locked = Robot.from_source(mjcf_source(SCENE, [("wrist", 0.2)]), "tip", "xz")
+    with pytest.raises(MJCFError, match="make wrist fixed in the scene itself"):
+        arm_model(locked)
+
+
+def _write(package: Path, text: str) -> Path:
+    path = package / "urdf" / "one.urdf"
+    path.write_text(text)
+    return path
