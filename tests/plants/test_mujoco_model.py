@@ -57,7 +57,8 @@ def test_an_arm_equals_itself_in_mujoco_whoever_lumps_its_fixed_links(arm: str, 
         assert bool(welded) == (not fusestatic)
 
 
-def _scale(element: ET.Element, key: str, factor: float) -> None:
+def _scale(element: ET.Element | None, key: str, factor: float) -> None:
+    assert element is not None
     element.set(key, repr(float(element.get(key, "0")) * factor))
 
 
@@ -70,7 +71,7 @@ def _move_wrist(root: ET.Element, dz: float) -> None:
 PLANTED: list[tuple[str, Edit, str]] = [
     (
         "mass",
-        lambda r: _scale(link(r, "link2").find("inertial/mass"), "value", 1 + 1e-6),  # type: ignore[arg-type]
+        lambda r: _scale(link(r, "link2").find("inertial/mass"), "value", 1 + 1e-6),
         "body 'link2': mass [kg] differs: Pinocchio [1.157625], MuJoCo [1.15762615762]",
     ),
     (
@@ -123,7 +124,7 @@ def test_the_tolerance_is_relative_to_the_magnitude() -> None:
     assert robot.source is not None
     mj = mujoco_of(
         robot.source, edit=lambda r: _scale(link(r, "link2").find("inertial/mass"), "value", 1 + 1e-7)
-    )  # type: ignore[arg-type]
+    )
     assert model_differences(robot.model, mj, tol=1e-9)
     assert model_differences(robot.model, mj, tol=1e-6) == []
     light = robot.model.copy()
@@ -144,7 +145,7 @@ def test_a_hand_lumped_into_the_last_link_is_named_with_it() -> None:
     mj = mujoco_of(
         robot.source,
         fusestatic=False,
-        edit=lambda r: _scale(link(r, "panda_hand").find("inertial/mass"), "value", 1.01),  # type: ignore[arg-type]
+        edit=lambda r: _scale(link(r, "panda_hand").find("inertial/mass"), "value", 1.01),
     )
     with pytest.raises(
         PinforceError, match=r"^body 'panda_link7' \(with .*panda_hand.*\): mass \[kg\] differs"
