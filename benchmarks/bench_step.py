@@ -18,7 +18,10 @@ Measured in one process and one run, after a warm-up, as medians over repeats:
     between the backends;
 (f) the first compile of N-joint serial chains (bench_compile.py): ``first_compile_s`` per
     joint count (3, 6, 12, 24), the build from the cache, and one evaluation at the
-    chosen flags against aba and against the former -O3, interleaved.
+    chosen flags against aba and against the former -O3, interleaved;
+(g) the plants (bench_plants.py, under ``plants``): on planar3, UR5 and Panda, a bare
+    ``mujoco.mj_step`` of the arm's MuJoCo model against pinforce's RK4 and Euler steps, and each
+    registered plant's step through the plant seam against both, interleaved.
 
 A progress bar names each stage on a terminal (quiet otherwise).
 
@@ -47,6 +50,7 @@ from typing import Any
 import bench_compile
 import bench_compiled as compiled
 import bench_inlined as inlined
+import bench_plants
 import numpy as np
 import pinocchio as pin
 
@@ -85,6 +89,7 @@ class Settings:
     chain_joints: tuple[int, ...] = bench_compile.JOINT_COUNTS  # (f)'s serial chains
     compile_repeats: int = 2  # first compiles per chain and flags, interleaved
     compile_vs_O3: bool = True  # (f) also at the former -O3 (37-66 s at 24 joints)
+    plant_steps: int = 2000  # (g) steps of dt per repeat of a bare mj_step and of a plant
 
     @classmethod
     def quick(cls) -> Settings:
@@ -101,6 +106,7 @@ class Settings:
             chain_joints=(3,),
             compile_repeats=1,
             compile_vs_O3=False,
+            plant_steps=20,
         )
 
 
@@ -264,7 +270,10 @@ def machine() -> dict[str, Any]:
     }
 
 
-STAGES = 9  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2, chains
+STAGES = (
+    10  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2, chains,
+)
+# the plants
 
 
 def _progress(enabled: bool) -> Any:
@@ -340,6 +349,9 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         settings.chain_joints, settings.compile_repeats, settings.compile_vs_O3, settings.repeats
     )
     bar.update()
+    bar.set_description("bench: the plants")
+    plants = bench_plants.plant_costs(settings.repeats, settings.plant_steps, settings.step_duration)
+    bar.update()
     bar.close()
     out: dict[str, Any] = dict(robots["planar3"])
     out.update(
@@ -362,6 +374,7 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         repeats=settings.repeats,
         quick=settings == Settings.quick(),
         robots=robots,
+        plants=plants,
         machine=host,
         load_average_after=list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
     )
@@ -434,6 +447,7 @@ def format_table(r: dict[str, Any]) -> str:
         f"{r['compiled_vs_python_max_dx_m']:.1e} m",
     ]
     lines += bench_compile.format_lines(r)
+    lines += bench_plants.format_lines(r["plants"])
     if r["machine"].get("load_average"):
         lines.append(f"load average before the run: {r['machine']['load_average'][0]:.2f}")
     return "\n".join(lines)

@@ -83,6 +83,7 @@ def test_quick_benchmark_prints_the_table(quick_run) -> None:
     print(table)
     assert "euler/aba" in table and "rk4/4/aba" in table
     assert "planar3" in table and "real time" in table and "runs/s" in table and "compiled" in table
+    assert "mj rk4/pf rk4" in table
 
 
 def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
@@ -103,6 +104,12 @@ def test_quick_benchmark_writes_the_json_keys(quick_run) -> None:
     assert results["chain_eval_ratio"]["3"] > 0.0 and results["compile_flags"]["3"].startswith("-O")
     for name, row in results["robots"].items():
         assert row["euler_step_us"] > 0.0 and row["rk4_step_us"] > 0.0 and row["compiled_eval_us"] > 0.0, name
+    for name in ("planar3", "ur5", "panda"):  # (g): bench_plants.py
+        row = results["plants"][name]
+        assert row["mj_rk4_step_us"] > 0.0 and row["pinforce_rk4_step_us"] > 0.0, name
+        assert row["mj_rk4_per_pinforce_rk4"] == pytest.approx(
+            row["mj_rk4_step_us"] / row["pinforce_rk4_step_us"]
+        )
 
 
 def test_a_sweep_run_of_the_benchmark_is_as_short_as_asked(
