@@ -199,13 +199,50 @@ def test_a_link_mujoco_cannot_weigh_is_its_one_line(package: Path, capfd: pytest
     assert capfd.readouterr().err == ""
 
 
-def test_a_robot_without_a_file_or_with_a_locked_scene_joint_is_refused() -> None:
+def test_a_robot_without_a_file_is_refused() -> None:
     text = (ROOT / "robots" / "planar3" / "planar3.urdf").read_text()
     with pytest.raises(PinforceError, match="the MuJoCo plant needs the file of robot"):
         arm_model(Robot.from_urdf_text(text, "tip", "xz"))
-    locked = Robot.from_source(mjcf_source(SCENE, [("wrist", 0.2)]), "tip", "xz")
-    with pytest.raises(MJCFError, match="make wrist fixed in the scene itself"):
-        arm_model(locked)
+
+
+@pytest.mark.parametrize(("joint", "value"), [("wrist", 0.4), ("elbow", -0.7), ("shoulder", 1.0)])
+def test_a_scene_joint_is_locked_where_pinocchio_locks_it(tmp_path: Path, joint: str, value: float) -> None:
+    """A hinge of the scene locked at a value, its axis moved off the body's origin (so that the
+    turn is about the joint's line, not the body's frame): MuJoCo's arm without it moves and
+    weighs as Pinocchio's reduced model; the joint's motor goes with it."""
+    text = SCENE.read_text().replace(
+        f'<joint name="{joint}" type="hinge"', f'<joint name="{joint}" pos="0.02 0 0.01" type="hinge"'
+    )
+    path = tmp_path / "scene.xml"
+    path.write_text(text)
+    robot = Robot.from_source(mjcf_source(path, [(joint, value)]), "tip", "xz")
+    arm = arm_model(robot)
+    m, model = arm.model, robot.model
+    assert [m.joint(j).name for j in range(m.njnt)] == list(model.names)[1:] and m.nu == 2
+    d, pd = mujoco.MjData(m), model.createData()
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q = rng.uniform(-1.0, 1.0, model.nq)
+        d.qpos[arm.qpos] = q
+        mujoco.mj_forward(m, d)
+        pin.framesForwardKinematics(model, pd, q)
+        x = pd.oMf[robot.frame_id].translation
+        np.testing.assert_allclose(d.site_xpos[arm.site], x, rtol=0, atol=ulps(x, 1.0, n=32))
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        Mp = pin.crba(model, pd, q)
+        np.testing.assert_allclose(M, np.triu(Mp) + np.triu(Mp, 1).T, rtol=0, atol=1e-12 * np.abs(Mp).max())
+
+
+def test_a_scene_joint_that_cannot_be_locked_is_one_line(tmp_path: Path) -> None:
+    tendon = '<tendon><fixed><joint joint="elbow" coef="1"/><joint joint="wrist" coef="1"/></fixed></tendon>'
+    path = tmp_path / "scene.xml"
+    path.write_text(SCENE.read_text().replace("<actuator>", tendon + "<actuator>"))
+    with pytest.raises(
+        MJCFError, match=r"cannot lock joint 'wrist' of MJCF .*, a scene with tendons"
+    ) as caught:
+        arm_model(Robot.from_source(mjcf_source(path, [("wrist", 0.2)]), "tip", "xz"))
+    assert "\n" not in str(caught.value) and str(path) in str(caught.value)
 
 
 def _write(package: Path, text: str) -> Path:

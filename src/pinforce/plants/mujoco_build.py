@@ -20,7 +20,9 @@ or :func:`arm_model` for both at once. What goes in:
   prismatic one at d, so that MuJoCo has exactly Pinocchio's joints. Masses come from the
   ``<inertial>`` elements only (``inertiafromgeom="false"``), as Pinocchio reads them.
 - **an MJCF scene** (``robot.source.mjcf``, :mod:`pinforce.robot.mjcf`): the file itself, with
-  its geometry (its environment).
+  its geometry (its environment); a locked joint's body is turned or moved to the joint's value
+  and the joint removed, with its actuators and joint equalities (a scene with tendons is not
+  locked).
 
 At compile, :func:`pinforce.plants.mujoco_model.check_same_model` compares MuJoCo's bodies with
 Pinocchio's (masses, inertias, joint axes and limits, to 1e-9): geoms that the plant adds to the
@@ -44,7 +46,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.errors import MJCFError, PinforceError, URDFError
-from pinforce.plants.mujoco_model import check_same_model
+from pinforce.plants.mujoco_model import HINGE, SLIDE, check_same_model
 from pinforce.robot.mjcf import one_line
 from pinforce.robot.model import Robot
 from pinforce.robot.sources import RobotSource, resolve_mesh
@@ -87,12 +89,9 @@ def arm_spec(robot: Robot) -> Any:
     source = _source(robot)
     with _refusing(source):
         if source.mjcf:
-            if source.locked_joints:
-                raise MJCFError(
-                    f"the MuJoCo plant does not lock joints of an MJCF scene ({source.mjcf}): make "
-                    f"{', '.join(n for n, _ in source.locked_joints)} fixed in the scene itself"
-                )
             spec = mujoco.MjSpec.from_file(source.mjcf)
+            for name, value in source.locked_joints:
+                _lock(spec, name, value, source.mjcf)
         else:
             spec = mujoco.MjSpec.from_string(urdf_for_mujoco(source))
         probe = spec.copy().compile()
@@ -213,6 +212,53 @@ def _fix(joint: ET.Element, value: float) -> None:
     joint.set("type", "fixed")
 
 
+def _lock(spec: Any, name: str, value: float, path: str) -> None:
+    """A hinge or slide of an MJCF scene, in place, removed and its body turned or moved to
+    ``value`` [rad or m]: the body's frame in its parent becomes T_body · T_joint(value), with
+    T_joint = (I, p)·(R(a, θ), 0)·(I, −p) for a hinge of axis a through p (in the body's frame),
+    (I, a d) for a slide; the joint's actuators and joint equalities go with it."""
+    import mujoco
+
+    joint = spec.joint(name)
+    if joint is None:
+        raise MJCFError(f"cannot lock joint '{name}' of MJCF {path}: the scene has no such joint")
+    probe_spec = spec.copy()
+    probe_spec.compiler.fusestatic = False  # the bodies as the scene writes them, each in its parent
+    probe = probe_spec.compile()
+    j = mujoco.mj_name2id(probe, mujoco.mjtObj.mjOBJ_JOINT, name)
+    b = int(probe.jnt_bodyid[j])
+    if probe.body_jntnum[b] != 1 or probe.jnt_type[j] not in (HINGE, SLIDE):
+        raise MJCFError(f"cannot lock joint '{name}' of MJCF {path}: not a hinge or slide alone in its body")
+    if list(spec.tendons):
+        raise MJCFError(
+            f"cannot lock joint '{name}' of MJCF {path}, a scene with tendons: remove them or the lock"
+        )
+    axis, anchor = probe.jnt_axis[j] / np.linalg.norm(probe.jnt_axis[j]), probe.jnt_pos[j]
+    if probe.jnt_type[j] == HINGE:
+        turn = pin.SE3(pin.AngleAxis(value, axis).matrix(), np.zeros(3))
+        motion = pin.SE3(np.eye(3), anchor) * turn * pin.SE3(np.eye(3), -anchor)
+    else:
+        motion = pin.SE3(np.eye(3), axis * value)
+    placed = pin.SE3(pin.Quaternion(*probe.body_quat[b]).matrix(), probe.body_pos[b].copy()) * motion
+    body = spec.body(probe.body(b).name)
+    body.pos = placed.translation
+    body.quat = _wxyz(placed.rotation)
+    body.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
+    for actuator in list(spec.actuators):
+        if actuator.trntype == mujoco.mjtTrn.mjTRN_JOINT and actuator.target == name:
+            spec.delete(actuator)
+    for equality in list(spec.equalities):
+        if equality.type == mujoco.mjtEq.mjEQ_JOINT and name in (equality.name1, equality.name2):
+            spec.delete(equality)
+    spec.delete(joint)
+
+
+def _wxyz(rotation: np.ndarray) -> list[float]:
+    """MuJoCo's quaternion (w, x, y, z) of a rotation matrix."""
+    quaternion = pin.Quaternion(rotation)
+    return [quaternion.w, quaternion.x, quaternion.y, quaternion.z]
+
+
 def _add_site(spec: Any, probe: Any, robot: Robot) -> None:
     """The site :data:`SITE` on the MuJoCo body of the end-effector frame's joint, at the frame:
     placement in that body = (its world pose at qpos0)⁻¹ · (the frame's at q = neutral)."""
@@ -234,11 +280,10 @@ def _add_site(spec: Any, probe: Any, robot: Robot) -> None:
         mujoco.mj_kinematics(probe, probe_data)
         oMb = pin.SE3(pin.Quaternion(*probe_data.xquat[b]).matrix(), probe_data.xpos[b].copy())
         body, pose = spec.body(probe.body(b).name), oMb.actInv(world)
-    quaternion = pin.Quaternion(pose.rotation)
     body.add_site(
         name=SITE,
         pos=pose.translation,
-        quat=[quaternion.w, quaternion.x, quaternion.y, quaternion.z],
+        quat=_wxyz(pose.rotation),
         size=[0.005, 0.005, 0.005],
         group=4,
     )
