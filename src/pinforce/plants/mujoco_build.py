@@ -9,24 +9,18 @@ The plant calls two functions, with its own additions in between::
 
 or :func:`arm_model` for both at once. What goes in:
 
-- **a URDF robot** (``robot.source.urdf``): its text is rewritten before MuJoCo parses it. Every
-  collision mesh is resolved to an absolute path, ``package://`` URIs against the source's package
-  dirs and the URDF's own folder, relative paths against the URDF's folder (the same rules as the
-  viewer's, :func:`pinforce.robot.sources.resolve_mesh`); visual geometry is dropped (MuJoCo
-  cannot read the .dae meshes arms ship with, and collisions are what a plant touches with).
-  Fixed links are fused into their joint's body (``fusestatic``). A joint the source locks (the
-  Panda's fingers) becomes a fixed joint at its value: its origin times the joint's motion,
-  ``T = T_origin · (R(a, θ), 0)`` for a revolute joint of axis a at θ, ``(I, a d)`` for a
-  prismatic one at d, so that MuJoCo has exactly Pinocchio's joints. Masses come from the
-  ``<inertial>`` elements only (``inertiafromgeom="false"``), as Pinocchio reads them.
+- **a URDF robot** (``robot.source.urdf``): its text as MuJoCo is to read it
+  (:func:`pinforce.plants.mujoco_urdf.urdf_for_mujoco`: collision meshes resolved, visuals
+  dropped, locked joints fixed at their value, masses from ``<inertial>`` only).
 - **an MJCF scene** (``robot.source.mjcf``, :mod:`pinforce.robot.mjcf`): the file itself, with
   its geometry (its environment); a locked joint's body is turned or moved to the joint's value
   and the joint removed, with its actuators and joint equalities (a scene with tendons is not
   locked).
 
 At compile, :func:`pinforce.plants.mujoco_model.check_same_model` compares MuJoCo's bodies with
-Pinocchio's (masses, inertias, joint axes and limits, to 1e-9): geoms that the plant adds to the
-arm must be massless (``mass=0``), or the check refuses them. The site ``end_effector`` sits at
+Pinocchio's (masses, inertias, joint axes and limits, to 1e-9): the geoms the plant adds weigh
+nothing (the bodies' inertias are given), but a body it adds to the arm with a mass is refused,
+naming the arm's body it joins. The site ``end_effector`` sits at
 the robot's end-effector frame (placed from both models' reference poses, then checked equal to
 Pinocchio's frame at 1e-9 of the arm's size). What cannot be built is one line
 (:class:`~pinforce.errors.URDFError` for a URDF, :class:`~pinforce.errors.MJCFError` for a
@@ -36,10 +30,8 @@ a difference between the two models; MuJoCo's own output is kept off the termina
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -47,16 +39,15 @@ import pinocchio as pin
 
 from pinforce.errors import MJCFError, PinforceError, URDFError
 from pinforce.plants.mujoco_model import HINGE, SLIDE, check_same_model
+from pinforce.plants.mujoco_urdf import urdf_for_mujoco
 from pinforce.robot.mjcf import one_line
 from pinforce.robot.model import Robot
-from pinforce.robot.sources import RobotSource, resolve_mesh
-from pinforce.robot.urdf import quiet_stderr, read_urdf
+from pinforce.robot.sources import RobotSource
+from pinforce.robot.urdf import quiet_stderr
 
-__all__ = ["SITE", "MujocoArm", "arm_model", "arm_spec", "compile_arm", "urdf_for_mujoco"]
+__all__ = ["SITE", "MujocoArm", "arm_model", "arm_spec", "compile_arm"]
 
 SITE = "end_effector"  # the site :func:`arm_spec` puts at the robot's end-effector frame
-JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")  # URDF joints the arm may have
-MESH_SUFFIXES = (".stl", ".obj", ".msh")  # the mesh files MuJoCo reads without a plug-in
 
 
 class MujocoArm(NamedTuple):
@@ -132,84 +123,6 @@ def compile_arm(spec: Any, robot: Robot, tol: float = 1e-9) -> MujocoArm:
     if site < 0 or np.linalg.norm(data.site_xpos[site] - want) > tol * scale:
         raise _error(source, f"the site '{SITE}' is not at the end-effector frame '{robot.end_effector}'")
     return arm
-
-
-def urdf_for_mujoco(source: RobotSource, text: str | None = None) -> str:
-    """The source's URDF (``text``, else its file) as MuJoCo is to read it: collision meshes at
-    absolute paths, no visual geometry, locked joints fixed at their value, and the compiler
-    options above. :class:`URDFError` of one line for a missing or unreadable mesh, or a joint
-    type that is not revolute, continuous, prismatic or fixed."""
-    path = Path(source.urdf)
-    root = ET.fromstring(read_urdf(path) if text is None else text)
-    locked = dict(source.locked_joints)
-    for joint in root.iter("joint"):
-        kind = joint.get("type")
-        if kind is None:  # a <transmission>'s reference to a joint
-            continue
-        if kind not in JOINT_TYPES:
-            raise URDFError(
-                f"joint '{joint.get('name')}' of {path} is {kind}; the MuJoCo plant takes "
-                f"{', '.join(JOINT_TYPES)} joints"
-            )
-        if joint.get("name") in locked:
-            _fix(joint, locked[str(joint.get("name"))])
-    dirs = (*source.package_dirs, str(path.parent))
-    for link in root.iter("link"):
-        for visual in link.findall("visual"):
-            link.remove(visual)
-        for mesh in link.iter("mesh"):
-            name = mesh.get("filename", "")
-            found = resolve_mesh(name, path, dirs)
-            if found is None:
-                raise URDFError(
-                    f"mesh {name} of link '{link.get('name')}' in {path} is not found (package dirs "
-                    f"{list(dirs)}); give [robot] package_dirs"
-                )
-            if found.suffix.lower() not in MESH_SUFFIXES:
-                raise URDFError(
-                    f"MuJoCo cannot read mesh {found.name} of link '{link.get('name')}' in {path}: it "
-                    f"reads {', '.join(MESH_SUFFIXES)} collision meshes; convert it or remove the collision"
-                )
-            mesh.set("filename", str(found.resolve()))
-    for old in root.findall("mujoco"):
-        root.remove(old)
-    extension = ET.SubElement(root, "mujoco")
-    ET.SubElement(
-        extension,
-        "compiler",
-        strippath="false",
-        discardvisual="true",
-        fusestatic="true",
-        inertiafromgeom="false",
-        balanceinertia="false",
-        angle="radian",
-    )
-    return ET.tostring(root, encoding="unicode")
-
-
-def _fix(joint: ET.Element, value: float) -> None:
-    """A revolute or prismatic URDF joint, in place, made fixed at ``value`` [rad or m]."""
-    origin = joint.find("origin")
-    if origin is None:
-        origin = ET.SubElement(joint, "origin")
-    xyz = np.array([float(x) for x in origin.get("xyz", "0 0 0").split()])
-    rpy = np.array([float(x) for x in origin.get("rpy", "0 0 0").split()])
-    axis_element = joint.find("axis")
-    axis = np.array(
-        [
-            float(x)
-            for x in (axis_element.get("xyz", "1 0 0") if axis_element is not None else "1 0 0").split()
-        ]
-    )
-    axis = axis / np.linalg.norm(axis)
-    if joint.get("type") == "prismatic":
-        motion = pin.SE3(np.eye(3), axis * value)
-    else:
-        motion = pin.SE3(pin.AngleAxis(value, axis).matrix(), np.zeros(3))
-    placed = pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz) * motion
-    origin.set("xyz", " ".join(repr(float(x)) for x in placed.translation))
-    origin.set("rpy", " ".join(repr(float(x)) for x in pin.rpy.matrixToRpy(placed.rotation)))
-    joint.set("type", "fixed")
 
 
 def _lock(spec: Any, name: str, value: float, path: str) -> None:
