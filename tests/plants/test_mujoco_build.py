@@ -6,6 +6,7 @@ for URDF arms and an MJCF scene, its joints locked or not; what cannot be built 
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import mujoco
@@ -62,6 +63,19 @@ def test_mujoco_moves_and_weighs_the_arm_as_pinocchio_does(name: str) -> None:
         np.testing.assert_allclose(M[np.ix_(arm.dof, arm.dof)], Mp, rtol=0, atol=1e-12 * np.abs(Mp).max())
         bias = pin.rnea(model, pd, q, v, np.zeros(model.nv))
         np.testing.assert_allclose(d.qfrc_bias[arm.dof], bias, rtol=0, atol=1e-12 * np.abs(bias).max())
+
+
+def test_a_urdf_joint_is_locked_where_pinocchio_locks_it() -> None:
+    """The Panda's fingers locked apart: MuJoCo's hand carries them there (the dynamics above).
+    Locked at other values in MuJoCo than in Pinocchio, the lumped hand's centre of mass differs,
+    and the check names it."""
+    robot = load_arm("panda", locked_joints=FINGERS)
+    assert robot.source is not None and arm_model(robot).model.njnt == 7
+    shut = dataclasses.replace(robot.source, locked_joints=tuple((name, 0.0) for name, _ in FINGERS))
+    elsewhere = Robot(robot.model, robot.end_effector, robot.task_axes, source=shut)
+    with pytest.raises(URDFError, match=r"body 'panda_link7' .*: centre of mass \[m\] differs") as caught:
+        arm_model(elsewhere)
+    assert "\n" not in str(caught.value)
 
 
 def test_the_plant_may_add_geometry_not_mass() -> None:
@@ -127,7 +141,7 @@ def test_a_scene_joint_that_cannot_be_locked_is_one_line(tmp_path: Path) -> None
     path = tmp_path / "scene.xml"
     path.write_text(SCENE.read_text().replace("<actuator>", tendon + "<actuator>"))
     with pytest.raises(
-        MJCFError, match=r"cannot lock joint 'wrist' of MJCF .*, a scene with tendons"
+        MJCFError, match=r"MJCF .*: cannot lock joint 'wrist' in a model with tendons"
     ) as caught:
         arm_model(Robot.from_source(mjcf_source(path, [("wrist", 0.2)]), "tip", "xz"))
     assert "\n" not in str(caught.value) and str(path) in str(caught.value)

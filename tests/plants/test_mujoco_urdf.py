@@ -1,11 +1,9 @@
 """urdf_for_mujoco: a URDF as MuJoCo reads it for the arm. Its meshes found by package:// and
-relative paths; a locked joint fixed where Pinocchio locks it (checked by the lumped hand's centre
-of mass); a mesh missing or that MuJoCo cannot read, a joint type it does not take, an inertia it
-refuses: one line each, with nothing from MuJoCo on the terminal."""
+relative paths; a mesh missing or that MuJoCo cannot read, a joint type it does not take, an
+inertia it refuses: one line each, with nothing from MuJoCo on the terminal."""
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import mujoco
@@ -14,28 +12,8 @@ import pytest
 
 from pinforce.errors import URDFError
 from pinforce.plants.mujoco_build import arm_model
-from pinforce.plants.mujoco_model import model_differences
 from pinforce.plants.mujoco_urdf import urdf_for_mujoco
-from pinforce.robot.catalog import load_arm
 from pinforce.robot.model import Robot
-
-FINGERS = (("panda_finger_joint1", 0.03), ("panda_finger_joint2", 0.01))
-
-
-def test_a_locked_joint_is_fixed_where_pinocchio_locks_it() -> None:
-    """The Panda's fingers locked apart: MuJoCo's hand carries them there. Fixed at other values
-    in MuJoCo, the lumped hand's centre of mass differs, and the check names it."""
-    robot = load_arm("panda", locked_joints=FINGERS)
-    assert robot.source is not None
-    same = mujoco.MjModel.from_xml_string(urdf_for_mujoco(robot.source))
-    assert model_differences(robot.model, same) == []
-    elsewhere = dataclasses.replace(
-        robot.source, locked_joints=(("panda_finger_joint1", 0.0), ("panda_finger_joint2", 0.0))
-    )
-    other = mujoco.MjModel.from_xml_string(urdf_for_mujoco(elsewhere))
-    found = model_differences(robot.model, other)
-    assert found and all("panda_link7" in line for line in found)
-    assert any("centre of mass" in line for line in found)
 
 
 def _tetrahedron() -> bytes:

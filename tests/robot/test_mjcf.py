@@ -21,7 +21,7 @@ from helpers import PLANAR3, ROOT, random_configurations, ulps
 from pinforce.errors import MJCFError
 from pinforce.plants.mujoco_model import model_differences
 from pinforce.robot.build import visual_geometry
-from pinforce.robot.mjcf import mjcf_source, model_from_mjcf, mujoco_model, scene_geoms
+from pinforce.robot.mjcf import mjcf_source, model_from_mjcf, mujoco_model, mujoco_quiet, scene_geoms
 from pinforce.robot.model import Robot
 
 SCENE = ROOT / "examples" / "mjcf" / "planar3_scene.xml"
@@ -160,3 +160,25 @@ def test_a_scene_edited_to_the_same_arm_still_passes(tmp_path: Path) -> None:
     )
     model = model_from_mjcf(path)
     assert model.damping[1] == 0.5
+
+
+def test_mujoco_is_kept_off_the_terminal_and_out_of_the_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str]
+) -> None:
+    """A model MuJoCo warns about (a URDF joint whose limits are equal): the warning is collected,
+    not printed, and no MUJOCO_LOG.TXT appears in the working folder; the handler is put back."""
+    import mujoco
+
+    urdf = (
+        '<robot name="r"><link name="a"/><joint name="j" type="revolute"><parent link="a"/>'
+        '<child link="b"/><axis xyz="0 0 1"/><limit lower="0" upper="0" effort="1" velocity="1"/>'
+        '</joint><link name="b"><inertial><mass value="1"/>'
+        '<inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>'
+    )
+    monkeypatch.chdir(tmp_path)
+    before = mujoco.get_mju_user_warning()
+    with mujoco_quiet() as warnings:
+        mujoco.MjModel.from_xml_string(urdf)
+    assert warnings == ["joint 'j' has equal lower and upper limits, limit ignored"]
+    assert list(tmp_path.iterdir()) == [] and capfd.readouterr() == ("", "")
+    assert mujoco.get_mju_user_warning() is before

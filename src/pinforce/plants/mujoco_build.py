@@ -11,11 +11,13 @@ or :func:`arm_model` for both at once. What goes in:
 
 - **a URDF robot** (``robot.source.urdf``): its text as MuJoCo is to read it
   (:func:`pinforce.plants.mujoco_urdf.urdf_for_mujoco`: collision meshes resolved, visuals
-  dropped, locked joints fixed at their value, masses from ``<inertial>`` only).
+  dropped, masses from ``<inertial>`` only);
 - **an MJCF scene** (``robot.source.mjcf``, :mod:`pinforce.robot.mjcf`): the file itself, with
-  its geometry (its environment); a locked joint's body is turned or moved to the joint's value
-  and the joint removed, with its actuators and joint equalities (a scene with tendons is not
-  locked).
+  its geometry (its environment).
+
+A joint the source locks (the Panda's fingers) is removed and its body turned or moved to the
+joint's value (:func:`_lock`), with the joint's actuators and joint equalities, so that MuJoCo
+has exactly Pinocchio's joints (a model with tendons is not locked).
 
 At compile, :func:`pinforce.plants.mujoco_model.check_same_model` compares MuJoCo's bodies with
 Pinocchio's (masses, inertias, joint axes and limits, to 1e-9): the geoms the plant adds weigh
@@ -40,10 +42,9 @@ import pinocchio as pin
 from pinforce.errors import MJCFError, PinforceError, URDFError
 from pinforce.plants.mujoco_model import HINGE, SLIDE, check_same_model
 from pinforce.plants.mujoco_urdf import urdf_for_mujoco
-from pinforce.robot.mjcf import one_line
+from pinforce.robot.mjcf import mujoco_quiet, one_line
 from pinforce.robot.model import Robot
 from pinforce.robot.sources import RobotSource
-from pinforce.robot.urdf import quiet_stderr
 
 __all__ = ["SITE", "MujocoArm", "arm_model", "arm_spec", "compile_arm"]
 
@@ -81,10 +82,10 @@ def arm_spec(robot: Robot) -> Any:
     with _refusing(source):
         if source.mjcf:
             spec = mujoco.MjSpec.from_file(source.mjcf)
-            for name, value in source.locked_joints:
-                _lock(spec, name, value, source.mjcf)
         else:
             spec = mujoco.MjSpec.from_string(urdf_for_mujoco(source))
+        for name, value in source.locked_joints:
+            _lock(spec, name, value, source)
         probe = spec.copy().compile()
     _add_site(spec, probe, robot)
     return spec
@@ -125,27 +126,25 @@ def compile_arm(spec: Any, robot: Robot, tol: float = 1e-9) -> MujocoArm:
     return arm
 
 
-def _lock(spec: Any, name: str, value: float, path: str) -> None:
-    """A hinge or slide of an MJCF scene, in place, removed and its body turned or moved to
-    ``value`` [rad or m]: the body's frame in its parent becomes T_body · T_joint(value), with
+def _lock(spec: Any, name: str, value: float, source: RobotSource) -> None:
+    """A hinge or slide, in place, removed and its body turned or moved to ``value`` [rad or m], as
+    Pinocchio locks it: the body's frame in its parent becomes T_body · T_joint(value), with
     T_joint = (I, p)·(R(a, θ), 0)·(I, −p) for a hinge of axis a through p (in the body's frame),
-    (I, a d) for a slide; the joint's actuators and joint equalities go with it."""
+    (I, a d) for a slide; the joint's actuators and joint equalities (a URDF's mimic) go with it."""
     import mujoco
 
     joint = spec.joint(name)
     if joint is None:
-        raise MJCFError(f"cannot lock joint '{name}' of MJCF {path}: the scene has no such joint")
+        raise _error(source, f"cannot lock joint '{name}': MuJoCo reads no such joint")
     probe_spec = spec.copy()
     probe_spec.compiler.fusestatic = False  # the bodies as the scene writes them, each in its parent
     probe = probe_spec.compile()
     j = mujoco.mj_name2id(probe, mujoco.mjtObj.mjOBJ_JOINT, name)
     b = int(probe.jnt_bodyid[j])
     if probe.body_jntnum[b] != 1 or probe.jnt_type[j] not in (HINGE, SLIDE):
-        raise MJCFError(f"cannot lock joint '{name}' of MJCF {path}: not a hinge or slide alone in its body")
+        raise _error(source, f"cannot lock joint '{name}': it is not a hinge or slide alone in its body")
     if list(spec.tendons):
-        raise MJCFError(
-            f"cannot lock joint '{name}' of MJCF {path}, a scene with tendons: remove them or the lock"
-        )
+        raise _error(source, f"cannot lock joint '{name}' in a model with tendons: remove them or the lock")
     axis, anchor = probe.jnt_axis[j] / np.linalg.norm(probe.jnt_axis[j]), probe.jnt_pos[j]
     if probe.jnt_type[j] == HINGE:
         turn = pin.SE3(pin.AngleAxis(value, axis).matrix(), np.zeros(3))
@@ -204,12 +203,12 @@ def _add_site(spec: Any, probe: Any, robot: Robot) -> None:
 
 @contextmanager
 def _refusing(source: RobotSource) -> Iterator[None]:
-    """What MuJoCo raises, and a model difference, as the source's one-line error; MuJoCo's output
-    to file descriptor 2 kept off the terminal meanwhile."""
+    """What MuJoCo raises, and a model difference, as the source's one-line error; MuJoCo kept
+    off the terminal and out of the working folder meanwhile (:func:`~pinforce.robot.mjcf.mujoco_quiet`)."""
     import mujoco
 
     try:
-        with quiet_stderr():
+        with mujoco_quiet():
             yield
     except (URDFError, MJCFError):
         raise

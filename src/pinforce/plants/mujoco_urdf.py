@@ -8,9 +8,6 @@ The text is rewritten before MuJoCo parses it:
   read (:data:`MESH_SUFFIXES`), is one line naming it and its link;
 - visual geometry dropped (MuJoCo cannot read the .dae meshes arms ship with, and collisions
   are what a plant touches with);
-- a joint the source locks (the Panda's fingers) fixed at its value: its origin times the
-  joint's motion, ``T = T_origin · (R(a, θ), 0)`` for a revolute joint of axis a at θ,
-  ``(I, a d)`` for a prismatic one at d, so that MuJoCo has exactly Pinocchio's joints;
 - a joint type other than :data:`JOINT_TYPES` is one line;
 - MuJoCo's compiler told to keep the paths (``strippath="false"``), fuse fixed links into their
   joint's body (``fusestatic``) and take masses from the ``<inertial>`` elements only
@@ -21,9 +18,6 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from pathlib import Path
-
-import numpy as np
-import pinocchio as pin
 
 from pinforce.errors import URDFError
 from pinforce.robot.sources import RobotSource, resolve_mesh
@@ -37,12 +31,12 @@ MESH_SUFFIXES = (".stl", ".obj", ".msh")  # the mesh files MuJoCo reads without 
 
 def urdf_for_mujoco(source: RobotSource, text: str | None = None) -> str:
     """The source's URDF (``text``, else its file) as MuJoCo is to read it: collision meshes at
-    absolute paths, no visual geometry, locked joints fixed at their value, and the compiler
-    options above. :class:`URDFError` of one line for a missing or unreadable mesh, or a joint
-    type that is not revolute, continuous, prismatic or fixed."""
+    absolute paths, no visual geometry, and the compiler options above. :class:`URDFError` of
+    one line for a missing or unreadable mesh, or a joint type that is not revolute, continuous,
+    prismatic or fixed. (Locked joints are locked on the parsed model:
+    :func:`pinforce.plants.mujoco_build.arm_spec`.)"""
     path = Path(source.urdf)
     root = ET.fromstring(read_urdf(path) if text is None else text)
-    locked = dict(source.locked_joints)
     for joint in root.iter("joint"):
         kind = joint.get("type")
         if kind is None:  # a <transmission>'s reference to a joint
@@ -52,8 +46,6 @@ def urdf_for_mujoco(source: RobotSource, text: str | None = None) -> str:
                 f"joint '{joint.get('name')}' of {path} is {kind}; the MuJoCo plant takes "
                 f"{', '.join(JOINT_TYPES)} joints"
             )
-        if joint.get("name") in locked:
-            _fix(joint, locked[str(joint.get("name"))])
     dirs = (*source.package_dirs, str(path.parent))
     for link in root.iter("link"):
         for visual in link.findall("visual"):
@@ -86,28 +78,3 @@ def urdf_for_mujoco(source: RobotSource, text: str | None = None) -> str:
         angle="radian",
     )
     return ET.tostring(root, encoding="unicode")
-
-
-def _fix(joint: ET.Element, value: float) -> None:
-    """A revolute or prismatic URDF joint, in place, made fixed at ``value`` [rad or m]."""
-    origin = joint.find("origin")
-    if origin is None:
-        origin = ET.SubElement(joint, "origin")
-    xyz = np.array([float(x) for x in origin.get("xyz", "0 0 0").split()])
-    rpy = np.array([float(x) for x in origin.get("rpy", "0 0 0").split()])
-    axis_element = joint.find("axis")
-    axis = np.array(
-        [
-            float(x)
-            for x in (axis_element.get("xyz", "1 0 0") if axis_element is not None else "1 0 0").split()
-        ]
-    )
-    axis = axis / np.linalg.norm(axis)
-    if joint.get("type") == "prismatic":
-        motion = pin.SE3(np.eye(3), axis * value)
-    else:
-        motion = pin.SE3(pin.AngleAxis(value, axis).matrix(), np.zeros(3))
-    placed = pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz) * motion
-    origin.set("xyz", " ".join(repr(float(x)) for x in placed.translation))
-    origin.set("rpy", " ".join(repr(float(x)) for x in pin.rpy.matrixToRpy(placed.rotation)))
-    joint.set("type", "fixed")

@@ -14,7 +14,8 @@ not part of the arm, and is refused); its geoms fixed to the world are the envir
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ from pinforce.plants.mujoco_model import check_same_model
 from pinforce.robot.sources import RobotSource
 from pinforce.robot.urdf import quiet_stderr
 
-__all__ = ["mjcf_source", "model_from_mjcf", "mujoco_model", "one_line", "scene_geoms"]
+__all__ = ["mjcf_source", "model_from_mjcf", "mujoco_model", "mujoco_quiet", "one_line", "scene_geoms"]
 
 
 def mujoco_model(path: str | Path) -> Any:
@@ -37,7 +38,7 @@ def mujoco_model(path: str | Path) -> Any:
     if not path.is_file():
         raise MJCFError(f"MJCF file not found: {path}; give the path of an existing MuJoCo .xml scene")
     try:
-        with quiet_stderr():
+        with mujoco_quiet():
             return mujoco.MjModel.from_xml_path(str(path))
     except Exception as exc:
         raise MJCFError(f"MuJoCo cannot read MJCF {path}: {one_line(exc)}") from None
@@ -46,6 +47,23 @@ def mujoco_model(path: str | Path) -> Any:
 def mjcf_source(path: str | Path, locked_joints: Sequence[tuple[str, float]] = ()) -> RobotSource:
     """The source of the arm of a MuJoCo scene: ``Robot.from_source(mjcf_source(path), "tip")``."""
     return RobotSource("", locked_joints=tuple(locked_joints), mjcf=str(Path(path).resolve()))
+
+
+@contextmanager
+def mujoco_quiet() -> Iterator[list[str]]:
+    """MuJoCo kept off the terminal and out of the folder meanwhile: what it writes to file
+    descriptor 2 goes nowhere, and its warnings (which it would print and append to a
+    MUJOCO_LOG.TXT in the working folder) are collected in the list given, in order."""
+    import mujoco
+
+    warnings: list[str] = []
+    before = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(warnings.append)
+    try:
+        with quiet_stderr():
+            yield warnings
+    finally:
+        mujoco.set_mju_user_warning(before)
 
 
 def model_from_mjcf(path: str | Path, mj_model: Any | None = None) -> pin.Model:
