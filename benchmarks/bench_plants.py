@@ -30,6 +30,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 import pinforce
+from pinforce.errors import PinforceError
 from pinforce.plants.base import PLANTS, Plant
 from pinforce.plants.mujoco_build import MujocoArm, arm_model
 
@@ -167,8 +168,14 @@ def plant_costs(
                 setup.loop, setup.q0, setup.lyapunov, integrator, case.dt, duration
             )
         timers["law"] = law_timer(case, max(steps // 4, 1))
+        refused: dict[str, str] = {}
         for plant, make in factories.items():
-            timers[plant] = plant_step_timer(make, case, steps)
+            try:
+                make(case).close()  # a plant that cannot be built for this arm is said, not timed
+            except PinforceError as exc:
+                refused[plant] = str(exc)
+            else:
+                timers[plant] = plant_step_timer(make, case, steps)
         medians = interleaved_medians(timers, repeats)
         row: dict[str, Any] = {"n": setup.robot.n, "dt_s": case.dt, "scenario": setup.scenario.name}
         row.update({f"{key}_step_us" if key != "law" else "law_us": 1e6 * t for key, t in medians.items()})
@@ -177,10 +184,12 @@ def plant_costs(
         row["mj_rk4_plus_law_per_pinforce_rk4"] = (medians["mj_rk4"] + medians["law"]) / medians[
             "pinforce_rk4"
         ]
-        for plant in factories:
+        timed = sorted(plant for plant in factories if plant not in refused)
+        for plant in timed:
             row[f"{plant}_per_mj_step"] = medians[plant] / medians["mj_rk4"]
             row[f"{plant}_per_pinforce_rk4"] = medians[plant] / medians["pinforce_rk4"]
-        row["plants_timed"] = sorted(factories)
+        row["plants_timed"] = timed
+        row["plants_refused"] = refused
         out[name] = row
     return out
 
@@ -205,7 +214,9 @@ def format_lines(plants: dict[str, Any]) -> list[str]:
                 f"{r[f'{plant}_per_mj_step']:.2f}x a bare mj_step (RK4), "
                 f"{r[f'{plant}_per_pinforce_rk4']:.2f}x pinforce's RK4 step"
             )
-    if plants and not any(r["plants_timed"] for r in plants.values()):
+        for plant, why in r.get("plants_refused", {}).items():
+            lines.append(f"{'':<8} {plant}: not built for {name}: {why}")
+    if plants and not any(r["plants_timed"] or r.get("plants_refused") for r in plants.values()):
         lines.append(
             "no plant type is registered here yet (pinforce's own, the MuJoCo plant): bare mj_step only"
         )

@@ -1,7 +1,7 @@
 """benchmarks/bench_plants.py measures what it says: a bare mj_step of the arm's checked MuJoCo model
 held at gravity compensation (the arm stays put, so the steps are the arm's and not a fall), a
-plant's step through the seam (started once, stepped as asked, closed), and its ratios; no timing
-is asserted."""
+plant's step through the seam (started once, stepped as asked, closed), a plant that cannot be
+built for an arm said and not timed, and the ratios; no timing is asserted."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from helpers import ROOT
+from pinforce.errors import PinforceError
 from pinforce.plants.base import PLANTS, Measurement, Plant
 
 BENCHMARKS = ROOT / "benchmarks"
@@ -97,7 +98,11 @@ def test_the_plants_registered_are_the_plants_timed(bench: ModuleType) -> None:
 
 
 def test_the_costs_and_their_ratios(bench: ModuleType, planar3, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(bench, "plant_factories", lambda: {"counting_plant": CountingPlant})
+    def refused(case) -> Plant:
+        raise PinforceError("the broken plant cannot be built here")
+
+    factories = {"counting_plant": CountingPlant, "broken_plant": refused}
+    monkeypatch.setattr(bench, "plant_factories", lambda: factories)
     row = bench.plant_costs(1, 10, 0.005, {"planar3": planar3})["planar3"]
     for kind in ("mj_rk4", "mj_euler", "mj_implicitfast", "pinforce_rk4", "pinforce_euler", "counting_plant"):
         assert row[f"{kind}_step_us"] > 0.0, kind
@@ -111,3 +116,6 @@ def test_the_costs_and_their_ratios(bench: ModuleType, planar3, monkeypatch: pyt
     lines = bench.format_lines({"planar3": row})
     assert any(line.startswith("planar3") for line in lines)
     assert any("counting_plant" in line and "a bare mj_step" in line for line in lines)
+    assert row["plants_refused"] == {"broken_plant": "the broken plant cannot be built here"}
+    assert "broken_plant_step_us" not in row
+    assert any("broken_plant: not built for planar3: the broken plant" in line for line in lines)
