@@ -353,3 +353,20 @@ def test_a_scene_mujoco_cannot_build_exits_2_in_one_line_writing_nothing(tmp_pat
     assert status == 2 and len(lines) == 1 and "Traceback" not in err, err
     assert "MuJoCo cannot read MJCF" in lines[0] and "gone.stl" in lines[0]
     assert not (tmp_path / "run").exists()
+
+
+def test_the_mjcf_example_s_plane_is_its_scene_s_table() -> None:
+    """pinforce's own plant takes its wall from [environment]: in the shipped example it is the top
+    of the scene's table (the geometry the MuJoCo plant touches), and the stroke lies on it."""
+    from pinforce.robot.mjcf import mujoco_model
+
+    setup = _build(MJCF_SCENARIO)
+    scene = mujoco_model(ROOT / "examples" / "mjcf" / "planar3_scene.xml")
+    table = scene.geom("table")
+    top = float(table.pos[2] + table.size[2])  # a box's half-size along z over its centre [m]
+    env = setup.scenario.environment
+    assert env.name == "plane" and env.params["normal"] == [0.0, 1.0]
+    assert env.params["point"][1] == pytest.approx(top, abs=1e-12)
+    x_range = (table.pos[0] - table.size[0], table.pos[0] + table.size[0])
+    for point in (setup.scenario.trajectory.params["start"], setup.scenario.trajectory.params["end"]):
+        assert x_range[0] < point[0] < x_range[1] and point[1] == pytest.approx(top, abs=1e-12)
