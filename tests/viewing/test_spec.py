@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 import pinforce
-from helpers import PAPER, PLANAR3
+from helpers import PAPER, PLANAR3, ROOT
+from pinforce.robot.build import visual_geometry
 from pinforce.scenario.run import describe
 from pinforce.viewing.spec import SceneSpec
 
@@ -48,3 +49,16 @@ def test_scene_metadata_must_name_the_robot() -> None:
 def test_a_urdf_that_moved_is_refused(metadata: dict[str, object], tmp_path: Path) -> None:
     with pytest.raises(pinforce.ViewerError, match="no longer at"):
         SceneSpec.from_metadata({**metadata, "urdf": str(tmp_path / "gone.urdf")})
+
+
+def test_a_run_of_an_mjcf_robot_is_drawn_from_its_scene() -> None:
+    """An MJCF run's metadata names the scene as its model's file; the spec rebuilds that source,
+    whose meshes are the scene's geoms (the table beside the arm)."""
+    scene = ROOT / "examples" / "mjcf" / "planar3_scene.xml"
+    setup = pinforce.build(pinforce.load_scenario(ROOT / "examples" / "mjcf" / "planar3_mjcf.toml"))
+    metadata = describe(setup, setup.loop.trajectory.sample(0.0).Xd[None])
+    spec = SceneSpec.from_metadata(metadata)
+    assert spec.mjcf and spec.urdf == scene.resolve()
+    source = spec.source()
+    assert source.mjcf == str(scene.resolve()) and source.urdf == ""
+    assert "table" in {g.name for g in visual_geometry(source).geometryObjects}
