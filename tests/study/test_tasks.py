@@ -135,3 +135,21 @@ def test_a_swept_key_that_the_chosen_type_does_not_read_is_one_warning_for_the_s
     with warnings.catch_warnings():
         warnings.simplefilter("error", IgnoredKeyWarning)
         _tasks(tmp_path)
+
+
+def test_a_task_of_an_mjcf_robot_is_keyed_by_its_scene(tmp_path: Path) -> None:
+    """The scene's text is part of a run's key: a changed scene is a new run for --resume."""
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    scene = ROOT / "examples" / "mjcf"
+    shutil.copy(scene / "planar3_scene.xml", folder / "planar3_scene.xml")
+    shutil.copy(scene / "planar3_mjcf.toml", folder / "scenario.toml")
+    spec = folder / "spec.toml"
+    spec.write_text(TINY.replace(PAPER.as_posix(), "scenario.toml"))
+    tasks = expand(load_spec(spec))
+    assert all(t.urdf_text == (scene / "planar3_scene.xml").read_text() for t in tasks)
+    text = (folder / "planar3_scene.xml").read_text()
+    (folder / "planar3_scene.xml").write_text(text.replace('size="0.01"', 'size="0.012"'))
+    changed = expand(load_spec(spec))
+    assert [t.key for t in changed] != [t.key for t in tasks] and len(changed) == len(tasks)
+    assert execute(changed[0])["status"] == "completed"

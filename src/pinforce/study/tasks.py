@@ -43,7 +43,9 @@ class RunTask:
     table: dict[str, Any]
     scenario_path: str
     divergence_error_m: float
-    urdf_text: str | None = None  # the scenario's URDF, so that a worker needs no file of the user's
+    # the scenario's URDF, so that a worker needs no file of the user's; an MJCF scene's text keys
+    # the run (a changed scene is run again on --resume), the worker reading the scene's files
+    urdf_text: str | None = None
 
     def scenario(self) -> Scenario:
         """The run's checked scenario, carrying its URDF's text."""
@@ -106,11 +108,8 @@ def expand(spec: SweepSpec) -> list[RunTask]:
                     for key, what in ignored_keys(scenario).items():
                         if key in (*spec.base, *part.base, *params):
                             ignored.setdefault(what, {})[part.name] = None
-                    text = (
-                        _urdf_text(scenario.resolve(scenario.robot.urdf), texts)
-                        if scenario.robot.urdf
-                        else None
-                    )
+                    model_file = scenario.robot.urdf or scenario.robot.mjcf
+                    text = _urdf_text(scenario.resolve(model_file), texts) if model_file else None
                 except PinforceError as exc:
                     raise spec_error(
                         spec.path, f"part '{part.name}', run {index} ({describe_params(params)}): {exc}"
@@ -130,12 +129,14 @@ def expand(spec: SweepSpec) -> list[RunTask]:
 
 
 def _urdf_text(path: Path, texts: dict[Path, str]) -> str:
-    """The text of a URDF file, read once per sweep."""
+    """The text of a URDF file (or MJCF scene), read once per sweep."""
     if path not in texts:
         try:
             texts[path] = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
-            raise PinforceError(f"cannot read URDF {path}: {exc}") from None
+            raise PinforceError(
+                f"cannot read {'MJCF' if path.suffix == '.xml' else 'URDF'} {path}: {exc}"
+            ) from None
     return texts[path]
 
 
