@@ -101,6 +101,33 @@ def test_the_plant_may_add_geometry_not_mass() -> None:
     assert "\n" not in str(caught.value)
 
 
+def _plate(parent, name: str = "plate") -> None:
+    """A wall plate on a slide along z, as a plant builds a sprung wall."""
+    plate = parent.add_body(name=name, pos=[0.6, 0, -0.3], mass=0.5, inertia=[1e-3, 1e-3, 1e-3])
+    plate.add_joint(name=f"{name}_slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1], stiffness=120.0)
+    plate.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.2, 0.2, 0.01])
+
+
+def test_a_plant_s_moving_environment_is_named_and_left_out_of_the_check() -> None:
+    """A plate on a sprung slide, hanging from the world: refused as a body the arm does not have,
+    unless the plant names it as environment; then the arm's index maps skip its joint. Hung from
+    the arm, it would change the arm, and is refused even when named."""
+    robot = load_arm("planar3")
+    spec = arm_spec(robot)
+    _plate(spec.worldbody)
+    copy = spec.copy()
+    with pytest.raises(URDFError, match="body 'plate' is moved by a joint in MuJoCo only"):
+        compile_arm(copy, robot)
+    arm = compile_arm(spec, robot, environment=["plate"])
+    assert arm.model.njnt == 4 and list(arm.qpos) == [0, 1, 2] and list(arm.dof) == [0, 1, 2]
+    carried = arm_spec(robot)
+    _plate(carried.site(SITE).parent)
+    with pytest.raises(URDFError, match="environment body 'plate' hangs from the arm's body 'link3'"):
+        compile_arm(carried, robot, environment=["plate"])
+    with pytest.raises(URDFError, match=r"environment bodies \['wall'\] are not bodies"):
+        compile_arm(arm_spec(robot), robot, environment=["wall"])
+
+
 def test_a_robot_without_a_file_is_refused() -> None:
     text = (ROOT / "robots" / "planar3" / "planar3.urdf").read_text()
     with pytest.raises(PinforceError, match="the MuJoCo plant needs the file of robot"):

@@ -32,7 +32,7 @@ a difference between the two models; MuJoCo's own output is kept off the termina
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from typing import Any, NamedTuple
 
@@ -91,19 +91,21 @@ def arm_spec(robot: Robot) -> Any:
     return spec
 
 
-def compile_arm(spec: Any, robot: Robot, tol: float = 1e-9) -> MujocoArm:
+def compile_arm(spec: Any, robot: Robot, tol: float = 1e-9, environment: Collection[str] = ()) -> MujocoArm:
     """Compile ``spec`` (from :func:`arm_spec`, with what the plant added) and check it is the
     robot's arm: :func:`~pinforce.plants.mujoco_model.check_same_model` at ``tol``, Pinocchio's
-    joints all in MuJoCo, and the site at the end-effector frame. One line if not."""
+    joints all in MuJoCo, and the site at the end-effector frame. One line if not.
+    ``environment``: the bodies the plant added that move on their own (a wall plate on a sprung
+    slide), left out of the check; they must hang from the world."""
     import mujoco
 
     source = _source(robot)
     with _refusing(source):
         model = spec.compile()
-        check_same_model(robot.model, model, tol=tol)
+        check_same_model(robot.model, model, tol=tol, environment=environment)
     names = list(robot.model.names)[1:]
     ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in names]
-    if -1 in ids or model.njnt != len(names):  # check_same_model compares moving joints; the rest
+    if -1 in ids:  # check_same_model has matched every other moving body of MuJoCo's to one of these
         raise _error(
             source, f"MuJoCo's joints {[model.joint(j).name for j in range(model.njnt)]} are not {names}"
         )

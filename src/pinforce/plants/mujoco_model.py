@@ -26,7 +26,7 @@ line naming the body, the quantity and both values.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -56,9 +56,12 @@ def check_same_model(
     tol: float = 1e-9,
     locked_joints: Sequence[tuple[str, float]] = (),
     names: Mapping[str, str] | None = None,
+    environment: Collection[str] = (),
 ) -> None:
     """Raise :class:`PinforceError` at the first difference :func:`model_differences` finds."""
-    found = model_differences(pin_model, mj_model, tol=tol, locked_joints=locked_joints, names=names)
+    found = model_differences(
+        pin_model, mj_model, tol=tol, locked_joints=locked_joints, names=names, environment=environment
+    )
     if found:
         raise PinforceError(found[0])
 
@@ -70,6 +73,7 @@ def model_differences(
     tol: float = 1e-9,
     locked_joints: Sequence[tuple[str, float]] = (),
     names: Mapping[str, str] | None = None,
+    environment: Collection[str] = (),
 ) -> list[str]:
     """Every difference beyond ``tol`` between the two models, one line each (empty: the same arm).
 
@@ -77,9 +81,11 @@ def model_differences(
     (``[robot] locked_joints``, the Panda's fingers): MuJoCo's bodies behind them count as rigidly
     attached, at that value. ``names`` maps MuJoCo's body and joint names to Pinocchio's where
     the two files name them differently (franky-sim's ``fr3_link1`` is ``link1``).
+    ``environment`` names MuJoCo bodies that are not the arm (a plant's wall plate on its sprung
+    slide), each with the bodies below it: left out, they must hang from the world, not the arm.
     """
     ours = pinocchio_bodies(pin_model)
-    theirs = mujoco_bodies(mj_model, locked_joints, names)
+    theirs = mujoco_bodies(mj_model, locked_joints, names, environment)
     found = [
         f"body '{name}' is moved by a joint in {side} only (a body a joint carries is named after its link)"
         for side, name in [("Pinocchio", n) for n in ours if n not in theirs]
@@ -171,10 +177,15 @@ def _pinocchio_kind(shortname: str) -> str | None:
 
 
 def mujoco_bodies(
-    mj_model: Any, locked_joints: Sequence[tuple[str, float]] = (), names: Mapping[str, str] | None = None
+    mj_model: Any,
+    locked_joints: Sequence[tuple[str, float]] = (),
+    names: Mapping[str, str] | None = None,
+    environment: Collection[str] = (),
 ) -> dict[str, MobileBody]:
     """MuJoCo's mobile bodies at qpos0 (locked joints at their value), each with the bodies rigidly
-    attached to it lumped in; bodies and joints by their name, or by its image in ``names``."""
+    attached to it lumped in; bodies and joints by their name, or by its image in ``names``; the
+    ``environment`` bodies and those below them left out (:class:`PinforceError` if one is not
+    a body, or hangs from the arm)."""
     import mujoco
 
     m, rename = mj_model, (names or {}).get
@@ -192,8 +203,10 @@ def mujoco_bodies(
         if name in locked:
             data.qpos[m.jnt_qposadr[k]] = locked[name]
     mujoco.mj_kinematics(m, data)
+    apart = _environment_bodies(m, body_name, environment)
     moving = {
-        b: _moving_joint(m, b, [joint_name[j] in locked for j in range(m.njnt)]) for b in range(m.nbody)
+        b: None if b in apart else _moving_joint(m, b, [joint_name[j] in locked for j in range(m.njnt)])
+        for b in range(m.nbody)
     }
     root = {}  # body -> the mobile body it moves with (0: the world)
     for b in range(m.nbody):
@@ -202,7 +215,7 @@ def mujoco_bodies(
             r = int(m.body_parentid[r])
         root[b] = r
     inertias: dict[int, pin.Inertia] = {}
-    for b in range(1, m.nbody):
+    for b in (b for b in range(1, m.nbody) if b not in apart):
         R = data.ximat[b].reshape(3, 3)
         body = pin.Inertia(float(m.body_mass[b]), data.xipos[b].copy(), R @ np.diag(m.body_inertia[b]) @ R.T)
         inertias[root[b]] = inertias[root[b]] + body if root[b] in inertias else body
@@ -220,7 +233,27 @@ def mujoco_bodies(
         inertia = inertias.get(b, pin.Inertia.Zero())
         kind = "revolute" if hinge else "prismatic"
         bodies[body_name[b]] = MobileBody(joint_name[j], kind, inertia, twist, limits, dynamics, lumped)
+    for b in apart:
+        parent = int(m.body_parentid[b])
+        if parent not in apart and root[parent] != 0:
+            raise PinforceError(
+                f"environment body '{body_name[b]}' hangs from the arm's body '{body_name[root[parent]]}'; "
+                "what the arm carries is part of the arm"
+            )
     return bodies
+
+
+def _environment_bodies(m: Any, body_name: Sequence[str], environment: Collection[str]) -> set[int]:
+    """The ids of the ``environment`` bodies and of every body below them (MuJoCo lists a body
+    after its parent)."""
+    unknown = set(environment) - set(body_name)
+    if unknown:
+        raise PinforceError(f"environment bodies {sorted(unknown)} are not bodies of the MuJoCo model")
+    apart: set[int] = set()
+    for b in range(1, m.nbody):
+        if body_name[b] in environment or int(m.body_parentid[b]) in apart:
+            apart.add(b)
+    return apart
 
 
 def _moving_joint(m: Any, body: int, locked: Sequence[bool]) -> int | None:
