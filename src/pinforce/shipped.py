@@ -20,13 +20,8 @@ from pinforce.errors import PinforceError, ScenarioError, SweepError
 from pinforce.files import atomic
 
 FOLDERS = ("robots", "examples")  # the repository's folders that ship, at the same relative places
-SUFFIXES = (
-    ".md",
-    ".py",
-    ".toml",
-    ".urdf",
-    ".xml",
-)  # the files of theirs that ship (setup.py copies the same)
+# the files of theirs that ship (setup.py copies the same); .xml: MuJoCo scenes (examples/mjcf)
+SUFFIXES = (".md", ".py", ".toml", ".urdf", ".xml")
 KINDS = {  # a kind of file run by name, and the folders under examples/ that hold it
     "scenario": ("scenarios", "plugins", "monitor", "mjcf"),
     "sweep": ("sweeps",),
