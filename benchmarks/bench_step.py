@@ -21,6 +21,9 @@ Measured in one process and one run, after a warm-up, as medians over repeats:
     chosen flags against aba and against the former -O3, interleaved;
 (g) the time to the first result (bench_run.py): ``pinforce run`` of the paper scenario without
     the viewer, end to end in fresh processes, ``run_wall_s`` (median wall) and ``run_cpu_s``.
+(h) the plants (bench_plants.py, under ``plants``): on planar3, UR5 and Panda, a bare
+    ``mujoco.mj_step`` of the arm's MuJoCo model against pinforce's RK4 and Euler steps, and each
+    registered plant's step through the plant seam against both, interleaved.
 
 A progress bar names each stage on a terminal (quiet otherwise).
 
@@ -49,6 +52,7 @@ from typing import Any
 import bench_compile
 import bench_compiled as compiled
 import bench_inlined as inlined
+import bench_plants
 import bench_run
 import numpy as np
 import pinocchio as pin
@@ -90,6 +94,7 @@ class Settings:
     compile_vs_O3: bool = True  # (f) also at the former -O3 (37-66 s at 24 joints)
     run_repeats: int = 5  # (g) runs of the command, after a warm-up
     run_overrides: tuple[str, ...] = ()  # (g) --set KEY=VALUE for the command
+    plant_steps: int = 2000  # (h) steps of dt per repeat of a bare mj_step and of a plant
 
     @classmethod
     def quick(cls) -> Settings:
@@ -108,6 +113,7 @@ class Settings:
             compile_vs_O3=False,
             run_repeats=1,
             run_overrides=("simulation.duration=0.05",),
+            plant_steps=20,
         )
 
 
@@ -271,8 +277,9 @@ def machine() -> dict[str, Any]:
     }
 
 
-STAGES = 10  # progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2,
-# chains, the command end to end
+# progress: the robots (up to 3), the paper scenario, the sweep, compiling, Monte Carlo x2, chains, the
+# command end to end, the plants
+STAGES = 11
 
 
 def _progress(enabled: bool) -> Any:
@@ -351,6 +358,9 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
     bar.set_description("bench: pinforce run, end to end")
     command = bench_run.run_wall(scenario, settings.run_repeats, settings.run_overrides)
     bar.update()
+    bar.set_description("bench: the plants")
+    plants = bench_plants.plant_costs(settings.repeats, settings.plant_steps, settings.step_duration)
+    bar.update()
     bar.close()
     out: dict[str, Any] = dict(robots["planar3"])
     out.update(
@@ -376,6 +386,7 @@ def run_benchmark(settings: Settings, scenario: Path = PAPER_SCENARIO) -> dict[s
         repeats=settings.repeats,
         quick=settings == Settings.quick(),
         robots=robots,
+        plants=plants,
         machine=host,
         load_average_after=list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
     )
@@ -449,6 +460,7 @@ def format_table(r: dict[str, Any]) -> str:
     ]
     lines += bench_compile.format_lines(r)
     lines.append(bench_run.format_line(r))
+    lines += bench_plants.format_lines(r["plants"])
     if r["machine"].get("load_average"):
         lines.append(f"load average before the run: {r['machine']['load_average'][0]:.2f}")
     return "\n".join(lines)

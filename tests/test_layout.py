@@ -92,7 +92,11 @@ def test_no_module_is_far_past_300_lines() -> None:
 
 
 # Modules of declarations only, with no behaviour of their own to test.
-WITHOUT_BEHAVIOUR = {"context.py": "frozen dataclasses", "outcome.py": "a dataclass"}
+WITHOUT_BEHAVIOUR = {
+    "context.py": "frozen dataclasses",
+    "outcome.py": "a dataclass",
+    "state.py": "named tuples",
+}
 
 
 def test_every_module_with_code_has_a_test_file_in_the_same_layout() -> None:

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -30,6 +29,7 @@ from pinforce.errors import FrameNotFound, PinforceError
 from pinforce.robot.axes import AXIS_INDEX, check_axes, row_slice
 from pinforce.robot.build import build_model
 from pinforce.robot.sources import RobotSource, find_package_dirs
+from pinforce.robot.state import KinematicState, Pose
 from pinforce.robot.urdf import read_urdf
 
 _new = tuple.__new__  # a NamedTuple from a tuple, without the Python-level __new__ (half the cost)
@@ -37,38 +37,6 @@ LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # the Pinocchio calls of the hot path, bound once (a module attribute costs a lookup per call)
 _frame_jacobian, _frame_placement = pin.computeFrameJacobian, pin.updateFramePlacement
 _gravity, _aba, _kinetic_energy = pin.computeGeneralizedGravity, pin.aba, pin.computeKineticEnergy
-
-
-class Pose(NamedTuple):
-    """The rotation rows of a pose task at one state (world-aligned frame at the tool)."""
-
-    R: np.ndarray  # (3, 3) the tool's orientation, world ← tool
-    omega: np.ndarray  # (r,) [rad/s] the task's rows of the tool's angular velocity ω
-    J_task: np.ndarray  # (p + r, n) the position rows J, then the rotation rows J_ω
-    rows: slice | np.ndarray | list[int]  # which of ω's three world axes the task has (a list on symbols)
-
-
-class KinematicState(NamedTuple):
-    """What one kinematics pass yields at (q, q̇); arrays belong to the caller after return.
-
-    X, Ẋ and J are the task's position rows; ``pose`` has its rotation rows, or is None
-    for a position task."""
-
-    q: np.ndarray  # (n,) [rad]
-    v: np.ndarray  # (n,) [rad/s]
-    X: np.ndarray  # (p,) [m]
-    Xdot: np.ndarray  # (p,) [m/s]
-    J: np.ndarray  # (p, n) [m/rad]
-    G: np.ndarray  # (n,) [N·m]
-    pose: Pose | None = None
-
-    def copy(self) -> KinematicState:
-        """A copy whose arrays are its own."""
-        pose = self.pose
-        if pose is not None:
-            pose = Pose(pose.R.copy(), pose.omega.copy(), pose.J_task.copy(), pose.rows)
-        q, v, X, Xdot, J, G = (np.array(a, copy=True) for a in self[:6])
-        return KinematicState(q, v, X, Xdot, J, G, pose)
 
 
 class Robot:
@@ -152,6 +120,11 @@ class Robot:
         )
         model = build_model(source, text)
         return cls(model, end_effector, task_axes, name=model.name, source=source)
+
+    @classmethod
+    def from_source(cls, source: RobotSource, end_effector: str, task_axes: str = "xyz") -> Robot:
+        """The arm of a source's file: its URDF, or its MuJoCo scene (:mod:`pinforce.robot.mjcf`)."""
+        return cls(build_model(source), end_effector, task_axes, source=source)
 
     @classmethod
     def from_urdf_text(
