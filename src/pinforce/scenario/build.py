@@ -24,6 +24,7 @@ from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement
 from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
 from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
 from pinforce.robot.model import Robot
+from pinforce.robot.payload import with_payload
 from pinforce.robot.reach import check_reachable, solve_task_ik
 from pinforce.scenario.load import Scenario, warn_ignored
 from pinforce.scenario.preflight import SAMPLES, StepCheck, StepWarning, check_step, enforce
@@ -74,6 +75,7 @@ def load_robot(scenario: Scenario) -> Robot:
         robot = Robot.from_urdf(
             scenario.resolve(rs.urdf), rs.end_effector, rs.task_axes or "xyz", package_dirs, locked
         )
+    robot = with_payload(robot, rs.payload)
     return robot.with_rotation(rs.rotation_axes) if rs.rotation_axes else robot
 
 

@@ -28,6 +28,7 @@ from pinforce.monitoring import keys as monitoring
 from pinforce.monitoring.estimators import ESTIMATORS
 from pinforce.robot.axes import valid_axes
 from pinforce.robot.catalog import EXAMPLE_ROBOT_DATA, example_robot_data_file
+from pinforce.robot.packages import PACKAGE, package_file
 from pinforce.scenario import sections
 from pinforce.scenario.folder import check_name
 from pinforce.scenario.toml import read_toml, set_dotted
@@ -89,9 +90,12 @@ class Scenario:
     def resolve(self, relative: str) -> Path:
         """A path from the file, relative to the scenario's folder; ``example-robot-data:PATH`` is
         PATH in the installed example-robot-data's robots folder (a :class:`ScenarioError` if it
-        has no such file), so that a scenario on one of its robots holds no machine's path."""
+        has no such file), and ``package://PKG/PATH`` is PATH in the installed package PKG
+        (:mod:`pinforce.robot.packages`), so that a scenario on one of their robots holds no machine's path."""
         if relative.startswith(EXAMPLE_ROBOT_DATA):
             return example_robot_data_path(relative)
+        if relative.startswith(PACKAGE):
+            return installed_package_path(relative)
         p = Path(relative).expanduser()
         return p if p.is_absolute() else (self.folder / p)
 
@@ -106,6 +110,15 @@ def example_robot_data_path(written: str) -> Path:
             "robots folder, e.g. 'example-robot-data:kinova_description/robots/kinova.urdf'"
         )
     return found[0]
+
+
+def installed_package_path(written: str) -> Path:
+    """The file ``package://PKG/PATH`` names in an installed package; a one-line :class:`ScenarioError`
+    if PKG is not installed or has no such file."""
+    try:
+        return package_file(written)
+    except PinforceError as exc:
+        raise ScenarioError(f"robot.urdf {exc}") from None
 
 
 def load_scenario(
@@ -242,8 +255,8 @@ def _check_across(s: Scenario) -> None:
         )
     if r.urdf and not r.end_effector:
         raise ScenarioError("missing key 'robot.end_effector' (a robot given by urdf needs its frame)")
-    if r.urdf.startswith(EXAMPLE_ROBOT_DATA):
-        example_robot_data_path(r.urdf)  # refused at load, not when the run is built
+    if r.urdf.startswith((EXAMPLE_ROBOT_DATA, PACKAGE)):
+        s.resolve(r.urdf)  # refused at load, not when the run is built
     for key, example in (("task_axes", "'xz'"), ("rotation_axes", "'xyz'")):
         axes = r[key]
         if axes and not valid_axes(axes):

@@ -56,6 +56,7 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "urdf": robot.source.urdf if robot.source is not None else str(s.resolve(s.robot.urdf).resolve()),
         "end_effector": robot.end_effector,
         "task_axes": robot.task_axes,
+        "robot_payload": dict(s.robot.payload) if s.robot.payload.mass > 0.0 else None,
         "environment": s.environment.name,
         "environment_title": env.title,
         "environment_params": env.to_params(),

@@ -11,7 +11,8 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from pinforce.errors import ScenarioError
+from pinforce.errors import PinforceError, ScenarioError
+from pinforce.robot import payload
 from pinforce.schema import Key, Params, check_table
 from pinforce.simulation.integrators import INTEGRATORS
 
@@ -20,7 +21,7 @@ ROBOT = (
         "urdf",
         "string",
         "",
-        doc='a URDF file (relative to the scenario, or "example-robot-data:PATH"); or give name',
+        doc='a URDF file (relative to the scenario, "example-robot-data:PATH" or "package://PKG/PATH"); or give name',
     ),
     Key(
         "name",
@@ -65,9 +66,18 @@ LOCKED_JOINTS_DOC = (
 
 
 def check_robot(table: Mapping[str, Any]) -> Params:
-    """The [robot] table checked: the keys of :data:`ROBOT`, and ``locked_joints`` as a tuple of
-    (joint name, value [rad or m]) pairs."""
-    params = check_table(ROBOT, table, "robot", subtables=("locked_joints",))
+    """The [robot] table checked: the keys of :data:`ROBOT`, ``locked_joints`` as a tuple of
+    (joint name, value [rad or m]) pairs, and [robot.payload] (:mod:`pinforce.robot.payload`)."""
+    params = check_table(ROBOT, table, "robot", subtables=("locked_joints", "payload"))
+    load = table.get("payload", {})
+    if not isinstance(load, dict):
+        raise ScenarioError(f"robot.payload must be a table [robot.payload] (mass, com, inertia); got {load!r}")
+    load_params = check_table(payload.KEYS, load, "robot.payload")
+    if load_params.mass > 0.0:
+        try:
+            payload.inertia_matrix(load_params.inertia)
+        except PinforceError as exc:
+            raise ScenarioError(str(exc)) from None
     locked = table.get("locked_joints", {})
     if not isinstance(locked, dict):
         raise ScenarioError(
@@ -81,7 +91,7 @@ def check_robot(table: Mapping[str, Any]) -> Params:
         if abs(value) > 1e4:
             raise ScenarioError(f"robot.locked_joints.{name} must be within [-10000, 10000], got {value:g}")
         pairs.append((name, float(value)))
-    return Params({**params, "locked_joints": tuple(pairs)})
+    return Params({**params, "locked_joints": tuple(pairs), "payload": load_params})
 
 
 SIMULATION = (
