@@ -21,7 +21,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from pinforce.errors import FrameNotFound, PinforceError
+from pinforce.errors import FrameNotFound
+from pinforce.matrices import as_matrix, check_gain
 from pinforce.schema import Key, Params
 
 if TYPE_CHECKING:
@@ -44,14 +45,10 @@ KEYS = (
 
 
 def inertia_matrix(inertia: float | list[float] | list[list[float]]) -> np.ndarray:
-    """The 3×3 rotational inertia [kg·m²] of a number (times I), 3 moments (a diagonal) or a matrix."""
-    I_c = np.asarray(inertia, dtype=float)
-    if I_c.ndim == 0:
-        return float(I_c) * np.eye(3)
-    if I_c.shape == (3,):
-        return np.diag(I_c)
-    if I_c.shape != (3, 3) or not np.allclose(I_c, I_c.T, rtol=0.0, atol=1e-12 * max(1.0, np.abs(I_c).max())):
-        raise PinforceError(f"robot.payload.inertia must be a number, 3 moments or a symmetric 3×3; got {inertia}")
+    """The 3×3 rotational inertia [kg·m²] of a number (times I), 3 moments (a diagonal) or a matrix;
+    :class:`~pinforce.errors.InvalidGain` unless symmetric positive semidefinite."""
+    I_c = as_matrix("robot.payload.inertia", inertia, 3)
+    check_gain("robot.payload.inertia", I_c, 3, definite=False)
     return I_c
 
 

@@ -91,7 +91,7 @@ class Scenario:
         """A path from the file, relative to the scenario's folder; ``example-robot-data:PATH`` is
         PATH in the installed example-robot-data's robots folder (a :class:`ScenarioError` if it
         has no such file), and ``package://PKG/PATH`` is PATH in the installed package PKG
-        (:mod:`pinforce.robot.packages`), so that a scenario on one of their robots holds no machine's path."""
+        (:mod:`pinforce.robot.packages`): a scenario on one of their robots holds no machine's path."""
         if relative.startswith(EXAMPLE_ROBOT_DATA):
             return example_robot_data_path(relative)
         if relative.startswith(PACKAGE):

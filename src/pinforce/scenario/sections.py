@@ -21,7 +21,7 @@ ROBOT = (
         "urdf",
         "string",
         "",
-        doc='a URDF file (relative to the scenario, "example-robot-data:PATH" or "package://PKG/PATH"); or give name',
+        doc='a URDF file: relative to the scenario, "example-robot-data:PATH" or "package://PKG/PATH"',
     ),
     Key(
         "name",
@@ -71,7 +71,9 @@ def check_robot(table: Mapping[str, Any]) -> Params:
     params = check_table(ROBOT, table, "robot", subtables=("locked_joints", "payload"))
     load = table.get("payload", {})
     if not isinstance(load, dict):
-        raise ScenarioError(f"robot.payload must be a table [robot.payload] (mass, com, inertia); got {load!r}")
+        raise ScenarioError(
+            f"robot.payload must be a table [robot.payload] (mass, com, inertia); got {load!r}"
+        )
     load_params = check_table(payload.KEYS, load, "robot.payload")
     if load_params.mass > 0.0:
         try:
