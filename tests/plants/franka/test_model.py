@@ -4,6 +4,8 @@ significant digits, hand included; and what differs, exactly what docs/real-arm.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -31,7 +33,7 @@ LOSSES = ("armature [kg·m² or kg]", "damping [N·m·s/rad or N·s/m]", "fricti
 
 
 @pytest.fixture(scope="module")
-def models() -> tuple[Robot, object]:
+def models() -> tuple[Robot, Any]:
     return load_robot(load_scenario(FR3_TABLE)), simulator_model()
 
 
@@ -40,7 +42,7 @@ def kinds(lines: list[str]) -> set[tuple[str, str]]:
     return {(line.split("'")[1], line.split(": ")[1].split(" differs")[0]) for line in lines}
 
 
-def test_the_same_bodies_joints_and_axes_to_1e_9(models: tuple[Robot, object]) -> None:
+def test_the_same_bodies_joints_and_axes_to_1e_9(models: tuple[Robot, Any]) -> None:
     robot, mj = models
     found = model_differences(robot.model, mj, names=NAMES, locked_joints=FINGERS, tol=1e-9)
     assert not [line for line in found if "twist" in line or " only" in line or "gravity" in line]
@@ -48,7 +50,7 @@ def test_the_same_bodies_joints_and_axes_to_1e_9(models: tuple[Robot, object]) -
 
 
 def test_inertials_agree_to_the_mjcfs_digits_hand_included_and_only_the_listed_differ(
-    models: tuple[Robot, object],
+    models: tuple[Robot, Any],
 ) -> None:
     """At the MJCF's rounding, the only differences are its drive losses on all seven joints and its
     narrower limits on all but joint 3; link7 with the payload weighs what MuJoCo's link7, hand and
@@ -68,7 +70,7 @@ def test_inertials_agree_to_the_mjcfs_digits_hand_included_and_only_the_listed_d
     assert robot.model.inertias[7].mass == pytest.approx(1.387143, rel=SIX_DIGITS)
 
 
-def test_the_mjcfs_limits_lie_inside_the_urdfs(models: tuple[Robot, object]) -> None:
+def test_the_mjcfs_limits_lie_inside_the_urdfs(models: tuple[Robot, Any]) -> None:
     """The simulator's (safe) limits are narrower: a posture inside them is inside the URDF's."""
     import mujoco
 
@@ -82,7 +84,7 @@ def test_the_mjcfs_limits_lie_inside_the_urdfs(models: tuple[Robot, object]) -> 
 
 
 def test_the_drive_losses_are_read_from_the_mjcf_in_the_models_joint_order(
-    models: tuple[Robot, object],
+    models: tuple[Robot, Any],
 ) -> None:
     """The values docs/real-arm.md lists: armature 0.195 (joints 1–4) / 0.074 kg·m² (5–7), damping
     0.21 N·m·s/rad, frictionloss 1.137 (1–4), 0.763, 0.44, 0.248 N·m."""
