@@ -17,7 +17,7 @@ a simulator that reports its motors' torque has drive losses between them:
 
 (``armature`` a, ``damping`` D, ``coulomb`` f_c [N·m], ``slip_speed`` v_s [rad/s]; franky-sim's
 MJCF values by :func:`pinforce.plants.franka.model.drive_losses`, docs/real-arm.md). At rest
-(q̇ = 0) r settles to τ_J − G(q): the estimate is F = −(Jᵀ)⁺ (τ_measured − model torques), and
+(q̇ = 0) r settles to τ_ext = G(q) − τ_link: the estimate is F = (Jᵀ)⁺ (τ_measured − model torques), and
 a dry friction that holds part of the load is not seen, an error up to |(Jᵀ)⁺ f_c|.
 
 The contact force follows from model (1), where the tool's force F on the environment acts on
