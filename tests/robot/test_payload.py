@@ -62,7 +62,8 @@ def test_the_robots_own_model_is_not_changed_and_no_mass_is_no_payload(ur5: Robo
     before = [np.array(Y.toDynamicParameters()) for Y in ur5.model.inertias]
     loaded = with_payload(ur5, params())
     assert all(
-        np.array_equal(a, np.array(Y.toDynamicParameters())) for a, Y in zip(before, ur5.model.inertias, strict=True)
+        np.array_equal(a, np.array(Y.toDynamicParameters()))
+        for a, Y in zip(before, ur5.model.inertias, strict=True)
     )
     assert loaded is not ur5 and loaded.end_effector == ur5.end_effector
     assert with_payload(ur5, params(mass=0.0)) is ur5
