@@ -201,11 +201,14 @@ def view(args: argparse.Namespace) -> int:
 
 def compare_runs(args: argparse.Namespace) -> int:
     """``pinforce compare RUN_DIR RUN_DIR ...``: overlay finished runs, tabulate their figures."""
-    from pinforce.viewing.compare import compare, format_table
+    from pinforce.viewing.compare import compare_with_gaps, format_table
+    from pinforce.viewing.gap import format_gaps
 
-    rows = compare(args.run_dirs, args.out)
+    rows, gaps = compare_with_gaps(args.run_dirs, args.out)
     print(format_table(rows))
-    print(f"compare.png and compare.csv in {args.out}")
+    print(f"\nthe gap to {rows[0]['run']}, on its time base:")
+    print(format_gaps(gaps))
+    print(f"compare.png, compare.csv, compare_gap.csv, compare_path.png, compare_torques.png in {args.out}")
     return EXIT_OK
 
 

@@ -3,7 +3,10 @@
 ``pinforce compare RUN_DIR RUN_DIR ... [--out DIR]`` reads each run folder (its
 ``summary.json`` and ``trajectory.npz``), writes ``compare.png`` and ``compare.csv``
 into DIR and prints the table. The figures are those of :meth:`Result.summary`,
-recomputed from the recorded arrays.
+recomputed from the recorded arrays. Beside them, the gap of each run to the first
+(:mod:`pinforce.viewing.gap`: path, force and torques on a common time base, for a
+simulation against a robot run), in ``compare_gap.csv``, ``compare_path.png`` and
+``compare_torques.png``.
 """
 
 from __future__ import annotations
@@ -109,16 +112,34 @@ def plot_comparison(labels: list[str], results: list[Result], path: Path) -> Non
 
 
 def compare(run_dirs: list[Path], out_dir: Path) -> list[dict[str, Any]]:
-    """Write ``compare.png`` and ``compare.csv`` of the runs into out_dir; returns the table's rows."""
+    """Write the comparison of the runs into out_dir (:func:`compare_with_gaps`); returns the table's rows."""
+    return compare_with_gaps(run_dirs, out_dir)[0]
+
+
+def compare_with_gaps(
+    run_dirs: list[Path], out_dir: Path
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Write ``compare.png``, ``compare.csv`` and the gap to the first run (``compare_gap.csv``,
+    ``compare_path.png``, ``compare_torques.png``) into out_dir; returns the rows of both tables."""
+    from pinforce.viewing import gap
+
     if len(run_dirs) < 2:
         raise PinforceError(f"give at least two run folders to compare, got {len(run_dirs)}")
     results = [load_run(d) for d in run_dirs]
     labels = labels_of(run_dirs)
     rows = comparison_rows(labels, results)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with atomic(out_dir / "compare.csv") as tmp, tmp.open("w", newline="", encoding="utf-8") as f:
+    _write_csv(out_dir / "compare.csv", rows)
+    plot_comparison(labels, results, out_dir / "compare.png")
+    gaps = gap.gap_rows(labels, results)
+    _write_csv(out_dir / "compare_gap.csv", gaps)
+    gap.plot_paths(labels, results, out_dir / "compare_path.png")
+    gap.plot_torques(labels, results, out_dir / "compare_torques.png")
+    return rows, gaps
+
+
+def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+    with atomic(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    plot_comparison(labels, results, out_dir / "compare.png")
-    return rows
