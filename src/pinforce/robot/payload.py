@@ -2,8 +2,8 @@
 
 The FR3's URDF ends at the flange (``link8``); the Franka Hand on it (0.73 kg) is what
 libfranka calls the end effector's load (``m_ee``, ``F_x_Cee``, ``I_ee`` in its robot
-state). Without it the last joint's inertia about its axis is 5.6e-7 kg·m², a model
-no real arm has. The payload's spatial inertia is added to the inertia of the joint
+state). Without it the last joint's inertia about its axis is 1.2e-4 kg·m² (with it,
+1.9e-3), a model no real arm has. The payload's spatial inertia is added to the inertia of the joint
 that carries frame f (Pinocchio's ``model.inertias[parent]``), expressed there by the
 frame's placement ``jMf``:
 
