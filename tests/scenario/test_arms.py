@@ -92,11 +92,19 @@ BOUNDS: dict[str, dict[str, Any]] = {
     ),
 }
 POSE = sorted(name for name, b in BOUNDS.items() if "orientation" in b)
+# Scenarios on the URDF of an optional package, run where it is installed. Measured: fr3_table (franky-sim's
+# FR3 and its hand) 2.43/3.22/2.25 mm, |F| rms 5.74 N, final 5.62 N, 38.3 N·m, 0.059 rad.
+EXTRA_BOUNDS: dict[str, tuple[str, dict[str, Any]]] = {
+    "fr3_table": (
+        "franky_sim",
+        dict(error=(0.0028, 0.0036, 0.0026), force=((5.3, 6.2), (5.3, 5.9)), torque=42.0, self=0.1),
+    ),
+}
 
 
 def test_every_shipped_scenario_is_covered() -> None:
     shipped = {p.stem for p in SCENARIOS.glob("*.toml")}
-    assert shipped == set(BOUNDS) | {"paper"}  # paper.toml: tests/scenario/test_paper.py
+    assert shipped == set(BOUNDS) | set(EXTRA_BOUNDS) | {"paper"}  # paper.toml: tests/scenario/test_paper.py
 
 
 @pytest.fixture(scope="module")
@@ -122,9 +130,20 @@ def _line(name: str, s: dict[str, Any]) -> str:
 @pytest.mark.parametrize("name", sorted(BOUNDS))
 def test_scenario_meets_its_bounds(runs, name: str) -> None:
     setup, res = runs[name]
+    _check_bounds(name, setup, res, BOUNDS[name])
+
+
+@pytest.mark.parametrize("name", sorted(EXTRA_BOUNDS))
+def test_a_scenario_on_an_optional_package_meets_its_bounds(name: str) -> None:
+    package, bounds = EXTRA_BOUNDS[name]
+    pytest.importorskip(package)
+    setup = pinforce.build(pinforce.load_scenario(SCENARIOS / f"{name}.toml"))
+    _check_bounds(name, setup, pinforce.run_simulation(setup), bounds)
+
+
+def _check_bounds(name: str, setup: pinforce.Setup, res: pinforce.Result, b: dict[str, Any]) -> None:
     s = res.summary()
     print(_line(name, s))
-    b = BOUNDS[name]
     assert res.status == "completed" and [c.key for c in setup.preconditions] == ["condition_10"]
     assert all(c.holds for c in setup.preconditions)
     assert s["rms_error_m"] < b["error"][0] and s["max_error_m"] < b["error"][1]
