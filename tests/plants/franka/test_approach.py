@@ -130,3 +130,44 @@ def test_gains_that_are_not_positive_definite_are_refused() -> None:
 
     with pytest.raises(InvalidGain, match=r"approach\.Kd"):
         Approach(params(Kp=[1.0], Kd=[[-1.0]]), np.array([-1.0]), np.array([1.0]), np.array([1.0]))
+
+
+def test_the_approach_runs_on_an_arm_with_rotors_and_is_logged(fr3: Robot, tmp_path: Path) -> None:
+    """On pinforce's own FR3 with the simulator's rotor inertia (its MJCF armature in Pinocchio's
+    model, which ABA adds to M), τ held over each 1 ms and integrated by RK4: the joint PD with the
+    model's gravity follows ruckig's profile and holds q₀ (measured: 4.7 mrad behind the reference
+    at most, 0.12 mrad from q₀ after 0.5 s of settling). The log is the run as sent, written whole."""
+    import pinocchio as pin
+
+    from pinforce.plants.franka.approach import APPROACH_FILE, ApproachLog
+    from pinforce.plants.franka.model import drive_losses, simulator_model
+
+    model = pin.Model(fr3.model)
+    model.armature[:] = drive_losses(fr3.model, simulator_model())["armature"]
+    data = model.createData()
+    approach = Approach.for_robot(params(), fr3)
+    q_start = np.array([0.3, -0.4, 0.2, -1.9, -0.3, 1.5, 0.2])
+    q0 = np.array([0.0, 0.2, 0.0, -2.2, 0.0, 2.4, 0.785])
+    plan = approach.plan(q_start, q0, PERIOD)
+    log = ApproachLog(plan)
+    q, v, h = q_start.copy(), np.zeros(7), PERIOD / 4
+    for k in range(len(plan.t)):
+        tau = approach.torque(pin.computeGeneralizedGravity(model, data, q), q, v, *plan.row(k))
+        log.add(plan.t[k], q, v, k, tau)
+        for _ in range(4):
+            k1 = (v, pin.aba(model, data, q, v, tau))
+            k2 = (v + h / 2 * k1[1], pin.aba(model, data, q + h / 2 * k1[0], v + h / 2 * k1[1], tau))
+            k3 = (v + h / 2 * k2[1], pin.aba(model, data, q + h / 2 * k2[0], v + h / 2 * k2[1], tau))
+            k4 = (v + h * k3[1], pin.aba(model, data, q + h * k3[0], v + h * k3[1], tau))
+            q = q + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            v = v + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    summary = log.summary()
+    assert summary["cycles"] == len(plan.t) and summary["move_duration_s"] == plan.move_duration
+    assert summary["max_tracking_error_rad"] < 0.01
+    assert summary["final_error_rad"] < 5e-4
+    arrays = log.arrays()
+    assert np.all(arrays["q"] >= approach.lower) and np.all(arrays["q"] <= approach.upper)
+    saved = np.load(log.save(tmp_path))
+    assert sorted(saved.files) == sorted(arrays) and (tmp_path / APPROACH_FILE).is_file()
+    assert all(np.array_equal(saved[name], arrays[name]) for name in arrays)
+    assert [p.name for p in tmp_path.iterdir()] == [APPROACH_FILE]  # no temporary file left

@@ -22,15 +22,22 @@ at t_k = k·period. The law that follows it is joint PD plus the model's gravity
 
 (:meth:`Approach.torque`), so that a plant that adds gravity itself (libfranka) sends
 τ − G(q), as for the scenario's law.
+
+The run folder records the phase: :class:`ApproachLog` keeps each cycle's measured (q, q̇),
+reference and torque, and writes them as ``approach.npz`` beside the scenario's
+``trajectory.npz`` (t from the phase's start; the scenario's t = 0 is the phase's end), with
+its figures (:meth:`ApproachLog.summary`) for ``summary.json``.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NamedTuple
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from pinforce.errors import PinforceError
+from pinforce.files import atomic
 from pinforce.matrices import as_matrix, check_gain
 from pinforce.schema import Key, Params
 
@@ -230,3 +237,55 @@ class Approach:
     ) -> bool:
         """Within ``position`` [rad] of q_target on every joint, each slower than ``speed`` [rad/s]."""
         return bool(np.all(np.abs(q - q_target) <= position) and np.all(np.abs(v) <= speed))
+
+
+APPROACH_FILE = "approach.npz"
+
+
+class ApproachLog:
+    """The approach as it ran, one row per cycle: t (K,) [s] from the phase's start, q, v (K, n)
+    measured [rad], [rad/s], q_ref, v_ref (K, n) the reference, tau (K, n) [N·m] the torque of
+    :meth:`Approach.torque` (gravity included)."""
+
+    NAMES = ("q", "v", "q_ref", "v_ref", "tau")
+
+    def __init__(self, reference: JointReference) -> None:
+        self.reference = reference
+        self.t: list[float] = []
+        self.columns: dict[str, list[np.ndarray]] = {name: [] for name in self.NAMES}
+
+    def add(self, t: float, q: np.ndarray, v: np.ndarray, k: int, tau: np.ndarray) -> None:
+        """Cycle k's measurement (q, q̇) at t [s], its reference row k and the torque τ sent for it."""
+        q_ref, v_ref = self.reference.row(k)
+        self.t.append(float(t))
+        for name, value in zip(self.NAMES, (q, v, q_ref, v_ref, tau), strict=True):
+            self.columns[name].append(np.array(value, dtype=float))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """t (K,) and q, v, q_ref, v_ref, tau (K, n)."""
+        n = self.reference.q.shape[1]
+        out = {"t": np.array(self.t, dtype=float)}
+        out.update({name: np.array(rows).reshape(len(self.t), n) for name, rows in self.columns.items()})
+        return out
+
+    def summary(self) -> dict[str, Any]:
+        """``move_duration_s`` (ruckig's), ``duration_s`` (as run), ``cycles``, ``max_tracking_error_rad``
+        (largest |q − q_ref| over the phase) and ``final_error_rad`` (largest |q − q₀| at its end)."""
+        a = self.arrays()
+        if not len(a["t"]):
+            return {"move_duration_s": self.reference.move_duration, "duration_s": 0.0, "cycles": 0}
+        return {
+            "move_duration_s": self.reference.move_duration,
+            "duration_s": float(a["t"][-1] - a["t"][0]),
+            "cycles": len(a["t"]),
+            "max_tracking_error_rad": float(np.abs(a["q"] - a["q_ref"]).max()),
+            "final_error_rad": float(np.abs(a["q"][-1] - self.reference.q[-1]).max()),
+        }
+
+    def save(self, out_dir: Path) -> Path:
+        """Write :data:`APPROACH_FILE` into out_dir atomically; its path."""
+        path = Path(out_dir) / APPROACH_FILE
+        arrays: dict[str, Any] = self.arrays()
+        with atomic(path) as tmp:
+            np.savez_compressed(tmp, **arrays)
+        return path
