@@ -5,14 +5,13 @@ placements ``model.jointPlacements``, axes, ``model.inertias`` and armature), in
 Featherstone's articulated-body form with Pinocchio's conventions (spatial vectors
 [linear; angular], each body in its joint's frame):
 
-    X = h(q) (2) and J (3), the task rows of the frame Jacobian (LOCAL_WORLD_ALIGNED);
-    G(q) = RNEA(q, 0, 0);
+    X = h(q) (2), J (3) and the tool's R: the task rows of the frame Jacobian (LOCAL_WORLD_ALIGNED);
+    H + G = RNEA(q, q̇, 0), G(q) = RNEA(q, 0, 0), and J̇q̇ (4), the tool's acceleration at q̈ = 0;
     q̈ = ABA(q, q̇, τ) = M⁻¹ (τ − H − G) (1), and T = ½ q̇ᵀ M q̇ = ½ Σᵢ vᵢᵀ Iᵢ vᵢ.
 
 Joints with one degree of freedom (revolute or prismatic, aligned with an axis or
 not) are supported; :func:`unsupported` says why another model is not. The
-expressions are checked against ``pin.aba``, ``pin.computeGeneralizedGravity`` and
-``pin.computeFrameJacobian`` at random states (tests/compiled/test_symbolic.py).
+expressions are checked against Pinocchio's at random states (tests/compiled/test_symbolic.py).
 """
 
 from __future__ import annotations
@@ -170,9 +169,8 @@ class SymbolicRobot:
         return position, ca.horzcat(*columns), R @ ca.DM(self.frame_rotation)
 
     def bias_acceleration(self, kin: Kinematics, v: Sym) -> Sym:
-        """J̇ q̇ (p + r,) [m/s², rad/s²] of (4): the end-effector point's classical acceleration at
-        q̈ = 0, in the world's axes: R (a + ω̇ × r + ω × (v + ω × r)) of its joint's spatial (v, ω),
-        (a, ω̇), r the frame's offset in the joint's frame; a pose task's rows of R ω̇ below."""
+        """J̇ q̇ (p + r,) [m/s², rad/s²] of (4), the tool point's acceleration at q̈ = 0 in the world's
+        axes, R (a + ω̇ × r + ω × (v + ω × r)) (r its offset in its joint's frame), then R ω̇'s rows."""
         vel, acc = self._velocities(kin, v, ca.SX.zeros(6))
         i = self.frame_joint - 1
         r = ca.DM(self.frame_placement)
@@ -204,12 +202,11 @@ class SymbolicRobot:
         return ca.SX(np.concatenate((-self.gravity, np.zeros(3))))  # gravity as a base acceleration
 
     def gravity_torque(self, kin: Kinematics) -> Sym:
-        """G(q) (n,) [N·m] by RNEA with q̇ = q̈ = 0."""
-        return self.nonlinear_effects(kin)
+        """G(q) (n,) [N·m] by RNEA with q̇ = q̈ = 0 (its velocity terms are zeros CasADi drops)."""
+        return self.nonlinear_effects(kin, ca.SX.zeros(self.n))
 
     def _velocities(self, kin: Kinematics, v: Sym, base: Sym) -> tuple[list[Sym], list[Sym]]:
-        """Each body's spatial velocity vᵢ and acceleration aᵢ at q̈ = 0 (in its own frame), the
-        base accelerating by ``base``: vᵢ = X vₚ + S q̇ᵢ, aᵢ = X aₚ + vᵢ × S q̇ᵢ."""
+        """Each body's vᵢ = X vₚ + S q̇ᵢ and aᵢ = X aₚ + vᵢ × S q̇ᵢ at q̈ = 0, the base's a = ``base``."""
         vel: list[Sym] = []
         acc: list[Sym] = []
         for i, joint in enumerate(self.joints):
@@ -220,21 +217,13 @@ class SymbolicRobot:
             acc.append(self._act_inv(R, p, parent) + self._cross_motion(vel[i], vJ))
         return vel, acc
 
-    def nonlinear_effects(self, kin: Kinematics, v: Sym | None = None) -> Sym:
-        """H(q, q̇) + G(q) (n,) [N·m] of model (1) by RNEA with q̈ = 0; G alone without q̇."""
-        a: list[Sym] = []
-        f: list[Sym] = []
-        if v is None:
-            for i, joint in enumerate(self.joints):
-                R, p = kin.local[i]
-                parent = self._base_acceleration() if joint.parent == 0 else a[joint.parent - 1]
-                a.append(self._act_inv(R, p, parent))
-                f.append(ca.DM(self.inertias[i]) @ a[i])
-        else:
-            vel, a = self._velocities(kin, v, self._base_acceleration())
-            for i in range(self.n):
-                inertia = ca.DM(self.inertias[i])
-                f.append(inertia @ a[i] + self._cross_force(vel[i], inertia @ vel[i]))
+    def nonlinear_effects(self, kin: Kinematics, v: Sym) -> Sym:
+        """H(q, q̇) + G(q) (n,) [N·m] of model (1) by RNEA with q̈ = 0."""
+        vel, a = self._velocities(kin, v, self._base_acceleration())
+        f = [
+            ca.DM(inertia) @ a[i] + self._cross_force(vel[i], ca.DM(inertia) @ vel[i])
+            for i, inertia in enumerate(self.inertias)
+        ]
         G: list[Sym] = [ca.SX(0)] * self.n
         for i in reversed(range(self.n)):
             G[i] = (self._subspace(i).T @ f[i])[0]
