@@ -1,0 +1,1 @@
+"""A Franka arm (FR3, Panda) over libfranka: the plant, its safety supervisor and its timing."""
