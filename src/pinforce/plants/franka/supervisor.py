@@ -35,8 +35,8 @@ KEYS = (
     Key("torque_rate_limit", "number", 1000.0, "N·m/s", "largest rate of the torque sent", 0.0, True),
     Key("joint_limit_margin", "number", 0.05, "rad", "closest a joint may come to its URDF limits", 0.0),
     Key("joint_speed_limit", "number", 1.0, "rad/s", "largest joint speed", 0.0, True),
-    Key("workspace_min", "vector", [-0.9, -0.9, 0.0], "m", "lower corner of the tool's box (world)", length=3),
-    Key("workspace_max", "vector", [0.9, 0.9, 1.3], "m", "upper corner of the tool's box (world)", length=3),
+    Key("workspace_min", "vector", [-0.9, -0.9, 0.0], "m", "the tool's box, lower corner (world)", length=3),
+    Key("workspace_max", "vector", [0.9, 0.9, 1.3], "m", "the tool's box, upper corner (world)", length=3),
     Key("contact_force_limit", "number", 30.0, "N", "largest contact force |f|", 0.0, True),
     Key("deadline", "number", 5e-4, "s", "the law's compute time per cycle allowed", 0.0, True),
     Key("deadline_misses", "integer", 3, "", "cycles in a row beyond the deadline that stop the run", 1),
@@ -52,7 +52,7 @@ class Trip(NamedTuple):
 
 @dataclass(frozen=True)
 class Limits:
-    """The supervisor's limits. Shapes: torque, joint_low, joint_high (n,); workspace_min, workspace_max (3,)."""
+    """The supervisor's limits. Shapes: torque, joint_low, joint_high (n,); workspace_min, _max (3,)."""
 
     torque: np.ndarray  # [N·m]
     torque_rate: float  # [N·m/s]
@@ -75,7 +75,8 @@ class Limits:
         low, high = np.asarray(params["workspace_min"]), np.asarray(params["workspace_max"])
         if not np.all(low < high):
             raise ScenarioError(
-                f"plant.workspace_min {low.tolist()} must be below plant.workspace_max {high.tolist()} on each axis"
+                f"plant.workspace_min {low.tolist()} must be below plant.workspace_max {high.tolist()} "
+                "on each axis"
             )
         margin = params["joint_limit_margin"]
         if not np.all(lower + margin < upper - margin):
@@ -123,17 +124,17 @@ class Supervisor:
                 )
         else:
             self.in_a_row = 0
-        if (trip := _beyond("torque_limit", "torque", np.abs(U), lim.torque, "N·m")) is not None:
-            return trip
-        rate = np.abs(sent - self.last_sent) / period
-        if (trip := _beyond("torque_rate_limit", "torque rate", rate, lim.torque_rate, "N·m/s")) is not None:
-            return trip
-        if (trip := _beyond("joint_limit_margin", "position", lim.joint_low - q, 0.0, "rad", "below")) is not None:
-            return trip
-        if (trip := _beyond("joint_limit_margin", "position", q - lim.joint_high, 0.0, "rad", "above")) is not None:
-            return trip
-        if (trip := _beyond("joint_speed_limit", "speed", np.abs(v), lim.joint_speed, "rad/s")) is not None:
-            return trip
+        checks = (
+            ("torque_limit", "torque", np.abs(U), lim.torque, "N·m", "beyond"),
+            ("torque_rate_limit", "torque rate", np.abs(sent - self.last_sent) / period, lim.torque_rate,
+             "N·m/s", "beyond"),
+            ("joint_limit_margin", "position", lim.joint_low - q, 0.0, "rad", "below"),
+            ("joint_limit_margin", "position", q - lim.joint_high, 0.0, "rad", "above"),
+            ("joint_speed_limit", "speed", np.abs(v), lim.joint_speed, "rad/s", "beyond"),
+        )  # fmt: skip
+        for check in checks:
+            if (trip := _beyond(*check)) is not None:
+                return trip
         outside = (tool < lim.workspace_min) | (tool > lim.workspace_max)
         if np.any(outside):
             axis = "xyz"[int(np.argmax(outside))]
@@ -162,8 +163,12 @@ def _beyond(
     i = int(np.argmax(excess > 0.0))
     if how == "beyond":
         bound = limit[i] if isinstance(limit, np.ndarray) else limit
-        return Trip(key, f"joint {i + 1}'s {what} {value[i]:.4g} {unit} is beyond the limit {bound:.4g} {unit}")
-    return Trip(key, f"joint {i + 1} is {value[i]:.3g} {unit} {how} the range its URDF limits and the margin leave")
+        return Trip(
+            key, f"joint {i + 1}'s {what} {value[i]:.4g} {unit} is beyond the limit {bound:.4g} {unit}"
+        )
+    return Trip(
+        key, f"joint {i + 1} is {value[i]:.3g} {unit} {how} what its URDF limits and the margin leave"
+    )
 
 
 def _show(a: np.ndarray) -> str:
