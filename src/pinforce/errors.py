@@ -67,3 +67,10 @@ class ViewerError(PinforceError):
 
 class SweepError(PinforceError):
     """A sweep spec is missing, not valid TOML, or has an unknown key, an empty range or a bad value."""
+
+
+class SupervisorStop(PinforceError):
+    """A robot run was stopped by its safety supervisor, or by the robot itself: the arm was brought to
+    an orderly stop and left holding, and the results so far are written (exit status 4)."""
+
+    exit_status = 4

@@ -35,7 +35,7 @@ class LoopbackRobotServer(FrankaRobotServer):
         udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         udp.bind((self.hostname, 0))
         udp.setblocking(False)
-        self._FrankaServer__udp_socket.close()  # type: ignore[attr-defined]
+        self._FrankaServer__udp_socket.close()  # type: ignore[has-type]
         self._FrankaServer__udp_socket = udp
         self._FrankaServer__udp_receiver = NonBlockingReceiver(udp)
 

@@ -1,1 +1,9 @@
-"""A Franka arm (FR3, Panda) over libfranka: the plant, its safety supervisor and its timing."""
+"""A Franka arm (FR3, Panda) over libfranka: the plant, its safety supervisor, its hold and its timing.
+
+Importing it registers the plant type ``franka``; pylibfranka itself is imported only when a plant
+connects.
+"""
+
+from pinforce.plants.franka.plant import FrankaPlant
+
+__all__ = ["FrankaPlant"]
