@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from pinforce.errors import SupervisorStop
+from pinforce.errors import PinforceError, SupervisorStop
 from pinforce.plants.franka.connection import RobotError, mode_name
 from pinforce.plants.franka.plant import FrankaPlant
 from pinforce.robot.model import Robot
@@ -73,21 +73,49 @@ def test_a_short_run_holds_the_arm_and_ends_idle(franky_sim: Any, fr3: Robot) ->
     assert max(np.abs(m.q - q0).max() for m in out) < 0.01  # held within 10 mrad
     assert p.trip is None and p.stopped is not None and p.stopped.still
     assert p.mode_after == "Idle" and mode_of(sim.host) == "Idle"
-    timing = p.summary()["timing"]
+    timing = p.describe()["timing"]
     assert timing["cycles"] == 200 and timing["command_success_rate"]["min"] > 0.9
     assert timing["robot_time_step_s"]["p50"] == pytest.approx(1e-3)
 
 
-def test_the_first_state_is_checked_before_any_torque(franky_sim: Any, fr3: Robot) -> None:
+def test_an_arm_elsewhere_is_refused_before_any_torque_without_the_approach(
+    franky_sim: Any, fr3: Robot
+) -> None:
     sim = franky_sim(q0=Q0)
     off = np.array(Q0)
     off[0] += 0.2
-    p = plant(fr3, sim.host, start_tolerance=0.1)
+    p = plant(fr3, sim.host, approach=False)
     with pytest.raises(RobotError, match=r"0\.2 rad from the scenario's start at joint 1"):
         p.start(off, np.zeros(7))
     p.close()
     assert p.stopped is None  # no torque control was started
     assert mode_of(sim.host) == "Idle"
+
+
+def test_a_start_posture_outside_the_limits_is_refused_before_connecting(fr3: Robot) -> None:
+    beyond = np.array(Q0)
+    beyond[3] = -0.05  # joint 4's upper limit is -0.1169 rad
+    p = plant(fr3, "127.0.0.254")  # nothing listens there: the posture is refused first
+    with pytest.raises(PinforceError, match="start posture's joint 4 is -0.0500 rad"):
+        p.start(beyond, np.zeros(7))
+
+
+def test_the_approach_brings_the_arm_to_the_start_then_the_scenario_begins(
+    franky_sim: Any, fr3: Robot
+) -> None:
+    sim = franky_sim(q0=Q0)
+    q0 = np.array(Q0)
+    q0[0] += 0.3
+    q0[3] += 0.2  # joint 1 0.3 rad away: at 0.5 rad/s, 1 rad/s², 5 rad/s³, 0.3/0.5 + 0.5/1 + 1/5 = 1.3 s
+    p = plant(fr3, sim.host)
+    out = drive(p, pd(fr3, q0), q0, 100)
+    assert p.approached is not None and p.trip is None
+    move = p.approached["move_duration_s"]
+    assert move == pytest.approx(1.3, rel=0.05)  # ruckig's time-optimal move under the default bounds
+    # then 0.5 s of settling, on the robot's clock (a cycle the server misses takes it a tick more)
+    assert p.approached["duration_s"] == pytest.approx(move + 0.5, abs=5e-3)
+    assert out[0].t == 0.0 and np.abs(out[0].q - q0).max() < p.params["start_tolerance"]
+    assert p.mode_after == "Idle"
 
 
 def test_an_unreachable_host_is_one_line() -> None:

@@ -8,14 +8,22 @@ Per cycle k, with the state read by ``readOnce`` (q_k, q̇_k) and the law's comm
 checked by the safety supervisor (:mod:`.supervisor`) with the state, the tool's position, the contact
 force and the law's compute time, then written (``writeOnce``); the next state is the measurement.
 
-Start: the robot is reached within 5 s, found idle, and its first state checked against the scenario's
-start q0 (``start_tolerance``) before any torque is sent. End: a trip, an error of the robot, Ctrl-C or
-SIGTERM, or the run's end; each is the orderly stop of :mod:`.hold`, then the connection is closed.
-A trip raises :class:`~pinforce.errors.SupervisorStop` (exit status 4) once the arm is stopped.
+Start, before any torque: the robot is reached within 5 s and found idle, the scenario's robot is
+checked to be it (7 joints, the first state inside its URDF limits) and the start posture q0 inside
+those limits. Torque control begins; if the arm is more than ``start_tolerance`` from q0, the move of
+:mod:`.approach` brings it there and lets it settle, every command through the supervisor; then the
+scenario's time starts (t = 0). End: a trip, an error of the robot, Ctrl-C or SIGTERM, or the run's
+end; each is the orderly stop of :mod:`.hold`, then the connection is closed. A trip raises
+:class:`~pinforce.errors.SupervisorStop` (exit status 4) once the arm is stopped.
+
+The contact force F (the tool's on the world) is the robot's estimate of the external wrench,
+F = −O_F_ext_hat_K[:3] (``force_source = "robot"``), or pinforce's own from the measured joint
+torques τ_J (``"joint_torques"``, :mod:`.wrench`), for a simulator that leaves the robot's zero.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -25,7 +33,7 @@ import pinocchio as pin
 from pinforce import signals
 from pinforce.errors import PinforceError, SupervisorStop
 from pinforce.plants.base import PLANTS, Measurement, Plant
-from pinforce.plants.franka import hold, supervisor
+from pinforce.plants.franka import approach, hold, supervisor, wrench
 from pinforce.plants.franka.connection import RobotError, connect, pylibfranka, recover
 from pinforce.plants.franka.timing import CycleTimes
 from pinforce.schema import REQUIRED, Key, Params
@@ -36,6 +44,17 @@ if TYPE_CHECKING:
 
 CYCLE = 1e-3  # [s], libfranka's control period
 JOINTS = 7
+FORCE_SOURCES = ("robot", "joint_torques")
+
+
+def prefixed(prefix: str, keys: tuple[Key, ...]) -> tuple[Key, ...]:
+    """``keys`` of another module as keys ``<prefix>_<name>`` of the ``[plant]`` table."""
+    return tuple(dataclasses.replace(k, name=f"{prefix}_{k.name}") for k in keys)
+
+
+def unprefixed(prefix: str, params: Params, keys: tuple[Key, ...]) -> Params:
+    """The values of :func:`prefixed` keys under their own names, for the module that declares them."""
+    return Params({k.name: params[f"{prefix}_{k.name}"] for k in keys})
 
 
 @PLANTS.register("franka")
@@ -45,11 +64,16 @@ class FrankaPlant(Plant):
     KEYS: ClassVar[tuple[Key, ...]] = (
         Key("host", "string", REQUIRED, "", "the robot's address, or its simulator's; --robot overrides it"),
         Key("realtime", "bool", True, "", "libfranka enforces a real-time kernel (false: a simulator only)"),
-        Key("start_tolerance", "number", 0.05, "rad", "largest |q − q0| of the first state", 0.0, True),
+        Key("start_tolerance", "number", 0.01, "rad", "largest |q − q0| that needs no approach", 0.0, True),
+        Key("approach", "bool", True, "", "move the arm to q0 first (false: refuse to start elsewhere)"),
         Key("shadow", "bool", False, "", "send only a hold; the law's commands are computed and recorded"),
+        Key("force_source", "string", "robot", "", "the contact force: the robot's estimate, or pinforce's "
+            "from measured joint torques", choices=FORCE_SOURCES),
         *hold.KEYS,
         *supervisor.KEYS,
-    )
+        *prefixed("approach", approach.KEYS),
+        *prefixed("force", wrench.KEYS),
+    )  # fmt: skip
     title: ClassVar[str] = "a Franka arm over libfranka"
 
     @classmethod
@@ -57,8 +81,11 @@ class FrankaPlant(Plant):
         return cls(params, context.robot)
 
     def __init__(self, params: Params, robot: Robot) -> None:
-        if robot.n != JOINTS:
-            raise PinforceError(f"a Franka arm has {JOINTS} joints; the scenario's robot has {robot.n}")
+        if robot.n != JOINTS or robot.model.nq != JOINTS:
+            raise PinforceError(
+                f"a Franka arm has {JOINTS} joints; the scenario's robot has {robot.n}: set robot.urdf "
+                "to the FR3's or the Panda's"
+            )
         lower, upper = robot.position_limits
         limits = supervisor.Limits.from_params(params, lower, upper)
         self.params, self.robot, self.shadow = params, robot, bool(params["shadow"])
@@ -67,38 +94,95 @@ class FrankaPlant(Plant):
         self.law_supervisor = supervisor.Supervisor(limits)  # the law's commands, in shadow mode
         K, D = (np.array(params[k], dtype=float) for k in ("hold_stiffness", "hold_damping"))
         self.hold = hold.Hold(K, D, limits.torque, limits.torque_rate * CYCLE)
+        self.approach = approach.Approach.for_robot(unprefixed("approach", params, approach.KEYS), robot)
+        self.observer = (
+            wrench.MomentumObserver(robot, unprefixed("force", params, wrench.KEYS))
+            if params["force_source"] == "joint_torques"
+            else None
+        )
         self.timing = CycleTimes(limits.deadline)
         self.trip: supervisor.Trip | None = None
         self.law_trip: supervisor.Trip | None = None  # the first limit the law would have broken (shadow)
         self.stopped: hold.Stopped | None = None
+        self.approached: dict[str, Any] | None = None  # the move to the start, if one was made
         self.mode_after: str | None = None
         self._franka: Any = None
         self._robot: Any = None  # pylibfranka.Robot
         self._control: Any = None  # its active torque control
         self._state: Any = None  # the last state read
+        self._force = np.zeros(3)  # [N], the tool's force on the world at the last state
         self._read_at: float | None = None  # [s], perf_counter when it was read
         self._t0 = 0.0
         self._q_hold = np.zeros(JOINTS)
 
     def start(self, q0: np.ndarray, v0: np.ndarray) -> Measurement:
-        """Connect, check the first state against q0 (nq,) [rad], start torque control; the first state."""
+        """Check q0 (nq,) [rad], connect, check the robot, start torque control, approach q0 if it is
+        not there; the first measurement of the scenario (t = 0)."""
+        q0 = np.asarray(q0, dtype=float)
+        self.approach.check_target(q0)  # the start posture inside the limits, before any connection
         self._franka = pylibfranka()
         host = self.params["host"]
         self._robot = connect(host, self.params["realtime"])
         q = np.array(self._robot.read_once().q)
-        off = np.abs(q - q0)
-        if not off.max() <= self.params["start_tolerance"]:
-            i = int(np.argmax(off))
+        self.check_robot(q, host)
+        far = float(np.abs(q - q0).max()) > self.params["start_tolerance"]
+        if far and not self.params["approach"]:
+            i = int(np.argmax(np.abs(q - q0)))
             raise RobotError(
-                f"the arm at {host} is {off[i]:.3g} rad from the scenario's start at joint {i + 1} "
-                f"(tolerance {self.params['start_tolerance']:g} rad); bring it to "
-                f"q0 = {np.round(q0, 4).tolist()} first"
+                f"the arm at {host} is {abs(q[i] - q0[i]):.3g} rad from the scenario's start at joint "
+                f"{i + 1} and plant.approach is false; bring it to q0 = {np.round(q0, 4).tolist()} first"
             )
+        if far:
+            self.approach.plan(q, q0, CYCLE)  # a move ruckig cannot make is refused before any torque
         self._q_hold = q
         self._control = self._robot.start_torque_control()
         state, _ = self._control.readOnce()
-        self._t0 = state.time.to_sec()
-        return self._read(state, 0.0)
+        if self.observer is not None:
+            self.observer.start(np.array(state.q), np.array(state.dq))
+        self._read(state, 0.0)
+        if far:
+            self._approach(q0)
+        self._t0 = self._state.time.to_sec()
+        self._q_hold = np.array(self._state.q)
+        return self._measurement(0.0)
+
+    def check_robot(self, q: np.ndarray, host: str) -> None:
+        """A :class:`RobotError` unless the robot at ``host`` can be the scenario's: as many joints, and
+        its posture q inside the scenario's URDF limits."""
+        if q.shape != (self.robot.n,):
+            raise RobotError(
+                f"the robot at {host} has {q.size} joints, the scenario's robot {self.robot.n}; set "
+                "robot.urdf to this robot's URDF"
+            )
+        lower, upper = self.robot.position_limits
+        outside = np.flatnonzero((q < lower) | (q > upper))
+        if outside.size:
+            i = int(outside[0])
+            raise RobotError(
+                f"the robot at {host} has joint {i + 1} at {q[i]:.4f} rad, outside the scenario's URDF "
+                f"limits [{lower[i]:.4f}, {upper[i]:.4f}]: it is not the scenario's robot, or its URDF "
+                "is not this robot's"
+            )
+
+    def _approach(self, q0: np.ndarray) -> None:
+        """The move to q0 and its settling (:mod:`.approach`), one cycle at a time through the
+        supervisor, from the state read; a trip stops the run as in :meth:`step`."""
+        q, v = np.array(self._state.q), np.array(self._state.dq)
+        plan = self.approach.plan(q, q0, CYCLE, v)
+        t_start = self._state.time.to_sec()
+        for k in range(len(plan.t)):
+            q, v = np.array(self._state.q), np.array(self._state.dq)
+            q_ref, v_ref = plan.row(k)
+            G = self._gravity(q)
+            total = self.approach.torque(G, q, v, q_ref, v_ref)
+            self._send(total - G, total, q, v, 0.0)
+        q = np.array(self._state.q)
+        self.approached = {
+            "move_duration_s": plan.move_duration,
+            "duration_s": self._state.time.to_sec() - t_start,
+            "cycles": len(plan.t),
+            "final_error_rad": float(np.abs(q - q0).max()),
+        }
 
     def step(self, U: np.ndarray, period: float) -> Measurement:
         """Check and send the cycle's torque for U (n,) [N·m]; the next state. ``period`` must be 1 ms."""
@@ -106,21 +190,38 @@ class FrankaPlant(Plant):
         self.timing.computed(compute)
         if abs(period - CYCLE) > 1e-12:
             raise PinforceError("a Franka's control period is 1 ms; set simulation.control_period = 1e-3 s")
-        state = self._state
-        q, v = np.array(state.q), np.array(state.dq)
-        G = pin.computeGeneralizedGravity(self.robot.model, self.data, q).copy()
-        pin.forwardKinematics(self.robot.model, self.data, q)
-        tool = pin.updateFramePlacement(self.robot.model, self.data, self.robot.frame_id).translation
-        force = -np.array(state.O_F_ext_hat_K[:3])  # the tool's force on the world [N], the robot's estimate
         U = np.asarray(U, dtype=float)
+        if U.shape != (JOINTS,):
+            raise PinforceError(f"the law's command has shape {U.shape}; a Franka takes ({JOINTS},) torques")
+        q, v = np.array(self._state.q), np.array(self._state.dq)
+        G = self._gravity(q)
         if self.shadow:
-            would = self.law_supervisor.check(q, v, tool, force, U, U - G, CYCLE, 0.0)
+            tool = self._tool(q)
+            would = self.law_supervisor.check(q, v, tool, self._force, U, U - G, CYCLE, 0.0)
             self.law_trip = self.law_trip or would
             sent = self.hold.torque(q, v, self._q_hold, self.supervisor.last_sent)
-            total = sent + G
+            self._send(sent, sent + G, q, v, compute)
         else:
-            sent, total = U - G, U
-        trip = self.supervisor.check(q, v, tool, force, total, sent, CYCLE, compute)
+            self._send(U - G, U, q, v, compute)
+        return self._measurement(self._state.time.to_sec() - self._t0)
+
+    def _gravity(self, q: np.ndarray) -> np.ndarray:
+        """G(q) (n,) [N·m] of pinforce's model, in the plant's own data."""
+        return np.array(pin.computeGeneralizedGravity(self.robot.model, self.data, q))
+
+    def _tool(self, q: np.ndarray) -> np.ndarray:
+        """The tool's position (3,) [m], world frame, in the plant's own data."""
+        pin.forwardKinematics(self.robot.model, self.data, q)
+        return np.array(
+            pin.updateFramePlacement(self.robot.model, self.data, self.robot.frame_id).translation
+        )
+
+    def _send(
+        self, sent: np.ndarray, total: np.ndarray, q: np.ndarray, v: np.ndarray, compute: float
+    ) -> None:
+        """Check τ = ``sent`` (n,) [N·m] (``total`` = τ + G) with the state it answers, write it, read the
+        next state; a trip or the robot's own stop ends the run (:class:`SupervisorStop`)."""
+        trip = self.supervisor.check(q, v, self._tool(q), self._force, total, sent, CYCLE, compute)
         if trip is not None:
             self.trip = trip
             self.close()
@@ -132,16 +233,27 @@ class FrankaPlant(Plant):
             self._control = None  # libfranka ended the motion itself
             self.close()
             raise SupervisorStop(f"the robot stopped the motion: {' '.join(str(exc).split())}") from None
-        return self._read(state, state.time.to_sec() - self._t0)
+        self._read(state, CYCLE)
 
-    def _read(self, state: Any, t: float) -> Measurement:
-        """Keep ``state`` (read at t [s] of the robot's clock from the start) for the next step."""
+    def _read(self, state: Any, period: float) -> None:
+        """Keep ``state`` for the next step, its timing, and the contact force F (3,) [N] at it:
+        the tool's on the world, from the robot's estimate or from τ_J over the ``period`` [s] before."""
         now = time.perf_counter()
         step = state.time.to_sec() - self._state.time.to_sec() if self._state is not None else 0.0
         self.timing.read(now, self._read_at, step, float(state.control_command_success_rate))
+        if self.observer is None:
+            self._force = -np.array(state.O_F_ext_hat_K[:3])
+        else:
+            q, v = np.array(state.q), np.array(state.dq)
+            if self._state is not None:
+                self.observer.update(q, v, np.array(state.tau_J), period)
+            self._force = self.observer.contact(q, self.observer.r).force
         self._state, self._read_at = state, now
-        F = -np.array(state.O_F_ext_hat_K[:3])[self.robot.axes]
-        return Measurement(t, np.array(state.q), np.array(state.dq), F)
+
+    def _measurement(self, t: float) -> Measurement:
+        """The last state read as a measurement at t [s] of the scenario; F in task coordinates (p,)."""
+        state = self._state
+        return Measurement(t, np.array(state.q), np.array(state.dq), self._force[self.robot.axes].copy())
 
     def close(self) -> None:
         """The orderly stop if torque control is on (signals wait meanwhile), a reflex cleared, the
@@ -161,15 +273,25 @@ class FrankaPlant(Plant):
                 finally:
                     del robot  # pylibfranka closes the connection
 
-    def summary(self) -> dict[str, Any]:
-        """The plant's keys of summary.json: host, shadow, timing, the trip, the stop, the robot's mode."""
+    @property
+    def integrator(self) -> str:
+        """What steps the arm: the robot itself, over libfranka."""
+        return "libfranka"
+
+    def describe(self) -> dict[str, Any]:
+        """The plant's keys of summary.json: host, shadow, the force's source, timing, the move to the
+        start, the trip, the orderly stop, the robot's mode after."""
         trip = self.trip or None
+        source = {
+            "robot": "the robot's external-wrench estimate (O_F_ext_hat_K)",
+            "joint_torques": "pinforce's momentum observer on the measured joint torques tau_J",
+        }[self.params["force_source"]]
         return {
-            "plant": self.type_name,
             "robot_host": self.params["host"],
             "shadow": self.shadow,
-            "contact_force_source": "the robot's external-wrench estimate (O_F_ext_hat_K)",
+            "contact_force_source": source,
             "timing": self.timing.summary(),
+            "approach": self.approached,
             "supervisor_trip": trip._asdict() if trip else None,
             "shadow_law_trip": self.law_trip._asdict() if self.law_trip else None,
             "orderly_stop": self.stopped._asdict() if self.stopped else None,
