@@ -96,7 +96,7 @@ def test_a_start_posture_outside_the_limits_is_refused_before_connecting(fr3: Ro
     beyond = np.array(Q0)
     beyond[3] = -0.05  # joint 4's upper limit is -0.1169 rad
     p = plant(fr3, "127.0.0.254")  # nothing listens there: the posture is refused first
-    with pytest.raises(PinforceError, match="start posture's joint 4 is -0.0500 rad"):
+    with pytest.raises(PinforceError, match=r"start posture's joint 4 is -0\.0500 rad"):
         p.start(beyond, np.zeros(7))
 
 
