@@ -3,7 +3,8 @@
 A run is built in the order of the data flow: the robot, then the trajectory,
 then the environment (which may take its geometry from the trajectory, and
 press the reference into itself), then the controller (which may use the
-environment as its force sensor, and its own model of the robot). Each kind's
+environment as its force sensor, and its own model of the robot), then the plant (where the
+torques go, :mod:`pinforce.plants`). Each kind's
 ``from_params`` gets the context of its stage.
 """
 
@@ -17,6 +18,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from pinforce.robot.model import Robot
+    from pinforce.schema import Params
     from pinforce.world.environments.base import Environment
     from pinforce.world.trajectories.base import Trajectory
 
@@ -45,3 +47,11 @@ class ControllerContext(EnvironmentContext):
     environment: Environment
     model: Robot
     q0: np.ndarray
+
+
+@dataclass(frozen=True)
+class PlantContext(ControllerContext):
+    """simulation: the checked [simulation] table (``dt`` [s], ``integrator``, ``control_period``
+    [s], ``duration`` [s]), which a simulated plant steps by."""
+
+    simulation: Params

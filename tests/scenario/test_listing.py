@@ -7,6 +7,7 @@ import pytest
 import pinforce
 from pinforce.control import nullspace, uncertainty
 from pinforce.monitoring.keys import TABLES
+from pinforce.plants.base import PLANTS
 from pinforce.scenario import sections
 from pinforce.scenario.listing import known_kinds, list_types
 
@@ -14,6 +15,7 @@ KINDS = {
     "trajectory": (pinforce.TRAJECTORIES, "circle"),
     "controller": (pinforce.CONTROLLERS, "robust"),
     "environment": (pinforce.ENVIRONMENTS, "wall"),
+    "plant": (PLANTS, "pinforce"),
 }
 FIXED = {
     "robot": sections.ROBOT,

@@ -13,15 +13,16 @@ itself with ``@PLANTS.register("name")``; ``pinforce types`` lists them.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, ClassVar, NamedTuple
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from pinforce.errors import PinforceError
 from pinforce.registry import Registry
 from pinforce.schema import Key, Params
 
 if TYPE_CHECKING:
-    from pinforce.context import ControllerContext
+    from pinforce.context import PlantContext
 
 
 class Measurement(NamedTuple):
@@ -35,6 +36,11 @@ class Measurement(NamedTuple):
     F: np.ndarray | None = None
 
 
+class PlantDiverged(PinforceError):
+    """The plant's own state broke down in a step (a simulator's accelerations became non-finite, say):
+    the run diverged there, and its driver keeps the samples before it."""
+
+
 class Plant(ABC):
     """Applies joint torques and measures the arm; one instance per run (:meth:`close` ends it)."""
 
@@ -43,7 +49,7 @@ class Plant(ABC):
     type_name: ClassVar[str] = ""  # set by the registry
 
     @classmethod
-    def from_params(cls, params: Params, context: ControllerContext) -> Plant:
+    def from_params(cls, params: Params, context: PlantContext) -> Plant:
         """Build from the checked ``[plant]`` table and the run built so far."""
         raise NotImplementedError(f"{cls.__name__} does not define from_params")
 
@@ -58,6 +64,15 @@ class Plant(ABC):
     @abstractmethod
     def step(self, U: np.ndarray, period: float) -> Measurement:
         """Apply U (n,) [N·m] held for ``period`` [s]; the measurement at the period's end."""
+
+    @property
+    def integrator(self) -> str:
+        """How the plant steps, for the summary's ``integrator``: its type name unless it says more."""
+        return self.type_name
+
+    def describe(self) -> dict[str, Any]:
+        """What summary.json records of the plant beside its name (``plant``); nothing by default."""
+        return {}
 
     def close(self) -> None:
         """Release what the plant holds (a connection, a model); called once, also after an error."""

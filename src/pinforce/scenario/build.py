@@ -6,7 +6,8 @@ controller (from its own type's ``from_params``) → its preconditions → its m
 error and posture term ([controller.nullspace]) → the step-size preflight
 (:mod:`pinforce.scenario.preflight`) → the decorators of [monitor] and [adaptation],
 [uncertainty] and [passivity], innermost first: the monitor, noise, delay, the
-monitor's force sensor, saturation, the passivity observer. Nothing here knows a type.
+monitor's force sensor, saturation, the passivity observer → the plant
+([plant], where the torques go). Nothing here knows a type.
 """
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pinforce.context import ControllerContext, EnvironmentContext, TrajectoryContext
+from pinforce.context import ControllerContext, EnvironmentContext, PlantContext, TrajectoryContext
 from pinforce.control.base import Controller, Precondition
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
 from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
 from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
+from pinforce.plants.base import Plant
 from pinforce.robot.model import Robot
 from pinforce.robot.reach import check_reachable, solve_task_ik
 from pinforce.scenario.load import Scenario, warn_ignored
@@ -46,6 +48,7 @@ class Setup:
     lyapunov: Lyapunov | None
     linear_loop: ClosedLoop | None = None  # what the step-size preflight linearises
     step: StepCheck | None = None  # the step-size preflight, unless instability was allowed
+    plant: Plant | None = None  # where the torques go ([plant]); built last, once the run is accepted
 
     @property
     def environment(self) -> Environment:
@@ -130,8 +133,15 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             )
             step = None
     loop = ClosedLoop(robot, controller, environment, trajectory)
+    plant = build_plant(s, PlantContext(robot, s.folder, trajectory, environment, model, q0, s.simulation))
     warn_ignored(s)  # the run goes ahead: the keys it does not read, in one line
-    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
+    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step, plant)
+
+
+def build_plant(scenario: Scenario, context: PlantContext) -> Plant:
+    """The scenario's plant ([plant], pinforce's own by default), from its type's ``from_params``."""
+    p = scenario.plant
+    return p.cls.from_params(p.params, context)
 
 
 def build_environment(scenario: Scenario, robot: Robot, given: Trajectory) -> Environment:

@@ -1,7 +1,7 @@
 """Scenario files (TOML): every key and value checked at load, in this one layer.
 
 A scenario names a robot, a trajectory, a controller, an environment and the
-simulation settings. The [trajectory], [controller] and [environment] tables
+simulation settings. The [trajectory], [controller], [environment] and [plant] tables
 each name a ``type`` (a registered name or ``"module:Class"``, importable from the
 scenario's folder) and hold that type's own keys. A key that the chosen type does not
 read but another type of the same kind declares (a registered one, or a plug-in type
@@ -49,6 +49,7 @@ TOP_LEVEL = (
     "trajectory",
     "controller",
     "environment",
+    "plant",
     "simulation",
     "uncertainty",
     *monitoring.TABLES,
@@ -69,6 +70,7 @@ class Scenario:
     environment: Typed
     simulation: Params
     uncertainty: Params
+    plant: Typed  # where the torques go (pinforce.plants); "pinforce", its own, by default
     orientation: Params = field(
         default_factory=lambda: check_table(oriented.KEYS, {}, "trajectory.orientation")
     )
@@ -155,6 +157,7 @@ def ignored_keys(scenario: Scenario) -> dict[str, str]:
         "controller": scenario.controller,
         "environment": scenario.environment,
         "trajectory": scenario.trajectory,
+        "plant": scenario.plant,
     }
     return {
         key: f"{key} (read by {', '.join(repr(r) for r in readers)}, "
@@ -192,6 +195,7 @@ def parse_scenario(
     controller = typed(tables["controller"], "controller", path.parent, named, ignored)
     trajectory = typed(tables["trajectory"], "trajectory", path.parent, named, ignored)
     environment = typed(tables["environment"], "environment", path.parent, named, ignored)
+    plant = typed(tables["plant"], "plant", path.parent, named, ignored)
     scenario = Scenario(
         name=check_name(table.get("name", path.stem), "scenario name"),
         description=table.get("description", ""),
@@ -209,6 +213,7 @@ def parse_scenario(
         ),
         simulation=check_table(sections.SIMULATION, tables["simulation"], "simulation"),
         uncertainty=check_table(uncertainty.KEYS, tables["uncertainty"], "uncertainty"),
+        plant=plant,
         monitor=check_table(monitoring.MONITOR, tables["monitor"], "monitor"),
         passivity=check_table(monitoring.PASSIVITY, tables["passivity"], "passivity"),
         adaptation=check_table(monitoring.ADAPTATION, tables["adaptation"], "adaptation"),

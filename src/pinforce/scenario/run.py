@@ -1,5 +1,9 @@
 """A run from a built scenario: simulate, then write the contract files into its run folder.
 
+Where the torques go is the scenario's plant ([plant]): pinforce's own runs through
+:func:`~pinforce.simulation.simulate.simulate` as it always has; any other plant is driven by
+the sampled driver (:func:`~pinforce.plants.drive.drive`), whose Result is the same kind.
+
 Signals (:mod:`pinforce.signals`): from the moment the stepping loop ends until the
 files are in the run folder, a signal is only noted, and acted on once they are.
 """
@@ -28,6 +32,8 @@ from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.loop import NonFiniteCommand
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
+
+OWN_PLANT = "pinforce"  # [plant] type of pinforce's own plant: simulate itself, as before the seam
 
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
@@ -68,6 +74,8 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "effort_limit_nm": robot.effort_limit.tolist(),
         "dof": robot.n,
         "trajectory": s.trajectory.name,
+        "plant": s.plant.name,
+        **(setup.plant.describe() if setup.plant is not None else {}),
         "nullspace_posture_term": bool(s.nullspace.enabled),
         "step_preflight": setup.step.summary() if setup.step is not None else None,
         **(robot.source.describe() if robot.source is not None else {}),
@@ -91,12 +99,23 @@ def run_simulation(
         duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
     )
     if reference:
+        if setup.scenario.plant.name != OWN_PLANT:
+            raise PinforceError(
+                f"the reference solution integrates pinforce's own plant, not the plant "
+                f"'{setup.scenario.plant.name}': run without --reference"
+            )
         if setup.scenario.monitor.enabled or setup.scenario.passivity.enabled:
             raise PinforceError(
                 "the monitor and the passivity observer act at control instants; the reference "
                 "solution integrates the continuous law: run without --reference"
             )
         result = simulate_adaptive(setup.loop, setup.q0, **common)
+    elif setup.scenario.plant.name != OWN_PLANT and setup.plant is not None:  # the plant seam
+        from pinforce.plants.drive import drive
+
+        period = sim.control_period or sim.dt
+        bounds = dict(max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov, progress=progress)
+        result = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=period, **bounds)
     else:
         result = simulate(
             setup.loop,

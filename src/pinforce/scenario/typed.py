@@ -1,4 +1,4 @@
-"""The typed tables of a scenario, [trajectory], [controller] and [environment]: the type each
+"""The typed tables of a scenario, [trajectory], [controller], [environment] and [plant]: the type each
 names, its keys checked against the type's own, and the keys it does not read.
 
 A key that the chosen type does not read but another type of the same kind declares
@@ -16,16 +16,18 @@ from typing import Any
 
 from pinforce.control import CONTROLLERS
 from pinforce.errors import ScenarioError
+from pinforce.plants.base import PLANTS
 from pinforce.registry import Registry
 from pinforce.schema import Params, check_table
 from pinforce.world.environments import ENVIRONMENTS
 from pinforce.world.trajectories import TRAJECTORIES
 
-DEFAULT_TYPES = {"trajectory": "circle", "controller": "robust", "environment": "wall"}
+DEFAULT_TYPES = {"trajectory": "circle", "controller": "robust", "environment": "wall", "plant": "pinforce"}
 KINDS: dict[str, Registry[Any]] = {
     "trajectory": TRAJECTORIES,
     "controller": CONTROLLERS,
     "environment": ENVIRONMENTS,
+    "plant": PLANTS,
 }
 SUBTABLES = {"controller": ("nullspace",), "trajectory": ("orientation",)}
 
@@ -36,7 +38,8 @@ class IgnoredKeyWarning(UserWarning):
 
 @dataclass(frozen=True)
 class Typed:
-    """A [trajectory], [controller] or [environment] table: its type as written, the class, its values."""
+    """A [trajectory], [controller], [environment] or [plant] table: its type as written, the class, its
+    values."""
 
     name: str
     cls: Any  # a subclass of the kind's base class

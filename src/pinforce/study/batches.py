@@ -26,7 +26,7 @@ from pinforce.control.uncertainty import scaled_model
 from pinforce.errors import PinforceError
 from pinforce.scenario.build import Setup, build, build_environment, build_law, decorate, with_model
 from pinforce.scenario.load import Scenario
-from pinforce.scenario.run import explain_divergence
+from pinforce.scenario.run import OWN_PLANT, explain_divergence
 from pinforce.simulation.loop import ClosedLoop
 from pinforce.simulation.metrics import run_metrics
 from pinforce.study.plugins import guarded
@@ -66,9 +66,17 @@ def python_reason(task: RunTask) -> str:
     build fails: then each run finds out, and a refused one gets the Python path's error row)."""
     try:
         with guarded(task.table):
-            return unsupported(build(task.scenario(), allow_unstable=True).loop)
+            return compiled_reason(build(task.scenario(), allow_unstable=True))
     except PinforceError:
         return ""
+
+
+def compiled_reason(setup: Setup) -> str:
+    """Why a built run cannot take the compiled backend ("" if it can): a plant other than pinforce's
+    own (the compiled loop integrates that one), or what its loop lacks (:func:`unsupported`)."""
+    if setup.scenario.plant.name != OWN_PLANT:
+        return f"the plant '{setup.scenario.plant.name}' is driven on the Python path"
+    return unsupported(setup.loop)
 
 
 def plan(tasks: list[RunTask], backend: str | None, workers: int) -> tuple[list[Job], list[str]]:
@@ -101,7 +109,7 @@ class Group:
         scenario = task.scenario()
         self.setup = build(scenario, allow_unstable=True)
         self.compiled: CompiledRun | None = None
-        if not unsupported(self.setup.loop):
+        if not compiled_reason(self.setup):
             try:
                 self.compiled = CompiledRun.from_setup(self.setup)
             except PinforceError as exc:  # a plug-in's compute that does not run on symbols
