@@ -1,7 +1,7 @@
 """Scenario files (TOML): every key and value checked at load, in this one layer.
 
 A scenario names a robot, a trajectory, a controller, an environment and the
-simulation settings. The [trajectory], [controller] and [environment] tables
+simulation settings. The [trajectory], [controller], [environment] and [plant] tables
 each name a ``type`` (a registered name or ``"module:Class"``, importable from the
 scenario's folder) and hold that type's own keys. A key that the chosen type does not
 read but another type of the same kind declares (a registered one, or a plug-in type
@@ -50,6 +50,7 @@ TOP_LEVEL = (
     "trajectory",
     "controller",
     "environment",
+    "plant",
     "simulation",
     "uncertainty",
     *monitoring.TABLES,
@@ -70,6 +71,7 @@ class Scenario:
     environment: Typed
     simulation: Params
     uncertainty: Params
+    plant: Typed  # where the torques go (pinforce.plants); "pinforce", its own, by default
     orientation: Params = field(
         default_factory=lambda: check_table(oriented.KEYS, {}, "trajectory.orientation")
     )
@@ -168,6 +170,7 @@ def ignored_keys(scenario: Scenario) -> dict[str, str]:
         "controller": scenario.controller,
         "environment": scenario.environment,
         "trajectory": scenario.trajectory,
+        "plant": scenario.plant,
     }
     return {
         key: f"{key} (read by {', '.join(repr(r) for r in readers)}, "
@@ -205,6 +208,7 @@ def parse_scenario(
     controller = typed(tables["controller"], "controller", path.parent, named, ignored)
     trajectory = typed(tables["trajectory"], "trajectory", path.parent, named, ignored)
     environment = typed(tables["environment"], "environment", path.parent, named, ignored)
+    plant = typed(tables["plant"], "plant", path.parent, named, ignored)
     scenario = Scenario(
         name=check_name(table.get("name", path.stem), "scenario name"),
         description=table.get("description", ""),
@@ -222,6 +226,7 @@ def parse_scenario(
         ),
         simulation=check_table(sections.SIMULATION, tables["simulation"], "simulation"),
         uncertainty=check_table(uncertainty.KEYS, tables["uncertainty"], "uncertainty"),
+        plant=plant,
         monitor=check_table(monitoring.MONITOR, tables["monitor"], "monitor"),
         passivity=check_table(monitoring.PASSIVITY, tables["passivity"], "passivity"),
         adaptation=check_table(monitoring.ADAPTATION, tables["adaptation"], "adaptation"),
@@ -247,14 +252,17 @@ def _table(table: dict[str, Any], key: str, prefix: str = "") -> dict[str, Any]:
 def _check_across(s: Scenario) -> None:
     """The checks that span keys or tables."""
     r, sim, u = s.robot, s.simulation, s.uncertainty
-    if bool(r.urdf) == bool(r.name):
+    given = [key for key in ("urdf", "name", "mjcf") if r[key]]
+    if len(given) != 1:
         raise ScenarioError(
-            "[robot] needs exactly one of 'urdf' (a URDF file) and 'name' (an example-robot-data arm)"
-            if not r.urdf
-            else "[robot] has both 'urdf' and 'name'; keep one"
+            "[robot] needs exactly one of 'urdf' (a URDF file), 'name' (an arm of the catalogue) and "
+            "'mjcf' (a MuJoCo scene)"
+            if not given
+            else f"[robot] has {'both ' if len(given) == 2 else ''}{' and '.join(repr(k) for k in given)}; "
+            "keep one"
         )
-    if r.urdf and not r.end_effector:
-        raise ScenarioError("missing key 'robot.end_effector' (a robot given by urdf needs its frame)")
+    if (r.urdf or r.mjcf) and not r.end_effector:
+        raise ScenarioError(f"missing key 'robot.end_effector' (a robot given by {given[0]} needs its frame)")
     if r.urdf.startswith((EXAMPLE_ROBOT_DATA, PACKAGE)):
         s.resolve(r.urdf)  # refused at load, not when the run is built
     for key, example in (("task_axes", "'xz'"), ("rotation_axes", "'xyz'")):

@@ -1,5 +1,9 @@
 """A run from a built scenario: simulate, then write the contract files into its run folder.
 
+Where the torques go is the scenario's plant ([plant]): pinforce's own runs through
+:func:`~pinforce.simulation.simulate.simulate` as it always has; any other plant is driven by
+the sampled driver (:func:`~pinforce.plants.drive.drive`), whose Result is the same kind.
+
 Signals (:mod:`pinforce.signals`): from the moment the stepping loop ends until the
 files are in the run folder, a signal is only noted, and acted on once they are.
 """
@@ -29,6 +33,8 @@ from pinforce.simulation.loop import NonFiniteCommand
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
+OWN_PLANT = "pinforce"  # [plant] type of pinforce's own plant: simulate itself, as before the seam
+
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
     """What the summary says of the set-up: scenario, robot, controller and its terms,
@@ -53,7 +59,7 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "controller_title": controller.label,
         "terms": [term._asdict() for term in controller.terms],
         "robot": robot.name,
-        "urdf": robot.source.urdf if robot.source is not None else str(s.resolve(s.robot.urdf).resolve()),
+        "urdf": robot.source.file if robot.source is not None else str(s.resolve(s.robot.urdf).resolve()),
         "end_effector": robot.end_effector,
         "task_axes": robot.task_axes,
         "robot_payload": dict(s.robot.payload) if s.robot.payload.mass > 0.0 else None,
@@ -69,6 +75,8 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "effort_limit_nm": robot.effort_limit.tolist(),
         "dof": robot.n,
         "trajectory": s.trajectory.name,
+        "plant": s.plant.name,
+        **(setup.plant.describe() if setup.plant is not None else {}),
         "nullspace_posture_term": bool(s.nullspace.enabled),
         "step_preflight": setup.step.summary() if setup.step is not None else None,
         **(robot.source.describe() if robot.source is not None else {}),
@@ -92,12 +100,23 @@ def run_simulation(
         duration=sim.duration, dt=sim.dt, max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov
     )
     if reference:
+        if setup.scenario.plant.name != OWN_PLANT:
+            raise PinforceError(
+                f"the reference solution integrates pinforce's own plant, not the plant "
+                f"'{setup.scenario.plant.name}': run without --reference"
+            )
         if setup.scenario.monitor.enabled or setup.scenario.passivity.enabled:
             raise PinforceError(
                 "the monitor and the passivity observer act at control instants; the reference "
                 "solution integrates the continuous law: run without --reference"
             )
         result = simulate_adaptive(setup.loop, setup.q0, **common)
+    elif setup.scenario.plant.name != OWN_PLANT and setup.plant is not None:  # the plant seam
+        from pinforce.plants.drive import drive
+
+        period = sim.control_period or sim.dt
+        bounds = dict(max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov, progress=progress)
+        result = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=period, **bounds)
     else:
         result = simulate(
             setup.loop,
