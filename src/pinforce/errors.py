@@ -75,6 +75,7 @@ class SweepError(PinforceError):
 
 class SupervisorStop(PinforceError):
     """A robot run was stopped by its safety supervisor, or by the robot itself: the arm was brought to
-    an orderly stop and left holding, and the results so far are written (exit status 4)."""
+    an orderly stop and left holding; the driver keeps the samples so far, which are written
+    (exit status 4)."""
 
     exit_status = 4

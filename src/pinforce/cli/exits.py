@@ -2,7 +2,8 @@
 
 Exit status: 0 success; 1 the simulation diverged (partial results written);
 2 bad input (one line on stderr), an unusable disk or folder included; 3 an internal
-error, and nothing else; 129 SIGHUP, 130 Ctrl-C and 143 SIGTERM, with a message that
+error, and nothing else; 4 a run on a robot stopped by the safety supervisor (results so far written,
+the arm left holding); 129 SIGHUP, 130 Ctrl-C and 143 SIGTERM, with a message that
 says truly whether results were written (:mod:`pinforce.signals`).
 """
 
@@ -28,6 +29,7 @@ if TYPE_CHECKING:
     from pinforce.simulation.result import Result
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_STOPPED = 4  # a robot's run stopped by its safety supervisor (pinforce.errors.SupervisorStop)
 EXIT_HANGUP, EXIT_TERMINATED = 129, 143  # SIGHUP, SIGTERM: 128 + the signal's number
 
 
@@ -153,12 +155,15 @@ def exit_status(result: Result, where: str | Path | None = None) -> int:
     A run that completed and was then stopped by a signal (in the viewer, say) earns the signal's
     status, like a run that it interrupted.
     """
-    from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED
+    from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, STOPPED
 
     written = f"results up to then were written in {where}" if where else "results up to then were written"
     if result.status == DIVERGED:
         print(f"pinforce: {result.message}; {written}", file=sys.stderr)
         return EXIT_DIVERGED
+    if result.status == STOPPED:
+        print(f"pinforce: {result.message}; the arm is holding; {written}", file=sys.stderr)
+        return EXIT_STOPPED
     if result.status == INTERRUPTED:
         how = signals.name()
         print(f"pinforce: {result.message} ({how}); {written}", file=sys.stderr)

@@ -54,13 +54,29 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
     )
+    parser.add_argument(
+        "--robot",
+        metavar="HOST",
+        help='drive a Franka at HOST over libfranka ([plant] type = "franka", host = HOST)',
+    )
+    parser.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="on a robot, compute and record the law's commands but send only a hold (plant.shadow)",
+    )
 
 
 def overrides(args: argparse.Namespace) -> dict[str, Any]:
-    """The ``--set KEY=VALUE`` flags as dotted keys and values (see :mod:`pinforce.scenario.toml`)."""
+    """The ``--set KEY=VALUE`` flags as dotted keys and values (see :mod:`pinforce.scenario.toml`), and
+    those of ``--robot HOST`` (plant.type, plant.host) and ``--dry-run`` (plant.shadow)."""
     from pinforce.scenario.toml import parse_override
 
-    return dict(parse_override(text) for text in args.set)
+    out: dict[str, Any] = dict(parse_override(text) for text in args.set)
+    if getattr(args, "robot", None):
+        out.update({"plant.type": "franka", "plant.host": args.robot})
+    if getattr(args, "dry_run", False):
+        out["plant.shadow"] = True
+    return out
 
 
 def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:

@@ -47,6 +47,8 @@ class Plant(ABC):
     KEYS: ClassVar[tuple[Key, ...]] = ()
     title: ClassVar[str] = "plant"
     type_name: ClassVar[str] = ""  # set by the registry
+    supervised: ClassVar[bool] = False  # a robot's: its supervisor is handed every command, one that is
+    # no command (NaN, inf) too, and stops the run itself (SupervisorStop, exit status 4)
 
     @classmethod
     def from_params(cls, params: Params, context: PlantContext) -> Plant:

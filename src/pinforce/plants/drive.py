@@ -13,7 +13,8 @@ viewer, the summary, ``pinforce compare`` and sweeps read a run of any plant ali
 early, keeping what it recorded, as ``simulate``'s does: a state that diverges
 (:func:`~pinforce.simulation.simulate.divergence`) or that the plant reports broken
 (:class:`~pinforce.plants.base.PlantDiverged`), a command that is no command
-(:func:`~pinforce.simulation.loop.is_command`; that sample is dropped), or Ctrl-C.
+(:func:`~pinforce.simulation.loop.is_command`; that sample is dropped), a robot's safety supervisor
+(:class:`~pinforce.errors.SupervisorStop`: the run is ``stopped``, exit status 4), or Ctrl-C.
 """
 
 from __future__ import annotations
@@ -24,11 +25,11 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from pinforce.control.lyapunov import Lyapunov
-from pinforce.errors import PinforceError
+from pinforce.errors import PinforceError, SupervisorStop
 from pinforce.plants.base import Measurement, Plant, PlantDiverged
 from pinforce.simulation.loop import ClosedLoop, Evaluation, describe_command, is_command, sample_run
 from pinforce.simulation.recorder import Recorder
-from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
+from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, STOPPED, Result
 from pinforce.simulation.simulate import diverged_message, divergence, steps_of
 from pinforce.world.trajectories.base import Reference
 
@@ -93,6 +94,8 @@ def _run(
             state = robot.update(q, v)
             control = law(state, ref)
             if not is_command(control.U):  # sample k is no sample: the run is the ones before it
+                if plant.supervised:
+                    plant.step(control.U, period)  # the robot's supervisor stops the run (SupervisorStop)
                 what = describe_command(control.U)
                 return DIVERGED, f"simulation diverged at t = {t_k:.4f} s: the law's command is {what}"
             F = measured.F if measured.F is not None else force(state.X, state.Xdot, ref)
@@ -108,6 +111,8 @@ def _run(
                 return DIVERGED, diverged_message(t_k, period, str(exc))
             if reason := divergence(measured.q, measured.v, bound):
                 return DIVERGED, diverged_message(t_k, period, reason)
+    except SupervisorStop as exc:  # the arm is stopped and holding (a robot's plant)
+        return STOPPED, f"{exc} (at t = {t_k:.4f} s)"
     except KeyboardInterrupt:
         return INTERRUPTED, f"interrupted at t = {rec.t[max(rec.count - 1, 0)]:.4f} s"
     return COMPLETED, ""

@@ -30,7 +30,7 @@ from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift, tool_rotation
 from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.loop import NonFiniteCommand
-from pinforce.simulation.result import COMPLETED, DIVERGED, Result
+from pinforce.simulation.result import COMPLETED, DIVERGED, STOPPED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
 OWN_PLANT = "pinforce"  # [plant] type of pinforce's own plant: simulate itself, as before the seam
@@ -197,8 +197,8 @@ def write_outputs(result: Result, setup: Setup, out_dir: str | Path | RunFolder)
             return folder.commit(complete=result.status == COMPLETED)
         except OSError as exc:  # a full disk, a quota, a folder made read-only: never a bug of pinforce
             folder.discard()
-            status = 1 if result.status == DIVERGED else 2
-            news = f"{result.message}; but " if status == 1 else ""
+            status = {DIVERGED: 1, STOPPED: 4}.get(result.status, 2)
+            news = f"{result.message}; but " if status != 2 else ""
             raise UnwritableFolder(
                 f"{news}the run could not be written into {folder.path}: {exc.strerror}; nothing of it was "
                 "kept (free some space or choose another --out)",

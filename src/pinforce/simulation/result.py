@@ -13,6 +13,7 @@ from pinforce.errors import PinforceError
 from pinforce.files import atomic, write_text
 
 COMPLETED, DIVERGED, INTERRUPTED = "completed", "diverged", "interrupted"
+STOPPED = "stopped"  # by a robot's safety supervisor (pinforce.plants.franka), the arm left holding
 SUMMARY, ARRAYS_FILE = "summary.json", "trajectory.npz"  # a run's files
 
 # The arrays every run records; the controller's named terms and V (17) come beside them.

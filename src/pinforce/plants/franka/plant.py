@@ -3,6 +3,9 @@
 Per cycle k, with the state read by ``readOnce`` (q_k, q̇_k) and the law's command U_k (n,) [N·m]:
 
     τ_k = U_k − G(q_k)          the torque sent; the robot adds gravity itself, G from pinforce's model
+    τ_k = τ_h + w_k (U_k − G(q_k) − τ_h),  w_k = (k + 1)/N,  for the first N = handover_time/h cycles
+                                the handover from τ_h, the last torque sent before (the approach's hold,
+                                or 0), so that the law's first command is no jump of the torque rate
     τ_k = hold(q_k, q̇_k)        instead, in shadow mode (U_k only recorded; :mod:`.hold`)
 
 checked by the safety supervisor (:mod:`.supervisor`) with the state, the tool's position, the contact
@@ -66,6 +69,7 @@ class FrankaPlant(Plant):
         Key("realtime", "bool", True, "", "libfranka enforces a real-time kernel (false: a simulator only)"),
         Key("start_tolerance", "number", 0.01, "rad", "largest |q − q0| that needs no approach", 0.0, True),
         Key("approach", "bool", True, "", "move the arm to q0 first (false: refuse to start elsewhere)"),
+        Key("handover_time", "number", 0.05, "s", "the blend from the approach's torque to the law's", 0.0),
         Key("shadow", "bool", False, "", "send only a hold; the law's commands are computed and recorded"),
         Key("force_source", "string", "robot", "", "the contact force: the robot's estimate, or pinforce's "
             "from measured joint torques", choices=FORCE_SOURCES),
@@ -75,6 +79,7 @@ class FrankaPlant(Plant):
         *prefixed("force", wrench.KEYS),
     )  # fmt: skip
     title: ClassVar[str] = "a Franka arm over libfranka"
+    supervised: ClassVar[bool] = True
 
     @classmethod
     def from_params(cls, params: Params, context: ControllerContext) -> FrankaPlant:
@@ -114,6 +119,9 @@ class FrankaPlant(Plant):
         self._read_at: float | None = None  # [s], perf_counter when it was read
         self._t0 = 0.0
         self._q_hold = np.zeros(JOINTS)
+        self._handover = round(params["handover_time"] / CYCLE)  # N cycles
+        self._tau_h = np.zeros(JOINTS)  # τ_h [N·m]
+        self._k = 0  # the scenario's cycles so far
 
     def start(self, q0: np.ndarray, v0: np.ndarray) -> Measurement:
         """Check q0 (nq,) [rad], connect, check the robot, start torque control, approach q0 if it is
@@ -144,6 +152,7 @@ class FrankaPlant(Plant):
             self._approach(q0)
         self._t0 = self._state.time.to_sec()
         self._q_hold = np.array(self._state.q)
+        self._tau_h = self.supervisor.last_sent.copy()
         return self._measurement(0.0)
 
     def check_robot(self, q: np.ndarray, host: str) -> None:
@@ -199,10 +208,16 @@ class FrankaPlant(Plant):
             tool = self._tool(q)
             would = self.law_supervisor.check(q, v, tool, self._force, U, U - G, CYCLE, 0.0)
             self.law_trip = self.law_trip or would
+            if would is not None and would.limit == "non_finite":  # nothing left to record: stop
+                self._stop(would)
             sent = self.hold.torque(q, v, self._q_hold, self.supervisor.last_sent)
             self._send(sent, sent + G, q, v, compute)
         else:
-            self._send(U - G, U, q, v, compute)
+            sent = U - G
+            if self._k < self._handover:
+                sent = self._tau_h + (self._k + 1) / self._handover * (sent - self._tau_h)
+            self._send(sent, sent + G, q, v, compute)
+        self._k += 1
         return self._measurement(self._state.time.to_sec() - self._t0)
 
     def _gravity(self, q: np.ndarray) -> np.ndarray:
@@ -223,17 +238,22 @@ class FrankaPlant(Plant):
         next state; a trip or the robot's own stop ends the run (:class:`SupervisorStop`)."""
         trip = self.supervisor.check(q, v, self._tool(q), self._force, total, sent, CYCLE, compute)
         if trip is not None:
-            self.trip = trip
-            self.close()
-            raise SupervisorStop(f"stopped by the safety supervisor ({trip.limit}): {trip.message}")
-        try:
-            self._control.writeOnce(self._franka.Torques(sent.tolist()))
-            state, _ = self._control.readOnce()
-        except (self._franka.ControlException, self._franka.NetworkException) as exc:
-            self._control = None  # libfranka ended the motion itself
-            self.close()
-            raise SupervisorStop(f"the robot stopped the motion: {' '.join(str(exc).split())}") from None
-        self._read(state, CYCLE)
+            self._stop(trip)
+        with signals.deferred():  # a signal waits for the read: the stop then begins from a fresh state
+            try:
+                self._control.writeOnce(self._franka.Torques(sent.tolist()))
+                state, _ = self._control.readOnce()
+            except (self._franka.ControlException, self._franka.NetworkException) as exc:
+                self._control = None  # libfranka ended the motion itself
+                self.close()
+                raise SupervisorStop(f"the robot stopped the motion: {' '.join(str(exc).split())}") from None
+            self._read(state, CYCLE)
+
+    def _stop(self, trip: supervisor.Trip) -> None:
+        """The orderly stop for ``trip``, then :class:`SupervisorStop`."""
+        self.trip = trip
+        self.close()
+        raise SupervisorStop(f"stopped by the safety supervisor ({trip.limit}): {trip.message}")
 
     def _read(self, state: Any, period: float) -> None:
         """Keep ``state`` for the next step, its timing, and the contact force F (3,) [N] at it:
