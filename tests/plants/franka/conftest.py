@@ -14,7 +14,9 @@ import sys
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 SERVER = Path(__file__).with_name("franky_server.py")
@@ -23,10 +25,17 @@ READY_WITHIN = 60.0  # [s] wall: the server imports MuJoCo and builds its scene 
 
 @dataclass
 class FrankySim:
-    """A running server: its loopback ``host`` and its process."""
+    """A running server: its loopback ``host``, its process, and where it writes its contact log."""
 
     host: str
     process: subprocess.Popen[str]
+    contact_log: Path | None = None
+
+    def contacts(self) -> Any:
+        """Stop the server; MuJoCo's record of the table's press, (N, 2): time [s], normal force [N]."""
+        assert self.contact_log is not None, "start the server with a contact log"
+        self.stop()
+        return np.load(self.contact_log)
 
     def stop(self) -> int:
         """SIGTERM, then the exit status (SIGKILL after a bounded wait)."""
@@ -47,15 +56,19 @@ def first_address() -> str:
     return f"127.0.{10 + int(worker or 0) % 200}.2"
 
 
-def start_server(q0: list[float] | None = None, table_top: float | None = None) -> FrankySim:
+def start_server(
+    q0: list[float] | None = None, table_top: float | None = None, contact_log: Path | None = None
+) -> FrankySim:
     """Start franky_server.py and wait for its ``ready`` line; pytest.fail with its output if none comes."""
     pytest.importorskip("pylibfranka")
     pytest.importorskip("franky_sim")
     command = [sys.executable, str(SERVER), "--first", first_address()]
     if q0 is not None:
-        command += ["--q0", *map(repr, q0)]
+        command.append("--q0=" + ",".join(map(repr, q0)))  # one word: argparse takes -1e-05 for a flag
     if table_top is not None:
         command += ["--table-top", repr(table_top)]
+    if contact_log is not None:
+        command += ["--contact-log", str(contact_log)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert process.stdout is not None
     with selectors.DefaultSelector() as selector:
@@ -63,7 +76,7 @@ def start_server(q0: list[float] | None = None, table_top: float | None = None) 
         if selector.select(timeout=READY_WITHIN):
             line = process.stdout.readline()
             if line.startswith("ready "):
-                return FrankySim(line.split()[1], process)
+                return FrankySim(line.split()[1], process, contact_log)
     process.kill()
     _, err = process.communicate()
     pytest.fail(f"franky-sim did not get ready within {READY_WITHIN:g} s: {err[-2000:]}")
@@ -71,12 +84,15 @@ def start_server(q0: list[float] | None = None, table_top: float | None = None) 
 
 @pytest.fixture
 def franky_sim() -> Iterator[Callable[..., FrankySim]]:
-    """``franky_sim(q0=None, table_top=None)`` starts a server (q0: its FR3's start posture, (7,) [rad]);
-    every server started is stopped after the test."""
+    """``franky_sim(q0=None, table_top=None, contact_log=None)`` starts a server (q0: its FR3's start
+    posture, (7,) [rad]; table_top [m]; contact_log: a .npy path); every server started is stopped after
+    the test."""
     servers: list[FrankySim] = []
 
-    def start(q0: list[float] | None = None, table_top: float | None = None) -> FrankySim:
-        servers.append(start_server(q0, table_top))
+    def start(
+        q0: list[float] | None = None, table_top: float | None = None, contact_log: Path | None = None
+    ) -> FrankySim:
+        servers.append(start_server(q0, table_top, contact_log))
         return servers[-1]
 
     yield start

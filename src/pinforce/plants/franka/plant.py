@@ -309,6 +309,7 @@ class FrankaPlant(Plant):
         return {
             "robot_host": self.params["host"],
             "shadow": self.shadow,
+            "robot_time_at_start_s": self._t0,  # the robot's clock at t = 0 of the scenario
             "contact_force_source": source,
             "timing": self.timing.summary(),
             "approach": self.approached,

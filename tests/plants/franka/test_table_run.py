@@ -1,0 +1,161 @@
+"""The FR3 table circle (examples/scenarios/fr3_table.toml) run by ``pinforce run --robot`` through
+libfranka against franky-sim, whose MuJoCo scene has a table: it tracks and presses, read from MuJoCo's
+contact in the server; and each limit tripped on purpose ends in an orderly stop, exit status 4, a whole
+run folder and a robot left idle. Times are the robot's (tick-based) clock, never the wall's."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import textwrap
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from pinforce.cli.main import main
+
+SCENARIO = Path(__file__).parents[3] / "examples" / "scenarios" / "fr3_table.toml"
+# The table's top [m]: the flange touches it about 2 mm above the reference, which lies 6 mm below the
+# scenario's surface (z = 0.25 m): Kp_z = 2500 N/m then presses about 5 N; the hand and fingers
+# reach 0.112 m below the flange (franky-sim's MJCF).
+TABLE_TOP = 0.1347
+DEADLINE = 2e-3  # [s]: the law here is not compiled, and the machine may be loaded (the 5 ms law trips)
+LOSSES = {  # franky-sim's drive losses (its MJCF), for the force estimate from measured joint torques
+    "armature": [0.195, 0.195, 0.195, 0.195, 0.074, 0.074, 0.074],
+    "damping": [0.21] * 7,
+    "coulomb": [1.137, 1.137, 1.137, 1.137, 0.763, 0.44, 0.248],
+}
+
+LAWS = '''
+import time
+
+import numpy as np
+
+from pinforce.control.robust import RobustTrackingController
+
+
+def drawing(ref):
+    """Whether the reference has left the circle's start, x = 0.58 m, by 5 mm (t > 0.43 s)."""
+    return ref.Xd[0] < 0.575
+
+
+class NaNLaw(RobustTrackingController):
+    """Law (8) until the circle is under way, then NaN."""
+
+    def compute(self, state, ref):
+        out = super().compute(state, ref)
+        return out._replace(U=out.U * np.nan) if drawing(ref) else out
+
+
+class SlowLaw(RobustTrackingController):
+    """Law (8) that takes 5 ms a cycle once the circle is under way."""
+
+    def compute(self, state, ref):
+        if drawing(ref):
+            time.sleep(5e-3)
+        return super().compute(state, ref)
+'''
+
+
+def start_posture() -> list[float]:
+    """The scenario's q0 (the IK of Xd(0)), as the run builds it."""
+    from pinforce.scenario.build import build
+    from pinforce.scenario.load import load_scenario
+
+    return [float(x) for x in build(load_scenario(SCENARIO)).q0]
+
+
+def lowered_torque_limit() -> str:
+    """plant.torque_limit 2 N·m above |G(q0)|: the law's press (15 N into the air, no table here) and
+    the circle need more."""
+    from pinforce.scenario.build import build
+    from pinforce.scenario.load import load_scenario
+
+    setup = build(load_scenario(SCENARIO))
+    return f"plant.torque_limit={(np.abs(setup.robot.gravity(setup.q0)) + 2.0).tolist()}"
+
+
+def run(host: str, out: Path, *sets: str, scenario: Path = SCENARIO) -> int:
+    """``pinforce run SCENARIO --robot HOST`` against franky-sim; its exit status."""
+    keys = ["plant.realtime=false", "plant.force_source=joint_torques", f"plant.deadline={DEADLINE}"]
+    keys += [f"plant.force_{k}={v}" for k, v in LOSSES.items()]
+    flags = [f for key in [*keys, *sets] for f in ("--set", key)]
+    return main(["run", str(scenario), "--robot", host, "--no-viewer", "--out", str(out), *flags])
+
+
+def summary(out: Path) -> dict[str, Any]:
+    return dict(json.loads((out / "summary.json").read_text()))
+
+
+def mode_of(host: str) -> str:
+    import pylibfranka
+
+    from pinforce.plants.franka.connection import mode_name
+
+    return mode_name(pylibfranka.Robot(host, pylibfranka.RealtimeConfig.kIgnore).read_once())
+
+
+def test_the_fr3_table_circle_tracks_and_presses_about_5_n(franky_sim: Any, tmp_path: Path) -> None:
+    sim = franky_sim(q0=start_posture(), table_top=TABLE_TOP, contact_log=tmp_path / "contacts.npy")
+    out = tmp_path / "run"
+    assert run(sim.host, out) == 0
+    s = summary(out)
+    assert s["plant"] == "franka" and s["supervisor_trip"] is None and s["robot_mode_after"] == "Idle"
+    assert mode_of(sim.host) == "Idle"
+    timing = s["timing"]
+    assert timing["cycles"] == s["steps"] == 3500 and timing["command_success_rate"]["min"] > 0.9
+    assert {"p50", "p99", "max"} <= timing["compute_time_s"].keys() and timing["deadline_misses"] >= 0
+    d = np.load(out / "trajectory.npz")
+    in_plane = np.linalg.norm((d["Xd"] - d["X"])[:, :2], axis=1)
+    assert in_plane.max() < 6e-3  # within a few mm of the circle, while pressing
+    log = sim.contacts()  # (connection, robot time [s], normal force [N]); the run's connection is 0
+    t0 = s["robot_time_at_start_s"]
+    run_rows = log[(log[:, 0] == 0) & (log[:, 1] > t0) & (log[:, 1] <= t0 + 3.5)]
+    assert len(run_rows) >= 3500
+    assert 3.0 < run_rows[:, 2].mean() < 7.0  # MuJoCo's own contact force: about 5 N
+
+
+def test_a_dry_run_records_the_law_but_holds_the_arm(franky_sim: Any, tmp_path: Path) -> None:
+    q0 = start_posture()
+    sim = franky_sim(q0=q0)  # no table: the law would move the arm down 6 mm into the air
+    out = tmp_path / "run"
+    assert run(sim.host, out, "plant.shadow=true", "simulation.duration=0.5") == 0
+    s = summary(out)
+    assert s["shadow"] is True and s["supervisor_trip"] is None and mode_of(sim.host) == "Idle"
+    d = np.load(out / "trajectory.npz")
+    assert np.abs(d["q"] - np.array(q0)).max() < 5e-3  # held where it started
+    assert np.abs(d["U"]).max() > 1.0  # the law's commands were computed and recorded
+
+
+TRIPS: dict[str, tuple[list[Any], str | None, float]] = {  # limit: (keys or makers of one, the law
+    # file's class or None, earliest robot time of the trip [s])
+    "workspace": (["plant.workspace_min=[0.55, -0.9, 0.0]"], None, 0.1),  # the circle starts at x = 0.58
+    "non_finite": ([], "NaNLaw", 0.4),
+    "deadline": ([], "SlowLaw", 0.4),
+    "torque_limit": ([lowered_torque_limit], None, 0.0),
+}
+
+
+@pytest.mark.parametrize("limit", TRIPS)
+def test_each_limit_trips_into_an_orderly_stop_with_a_whole_run_folder(
+    franky_sim: Any, tmp_path: Path, limit: str
+) -> None:
+    made, law, earliest = TRIPS[limit]
+    keys = [k() if callable(k) else k for k in made]
+    scenario = SCENARIO
+    if law is not None:  # the scenario beside a plug-in law file
+        scenario = tmp_path / SCENARIO.name
+        shutil.copy(SCENARIO, scenario)
+        (tmp_path / "laws.py").write_text(textwrap.dedent(LAWS))
+        keys = [*keys, f'controller.type="laws:{law}"']
+    sim = franky_sim(q0=start_posture())
+    out = tmp_path / "run"
+    assert run(sim.host, out, *keys, scenario=scenario) == 4
+    s = summary(out)
+    assert s["supervisor_trip"]["limit"] == limit
+    assert s["orderly_stop"]["cycles"] >= 1 and s["robot_mode_after"] == "Idle"
+    assert mode_of(sim.host) == "Idle"
+    d = np.load(out / "trajectory.npz")  # the run up to the trip, whole
+    assert len(d["t"]) == s["steps"] + 1 and earliest <= d["t"][-1] < 3.5
