@@ -78,7 +78,7 @@ class ContactLog(MujocoSimulator):
 
     def _step(self) -> None:
         super()._step()
-        message = self.server._FrankaServer__message_id if self.server is not None else 0  # type: ignore[attr-defined]
+        message = self.server._FrankaServer__message_id if self.server is not None else 0
         if message < self._last_id:
             self._connection += 1
         self._last_id = message
