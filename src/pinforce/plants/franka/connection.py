@@ -1,14 +1,20 @@
 """The connection to a Franka arm (or a server of its protocol): reach it, check it, leave it idle.
 
 libfranka's client speaks TCP to the robot's command port (1337) and receives the robot's state over
-UDP, once per 1 ms cycle. Before libfranka is asked to connect (its own timeouts are long), the command
-port is probed with a bounded wait, so an unreachable host or one that is not a Franka is one line
-within :data:`CONNECT_TIMEOUT`. Nothing here listens: the only address dialled is the one the user named.
+UDP, once per 1 ms cycle. Before libfranka is asked to connect here, the host is tried within
+:data:`CONNECT_TIMEOUT` in all: its command port with a bounded TCP connect, then libfranka's own
+handshake in a child process (:func:`handshake`), which is killed when time is up, since a host that
+accepts the port but does not speak the protocol keeps libfranka waiting, holding the interpreter, for
+ever. So an unreachable host or one that is not a Franka is one line within 5 s. Nothing here listens:
+the only address dialled is the one the user named (libfranka's state socket is its client's).
 """
 
 from __future__ import annotations
 
 import socket
+import subprocess
+import sys
+import time
 from typing import Any
 
 from pinforce.errors import PinforceError
@@ -47,11 +53,39 @@ def probe(host: str, timeout: float = CONNECT_TIMEOUT) -> None:
         ) from None
 
 
+HANDSHAKE = """
+import sys
+import pylibfranka as franka
+robot = franka.Robot(sys.argv[1], franka.RealtimeConfig.kIgnore)
+print(robot.read_once().robot_mode.name)
+"""
+
+
+def handshake(host: str, timeout: float) -> str:
+    """The robot mode at ``host`` after libfranka's handshake, run in a child process given ``timeout``
+    [s]; a :class:`RobotError` if it does not complete in time or fails."""
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", HANDSHAKE, host], capture_output=True, text=True, timeout=timeout
+        )
+    except subprocess.TimeoutExpired:
+        raise RobotError(
+            f"{host}:{COMMAND_PORT} accepts connections but does not answer as a Franka within "
+            f"{CONNECT_TIMEOUT:g} s; check plant.host (or --robot)"
+        ) from None
+    if done.returncode != 0:
+        lines = done.stderr.strip().splitlines() or ["no reason given"]
+        raise RobotError(f"{host} does not answer as a Franka: {lines[-1]}")
+    return done.stdout.strip()
+
+
 def connect(host: str, realtime: bool) -> Any:
     """A ``pylibfranka.Robot`` at ``host``, its mode checked to be idle (:data:`READY_MODES`);
     ``realtime``: libfranka enforces a real-time kernel (a real robot's setting) or ignores it."""
     franka = pylibfranka()
+    start = time.monotonic()
     probe(host)
+    handshake(host, max(CONNECT_TIMEOUT - (time.monotonic() - start), 0.5))
     config = franka.RealtimeConfig.kEnforce if realtime else franka.RealtimeConfig.kIgnore
     try:
         robot = franka.Robot(host, config)
