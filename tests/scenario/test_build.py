@@ -305,3 +305,26 @@ def test_a_pose_tasks_robot_and_reference_carry_the_orientation() -> None:
     assert ref.R_d is not None
     np.testing.assert_allclose(setup.robot.orientation(setup.q0), ref.R_d, atol=1e-8)  # the start holds R_d
     np.testing.assert_allclose(setup.robot.position(setup.q0), ref.Xd, atol=1e-8)
+
+
+SHORT_LAW = """
+from pinforce.control.robust import RobustTrackingController
+
+
+class Short(RobustTrackingController):
+    def compute(self, state, ref):
+        out = super().compute(state, ref)
+        return out._replace(U=out.U[:-1])
+"""
+
+
+def test_a_plug_in_law_whose_command_has_the_wrong_shape_is_bad_input_at_build(tmp_path) -> None:
+    import shutil
+
+    scenario = tmp_path / "paper.toml"
+    shutil.copy(PAPER, scenario)
+    (tmp_path / "short.py").write_text(SHORT_LAW)
+    scenario.write_text(scenario.read_text().replace('"../../robots/planar3/planar3.urdf"', f'"{PLANAR3}"'))
+    loaded = pinforce.load_scenario(scenario, overrides={"controller.type": "short:Short"})
+    with pytest.raises(pinforce.ScenarioError, match=r"returns a command of shape \(2,\); it must be \(3,\)"):
+        pinforce.build(loaded)

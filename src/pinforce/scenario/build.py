@@ -37,6 +37,24 @@ from pinforce.world.trajectories.base import Trajectory
 from pinforce.world.trajectories.oriented import Oriented, orientation_of
 
 
+def check_command_shape(
+    law: Controller, name: str, robot: Robot, q0: np.ndarray, trajectory: Trajectory
+) -> None:
+    """A plug-in law's command at the start, (q0, 0) and Xd(0), must have shape (n,): else one line
+    (exit status 2) before any step and any torque. The law evaluated is a copy, so that a law with a
+    state starts the run as built; pinforce's own laws, known to give (n,), are not evaluated."""
+    if ":" not in name:
+        return
+    import copy
+
+    U = np.asarray(copy.deepcopy(law).compute(robot.update(q0, np.zeros(robot.n)), trajectory.sample(0.0)).U)
+    if U.shape != (robot.n,):
+        raise ScenarioError(
+            f"the law '{name}' returns a command of shape {U.shape}; it must be ({robot.n},), one torque "
+            "per joint: fix its compute"
+        )
+
+
 @dataclass
 class Setup:
     """Everything a run needs, built from a scenario."""
@@ -118,6 +136,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     model = scaled_model(robot, s.uncertainty.mass_scale)
     context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
     law, preconditions = build_law(s, context, allow_unstable)
+    check_command_shape(law, s.controller.name, robot, q0, trajectory)
     modelled = with_model(law, s, model, q0)
     controller = decorate(modelled, s, robot, model, context)
     check_memory(s, robot, controller)

@@ -29,11 +29,14 @@ LOSSES = {  # franky-sim's drive losses (its MJCF), for the force estimate from 
 }
 
 LAWS = '''
+import os
+import signal
 import time
 
 import numpy as np
 
 from pinforce.control.robust import RobustTrackingController
+from pinforce.signals import started
 
 
 def drawing(ref):
@@ -56,7 +59,28 @@ class SlowLaw(RobustTrackingController):
         if drawing(ref):
             time.sleep(5e-3)
         return super().compute(state, ref)
+
+
+class Signalled(RobustTrackingController):
+    """Law (8) that, once the circle is under way, sends its own process the signal $SIGNAL once
+    (the user's Ctrl-C or SIGTERM, at a known robot time); not in the build's step-size preflight."""
+
+    sent = False
+
+    def compute(self, state, ref):
+        if drawing(ref) and started() and not self.sent:
+            self.sent = True
+            os.kill(os.getpid(), getattr(signal, os.environ["SIGNAL"]))
+        return super().compute(state, ref)
 '''
+
+
+def beside_laws(tmp_path: Path) -> Path:
+    """The scenario copied beside the file of the plug-in laws above."""
+    scenario = tmp_path / SCENARIO.name
+    shutil.copy(SCENARIO, scenario)
+    (tmp_path / "laws.py").write_text(textwrap.dedent(LAWS))
+    return scenario
 
 
 def start_posture() -> list[float]:
@@ -145,10 +169,8 @@ def test_each_limit_trips_into_an_orderly_stop_with_a_whole_run_folder(
     made, law, earliest = TRIPS[limit]
     keys = [k() if callable(k) else k for k in made]
     scenario = SCENARIO
-    if law is not None:  # the scenario beside a plug-in law file
-        scenario = tmp_path / SCENARIO.name
-        shutil.copy(SCENARIO, scenario)
-        (tmp_path / "laws.py").write_text(textwrap.dedent(LAWS))
+    if law is not None:
+        scenario = beside_laws(tmp_path)
         keys = [*keys, f'controller.type="laws:{law}"']
     sim = franky_sim(q0=start_posture())
     out = tmp_path / "run"
@@ -159,3 +181,33 @@ def test_each_limit_trips_into_an_orderly_stop_with_a_whole_run_folder(
     assert mode_of(sim.host) == "Idle"
     d = np.load(out / "trajectory.npz")  # the run up to the trip, whole
     assert len(d["t"]) == s["steps"] + 1 and earliest <= d["t"][-1] < 3.5
+
+
+@pytest.mark.parametrize(("name", "status"), [("SIGTERM", 143), ("SIGINT", 130)])
+def test_a_signal_ends_in_the_orderly_stop_with_the_run_written(
+    franky_sim: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, status: int
+) -> None:
+    monkeypatch.setenv("SIGNAL", name)
+    sim = franky_sim(q0=start_posture())
+    out = tmp_path / "run"
+    assert run(sim.host, out, 'controller.type="laws:Signalled"', scenario=beside_laws(tmp_path)) == status
+    s = summary(out)
+    assert s["supervisor_trip"] is None and s["orderly_stop"]["cycles"] >= 1
+    assert s["robot_mode_after"] == "Idle" and mode_of(sim.host) == "Idle"
+    assert 0.4 <= np.load(out / "trajectory.npz")["t"][-1] < 3.5
+
+
+def test_bad_input_is_one_line_and_status_2_before_any_torque(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("pylibfranka")
+    ur5 = SCENARIO.with_name("ur5_table.toml")
+    cases = {  # what is wrong: (scenario, keys, the message's words)
+        "unreachable": (SCENARIO, [], "cannot reach a Franka at 127.0.0.254:1337"),
+        "not the robot": (ur5, [], "a Franka arm has 7 joints; the scenario's robot has 6"),
+    }
+    for scenario, keys, words in cases.values():
+        assert run("127.0.0.254", tmp_path / "run", *keys, scenario=scenario) == 2
+        err = capsys.readouterr().err.strip()
+        assert words in err and len(err.splitlines()) == 1
+        assert not (tmp_path / "run" / "summary.json").exists()
