@@ -202,7 +202,7 @@ def test_bad_input_is_one_line_and_status_2_before_any_torque(
 ) -> None:
     pytest.importorskip("pylibfranka")
     ur5 = SCENARIO.with_name("ur5_table.toml")
-    cases = {  # what is wrong: (scenario, keys, the message's words)
+    cases: dict[str, tuple[Path, list[str], str]] = {  # what is wrong: (scenario, keys, the words)
         "unreachable": (SCENARIO, [], "cannot reach a Franka at 127.0.0.254:1337"),
         "not the robot": (ur5, [], "a Franka arm has 7 joints; the scenario's robot has 6"),
     }
