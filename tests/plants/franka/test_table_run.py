@@ -145,20 +145,23 @@ def test_a_dry_run_records_the_law_but_holds_the_arm(franky_sim: Any, tmp_path: 
     q0 = start_posture()
     sim = franky_sim(q0=q0)  # no table: the law would move the arm down 6 mm into the air
     out = tmp_path / "run"
-    assert run(sim.host, out, "plant.shadow=true", "simulation.duration=0.5") == 0
+    limit = lowered_torque_limit()  # the law would break it; the hold does not
+    assert run(sim.host, out, "plant.shadow=true", "simulation.duration=0.5", limit) == 0
     s = summary(out)
     assert s["shadow"] is True and s["supervisor_trip"] is None and mode_of(sim.host) == "Idle"
+    assert s["shadow_law_trip"]["limit"] == "torque_limit"  # what the law would have done, recorded
     d = np.load(out / "trajectory.npz")
     assert np.abs(d["q"] - np.array(q0)).max() < 5e-3  # held where it started
     assert np.abs(d["U"]).max() > 1.0  # the law's commands were computed and recorded
 
 
 TRIPS: dict[str, tuple[list[Any], str | None, float]] = {  # limit: (keys or makers of one, the law
-    # file's class or None, earliest robot time of the trip [s])
+    # file's class or None, earliest robot time of the trip [s]); contact_force_limit with the table
     "workspace": (["plant.workspace_min=[0.55, -0.9, 0.0]"], None, 0.1),  # the circle starts at x = 0.58
     "non_finite": ([], "NaNLaw", 0.4),
     "deadline": ([], "SlowLaw", 0.4),
     "torque_limit": ([lowered_torque_limit], None, 0.0),
+    "contact_force_limit": (["plant.contact_force_limit=2.0"], None, 0.0),  # about 5 N on the table
 }
 
 
@@ -172,7 +175,7 @@ def test_each_limit_trips_into_an_orderly_stop_with_a_whole_run_folder(
     if law is not None:
         scenario = beside_laws(tmp_path)
         keys = [*keys, f'controller.type="laws:{law}"']
-    sim = franky_sim(q0=start_posture())
+    sim = franky_sim(q0=start_posture(), table_top=TABLE_TOP if limit == "contact_force_limit" else None)
     out = tmp_path / "run"
     assert run(sim.host, out, *keys, scenario=scenario) == 4
     s = summary(out)
