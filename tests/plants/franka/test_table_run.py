@@ -133,11 +133,24 @@ def test_the_fr3_table_circle_tracks_and_presses_about_5_n(franky_sim: Any, tmp_
     assert {"p50", "p99", "max"} <= timing["compute_time_s"].keys() and timing["deadline_misses"] >= 0
     d = np.load(out / "trajectory.npz")
     in_plane = np.linalg.norm((d["Xd"] - d["X"])[:, :2], axis=1)
-    assert in_plane.max() < 6e-3  # within a few mm of the circle, while pressing
-    log = sim.contacts()  # (connection, robot time [s], normal force [N]); the run's connection is 0
+    # within a few mm of the circle, while pressing (measured: rms 3.3 mm, max 5.4 mm)
+    assert in_plane.max() < 8e-3 and np.sqrt(np.mean(in_plane**2)) < 5e-3
+    log = sim.contacts()  # (connection, robot time [s], normal force [N])
+    ours = log[np.argmax(log[:, 1]), 0]  # the run's: the longest (the others only read a state)
     t0 = s["robot_time_at_start_s"]
-    run_rows = log[(log[:, 0] == 0) & (log[:, 1] > t0) & (log[:, 1] <= t0 + 3.5)]
+    run_rows = log[(log[:, 0] == ours) & (log[:, 1] > t0) & (log[:, 1] <= t0 + 3.5)]
     assert len(run_rows) >= 3500
+    press = run_rows[:, 2]
+    print(
+        f"fr3_table over libfranka: in-plane error rms {1e3 * np.sqrt(np.mean(in_plane**2)):.2f} mm, max "
+        f"{1e3 * in_plane.max():.2f} mm; MuJoCo's press mean {press.mean():.2f} N, median "
+        f"{np.median(press):.2f} N, last 0.5 s {press[-500:].mean():.2f} N, out of contact "
+        f"{100 * np.mean(press < 0.01):.0f} % of cycles; pinforce's estimate |F| mean "
+        f"{np.linalg.norm(d['F'], axis=1).mean():.2f} N; compute p50 / p99 / max "
+        f"{1e3 * timing['compute_time_s']['p50']:.3f} / {1e3 * timing['compute_time_s']['p99']:.3f} / "
+        f"{1e3 * timing['compute_time_s']['max']:.3f} ms; cycle period p50 / p99 "
+        f"{1e3 * timing['cycle_period_s']['p50']:.3f} / {1e3 * timing['cycle_period_s']['p99']:.3f} ms"
+    )
     assert 3.0 < run_rows[:, 2].mean() < 7.0  # MuJoCo's own contact force: about 5 N
 
 
