@@ -65,8 +65,14 @@ def drive(
     grid = sample_run(loop.trajectory, times, period, False)[0]
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
     try:
-        first = plant.start(q, v)
-        status, message = _run(loop, plant, rec, first, grid.references(), period, max_joint_speed, progress)
+        try:
+            first = plant.start(q, v)
+        except SupervisorStop as exc:  # on a robot's way to the start: the run has no sample yet
+            status, message = STOPPED, f"{exc} (on the way to the start, before t = 0)"
+        else:
+            status, message = _run(
+                loop, plant, rec, first, grid.references(), period, max_joint_speed, progress
+            )
     finally:
         plant.close()
     return rec.result(period, plant.integrator, status, message, time.perf_counter() - start)

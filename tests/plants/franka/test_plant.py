@@ -101,6 +101,12 @@ def test_a_start_posture_outside_the_limits_is_refused_before_connecting(fr3: Ro
         p.start(beyond, np.zeros(7))
 
 
+def test_a_start_posture_outside_the_workspace_is_refused_before_connecting(fr3: Robot) -> None:
+    p = plant(fr3, "127.0.0.254", workspace_min=[-0.9, -0.9, 0.6])  # the flange is at z = 0.585 m at Q0
+    with pytest.raises(PinforceError, match=r"start posture q0 puts the tool at \[0\.465, 0\.0, 0\.585\] m"):
+        p.start(np.array(Q0), np.zeros(7))
+
+
 def test_the_approach_brings_the_arm_to_the_start_then_the_scenario_begins(
     franky_sim: Any, fr3: Robot
 ) -> None:
@@ -171,7 +177,8 @@ TRIPS: dict[str, tuple[dict[str, Any], Maker, list[float]]] = {  # limit: (keys,
     "joint_speed_limit": (dict(joint_speed_limit=0.5), spin(6, 1.0), Q0),
     # joint 1's limit is 2.9007 rad: the margin leaves 2.7007, reached after about 0.4 s at 0.5 rad/s
     "joint_limit_margin": (dict(joint_limit_margin=0.2), spin(0, 0.5), [2.5, *Q0[1:]]),
-    "workspace": (dict(workspace_min=[-0.9, -0.9, 0.6]), holding, Q0),  # the flange is lower than 0.6 m
+    # the flange, 0.465 m out along x, turns towards +y with joint 1: y = 0.05 m after 0.11 rad
+    "workspace": (dict(workspace_max=[0.9, 0.05, 1.3]), spin(0, 0.5), Q0),
 }
 
 

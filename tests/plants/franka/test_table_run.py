@@ -227,3 +227,15 @@ def test_bad_input_is_one_line_and_status_2_before_any_torque(
         err = capsys.readouterr().err.strip()
         assert words in err and len(err.splitlines()) == 1
         assert not (tmp_path / "run" / "summary.json").exists()
+
+
+def test_a_trip_on_the_way_to_the_start_still_writes_the_run_folder(franky_sim: Any, tmp_path: Path) -> None:
+    away = start_posture()
+    away[0] += 0.3  # [rad]: the approach moves joint 1 at up to 0.5 rad/s
+    sim = franky_sim(q0=away)
+    out = tmp_path / "run"
+    assert run(sim.host, out, "plant.joint_speed_limit=0.2") == 4
+    s = summary(out)
+    assert s["supervisor_trip"]["limit"] == "joint_speed_limit" and s["steps"] == 0
+    assert s["approach"] is None and s["orderly_stop"]["still"]  # stopped during the move, then still
+    assert s["robot_mode_after"] == "Idle" and mode_of(sim.host) == "Idle"

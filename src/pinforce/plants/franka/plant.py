@@ -128,11 +128,13 @@ class FrankaPlant(Plant):
         not there; the first measurement of the scenario (t = 0)."""
         q0 = np.asarray(q0, dtype=float)
         self.approach.check_target(q0)  # the start posture inside the limits, before any connection
+        self.check_workspace(q0, "the scenario's start posture q0 puts", PinforceError)
         self._franka = pylibfranka()
         host = self.params["host"]
         self._robot = connect(host, self.params["realtime"])
         q = np.array(self._robot.read_once().q)
         self.check_robot(q, host)
+        self.check_workspace(q, f"the arm at {host} has", RobotError)
         far = float(np.abs(q - q0).max()) > self.params["start_tolerance"]
         if far and not self.params["approach"]:
             i = int(np.argmax(np.abs(q - q0)))
@@ -171,6 +173,16 @@ class FrankaPlant(Plant):
                 f"the robot at {host} has joint {i + 1} at {q[i]:.4f} rad, outside the scenario's URDF "
                 f"limits [{lower[i]:.4f}, {upper[i]:.4f}]: it is not the scenario's robot, or its URDF "
                 "is not this robot's"
+            )
+
+    def check_workspace(self, q: np.ndarray, who: str, error: type[PinforceError]) -> None:
+        """An ``error`` unless the tool at q (n,) [rad] is inside the supervisor's workspace box."""
+        lim, tool = self.supervisor.limits, self._tool(q)
+        if np.any(tool < lim.workspace_min) or np.any(tool > lim.workspace_max):
+            raise error(
+                f"{who} the tool at {np.round(tool, 3).tolist()} m, outside the workspace box "
+                f"{lim.workspace_min.tolist()} to {lim.workspace_max.tolist()} m: widen plant.workspace_min "
+                "/ plant.workspace_max, or move the arm"
             )
 
     def _approach(self, q0: np.ndarray) -> None:
