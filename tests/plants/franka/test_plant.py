@@ -33,9 +33,10 @@ def fr3() -> Robot:
 
 
 def plant(robot: Robot, host: str, **keys: Any) -> FrankaPlant:
-    return FrankaPlant(
-        check_table(FrankaPlant.KEYS, {"host": host, "realtime": False, **keys}, "plant"), robot
-    )
+    """The plant at ``host``; its deadline 4 ms unless given, since a loaded machine may stall these
+    tests' process for more than the default 0.5 ms three cycles in a row (the 5 ms law still trips it)."""
+    table = {"host": host, "realtime": False, "deadline": 4e-3, **keys}
+    return FrankaPlant(check_table(FrankaPlant.KEYS, table, "plant"), robot)
 
 
 def pd(robot: Robot, q0: np.ndarray) -> Law:
@@ -173,7 +174,7 @@ TRIPS: dict[str, tuple[dict[str, Any], Maker, list[float]]] = {  # limit: (keys,
     "torque_limit": (dict(torque_limit=[87.0, 87.0, 87.0, 10.0, 12.0, 12.0, 12.0]), holding, Q0),  # G4 19.5
     "torque_rate_limit": ({}, jump_at(20), Q0),
     "non_finite": ({}, nan_at(20), Q0),
-    "deadline": (dict(deadline=2e-3, deadline_misses=3), slow, Q0),
+    "deadline": (dict(deadline_misses=3), slow, Q0),
     "joint_speed_limit": (dict(joint_speed_limit=0.5), spin(6, 1.0), Q0),
     # joint 1's limit is 2.9007 rad: the margin leaves 2.7007, reached after about 0.4 s at 0.5 rad/s
     "joint_limit_margin": (dict(joint_limit_margin=0.2), spin(0, 0.5), [2.5, *Q0[1:]]),

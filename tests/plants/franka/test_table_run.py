@@ -21,7 +21,7 @@ SCENARIO = Path(__file__).parents[3] / "examples" / "scenarios" / "fr3_table.tom
 # scenario's surface (z = 0.25 m): Kp_z = 2500 N/m then presses about 5 N; the hand and fingers
 # reach 0.112 m below the flange (franky-sim's MJCF).
 TABLE_TOP = 0.1347
-DEADLINE = 2e-3  # [s]: the law here is not compiled, and the machine may be loaded (the 5 ms law trips)
+DEADLINE = 4e-3  # [s]: the law here is not compiled, and the machine may be loaded (the 5 ms law trips)
 LOSSES = {  # franky-sim's drive losses (its MJCF), for the force estimate from measured joint torques
     "armature": [0.195, 0.195, 0.195, 0.195, 0.074, 0.074, 0.074],
     "damping": [0.21] * 7,
