@@ -13,6 +13,7 @@ itself with ``@PLANTS.register("name")``; ``pinforce types`` lists them.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
@@ -71,6 +72,10 @@ class Plant(ABC):
     def integrator(self) -> str:
         """How the plant steps, for the summary's ``integrator``: its type name unless it says more."""
         return self.type_name
+
+    def write(self, out: Path) -> None:
+        """Write the plant's own files of the run into the folder ``out`` (each atomically, each named in
+        :data:`pinforce.scenario.folder.RUN_FILES`); none by default."""
 
     def describe(self) -> dict[str, Any]:
         """What summary.json records of the plant beside its name (``plant``); nothing by default."""

@@ -29,6 +29,7 @@ from pinforce import signals
 from pinforce.errors import PinforceError
 from pinforce.files import UnwritableFolder
 from pinforce.lock import LOCK, FolderLock
+from pinforce.plants.franka.approach import APPROACH_FILE  # a robot's move to the start
 from pinforce.simulation.result import ARRAYS_FILE, SUMMARY
 from pinforce.viewing.recording import RECORDING
 
@@ -38,7 +39,7 @@ FIGURES = ("fig1_path.png", "fig2_control.png", "fig3_error_force.png", "fig4_jo
 MONITOR_FIGURE = "fig5_monitor.png"  # with [monitor] or [passivity] on
 ORIENTATION_FIGURE = "fig6_orientation.png"  # for a pose task ([robot] rotation_axes)
 # What a run writes; a run replacing another replaces these and nothing else.
-RUN_FILES = (SUMMARY, ARRAYS_FILE, *FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE, RECORDING)
+RUN_FILES = (SUMMARY, ARRAYS_FILE, *FIGURES, MONITOR_FIGURE, ORIENTATION_FIGURE, RECORDING, APPROACH_FILE)
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 STAGING = ".pinforce-new-"  # the staging folder: .<name>.pinforce-new-<pid> beside the run folder
 

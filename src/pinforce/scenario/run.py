@@ -219,6 +219,8 @@ def _write_files(result: Result, setup: Setup, out: Path) -> Path:
     )
 
     result.save(out)
+    if setup.plant is not None:
+        setup.plant.write(out)  # a plant's own files (a robot's move to the start)
     if len(result.t) >= 2:
         model = setup.robot.model
         joint_names = [model.names[i] for i in range(1, model.njoints)]

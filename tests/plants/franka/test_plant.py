@@ -117,11 +117,13 @@ def test_the_approach_brings_the_arm_to_the_start_then_the_scenario_begins(
     q0[3] += 0.2  # joint 1 0.3 rad away: at 0.5 rad/s, 1 rad/s², 5 rad/s³, 0.3/0.5 + 0.5/1 + 1/5 = 1.3 s
     p = plant(fr3, sim.host)
     out = drive(p, pd(fr3, q0), q0, 100)
-    assert p.approached is not None and p.trip is None
-    move = p.approached["move_duration_s"]
+    approached = p.describe()["approach"]
+    assert approached is not None and p.trip is None
+    move = approached["move_duration_s"]
     assert move == pytest.approx(1.3, rel=0.05)  # ruckig's time-optimal move under the default bounds
     # then 0.5 s of settling, on the robot's clock (a cycle the server misses takes it a tick more)
-    assert p.approached["duration_s"] == pytest.approx(move + 0.5, abs=5e-3)
+    assert approached["duration_s"] == pytest.approx(move + 0.5, abs=5e-3)
+    assert approached["max_tracking_error_rad"] < 0.02  # the joint PD follows ruckig's move
     assert out[0].t == 0.0 and np.abs(out[0].q - q0).max() < p.params["start_tolerance"]
     assert p.mode_after == "Idle"
 

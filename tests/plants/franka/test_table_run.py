@@ -237,5 +237,9 @@ def test_a_trip_on_the_way_to_the_start_still_writes_the_run_folder(franky_sim: 
     assert run(sim.host, out, "plant.joint_speed_limit=0.2") == 4
     s = summary(out)
     assert s["supervisor_trip"]["limit"] == "joint_speed_limit" and s["steps"] == 0
-    assert s["approach"] is None and s["orderly_stop"]["still"]  # stopped during the move, then still
+    assert s["orderly_stop"]["still"]  # stopped during the move, then still
+    planned = s["approach"]["move_duration_s"] + 0.5  # [s]: the move and the settle
+    moved = np.load(out / "approach.npz")  # the phase as far as it got, recorded
+    assert 0 < len(moved["t"]) == s["approach"]["cycles"] < 1e3 * planned
+    assert np.abs(moved["v"]).max() > 0.2  # it tripped on the speed limit
     assert s["robot_mode_after"] == "Idle" and mode_of(sim.host) == "Idle"

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -109,7 +110,7 @@ class FrankaPlant(Plant):
         self.trip: supervisor.Trip | None = None
         self.law_trip: supervisor.Trip | None = None  # the first limit the law would have broken (shadow)
         self.stopped: hold.Stopped | None = None
-        self.approached: dict[str, Any] | None = None  # the move to the start, if one was made
+        self.approach_log: approach.ApproachLog | None = None  # the move to the start, if one was made
         self.mode_after: str | None = None
         self._franka: Any = None
         self._robot: Any = None  # pylibfranka.Robot
@@ -190,20 +191,15 @@ class FrankaPlant(Plant):
         supervisor, from the state read; a trip stops the run as in :meth:`step`."""
         q, v = np.array(self._state.q), np.array(self._state.dq)
         plan = self.approach.plan(q, q0, CYCLE, v)
+        self.approach_log = log = approach.ApproachLog(plan)  # kept, as far as it got, on a trip too
         t_start = self._state.time.to_sec()
         for k in range(len(plan.t)):
             q, v = np.array(self._state.q), np.array(self._state.dq)
             q_ref, v_ref = plan.row(k)
             G = self._gravity(q)
             total = self.approach.torque(G, q, v, q_ref, v_ref)
+            log.add(self._state.time.to_sec() - t_start, q, v, k, total)
             self._send(total - G, total, q, v, 0.0)
-        q = np.array(self._state.q)
-        self.approached = {
-            "move_duration_s": plan.move_duration,
-            "duration_s": self._state.time.to_sec() - t_start,
-            "cycles": len(plan.t),
-            "final_error_rad": float(np.abs(q - q0).max()),
-        }
 
     def step(self, U: np.ndarray, period: float) -> Measurement:
         """Check and send the cycle's torque for U (n,) [N·m]; the next state. ``period`` must be 1 ms."""
@@ -305,6 +301,11 @@ class FrankaPlant(Plant):
                 finally:
                     del robot  # pylibfranka closes the connection
 
+    def write(self, out: Path) -> None:
+        """The move to the start, if one was made, as ``approach.npz`` in the run folder ``out``."""
+        if self.approach_log is not None:
+            self.approach_log.save(out)
+
     @property
     def integrator(self) -> str:
         """What steps the arm: the robot itself, over libfranka."""
@@ -324,7 +325,7 @@ class FrankaPlant(Plant):
             "robot_time_at_start_s": self._t0,  # the robot's clock at t = 0 of the scenario
             "contact_force_source": source,
             "timing": self.timing.summary(),
-            "approach": self.approached,
+            "approach": self.approach_log.summary() if self.approach_log is not None else None,
             "supervisor_trip": trip._asdict() if trip else None,
             "shadow_law_trip": self.law_trip._asdict() if self.law_trip else None,
             "orderly_stop": self.stopped._asdict() if self.stopped else None,
