@@ -250,3 +250,19 @@ def test_a_trip_on_the_way_to_the_start_still_writes_the_run_folder(franky_sim: 
     assert 0 < len(moved["t"]) == s["approach"]["cycles"] < 1e3 * planned
     assert np.abs(moved["v"]).max() > 0.2  # it tripped on the speed limit
     assert s["robot_mode_after"] == "Idle" and mode_of(sim.host) == "Idle"
+
+
+def test_from_elsewhere_the_approach_then_the_law(franky_sim: Any, tmp_path: Path) -> None:
+    """The arm at the scenario's IK seed (robot.start_posture), not at q0: ruckig's move, the settle,
+    the handover to the law over 50 ms, then the scenario, with no trip."""
+    import tomllib
+
+    seed = tomllib.loads(SCENARIO.read_text())["robot"]["start_posture"]
+    sim = franky_sim(q0=seed)
+    out = tmp_path / "run"
+    assert run(sim.host, out, "simulation.duration=0.5") == 0
+    s = summary(out)
+    assert s["supervisor_trip"] is None and s["steps"] == 500
+    assert s["approach"]["cycles"] > 1000 and s["approach"]["final_error_rad"] < 0.01
+    assert len(np.load(out / "approach.npz")["t"]) == s["approach"]["cycles"]
+    assert mode_of(sim.host) == "Idle"
