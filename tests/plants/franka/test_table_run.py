@@ -159,6 +159,9 @@ def test_the_fr3_table_circle_tracks_and_presses_about_5_n(franky_sim: Any, tmp_
         f"{1e3 * timing['cycle_period_s']['p50']:.3f} / {1e3 * timing['cycle_period_s']['p99']:.3f} ms"
     )
     assert 3.0 < run_rows[:, 2].mean() < 7.0  # MuJoCo's own contact force: about 5 N
+    estimate = np.linalg.norm(d["F"], axis=1)  # pinforce's, from the measured joint torques
+    assert s["contact_force_source"].startswith("pinforce's momentum observer")
+    assert abs(estimate.mean() - run_rows[:, 2].mean()) < 1.5  # measured: 6.6 N against 6.0 N
 
 
 def test_a_dry_run_records_the_law_but_holds_the_arm(franky_sim: Any, tmp_path: Path) -> None:
