@@ -1,0 +1,289 @@
+"""The environment as MuJoCo geometry: walls that are springs, built from the environment's own keys.
+
+Contact model ("plate", the default, chosen by measurement: docs/plants.md). A wall is a rigid
+plate on slide joints, one per direction it gives way in; each slide carries a spring and a
+damper,
+
+    f = k s + b ṡ,     k = nᵀ(Ke + ΔKe)n [N/m],  b the wall's damping [N·s/m],
+
+s [m] the plate's displacement into the solid; the tool touches the plate through a hard contact
+(solref = (timeconst, 1), timeconst = 2 dt by default; solimp 0.99). The tool sphere (radius r)
+touching the plate's face at P − r n puts the plate at s = δ = nᵀ(P − X), the spring wall's
+penetration, so that f = kₙ δ + b δ̇, as :class:`~pinforce.world.environments.plane_wall.PlaneWall`
+computes it, while the tool presses. The plate's mass m_p (``plate_mass``) is the model's one
+addition; its weight is compensated (``gravcomp``).
+
+Contact model "solref", measured against it: the same geoms fixed to the world with
+solref = (−k, −b), MuJoCo's direct stiffness and damping. That spring acts on the contact's
+*acceleration*, aref = −b v − k r; the force that makes it is the effective mass of the contact
+times it (scaled by the impedance d), so it is not k·depth: it changes with the arm's posture.
+
+Geometry per environment type (task coordinates to world: the task axes, the other world axes at
+the tool's position at the start):
+
+- the plane wall (:class:`PlaneWall`): one box plate on one slide along −n;
+- the circular wall (:class:`CircularWall`): a ring of ``segments`` box plates, each on a radial
+  slide of stiffness uᵢᵀ(Ke + ΔKe)uᵢ; the flat faces lie within R(1 − cos(π/N)) of the circle;
+- free space: nothing;
+- any other environment through its own hook, a method ``mujoco_geometry(scene)`` that calls
+  :meth:`Scene.mount` and :meth:`Scene.contact_geom` (``examples/plugins/ball.py``: a sphere);
+- an environment with no geometry and no hook (force model (7)) is refused in one line.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pinforce.plants.mujoco_arm import COLLIDES, TOUCHED, MuJoCoModelError
+from pinforce.robot.model import Robot
+from pinforce.world.environments.base import Environment
+from pinforce.world.environments.circular_wall import CircularWall
+from pinforce.world.environments.free_space import FreeSpace
+from pinforce.world.environments.plane_wall import PlaneWall
+
+SOLIMP = (0.99, 0.99, 0.001, 0.5, 2.0)  # the hard contact's impedance (MuJoCo's default is 0.9..0.95)
+PLATE_HALF = 2.0  # [m] half the side of a plane wall's plate, and of a ring's out-of-plane depth
+THICKNESS = 0.05  # [m] half the thickness of a plate
+FOLLOW_KP = 1e3  # [N·m/rad] the servo that turns a circular wall's plate under the tool
+TOUCHING = 1e-9  # [m] the penetration a wall starts at where the tool starts pressed in (contact there)
+
+
+@dataclass(frozen=True)
+class Follower:
+    """A plate that a position servo turns (about ``hinge``) to face the tool from the ``hub`` body:
+    α = atan2(wᵀe₂, wᵀe₁), w the tool's offset from the hub, e₁ the plate's direction at α = 0."""
+
+    hub: str
+    servo: str
+    hinge: str
+    e1: np.ndarray
+    e2: np.ndarray
+
+    def angle(self, w: np.ndarray) -> float:
+        """α [rad] of the tool at world offset w (3,) from the hub."""
+        return math.atan2(float(w @ self.e2), float(w @ self.e1))
+
+
+@dataclass
+class Mount:
+    """A body of the environment: on slides (the "plate" model) or fixed (the "solref" model).
+
+    body: the ``MjsBody``; axes (k, 3) the world directions of its slides (none when fixed);
+    stiffness (k,) [N/m] and damping b [N·s/m] of each slide; the "solref" model gives its geoms
+    solref = (−mean stiffness, −b)."""
+
+    body: Any
+    axes: np.ndarray
+    stiffness: np.ndarray
+    damping: float
+    joints: list[str] = field(default_factory=list)
+    touch: Callable[[np.ndarray], np.ndarray] | None = None  # tool centre (3,) -> slide positions (k,)
+
+
+class Scene:
+    """Builds the environment's geometry into a ``mujoco.MjSpec`` that already holds the arm.
+
+    Args:
+        spec: the model being built. robot: the law's arm (task axes). q0 (nq,) [rad]: the start.
+        friction: μ of the environment's surface (0: frictionless, condim 1; else condim 3).
+        tool_radius: r [m] of the tool sphere. contact: "plate" or "solref".
+        plate_mass: m_p [kg] of each plate. timeconst: [s] of the hard contact (solref).
+    """
+
+    def __init__(
+        self,
+        spec: Any,
+        robot: Robot,
+        q0: np.ndarray,
+        *,
+        friction: float,
+        tool_radius: float,
+        contact: str,
+        plate_mass: float,
+        timeconst: float,
+    ) -> None:
+        self.spec, self.robot = spec, robot
+        self.friction, self.tool_radius = float(friction), float(tool_radius)
+        self.contact, self.plate_mass, self.timeconst = contact, float(plate_mass), float(timeconst)
+        self.mounts: list[Mount] = []
+        self.followers: list[Follower] = []
+        self.origin = _tool_position(robot, q0)
+        self.task = np.eye(3)[robot.axes]  # (p, 3): the task axes as world directions
+
+    def world_point(self, X: Sequence[float]) -> np.ndarray:
+        """A task point X (p,) [m] in the world (3,): the other axes at the tool's start position."""
+        out = self.origin.copy()
+        out[self.robot.axes] = np.asarray(X, dtype=float)
+        return out
+
+    def world_direction(self, d: Sequence[float]) -> np.ndarray:
+        """A task direction d (p,) as a unit world vector (3,)."""
+        w = np.asarray(d, dtype=float) @ self.task
+        return w / np.linalg.norm(w)
+
+    def mount(
+        self, X: Sequence[float], directions: Sequence[Sequence[float]], stiffness: Sequence[float], damping: float
+    ) -> Mount:
+        """A body at task point X (p,) [m] that gives way along each task direction (k, p), with a
+        spring of ``stiffness`` (k,) [N/m] and a damper ``damping`` [N·s/m] on each (the "plate"
+        model); fixed to the world in the "solref" model. Its geoms come from :meth:`contact_geom`."""
+        import mujoco
+
+        body = self.spec.worldbody.add_body(name=f"pinforce_env{len(self.mounts)}", pos=self.world_point(X))
+        axes = np.array([self.world_direction(d) for d in directions])
+        k = np.asarray(stiffness, dtype=float)
+        mount = Mount(body, axes, k, float(damping))
+        if self.contact == "plate":
+            body.mass = self.plate_mass
+            body.inertia = [self.plate_mass * 1e-4] * 3
+            body.explicitinertial = True
+            body.gravcomp = 1.0
+            for j, (a, kj) in enumerate(zip(axes, k, strict=True)):
+                name = f"pinforce_env{len(self.mounts)}_slide{j}"
+                body.add_joint(
+                    name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=a, stiffness=[kj, 0.0, 0.0],
+                    damping=[float(damping), 0.0, 0.0], springref=0.0,
+                )
+                mount.joints.append(name)
+        self.mounts.append(mount)
+        return mount
+
+    def spring_mount(self, X: Sequence[float], stiffness: np.ndarray, damping: float) -> Mount:
+        """A body at task point X (p,) [m] held by the spring ``stiffness`` (p, p) [N/m] in the task
+        space: slides along its eigenvectors with its eigenvalues as stiffness, ``damping`` on each."""
+        S = np.asarray(stiffness, dtype=float)
+        k, V = np.linalg.eigh(0.5 * (S + S.T))
+        return self.mount(X, V.T, k, damping)
+
+    def contact_geom(self, mount: Mount, **attributes: Any) -> Any:
+        """A geom of ``mount`` (``MjsBody.add_geom`` attributes: type, size, pos, quat) that the tool
+        touches, with the environment's contact parameters; it touches nothing else."""
+        geom = mount.body.add_geom(**attributes)
+        geom.contype, geom.conaffinity, geom.priority = 0, TOUCHED, 1
+        geom.condim = 1 if self.friction == 0.0 else 3
+        geom.friction = [self.friction, 0.0, 0.0]
+        geom.solimp = list(SOLIMP)
+        if self.contact == "plate":
+            geom.solref = [self.timeconst, 1.0]
+        else:
+            geom.solref = [-float(mount.stiffness.mean()), -mount.damping]
+        return geom
+
+    def box_plate(
+        self,
+        point: np.ndarray,
+        normal: np.ndarray,
+        half: tuple[float, float],
+        mount: Mount,
+        tangent: np.ndarray | None = None,
+        origin: np.ndarray | None = None,
+    ) -> Any:
+        """A box plate of ``mount`` whose face, of half sides ``half`` [m], lies at world ``point``
+        with world unit ``normal`` out of the solid (the plate behind it)."""
+        import mujoco
+
+        t = tangent if tangent is not None else _perpendicular(normal)
+        t = t - (t @ normal) * normal
+        t /= np.linalg.norm(t)
+        R = np.column_stack((t, np.cross(-normal, t), -normal))  # right-handed, the box's z into the solid
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, R.reshape(-1))
+        body = np.asarray(mount.body.pos, dtype=float) if origin is None else origin
+        centre = point - THICKNESS * normal - body
+        return self.contact_geom(
+            mount, type=mujoco.mjtGeom.mjGEOM_BOX, size=[half[0], half[1], THICKNESS], pos=centre, quat=quat
+        )
+
+
+def _tool_position(robot: Robot, q0: np.ndarray) -> np.ndarray:
+    """The end-effector frame's world position (3,) [m] at q0."""
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q0)
+    return np.array(data.oMf[robot.frame_id].translation, dtype=float)
+
+
+def _perpendicular(n: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to unit n (3,)."""
+    e = np.eye(3)[int(np.argmin(np.abs(n)))]
+    t = np.cross(n, e)
+    return t / np.linalg.norm(t)
+
+
+def plane_geometry(env: PlaneWall, scene: Scene) -> None:
+    """One plate, its face the plane moved r into the solid, on a slide into the solid; it starts
+    at s = max(0, r − nᵀ(X − P')), where the tool at X just touches its face P'."""
+    n = env.unit_normal
+    mount = scene.mount(env.point, [-n], [env.normal_stiffness], env.damping)
+    nw = scene.world_direction(n)
+    face = scene.world_point(env.point) - scene.tool_radius * nw
+    scene.box_plate(face, nw, (PLATE_HALF, PLATE_HALF), mount)
+    mount.touch = lambda X: np.array([max(0.0, scene.tool_radius - float(nw @ (X - face)) - TOUCHING)])
+
+
+def ring_geometry(env: CircularWall, scene: Scene, segments: int) -> None:
+    """The circular wall as a hub held by the spring Ke + ΔKe in the task plane
+    (:meth:`Scene.spring_mount`) that carries, on a free hinge about the circle's axis, a plate whose
+    inner face is tangent to radius R + r: the plate turns to stay under the tool (a contact off
+    its middle turns it), and its face is the circle where the tool touches it.
+
+    Measured alternatives (docs/plants.md): a plate per segment on its own radial slide fails, the
+    tool presses deeper (5 cm in the paper) than a segment is wide and meets the next plate's side;
+    a rigid ring of ``segments`` flat plates on the hub bounces the tool off each kink of 2π/N.
+    The hub's static force is δ / (nᵀ(Ke + ΔKe)⁻¹n) against the wall's nᵀ(Ke + ΔKe)n δ: the same for
+    an isotropic stiffness, at most 1.3 % apart for the paper's diag(120, 150) (at 45°)."""
+    import mujoco
+
+    if scene.robot.p != 2:
+        raise MuJoCoModelError("the circular wall is a wall of a 2-D task space")
+    axis = np.cross(*scene.task)  # the circle's axis, out of the task plane
+    face = env.radius + scene.tool_radius
+    hub = scene.spring_mount(env.center, env.stiffness, env.damping)
+    centre = scene.world_point(env.center)
+    plate = hub.body.add_body(name=f"{hub.body.name}_plate", pos=[0.0, 0.0, 0.0])
+    u0 = scene.world_direction([1.0, 0.0])
+    plate.mass, plate.ipos, plate.explicitinertial, plate.gravcomp = scene.plate_mass, face * u0, True, 1.0
+    plate.inertia = [scene.plate_mass * 1e-4] * 3
+    hinge = f"{hub.body.name}_turn"
+    plate.add_joint(name=hinge, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, pos=[0.0, 0.0, 0.0])
+    hub.joints.append(hinge)
+    hub.axes = np.vstack((hub.axes, np.zeros(3)))
+    turned = Mount(plate, np.zeros((0, 3)), np.zeros(0), hub.damping)
+    scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), turned, tangent=axis, origin=centre)
+    servo = scene.spec.add_actuator(name=f"{hinge}_servo", target=hinge, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    servo.set_to_position(kp=FOLLOW_KP, kv=2.0 * math.sqrt(FOLLOW_KP * scene.plate_mass * face**2))
+    scene.followers.append(Follower(hub.body.name, f"{hinge}_servo", hinge, u0, np.cross(axis, u0)))
+
+    def touch(X: np.ndarray) -> np.ndarray:  # the hub moved by δ n, the plate turned to the tool
+        d = (X - centre) @ scene.task.T
+        depth = float(np.linalg.norm(d)) - env.radius - TOUCHING
+        shift = scene.world_direction(d) * max(depth, 0.0)
+        return np.append(hub.axes[:-1] @ shift, scene.followers[-1].angle(X - centre))
+
+    hub.touch = touch
+
+
+def build_geometry(env: Environment, scene: Scene, segments: int) -> None:
+    """The environment's geometry in ``scene``: a built-in wall, free space, or the type's own hook;
+    :class:`MuJoCoModelError` for an environment that has none."""
+    if isinstance(env, PlaneWall):
+        plane_geometry(env, scene)
+    elif isinstance(env, CircularWall):
+        ring_geometry(env, scene, segments)
+    elif isinstance(env, FreeSpace):
+        return
+    else:
+        hook: Callable[[Scene], None] | None = getattr(env, "mujoco_geometry", None)
+        if hook is None:
+            raise MuJoCoModelError(
+                f"environment '{env.type_name or type(env).__name__}' ({env.title}) has no geometry for the "
+                "MuJoCo plant: use a wall (plane, wall) or give the type a mujoco_geometry(scene) method "
+                "(see examples/plugins/ball.py)"
+            )
+        hook(scene)
