@@ -104,8 +104,9 @@ def arm_spec(robot: Robot) -> Any:
     assert robot.source is not None  # urdf_for_mujoco refused a robot without one
     for name, value in robot.source.locked_joints:
         weld(spec, name, value)
-    for geom in spec.geoms:
+    for geom in spec.geoms:  # kept, meshes read, colliding with nothing
         geom.contype, geom.conaffinity = 0, 0
+    spec.compiler.discardvisual = False  # the URDF's <visual> are gone already; the compiler would drop these
     return spec
 
 

@@ -1,0 +1,79 @@
+"""The MuJoCo plant against pinforce's own on the same spring, and what it refuses."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers import PAPER, ROOT
+from pinforce.errors import PinforceError
+from pinforce.plants.drive import drive
+from pinforce.plants.mujoco_arm import MuJoCoModelError
+from pinforce.plants.mujoco_plant import MuJoCoPlant
+from pinforce.robot.model import Robot
+from pinforce.scenario.build import build
+from pinforce.scenario.load import load_scenario
+from pinforce.simulation.result import COMPLETED
+from pinforce.simulation.simulate import simulate
+from pinforce.world.environments.free_space import FreeSpace
+
+UR5_MUJOCO = ROOT / "examples" / "scenarios" / "ur5_table_mujoco.toml"
+
+
+def test_on_a_frictionless_plane_the_mujoco_plant_is_pinforce_s_spring() -> None:
+    """Issue 23's test of done: a frictionless plane, a point contact, the same spring kₙ = 1500 N/m,
+    b = 5 N·s/m: the normal force within 1 % and the path within 0.1 mm, sample by sample."""
+    setup = build(load_scenario(UR5_MUJOCO, overrides={"simulation.duration": 1.5}))
+    sim = setup.scenario.simulation
+    assert setup.scenario.environment.params.friction == 0.0 and isinstance(setup.plant, MuJoCoPlant)
+    ours = simulate(setup.loop, setup.q0, duration=sim.duration, dt=sim.dt, control_period=sim.dt)
+    theirs = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=sim.dt)
+    assert theirs.status == COMPLETED and len(theirs.t) == len(ours.t)
+    n = setup.environment.unit_normal
+    normal_ours, normal_theirs = -ours.F @ n, -theirs.F @ n  # the push into the table [N]
+    assert normal_ours.min() > 5.0  # in contact throughout
+    assert np.abs(normal_theirs - normal_ours).max() <= 0.01 * normal_ours.max()
+    assert np.linalg.norm(theirs.X - ours.X, axis=1).max() <= 1e-4
+    tangential = theirs.F - np.outer(theirs.F @ n, n)
+    assert np.abs(tangential).max() <= 1e-9 * normal_theirs.max()  # frictionless: the force is normal
+
+
+def test_the_plant_measures_the_force_the_tool_exerts_at_the_start() -> None:
+    """The tool starts pressed δ = 6 mm into the table: the plate starts there, at kₙ δ (1500 N/m)."""
+    setup = build(load_scenario(UR5_MUJOCO, overrides={"simulation.duration": 0.01}))
+    assert isinstance(setup.plant, MuJoCoPlant)
+    first = setup.plant.start(setup.q0, np.zeros(setup.robot.n))
+    state = setup.robot.update(first.q, first.v)
+    expected = setup.environment.compute_force(state.X, state.Xdot, setup.loop.trajectory.sample(0.0))
+    assert first.F is not None
+    np.testing.assert_allclose(first.F, expected, rtol=0.01, atol=1e-9 * np.abs(expected).max())
+    np.testing.assert_array_equal(first.q, setup.q0)
+    setup.plant.close()
+
+
+def test_force_model_7_has_no_geometry_and_is_refused_in_one_line() -> None:
+    overrides = {"plant.type": "mujoco", "environment.type": "paper-model", "simulation.duration": 0.01}
+    with pytest.raises(MuJoCoModelError, match=r"no geometry for the MuJoCo plant: use a wall") as caught:
+        build(load_scenario(PAPER, overrides=overrides))
+    assert "\n" not in str(caught.value) and "mujoco_geometry(scene)" in str(caught.value)
+
+
+def test_a_mesh_mujoco_cannot_read_is_one_line_and_mujoco_says_nothing(tmp_path, capfd) -> None:  # type: ignore[no-untyped-def]
+    urdf = (ROOT / "robots" / "planar3" / "planar3.urdf").read_text()
+    (tmp_path / "broken.stl").write_bytes(b"not a mesh at all")
+    link = urdf.index("</link>")
+    broken = '<collision><geometry><mesh filename="broken.stl"/></geometry></collision>'
+    (tmp_path / "arm.urdf").write_text(urdf[:link] + broken + urdf[link:])
+    robot = Robot.from_urdf(tmp_path / "arm.urdf", "tip", "xz")
+    capfd.readouterr()
+    with pytest.raises(MuJoCoModelError, match=r"^MuJoCo cannot build the arm of .*arm\.urdf: ") as caught:
+        MuJoCoPlant(robot, FreeSpace(2), np.zeros(3), 1e-3)
+    assert "\n" not in str(caught.value)
+    out, err = capfd.readouterr()
+    assert (out, err) == ("", "")
+
+
+def test_an_unknown_integrator_is_refused() -> None:
+    setup = build(load_scenario(PAPER, overrides={"simulation.duration": 0.01}))
+    with pytest.raises(PinforceError, match="unknown MuJoCo integrator 'euler'"):
+        MuJoCoPlant(setup.robot, setup.environment, setup.q0, 1e-3, integrator="euler")
