@@ -4,7 +4,9 @@ With d = X − c, the normal n = d/|d| out of the ball and the penetration δ = 
 
     F = −n max(0, kₙ δ − b nᵀẊ)  if δ > 0,  else 0,     kₙ = nᵀ(Ke + ΔKe)n
 
-Name it in a scenario as ``type = "ball:Ball"`` (this file beside the scenario).
+Name it in a scenario as ``type = "ball:Ball"`` (this file beside the scenario). On the MuJoCo
+plant (``[plant] type = "mujoco"``) its hook ``mujoco_geometry`` builds it as a sphere of radius
+R − r (r the tool's) on springs Ke + ΔKe along the task axes, damping b.
 """
 
 import numpy as np
@@ -40,6 +42,14 @@ class Ball(Environment):
             "depth": self.depth,
             "damping": self.damping,
         }
+
+    def mujoco_geometry(self, scene):
+        """The MuJoCo plant's hook: a sphere on the spring Ke + ΔKe, the tool touching it at δ = 0."""
+        import mujoco
+
+        mount = scene.spring_mount(self.center, self.stiffness, self.damping)
+        size = [self.radius - scene.tool_radius, 0.0, 0.0]
+        scene.contact_geom(mount, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=size)
 
     def compute_force(self, X, Xdot, ref):
         n = self.normal(X)

@@ -75,7 +75,8 @@ def urdf_for_mujoco(robot: Robot) -> str:
         found = resolve_mesh(name, urdf, source.package_dirs)
         if found is None:
             raise MuJoCoModelError(
-                f"mesh '{name}' of {urdf} not found (package dirs: {', '.join(source.package_dirs) or 'none'})"
+                f"mesh '{name}' of {urdf} not found "
+                f"(package dirs: {', '.join(source.package_dirs) or 'none'})"
             )
         mesh.set("filename", str(found.resolve()))
     for element in [e for e in root if e.tag in DROPPED or e.tag == "mujoco"]:
@@ -116,12 +117,14 @@ def weld(spec: Any, joint_name: str, value: float) -> None:
 
     joint = spec.joint(joint_name)
     if joint is None:
-        raise MuJoCoModelError(f"cannot lock joint '{joint_name}': MuJoCo's reading of the URDF has no such joint")
+        raise MuJoCoModelError(
+            f"cannot lock joint '{joint_name}': MuJoCo's reading of the URDF has no such joint"
+        )
     body = joint.parent
     quat = np.array(body.quat, dtype=float)
-    R = np.empty(9)
-    mujoco.mju_quat2Mat(R, quat)
-    R = R.reshape(3, 3)
+    flat = np.empty(9)
+    mujoco.mju_quat2Mat(flat, quat)
+    R = flat.reshape(3, 3)
     axis = np.array(joint.axis, dtype=float) / np.linalg.norm(joint.axis)
     if joint.type == mujoco.mjtJoint.mjJNT_SLIDE:
         body.pos = np.array(body.pos) + R @ axis * value
@@ -151,7 +154,8 @@ def check_arm(robot: Robot, mj_model: Any) -> None:
     try:
         check_same_model(robot.model, mj_model)
     except PinforceError as exc:
-        raise MuJoCoModelError(f"MuJoCo reads another arm than Pinocchio from {robot.source.urdf if robot.source else robot.name}: {exc}") from None
+        where = robot.source.urdf if robot.source else robot.name
+        raise MuJoCoModelError(f"MuJoCo reads another arm than Pinocchio from {where}: {exc}") from None
 
 
 def tool_mount(robot: Robot, mj_model: Any) -> tuple[str, np.ndarray, np.ndarray]:
@@ -163,10 +167,14 @@ def tool_mount(robot: Robot, mj_model: Any) -> tuple[str, np.ndarray, np.ndarray
     frame = model.frames[robot.frame_id]
     joint = model.names[frame.parentJoint]
     if frame.parentJoint == 0:
-        raise MuJoCoModelError(f"end effector '{robot.end_effector}' is fixed to the world: no joint moves it")
+        raise MuJoCoModelError(
+            f"end effector '{robot.end_effector}' is fixed to the world: no joint moves it"
+        )
     j = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_JOINT, joint)
     if j < 0:
-        raise MuJoCoModelError(f"MuJoCo's model has no joint '{joint}', which moves end effector '{robot.end_effector}'")
+        raise MuJoCoModelError(
+            f"MuJoCo's model has no joint '{joint}', which moves end effector '{robot.end_effector}'"
+        )
     body = int(mj_model.jnt_bodyid[j])
     data = mujoco.MjData(mj_model)
     mujoco.mj_kinematics(mj_model, data)

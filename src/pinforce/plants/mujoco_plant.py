@@ -55,7 +55,13 @@ class MuJoCoPlant(Plant):
 
     title = "MuJoCo (its contact solver, the environment as geometry)"
     KEYS = (
-        Key("integrator", "string", "rk4", doc="MuJoCo's integrator, at the scenario's dt", choices=INTEGRATORS),
+        Key(
+            "integrator",
+            "string",
+            "rk4",
+            doc="MuJoCo's integrator, at the scenario's dt",
+            choices=INTEGRATORS,
+        ),
         Key(
             "contact",
             "string",
@@ -63,12 +69,35 @@ class MuJoCoPlant(Plant):
             doc="plate: walls on springs (k·depth); solref: MuJoCo's direct stiffness (on acceleration)",
             choices=CONTACTS,
         ),
-        Key("tool_radius", "number", 0.002, "m", "radius of the tool's contact sphere", minimum=0.0,
-            exclusive=True, maximum=0.1),
-        Key("plate_mass", "number", 0.01, "kg", "mass of each wall plate on its springs", minimum=0.0,
-            exclusive=True, maximum=100.0),
-        Key("timeconst", "number", 0.0, "s", "solref time constant of the hard contact; 0: 2 dt", minimum=0.0,
-            maximum=1.0),
+        Key(
+            "tool_radius",
+            "number",
+            0.002,
+            "m",
+            "radius of the tool's contact sphere",
+            minimum=0.0,
+            exclusive=True,
+            maximum=0.1,
+        ),
+        Key(
+            "plate_mass",
+            "number",
+            0.01,
+            "kg",
+            "mass of each wall plate on its springs",
+            minimum=0.0,
+            exclusive=True,
+            maximum=100.0,
+        ),
+        Key(
+            "timeconst",
+            "number",
+            0.0,
+            "s",
+            "solref time constant of the hard contact; 0: 2 dt",
+            minimum=0.0,
+            maximum=1.0,
+        ),
         Key("segments", "integer", 360, "", "plates of a circular wall's ring", minimum=8, maximum=10000),
         Key("cone", "string", "elliptic", doc="MuJoCo's friction cone", choices=("elliptic", "pyramidal")),
     )
@@ -102,19 +131,25 @@ class MuJoCoPlant(Plant):
         )
         tool.contype, tool.conaffinity, tool.condim, tool.friction = COLLIDES, 0, 1, [0.0, 0.0, 0.0]
         scene = Scene(
-            spec, robot, q0,
+            spec,
+            robot,
+            q0,
             friction=float(getattr(environment, "friction", 0.0)),
-            tool_radius=tool_radius, contact=contact, plate_mass=plate_mass,
+            tool_radius=tool_radius,
+            contact=contact,
+            plate_mass=plate_mass,
             timeconst=timeconst or 2.0 * dt,
         )
         build_geometry(environment, scene, segments)
         spec.option.timestep = dt
         spec.option.integrator = {
-            "rk4": mujoco.mjtIntegrator.mjINT_RK4, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+            "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+            "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
         }[integrator]
-        spec.option.cone = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}[
-            cone
-        ]
+        spec.option.cone = {
+            "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC,
+            "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
+        }[cone]
         self.model = compile_spec(spec, "the scene of the arm and its environment")
         self.data = mujoco.MjData(self.model)
         self.tool = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, TOOL)
@@ -131,7 +166,9 @@ class MuJoCoPlant(Plant):
             (
                 mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f.hub),
                 mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f.servo),
-                int(self.model.jnt_qposadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, f.hinge)]),
+                int(
+                    self.model.jnt_qposadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, f.hinge)]
+                ),
                 f,
             )
             for f in scene.followers
@@ -191,7 +228,7 @@ class MuJoCoPlant(Plant):
         mujoco.mj_kinematics(m, d)
         tool = d.geom_xpos[self.tool].copy()
         for mount in self.mounts:
-            if mount.touch is not None:
+            if mount.touch is not None and mount.joints:  # a fixed wall (contact "solref") stays
                 b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, mount.body.name)
                 s = mount.touch(tool)
                 for (adr, _), value in zip(self.slides[b], s, strict=True):
@@ -214,7 +251,9 @@ class MuJoCoPlant(Plant):
 
     def _untouched(self, body: int) -> bool:
         """Whether ``body`` is a mount that has no touch function of its own."""
-        return any(mount.touch is None and mount.body.name == self.model.body(body).name for mount in self.mounts)
+        return any(
+            mount.touch is None and mount.body.name == self.model.body(body).name for mount in self.mounts
+        )
 
     def step(self, U: np.ndarray, period: float) -> Measurement:
         import mujoco

@@ -33,13 +33,14 @@ the tool's position at the start):
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from pinforce.plants.mujoco_arm import COLLIDES, TOUCHED, MuJoCoModelError
+from pinforce.plants.mujoco_arm import TOUCHED, MuJoCoModelError
 from pinforce.robot.model import Robot
 from pinforce.world.environments.base import Environment
 from pinforce.world.environments.circular_wall import CircularWall
@@ -115,19 +116,23 @@ class Scene:
         self.origin = _tool_position(robot, q0)
         self.task = np.eye(3)[robot.axes]  # (p, 3): the task axes as world directions
 
-    def world_point(self, X: Sequence[float]) -> np.ndarray:
+    def world_point(self, X: ArrayLike) -> np.ndarray:
         """A task point X (p,) [m] in the world (3,): the other axes at the tool's start position."""
         out = self.origin.copy()
         out[self.robot.axes] = np.asarray(X, dtype=float)
         return out
 
-    def world_direction(self, d: Sequence[float]) -> np.ndarray:
+    def world_direction(self, d: ArrayLike) -> np.ndarray:
         """A task direction d (p,) as a unit world vector (3,)."""
         w = np.asarray(d, dtype=float) @ self.task
         return w / np.linalg.norm(w)
 
     def mount(
-        self, X: Sequence[float], directions: Sequence[Sequence[float]], stiffness: Sequence[float], damping: float
+        self,
+        X: ArrayLike,
+        directions: ArrayLike,
+        stiffness: ArrayLike,
+        damping: float,
     ) -> Mount:
         """A body at task point X (p,) [m] that gives way along each task direction (k, p), with a
         spring of ``stiffness`` (k,) [N/m] and a damper ``damping`` [N·s/m] on each (the "plate"
@@ -135,9 +140,9 @@ class Scene:
         import mujoco
 
         body = self.spec.worldbody.add_body(name=f"pinforce_env{len(self.mounts)}", pos=self.world_point(X))
-        axes = np.array([self.world_direction(d) for d in directions])
+        axes = np.array([self.world_direction(d) for d in np.atleast_2d(np.asarray(directions, dtype=float))])
         k = np.asarray(stiffness, dtype=float)
-        mount = Mount(body, axes, k, float(damping))
+        mount = Mount(body, axes if self.contact == "plate" else np.zeros((0, 3)), k, float(damping))
         if self.contact == "plate":
             body.mass = self.plate_mass
             body.inertia = [self.plate_mass * 1e-4] * 3
@@ -146,14 +151,18 @@ class Scene:
             for j, (a, kj) in enumerate(zip(axes, k, strict=True)):
                 name = f"pinforce_env{len(self.mounts)}_slide{j}"
                 body.add_joint(
-                    name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=a, stiffness=[kj, 0.0, 0.0],
-                    damping=[float(damping), 0.0, 0.0], springref=0.0,
+                    name=name,
+                    type=mujoco.mjtJoint.mjJNT_SLIDE,
+                    axis=a,
+                    stiffness=[kj, 0.0, 0.0],
+                    damping=[float(damping), 0.0, 0.0],
+                    springref=0.0,
                 )
                 mount.joints.append(name)
         self.mounts.append(mount)
         return mount
 
-    def spring_mount(self, X: Sequence[float], stiffness: np.ndarray, damping: float) -> Mount:
+    def spring_mount(self, X: ArrayLike, stiffness: np.ndarray, damping: float) -> Mount:
         """A body at task point X (p,) [m] held by the spring ``stiffness`` (p, p) [N/m] in the task
         space: slides along its eigenvectors with its eigenvalues as stiffness, ``damping`` on each."""
         S = np.asarray(stiffness, dtype=float)

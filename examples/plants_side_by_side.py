@@ -1,0 +1,126 @@
+"""The paper's wall and ur5_table on pinforce's plant and on MuJoCo's, side by side (docs/plants.md).
+
+    python examples/plants_side_by_side.py [--out docs]
+
+For each scenario, friction off (the scenario's own) and on (μ = 0.3), and for the runs that
+test a contact parameter: rms and max tracking error |Xd − X| [mm], the mean normal force and its
+std [N], and the path figure (docs/plants/<scenario>.png). Prints the Markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from pinforce.scenario.build import build
+from pinforce.scenario.load import load_scenario
+from pinforce.scenario.run import run_simulation
+from pinforce.simulation.result import Result
+
+HERE = Path(__file__).resolve().parent
+SCENARIOS = {"paper": HERE / "scenarios" / "paper.toml", "ur5_table": HERE / "scenarios" / "ur5_table.toml"}
+FRICTION = 0.3
+VARIANTS: list[tuple[str, dict[str, Any]]] = [  # (what it changes, overrides of the MuJoCo run)
+    ("contact = solref (MuJoCo's direct stiffness)", {"plant.contact": "solref"}),
+    ("timeconst = 0.004 s (a softer hard contact)", {"plant.timeconst": 0.004}),
+    ("integrator = implicitfast", {"plant.integrator": "implicitfast"}),
+]
+
+
+def run(path: Path, overrides: dict[str, Any]) -> tuple[Result, Any]:
+    """The run of a scenario with ``overrides`` (pinforce's plant unless they name another)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        setup = build(load_scenario(path, overrides=overrides))
+        return run_simulation(setup), setup
+
+
+def metrics(result: Result, setup: Any) -> dict[str, float]:
+    """rms and max |Xd − X| [mm]; mean and std of the normal force |Fᵀn(X)| [N]."""
+    error = np.linalg.norm(result.Xd - result.X, axis=1)
+    env = setup.environment
+    normal = np.array([abs(float(F @ env.normal(X))) for F, X in zip(result.F, result.X, strict=True)])
+    return {
+        "rms_mm": 1e3 * float(np.sqrt(np.mean(error**2))),
+        "max_mm": 1e3 * float(error.max()),
+        "mean_n": float(normal.mean()),
+        "std_n": float(normal.std()),
+        "end_s": float(result.t[-1]),
+    }
+
+
+def row(name: str, m: dict[str, float], base: dict[str, float] | None) -> str:
+    """One Markdown row; beside MuJoCo's numbers, their difference from pinforce's plant."""
+    diff = ""
+    if base is not None:
+        d_rms = 100.0 * (m["rms_mm"] / base["rms_mm"] - 1.0)
+        d_mean = 100.0 * (m["mean_n"] / base["mean_n"] - 1.0)
+        diff = f" | {d_rms:+.1f} % | {d_mean:+.1f} %"
+    else:
+        diff = " | | "
+    if m["end_s"] < base_end(base, m):
+        name += f" (diverged at {m['end_s']:.3f} s)"
+    return f"| {name} | {m['rms_mm']:.3f} | {m['max_mm']:.3f} | {m['mean_n']:.3f} | {m['std_n']:.3f}{diff} |"
+
+
+def base_end(base: dict[str, float] | None, m: dict[str, float]) -> float:
+    """The end time a run should reach: its baseline's, or its own when it is the baseline."""
+    return m["end_s"] if base is None else base["end_s"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=HERE.parent / "docs", help="folder of docs/plants/*.png")
+    args = parser.parse_args()
+    figures = args.out / "plants"
+    figures.mkdir(parents=True, exist_ok=True)
+    lines = [
+        "| run | rms error [mm] | max error [mm] | mean normal force [N] | std [N] | Δ rms | Δ mean force |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, path in SCENARIOS.items():
+        paths = {}
+        for friction in (0.0, FRICTION):
+            own = {"environment.friction": friction}
+            mj = {**own, "plant.type": "mujoco"}
+            base, setup = run(path, own)
+            theirs, _ = run(path, mj)
+            b, t = metrics(base, setup), metrics(theirs, setup)
+            lines.append(row(f"{name}, μ = {friction:g}, pinforce", b, None))
+            lines.append(row(f"{name}, μ = {friction:g}, mujoco", t, b))
+            if friction == 0.0:
+                paths = {"pinforce": base, "mujoco": theirs}
+                for what, extra in VARIANTS:
+                    variant, _ = run(path, {**mj, **extra})
+                    lines.append(row(f"{name}, μ = 0, mujoco, {what}", metrics(variant, setup), b))
+        figure(name, paths, figures / f"{name}.png")
+    print("\n".join(lines))
+
+
+def figure(name: str, runs: dict[str, Result], out: Path) -> None:
+    """The task-space path of each plant and the reference (the first two task axes)."""
+    fig, ax = plt.subplots(figsize=(5, 5))
+    first = next(iter(runs.values()))
+    ax.plot(first.Xd[:, 0], first.Xd[:, 1], "k--", lw=1, label="reference Xd")
+    for label, result in runs.items():
+        ax.plot(result.X[:, 0], result.X[:, 1], lw=1.2, label=f"X, {label} plant")
+    ax.set_aspect("equal")
+    ax.set_xlabel("task axis 1 [m]")
+    ax.set_ylabel("task axis 2 [m]")
+    ax.set_title(f"{name}: the path on both plants (μ = 0)")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
