@@ -140,6 +140,9 @@ def weld(spec: Any, joint_name: str, value: float) -> None:
         body.quat = new
     else:
         raise MuJoCoModelError(f"cannot lock joint '{joint_name}': it is neither a hinge nor a slide")
+    for equality in list(spec.equalities):  # a <mimic> of the joint (the Panda's second finger)
+        if joint_name in (equality.name1, equality.name2):
+            spec.delete(equality)
     spec.delete(joint)
 
 

@@ -44,7 +44,6 @@ from pinforce.plants.mujoco_arm import TOUCHED, MuJoCoModelError
 from pinforce.robot.model import Robot
 from pinforce.world.environments.base import Environment
 from pinforce.world.environments.circular_wall import CircularWall
-from pinforce.world.environments.free_space import FreeSpace
 from pinforce.world.environments.plane_wall import PlaneWall
 
 SOLIMP = (0.99, 0.99, 0.001, 0.5, 2.0)  # the hard contact's impedance (MuJoCo's default is 0.9..0.95)
@@ -278,21 +277,28 @@ def ring_geometry(env: CircularWall, scene: Scene, segments: int) -> None:
     hub.touch = touch
 
 
+def _free_space(env: Environment, scene: Scene, segments: int) -> None:
+    """Free space: nothing to touch."""
+
+
+BUILT_IN: dict[str, Callable[[Any, Scene, int], None]] = {  # the shipped environments, by registered name
+    "plane": lambda env, scene, segments: plane_geometry(env, scene),
+    "wall": ring_geometry,
+    "none": _free_space,
+}
+
+
 def build_geometry(env: Environment, scene: Scene, segments: int) -> None:
-    """The environment's geometry in ``scene``: a built-in wall, free space, or the type's own hook;
-    :class:`MuJoCoModelError` for an environment that has none."""
-    if isinstance(env, PlaneWall):
-        plane_geometry(env, scene)
-    elif isinstance(env, CircularWall):
-        ring_geometry(env, scene, segments)
-    elif isinstance(env, FreeSpace):
-        return
-    else:
-        hook: Callable[[Scene], None] | None = getattr(env, "mujoco_geometry", None)
-        if hook is None:
-            raise MuJoCoModelError(
-                f"environment '{env.type_name or type(env).__name__}' ({env.title}) has no geometry for the "
-                "MuJoCo plant: use a wall (plane, wall) or give the type a mujoco_geometry(scene) method "
-                "(see examples/plugins/ball.py)"
-            )
+    """The environment's geometry in ``scene``: its type's own hook ``mujoco_geometry(scene)``, else
+    a shipped type's (:data:`BUILT_IN`); :class:`MuJoCoModelError` for an environment with neither."""
+    hook: Callable[[Scene], None] | None = getattr(env, "mujoco_geometry", None)
+    if hook is not None:
         hook(scene)
+    elif env.type_name in BUILT_IN:
+        BUILT_IN[env.type_name](env, scene, segments)
+    else:
+        raise MuJoCoModelError(
+            f"environment '{env.type_name or type(env).__name__}' ({env.title}) has no geometry for the "
+            "MuJoCo plant: use a wall (plane, wall) or give the type a mujoco_geometry(scene) method "
+            "(see examples/plugins/ball.py)"
+        )
