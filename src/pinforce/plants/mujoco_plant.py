@@ -162,13 +162,14 @@ class MuJoCoPlant(Plant):
                 (int(self.model.jnt_qposadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)]), a)
                 for j, a in zip(mount.joints, mount.axes, strict=True)
             ]
-        self.followers = [  # (hub body id, servo id, hinge qpos address, follower)
+        joint = lambda name: mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name)  # noqa: E731
+        self.followers = [  # (pivot body, servo, hinge qpos address, slide joint, hinge joint, follower)
             (
                 mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f.hub),
                 mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f.servo),
-                int(
-                    self.model.jnt_qposadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, f.hinge)]
-                ),
+                int(self.model.jnt_qposadr[joint(f.hinge)]),
+                joint(f.slide),
+                joint(f.hinge),
                 f,
             )
             for f in scene.followers
@@ -215,9 +216,12 @@ class MuJoCoPlant(Plant):
         mujoco.mj_resetData(m, d)
         d.qpos[self.qadr] = q0
         d.qvel[self.vadr] = v0
+        mujoco.mj_kinematics(m, d)
+        for pivot, _, adr, _, _, follower in self.followers:  # turned to the tool
+            d.qpos[adr] = follower.angle(d.geom_xpos[self.tool] - d.xpos[pivot])
         self._touch()
-        mujoco.mj_forward(m, d)
         self._follow()
+        mujoco.mj_forward(m, d)
         return self._measure()
 
     def _touch(self) -> None:
@@ -268,11 +272,19 @@ class MuJoCoPlant(Plant):
         return self._measure()
 
     def _follow(self) -> None:
-        """Each follower's servo target: the tool's angle seen from its hub, unwrapped to the plate's."""
-        d = self.data
-        for hub, servo, adr, follower in self.followers:
-            target = follower.angle(d.geom_xpos[self.tool] - d.xpos[hub])
+        """Each follower's servo target, the tool's angle seen from its pivot (unwrapped to the
+        plate's); its slide's stiffness at the plate's angle; the plate's centrifugal force m ω² ρ
+        undone on its slide, as its weight is (the wall it stands for has no mass)."""
+        m, d = self.model, self.data
+        for pivot, servo, adr, slide, hinge, follower in self.followers:
+            target = follower.angle(d.geom_xpos[self.tool] - d.xpos[pivot])
             d.ctrl[servo] = d.qpos[adr] + math.remainder(target - d.qpos[adr], 2.0 * math.pi)
+            m.jnt_stiffness[slide] = follower.stiffness(float(d.qpos[adr]))
+            plate, omega = int(m.jnt_bodyid[slide]), float(d.qvel[m.jnt_dofadr[hinge]])
+            com = float(np.linalg.norm(d.xipos[plate] - d.xpos[pivot]))  # the plate's radius [m]
+            d.qfrc_applied[m.jnt_dofadr[slide]] = (
+                -float(m.body_mass[plate]) * omega**2 * com
+            )  # centrifugal, undone
 
     def contact_force(self) -> np.ndarray:
         """F_world (3,) [N]: what the tool exerts on the environment, summed over its contacts."""

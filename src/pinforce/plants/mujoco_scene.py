@@ -46,23 +46,26 @@ from pinforce.world.environments.base import Environment
 from pinforce.world.environments.circular_wall import CircularWall
 from pinforce.world.environments.plane_wall import PlaneWall
 
-SOLIMP = (0.99, 0.99, 0.001, 0.5, 2.0)  # the hard contact's impedance (MuJoCo's default is 0.9..0.95)
+SOLIMP = (0.5, 0.999, 1e-5, 0.5, 2.0)  # impedance 0.5 at touch to 0.999 at 10 µm (MuJoCo's: 0.9..0.95, 1 mm)
 PLATE_HALF = 2.0  # [m] half the side of a plane wall's plate, and of a ring's out-of-plane depth
 THICKNESS = 0.05  # [m] half the thickness of a plate
 FOLLOW_KP = 1e3  # [N·m/rad] the servo that turns a circular wall's plate under the tool
-TOUCHING = 1e-9  # [m] the penetration a wall starts at where the tool starts pressed in (contact there)
+TOUCHING = SOLIMP[2]  # [m] where a wall starts pressed in, its impedance at the top (contact there)
 
 
 @dataclass(frozen=True)
 class Follower:
     """A plate that a position servo turns (about ``hinge``) to face the tool from the ``hub`` body:
-    α = atan2(wᵀe₂, wᵀe₁), w the tool's offset from the hub, e₁ the plate's direction at α = 0."""
+    α = atan2(wᵀe₂, wᵀe₁), w the tool's offset from the hub, e₁ the plate's direction at α = 0;
+    its ``slide`` has the stiffness ``stiffness(α)`` [N/m] at the plate's angle α."""
 
     hub: str
     servo: str
     hinge: str
+    slide: str
     e1: np.ndarray
     e2: np.ndarray
+    stiffness: Callable[[float], float]
 
     def angle(self, w: np.ndarray) -> float:
         """α [rad] of the tool at world offset w (3,) from the hub."""
@@ -236,43 +239,83 @@ def plane_geometry(env: PlaneWall, scene: Scene) -> None:
 
 
 def ring_geometry(env: CircularWall, scene: Scene, segments: int) -> None:
-    """The circular wall as a hub held by the spring Ke + ΔKe in the task plane
-    (:meth:`Scene.spring_mount`) that carries, on a free hinge about the circle's axis, a plate whose
-    inner face is tangent to radius R + r: the plate turns to stay under the tool (a contact off
-    its middle turns it), and its face is the circle where the tool touches it.
+    """The circular wall as a plate that turns with the tool: a pivot at the centre c, turned by a
+    position servo about the circle's axis to the tool's angle α, carries on a radial slide a flat
+    plate whose face lies at R + r; the slide's spring is the wall's at the tool,
+    kₙ(α) = u(α)ᵀ(Ke + ΔKe)u(α) (set every step), its damper b. While the tool presses, the plate
+    is at s = δ and f = kₙ δ + b δ̇, :class:`CircularWall`'s force. The plate moves with the tool, so
+    a friction on it would not be the wall's: the circular wall is frictionless on this plant.
 
     Measured alternatives (docs/plants.md): a plate per segment on its own radial slide fails, the
     tool presses deeper (5 cm in the paper) than a segment is wide and meets the next plate's side;
-    a rigid ring of ``segments`` flat plates on the hub bounces the tool off each kink of 2π/N.
-    The hub's static force is δ / (nᵀ(Ke + ΔKe)⁻¹n) against the wall's nᵀ(Ke + ΔKe)n δ: the same for
-    an isotropic stiffness, at most 1.3 % apart for the paper's diag(120, 150) (at 45°)."""
+    a rigid ring of flat plates (:func:`polygon_ring_geometry`) on a hub sprung in the plane loses
+    the contact for a step now and then, more often the finer the ring."""
     import mujoco
 
     if scene.robot.p != 2:
         raise MuJoCoModelError("the circular wall is a wall of a 2-D task space")
+    if env.friction:
+        raise MuJoCoModelError(
+            "the circular wall on the MuJoCo plant is frictionless (its plate turns with the tool): "
+            "set environment.friction = 0, or use a plane wall"
+        )
     axis = np.cross(*scene.task)  # the circle's axis, out of the task plane
     face = env.radius + scene.tool_radius
-    hub = scene.spring_mount(env.center, env.stiffness, env.damping)
     centre = scene.world_point(env.center)
-    plate = hub.body.add_body(name=f"{hub.body.name}_plate", pos=[0.0, 0.0, 0.0])
-    u0 = scene.world_direction([1.0, 0.0])
+    u0, e2 = scene.world_direction([1.0, 0.0]), scene.world_direction([0.0, 1.0])
+    n = len(scene.mounts)
+    pivot = scene.spec.worldbody.add_body(name=f"pinforce_env{n}", pos=centre)
+    inertia = scene.plate_mass * face**2  # [kg·m²] the plate's about the axis
+    pivot.mass, pivot.inertia, pivot.explicitinertial = scene.plate_mass, [inertia] * 3, True
+    hinge, slide = f"pinforce_env{n}_turn", f"pinforce_env{n}_slide0"
+    pivot.add_joint(name=hinge, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis)
+    plate = pivot.add_body(name=f"pinforce_env{n}_plate")
     plate.mass, plate.ipos, plate.explicitinertial, plate.gravcomp = scene.plate_mass, face * u0, True, 1.0
     plate.inertia = [scene.plate_mass * 1e-4] * 3
-    hinge = f"{hub.body.name}_turn"
-    plate.add_joint(name=hinge, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, pos=[0.0, 0.0, 0.0])
-    hub.joints.append(hinge)
-    hub.axes = np.vstack((hub.axes, np.zeros(3)))
-    turned = Mount(plate, np.zeros((0, 3)), np.zeros(0), hub.damping)
-    scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), turned, tangent=axis, origin=centre)
+    plate.add_joint(name=slide, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=u0, damping=[env.damping, 0.0, 0.0])
+    pivot.gravcomp = 1.0
+    mount = Mount(plate, np.array([u0]), np.array([float(u0 @ u0)]), env.damping, [slide])
+    scene.mounts.append(mount)
+    scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), mount, tangent=axis, origin=centre)
     servo = scene.spec.add_actuator(name=f"{hinge}_servo", target=hinge, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-    servo.set_to_position(kp=FOLLOW_KP, kv=2.0 * math.sqrt(FOLLOW_KP * scene.plate_mass * face**2))
-    scene.followers.append(Follower(hub.body.name, f"{hinge}_servo", hinge, u0, np.cross(axis, u0)))
+    servo.set_to_position(kp=FOLLOW_KP, kv=2.0 * math.sqrt(FOLLOW_KP * 2.0 * inertia))
+    S = env.stiffness
+    follower = Follower(pivot.name, servo.name, hinge, slide, u0, e2, lambda a: _normal_stiffness(S, a))
+    scene.followers.append(follower)
 
-    def touch(X: np.ndarray) -> np.ndarray:  # the hub moved by δ n, the plate turned to the tool
+    def touch(X: np.ndarray) -> np.ndarray:  # the plate pressed in by δ, the pivot turned to the tool
+        d = (X - centre) @ scene.task.T
+        return np.array([max(float(np.linalg.norm(d)) - env.radius - TOUCHING, 0.0)])
+
+    mount.touch = touch
+
+
+def _normal_stiffness(S: np.ndarray, angle: float) -> float:
+    """kₙ = uᵀ S u [N/m] along the task-plane direction u = (cos α, sin α)."""
+    u = np.array([math.cos(angle), math.sin(angle)])
+    return float(u @ S @ u)
+
+
+def polygon_ring_geometry(env: CircularWall, scene: Scene, segments: int) -> None:
+    """The circular wall as a rigid ring of ``segments`` flat box plates, inner faces tangent to
+    radius R + r, all on one hub held by the spring Ke + ΔKe (:meth:`Scene.spring_mount`): a
+    stationary surface (friction acts against the tool's sliding), kinks of 2π/N between plates."""
+    if scene.robot.p != 2:
+        raise MuJoCoModelError("the circular wall is a wall of a 2-D task space")
+    axis = np.cross(*scene.task)
+    face = env.radius + scene.tool_radius
+    half_chord = 1.5 * face * math.tan(math.pi / segments)
+    hub = scene.spring_mount(env.center, env.stiffness, env.damping)
+    centre = scene.world_point(env.center)
+    for i in range(segments):
+        phi = 2.0 * math.pi * i / segments
+        uw = scene.world_direction([math.cos(phi), math.sin(phi)])
+        scene.box_plate(centre + face * uw, -uw, (PLATE_HALF, half_chord), hub, tangent=axis, origin=centre)
+
+    def touch(X: np.ndarray) -> np.ndarray:  # the ring moved by δ n, δ = |X − c| − R
         d = (X - centre) @ scene.task.T
         depth = float(np.linalg.norm(d)) - env.radius - TOUCHING
-        shift = scene.world_direction(d) * max(depth, 0.0)
-        return np.append(hub.axes[:-1] @ shift, scene.followers[-1].angle(X - centre))
+        return hub.axes @ (scene.world_direction(d) * max(depth, 0.0))
 
     hub.touch = touch
 
