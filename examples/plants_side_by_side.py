@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from pinforce.errors import PinforceError
 from pinforce.scenario.build import build
 from pinforce.scenario.load import load_scenario
 from pinforce.scenario.run import run_simulation
@@ -92,10 +93,14 @@ def main() -> None:
             own = {"environment.friction": friction}
             mj = {**own, "plant.type": "mujoco"}
             base, setup = run(path, own)
-            theirs, _ = run(path, mj)
-            b, t = metrics(base, setup), metrics(theirs, setup)
+            b = metrics(base, setup)
             lines.append(row(f"{name}, μ = {friction:g}, pinforce", b, None))
-            lines.append(row(f"{name}, μ = {friction:g}, mujoco", t, b))
+            try:
+                theirs, _ = run(path, mj)
+            except PinforceError as exc:  # what the MuJoCo plant does not build, said in its line
+                lines.append(f"| {name}, μ = {friction:g}, mujoco: refused, {exc} | | | | | | |")
+                continue
+            lines.append(row(f"{name}, μ = {friction:g}, mujoco", metrics(theirs, setup), b))
             if friction == 0.0:
                 paths = {"pinforce": base, "mujoco": theirs}
                 for what, extra in VARIANTS:

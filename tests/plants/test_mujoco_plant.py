@@ -77,3 +77,25 @@ def test_an_unknown_integrator_is_refused() -> None:
     setup = build(load_scenario(PAPER, overrides={"simulation.duration": 0.01}))
     with pytest.raises(PinforceError, match="unknown MuJoCo integrator 'euler'"):
         MuJoCoPlant(setup.robot, setup.environment, setup.q0, 1e-3, integrator="euler")
+
+
+def test_on_the_paper_s_circular_wall_the_mujoco_plant_keeps_the_contact_and_the_spring() -> None:
+    """The paper's 0.76 m half circle pressed 5 cm into the circular wall (diag(120, 150) N/m): the
+    contact never opens, the normal force stays within 0.3 N (of 4–7 N; measured 0.16 N) and the
+    path within 0.5 mm (measured 0.25 mm) of pinforce's plant, sample by sample."""
+    setup = build(load_scenario(PAPER, overrides={"plant.type": "mujoco"}))
+    sim = setup.scenario.simulation
+    ours = simulate(setup.loop, setup.q0, duration=sim.duration, dt=sim.dt, control_period=sim.dt)
+    assert setup.plant is not None
+    theirs = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=sim.dt)
+    assert theirs.status == COMPLETED and len(theirs.t) == len(ours.t)
+    force_ours, force_theirs = np.linalg.norm(ours.F, axis=1), np.linalg.norm(theirs.F, axis=1)
+    assert force_theirs.min() > 0.5 * force_ours.min() > 0.0
+    assert np.abs(force_theirs - force_ours).max() <= 0.3
+    assert np.linalg.norm(theirs.X - ours.X, axis=1).max() <= 5e-4
+
+
+def test_the_circular_wall_with_friction_is_refused_in_one_line() -> None:
+    overrides = {"plant.type": "mujoco", "environment.friction": 0.3, "simulation.duration": 0.01}
+    with pytest.raises(MuJoCoModelError, match=r"frictionless .*: set environment.friction = 0"):
+        build(load_scenario(PAPER, overrides=overrides))

@@ -63,4 +63,4 @@ def test_an_environment_without_geometry_or_hook_is_refused() -> None:
         timeconst=1e-3,
     )
     with pytest.raises(MuJoCoModelError, match="'paper-model'"):
-        build_geometry(setup.environment, scene, 8)
+        build_geometry(setup.environment, scene)

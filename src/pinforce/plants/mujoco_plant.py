@@ -98,7 +98,6 @@ class MuJoCoPlant(Plant):
             minimum=0.0,
             maximum=1.0,
         ),
-        Key("segments", "integer", 360, "", "plates of a circular wall's ring", minimum=8, maximum=10000),
         Key("cone", "string", "elliptic", doc="MuJoCo's friction cone", choices=("elliptic", "pyramidal")),
     )
 
@@ -114,7 +113,6 @@ class MuJoCoPlant(Plant):
         tool_radius: float = 0.002,
         plate_mass: float = 0.01,
         timeconst: float = 0.0,
-        segments: int = 360,
         cone: str = "elliptic",
     ) -> None:
         import mujoco
@@ -140,7 +138,7 @@ class MuJoCoPlant(Plant):
             plate_mass=plate_mass,
             timeconst=timeconst or 2.0 * dt,
         )
-        build_geometry(environment, scene, segments)
+        build_geometry(environment, scene)
         spec.option.timestep = dt
         spec.option.integrator = {
             "rk4": mujoco.mjtIntegrator.mjINT_RK4,
@@ -191,7 +189,6 @@ class MuJoCoPlant(Plant):
             tool_radius=params.tool_radius,
             plate_mass=params.plate_mass,
             timeconst=params.timeconst,
-            segments=params.segments,
             cone=params.cone,
         )
 

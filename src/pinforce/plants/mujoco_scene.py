@@ -7,7 +7,9 @@ damper,
     f = k s + b ṡ,     k = nᵀ(Ke + ΔKe)n [N/m],  b the wall's damping [N·s/m],
 
 s [m] the plate's displacement into the solid; the tool touches the plate through a hard contact
-(solref = (timeconst, 1), timeconst = 2 dt by default; solimp 0.99). The tool sphere (radius r)
+(solref = (timeconst, 1), timeconst = 2 dt by default; solimp (0.5, 0.999, 10 µm): the impedance
+rises from 0.5 at touch to 0.999 at 10 µm, measured in docs/plants.md, where MuJoCo's default
+0.9–0.99 over 1 mm let the paper's contact open for a step 130 times in 3001). The tool sphere (radius r)
 touching the plate's face at P − r n puts the plate at s = δ = nᵀ(P − X), the spring wall's
 penetration, so that f = kₙ δ + b δ̇, as :class:`~pinforce.world.environments.plane_wall.PlaneWall`
 computes it, while the tool presses. The plate's mass m_p (``plate_mass``) is the model's one
@@ -21,9 +23,9 @@ times it (scaled by the impedance d), so it is not k·depth: it changes with the
 Geometry per environment type (task coordinates to world: the task axes, the other world axes at
 the tool's position at the start):
 
-- the plane wall (:class:`PlaneWall`): one box plate on one slide along −n;
-- the circular wall (:class:`CircularWall`): a ring of ``segments`` box plates, each on a radial
-  slide of stiffness uᵢᵀ(Ke + ΔKe)uᵢ; the flat faces lie within R(1 − cos(π/N)) of the circle;
+- the plane wall (:class:`PlaneWall`): one box plate on one slide along −n (:func:`plane_geometry`);
+- the circular wall (:class:`CircularWall`): a plate turned by a servo to face the tool, on a
+  radial slide of stiffness u(α)ᵀ(Ke + ΔKe)u(α) at its angle α (:func:`ring_geometry`); frictionless;
 - free space: nothing;
 - any other environment through its own hook, a method ``mujoco_geometry(scene)`` that calls
   :meth:`Scene.mount` and :meth:`Scene.contact_geom` (``examples/plugins/ball.py``: a sphere);
@@ -238,7 +240,7 @@ def plane_geometry(env: PlaneWall, scene: Scene) -> None:
     mount.touch = lambda X: np.array([max(0.0, scene.tool_radius - float(nw @ (X - face)) - TOUCHING)])
 
 
-def ring_geometry(env: CircularWall, scene: Scene, segments: int) -> None:
+def ring_geometry(env: CircularWall, scene: Scene) -> None:
     """The circular wall as a plate that turns with the tool: a pivot at the centre c, turned by a
     position servo about the circle's axis to the tool's angle α, carries on a radial slide a flat
     plate whose face lies at R + r; the slide's spring is the wall's at the tool,
@@ -248,8 +250,8 @@ def ring_geometry(env: CircularWall, scene: Scene, segments: int) -> None:
 
     Measured alternatives (docs/plants.md): a plate per segment on its own radial slide fails, the
     tool presses deeper (5 cm in the paper) than a segment is wide and meets the next plate's side;
-    a rigid ring of flat plates (:func:`polygon_ring_geometry`) on a hub sprung in the plane loses
-    the contact for a step now and then, more often the finer the ring."""
+    a rigid ring of flat plates on a hub sprung in the plane bounces the tool off each kink of 2π/N
+    (max |ΔF| 1.4 N at N = 360, 4.4 N at 720), and with friction the tool drags the ring sideways."""
     import mujoco
 
     if scene.robot.p != 2:
@@ -296,49 +298,25 @@ def _normal_stiffness(S: np.ndarray, angle: float) -> float:
     return float(u @ S @ u)
 
 
-def polygon_ring_geometry(env: CircularWall, scene: Scene, segments: int) -> None:
-    """The circular wall as a rigid ring of ``segments`` flat box plates, inner faces tangent to
-    radius R + r, all on one hub held by the spring Ke + ΔKe (:meth:`Scene.spring_mount`): a
-    stationary surface (friction acts against the tool's sliding), kinks of 2π/N between plates."""
-    if scene.robot.p != 2:
-        raise MuJoCoModelError("the circular wall is a wall of a 2-D task space")
-    axis = np.cross(*scene.task)
-    face = env.radius + scene.tool_radius
-    half_chord = 1.5 * face * math.tan(math.pi / segments)
-    hub = scene.spring_mount(env.center, env.stiffness, env.damping)
-    centre = scene.world_point(env.center)
-    for i in range(segments):
-        phi = 2.0 * math.pi * i / segments
-        uw = scene.world_direction([math.cos(phi), math.sin(phi)])
-        scene.box_plate(centre + face * uw, -uw, (PLATE_HALF, half_chord), hub, tangent=axis, origin=centre)
-
-    def touch(X: np.ndarray) -> np.ndarray:  # the ring moved by δ n, δ = |X − c| − R
-        d = (X - centre) @ scene.task.T
-        depth = float(np.linalg.norm(d)) - env.radius - TOUCHING
-        return hub.axes @ (scene.world_direction(d) * max(depth, 0.0))
-
-    hub.touch = touch
-
-
-def _free_space(env: Environment, scene: Scene, segments: int) -> None:
+def _free_space(env: Environment, scene: Scene) -> None:
     """Free space: nothing to touch."""
 
 
-BUILT_IN: dict[str, Callable[[Any, Scene, int], None]] = {  # the shipped environments, by registered name
-    "plane": lambda env, scene, segments: plane_geometry(env, scene),
+BUILT_IN: dict[str, Callable[[Any, Scene], None]] = {  # the shipped environments, by registered name
+    "plane": plane_geometry,
     "wall": ring_geometry,
     "none": _free_space,
 }
 
 
-def build_geometry(env: Environment, scene: Scene, segments: int) -> None:
+def build_geometry(env: Environment, scene: Scene) -> None:
     """The environment's geometry in ``scene``: its type's own hook ``mujoco_geometry(scene)``, else
     a shipped type's (:data:`BUILT_IN`); :class:`MuJoCoModelError` for an environment with neither."""
     hook: Callable[[Scene], None] | None = getattr(env, "mujoco_geometry", None)
     if hook is not None:
         hook(scene)
     elif env.type_name in BUILT_IN:
-        BUILT_IN[env.type_name](env, scene, segments)
+        BUILT_IN[env.type_name](env, scene)
     else:
         raise MuJoCoModelError(
             f"environment '{env.type_name or type(env).__name__}' ({env.title}) has no geometry for the "
