@@ -166,7 +166,7 @@ class MuJoCoPlant(Plant):
                 mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f.hub),
                 mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f.servo),
                 int(self.model.jnt_qposadr[joint(f.hinge)]),
-                joint(f.slide),
+                joint(f.slide) if f.slide else -1,
                 joint(f.hinge),
                 f,
             )
@@ -276,6 +276,8 @@ class MuJoCoPlant(Plant):
         for pivot, servo, adr, slide, hinge, follower in self.followers:
             target = follower.angle(d.geom_xpos[self.tool] - d.xpos[pivot])
             d.ctrl[servo] = d.qpos[adr] + math.remainder(target - d.qpos[adr], 2.0 * math.pi)
+            if slide < 0:  # a plate fixed on its pivot (contact "solref")
+                continue
             m.jnt_stiffness[slide] = follower.stiffness(float(d.qpos[adr]))
             plate, omega = int(m.jnt_bodyid[slide]), float(d.qvel[m.jnt_dofadr[hinge]])
             com = float(np.linalg.norm(d.xipos[plate] - d.xpos[pivot]))  # the plate's radius [m]

@@ -59,7 +59,8 @@ TOUCHING = SOLIMP[2]  # [m] where a wall starts pressed in, its impedance at the
 class Follower:
     """A plate that a position servo turns (about ``hinge``) to face the tool from the ``hub`` body:
     α = atan2(wᵀe₂, wᵀe₁), w the tool's offset from the hub, e₁ the plate's direction at α = 0;
-    its ``slide`` has the stiffness ``stiffness(α)`` [N/m] at the plate's angle α."""
+    its ``slide`` (none, "", in the "solref" model) has the stiffness ``stiffness(α)`` [N/m] at the
+    plate's angle α."""
 
     hub: str
     servo: str
@@ -274,14 +275,20 @@ def ring_geometry(env: CircularWall, scene: Scene) -> None:
     plate = pivot.add_body(name=f"pinforce_env{n}_plate")
     plate.mass, plate.ipos, plate.explicitinertial, plate.gravcomp = scene.plate_mass, face * u0, True, 1.0
     plate.inertia = [scene.plate_mass * 1e-4] * 3
-    plate.add_joint(name=slide, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=u0, damping=[env.damping, 0.0, 0.0])
     pivot.gravcomp = 1.0
-    mount = Mount(plate, np.array([u0]), np.array([float(u0 @ u0)]), env.damping, [slide])
+    S = env.stiffness
+    if scene.contact == "plate":
+        plate.add_joint(
+            name=slide, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=u0, damping=[env.damping, 0.0, 0.0]
+        )
+        mount = Mount(plate, np.array([u0]), np.array([1.0]), env.damping, [slide])
+    else:  # the plate fixed on the pivot, MuJoCo's direct stiffness the mean of Ke + ΔKe's eigenvalues
+        slide = ""
+        mount = Mount(plate, np.zeros((0, 3)), np.array([float(np.trace(S)) / 2.0]), env.damping)
     scene.mounts.append(mount)
     scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), mount, tangent=axis, origin=centre)
     servo = scene.spec.add_actuator(name=f"{hinge}_servo", target=hinge, trntype=mujoco.mjtTrn.mjTRN_JOINT)
     servo.set_to_position(kp=FOLLOW_KP, kv=2.0 * math.sqrt(FOLLOW_KP * 2.0 * inertia))
-    S = env.stiffness
     follower = Follower(pivot.name, servo.name, hinge, slide, u0, e2, lambda a: _normal_stiffness(S, a))
     scene.followers.append(follower)
 
