@@ -1,66 +1,60 @@
-"""The environment as MuJoCo geometry: where each wall starts, and what has none."""
+"""The scene a MuJoCo environment is built into: task coordinates in the world, sprung mounts."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
-import pytest
+import pinocchio as pin
 
-from helpers import PAPER, ROOT
-from pinforce.plants.mujoco_arm import MuJoCoModelError
-from pinforce.plants.mujoco_plant import MuJoCoPlant
-from pinforce.plants.mujoco_scene import TOUCHING, Scene, build_geometry
-from pinforce.scenario.build import build
-from pinforce.scenario.load import load_scenario
+from helpers import ROOT
+from pinforce.plants.mujoco_scene import Scene
+from pinforce.robot.model import Robot
 
-
-def _started(path, **overrides):  # type: ignore[no-untyped-def]
-    setup = build(
-        load_scenario(path, overrides={"plant.type": "mujoco", "simulation.duration": 0.01, **overrides})
-    )
-    plant = setup.plant
-    assert isinstance(plant, MuJoCoPlant)
-    plant.start(setup.q0, np.zeros(setup.robot.n))
-    return setup, plant
+Q0 = np.array([0.5, -1.0, -0.5])
 
 
-def test_the_table_s_plate_starts_pushed_in_by_the_tool_s_depth() -> None:
-    setup, plant = _started(ROOT / "examples" / "scenarios" / "ur5_table.toml")
-    env = setup.environment
-    depth = float(env.penetration(setup.robot.update(setup.q0, np.zeros(6)).X)[0])
-    ((adr, axis),) = next(iter(plant.slides.values()))
-    assert depth == pytest.approx(0.006, abs=1e-4)
-    assert plant.data.qpos[adr] == pytest.approx(depth - TOUCHING, abs=1e-12)
-    np.testing.assert_allclose(axis, -env.unit_normal, atol=1e-15)
-    assert plant.model.jnt_stiffness[plant.model.jnt_qposadr.tolist().index(adr)] == env.normal_stiffness
-    plant.close()
-
-
-def test_the_circular_wall_s_hub_starts_moved_by_the_depth_along_the_tool_s_normal() -> None:
-    setup, plant = _started(PAPER)
-    env = setup.environment
-    X = setup.robot.update(setup.q0, np.zeros(3)).X
-    depth = float(env.penetration(X[None])[0])
-    assert depth == pytest.approx(0.05, abs=1e-3)
-    joints = next(iter(plant.slides.values()))
-    shift = sum(plant.data.qpos[adr] * axis for adr, axis in joints[:2])  # the hub's slides, in the world
-    into = -env.normal(X)  # the normal points out of the solid, towards the centre
-    np.testing.assert_allclose(shift[setup.robot.axes], (depth - TOUCHING) * into, atol=1e-9)
-    plant.close()
-
-
-def test_an_environment_without_geometry_or_hook_is_refused() -> None:
-    setup = build(
-        load_scenario(PAPER, overrides={"environment.type": "paper-model", "simulation.duration": 0.01})
-    )
+def _scene(contact: str = "plate") -> tuple[Scene, Robot]:
+    robot = Robot.from_urdf(ROOT / "robots" / "planar3" / "planar3.urdf", "tip", "xz")
     scene = Scene(
-        None,
-        setup.robot,
-        setup.q0,
+        mujoco.MjSpec(),
+        robot,
+        Q0,
         friction=0.0,
         tool_radius=0.002,
-        contact="plate",
+        contact=contact,
         plate_mass=0.01,
         timeconst=1e-3,
     )
-    with pytest.raises(MuJoCoModelError, match="'paper-model'"):
-        build_geometry(setup.environment, scene)
+    return scene, robot
+
+
+def test_a_task_point_takes_the_other_world_axis_from_the_tool_at_the_start() -> None:
+    scene, robot = _scene()
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, Q0)
+    tool = data.oMf[robot.frame_id].translation
+    np.testing.assert_array_equal(scene.world_point([0.3, -0.2]), [0.3, tool[1], -0.2])
+    np.testing.assert_allclose(scene.world_direction([3.0, 4.0]), [0.6, 0.0, 0.8], rtol=0, atol=4e-16)
+
+
+def test_a_spring_mount_slides_along_the_stiffness_eigenvectors_with_its_eigenvalues() -> None:
+    scene, _ = _scene()
+    S = np.array([[150.0, 30.0], [30.0, 90.0]])
+    mount = scene.spring_mount([0.1, 0.2], S, 5.0)
+    model = scene.spec.compile()
+    assert model.njnt == 2 and mount.joints == ["pinforce_env0_slide0", "pinforce_env0_slide1"]
+    axes = model.jnt_axis  # world axes (the body is not turned), task rows x and z
+    K = sum(k * np.outer(a[[0, 2]], a[[0, 2]]) for k, a in zip(model.jnt_stiffness, axes, strict=True))
+    np.testing.assert_allclose(K, S, rtol=0, atol=1e-13 * 150)
+    np.testing.assert_array_equal(model.dof_damping, [5.0, 5.0])
+    assert model.body_gravcomp[1] == 1.0 and model.body_mass[1] == 0.01
+
+
+def test_in_the_solref_model_a_mount_is_fixed_and_its_geoms_carry_the_direct_stiffness() -> None:
+    scene, _ = _scene("solref")
+    mount = scene.mount([0.1, 0.2], [[1.0, 0.0]], [120.0], 5.0)
+    scene.contact_geom(mount, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.1, 0.0, 0.0])
+    model = scene.spec.compile()
+    assert model.njnt == 0
+    np.testing.assert_array_equal(model.geom_solref[0], [-120.0, -5.0])
+    assert (model.geom_contype[0], model.geom_conaffinity[0], model.geom_condim[0]) == (0, 1, 1)

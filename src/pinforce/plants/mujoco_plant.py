@@ -36,7 +36,8 @@ from pinforce.plants.mujoco_arm import (
     joint_addresses,
     tool_mount,
 )
-from pinforce.plants.mujoco_scene import TOUCHING, Scene, build_geometry
+from pinforce.plants.mujoco_scene import TOUCHING, Scene
+from pinforce.plants.mujoco_walls import build_geometry
 from pinforce.robot.model import Robot
 from pinforce.schema import Key, Params
 from pinforce.simulation.simulate import steps_of

@@ -20,16 +20,7 @@ solref = (−k, −b), MuJoCo's direct stiffness and damping. That spring acts o
 *acceleration*, aref = −b v − k r; the force that makes it is the effective mass of the contact
 times it (scaled by the impedance d), so it is not k·depth: it changes with the arm's posture.
 
-Geometry per environment type (task coordinates to world: the task axes, the other world axes at
-the tool's position at the start):
-
-- the plane wall (:class:`PlaneWall`): one box plate on one slide along −n (:func:`plane_geometry`);
-- the circular wall (:class:`CircularWall`): a plate turned by a servo to face the tool, on a
-  radial slide of stiffness u(α)ᵀ(Ke + ΔKe)u(α) at its angle α (:func:`ring_geometry`); frictionless;
-- free space: nothing;
-- any other environment through its own hook, a method ``mujoco_geometry(scene)`` that calls
-  :meth:`Scene.mount` and :meth:`Scene.contact_geom` (``examples/plugins/ball.py``: a sphere);
-- an environment with no geometry and no hook (force model (7)) is refused in one line.
+The geometry of each environment type: :mod:`pinforce.plants.mujoco_walls`.
 """
 
 from __future__ import annotations
@@ -42,16 +33,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from pinforce.plants.mujoco_arm import TOUCHED, MuJoCoModelError
+from pinforce.plants.mujoco_arm import TOUCHED
 from pinforce.robot.model import Robot
-from pinforce.world.environments.base import Environment
-from pinforce.world.environments.circular_wall import CircularWall
-from pinforce.world.environments.plane_wall import PlaneWall
 
 SOLIMP = (0.5, 0.999, 1e-5, 0.5, 2.0)  # impedance 0.5 at touch to 0.999 at 10 µm (MuJoCo's: 0.9..0.95, 1 mm)
 PLATE_HALF = 2.0  # [m] half the side of a plane wall's plate, and of a ring's out-of-plane depth
 THICKNESS = 0.05  # [m] half the thickness of a plate
-FOLLOW_KP = 1e3  # [N·m/rad] the servo that turns a circular wall's plate under the tool
 TOUCHING = SOLIMP[2]  # [m] where a wall starts pressed in, its impedance at the top (contact there)
 
 
@@ -228,105 +215,3 @@ def _perpendicular(n: np.ndarray) -> np.ndarray:
     e = np.eye(3)[int(np.argmin(np.abs(n)))]
     t = np.cross(n, e)
     return t / np.linalg.norm(t)
-
-
-def plane_geometry(env: PlaneWall, scene: Scene) -> None:
-    """One plate, its face the plane moved r into the solid, on a slide into the solid; it starts
-    at s = max(0, r − nᵀ(X − P')), where the tool at X just touches its face P'."""
-    n = env.unit_normal
-    mount = scene.mount(env.point, [-n], [env.normal_stiffness], env.damping)
-    nw = scene.world_direction(n)
-    face = scene.world_point(env.point) - scene.tool_radius * nw
-    scene.box_plate(face, nw, (PLATE_HALF, PLATE_HALF), mount)
-    mount.touch = lambda X: np.array([max(0.0, scene.tool_radius - float(nw @ (X - face)) - TOUCHING)])
-
-
-def ring_geometry(env: CircularWall, scene: Scene) -> None:
-    """The circular wall as a plate that turns with the tool: a pivot at the centre c, turned by a
-    position servo about the circle's axis to the tool's angle α, carries on a radial slide a flat
-    plate whose face lies at R + r; the slide's spring is the wall's at the tool,
-    kₙ(α) = u(α)ᵀ(Ke + ΔKe)u(α) (set every step), its damper b. While the tool presses, the plate
-    is at s = δ and f = kₙ δ + b δ̇, :class:`CircularWall`'s force. The plate moves with the tool, so
-    a friction on it would not be the wall's: the circular wall is frictionless on this plant.
-
-    Measured alternatives (docs/plants.md): a plate per segment on its own radial slide fails, the
-    tool presses deeper (5 cm in the paper) than a segment is wide and meets the next plate's side;
-    a rigid ring of flat plates on a hub sprung in the plane bounces the tool off each kink of 2π/N
-    (max |ΔF| 1.4 N at N = 360, 4.4 N at 720), and with friction the tool drags the ring sideways."""
-    import mujoco
-
-    if scene.robot.p != 2:
-        raise MuJoCoModelError("the circular wall is a wall of a 2-D task space")
-    if env.friction:
-        raise MuJoCoModelError(
-            "the circular wall on the MuJoCo plant is frictionless (its plate turns with the tool): "
-            "set environment.friction = 0, or use a plane wall"
-        )
-    axis = np.cross(*scene.task)  # the circle's axis, out of the task plane
-    face = env.radius + scene.tool_radius
-    centre = scene.world_point(env.center)
-    u0, e2 = scene.world_direction([1.0, 0.0]), scene.world_direction([0.0, 1.0])
-    n = len(scene.mounts)
-    pivot = scene.spec.worldbody.add_body(name=f"pinforce_env{n}", pos=centre)
-    inertia = scene.plate_mass * face**2  # [kg·m²] the plate's about the axis
-    pivot.mass, pivot.inertia, pivot.explicitinertial = scene.plate_mass, [inertia] * 3, True
-    hinge, slide = f"pinforce_env{n}_turn", f"pinforce_env{n}_slide0"
-    pivot.add_joint(name=hinge, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis)
-    plate = pivot.add_body(name=f"pinforce_env{n}_plate")
-    plate.mass, plate.ipos, plate.explicitinertial, plate.gravcomp = scene.plate_mass, face * u0, True, 1.0
-    plate.inertia = [scene.plate_mass * 1e-4] * 3
-    pivot.gravcomp = 1.0
-    S = env.stiffness
-    if scene.contact == "plate":
-        plate.add_joint(
-            name=slide, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=u0, damping=[env.damping, 0.0, 0.0]
-        )
-        mount = Mount(plate, np.array([u0]), np.array([1.0]), env.damping, [slide])
-    else:  # the plate fixed on the pivot, MuJoCo's direct stiffness the mean of Ke + ΔKe's eigenvalues
-        slide = ""
-        mount = Mount(plate, np.zeros((0, 3)), np.array([float(np.trace(S)) / 2.0]), env.damping)
-    scene.mounts.append(mount)
-    scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), mount, tangent=axis, origin=centre)
-    servo = scene.spec.add_actuator(name=f"{hinge}_servo", target=hinge, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-    servo.set_to_position(kp=FOLLOW_KP, kv=2.0 * math.sqrt(FOLLOW_KP * 2.0 * inertia))
-    follower = Follower(pivot.name, servo.name, hinge, slide, u0, e2, lambda a: _normal_stiffness(S, a))
-    scene.followers.append(follower)
-
-    def touch(X: np.ndarray) -> np.ndarray:  # the plate pressed in by δ, the pivot turned to the tool
-        d = (X - centre) @ scene.task.T
-        return np.array([max(float(np.linalg.norm(d)) - env.radius - TOUCHING, 0.0)])
-
-    mount.touch = touch
-
-
-def _normal_stiffness(S: np.ndarray, angle: float) -> float:
-    """kₙ = uᵀ S u [N/m] along the task-plane direction u = (cos α, sin α)."""
-    u = np.array([math.cos(angle), math.sin(angle)])
-    return float(u @ S @ u)
-
-
-def _free_space(env: Environment, scene: Scene) -> None:
-    """Free space: nothing to touch."""
-
-
-BUILT_IN: dict[str, Callable[[Any, Scene], None]] = {  # the shipped environments, by registered name
-    "plane": plane_geometry,
-    "wall": ring_geometry,
-    "none": _free_space,
-}
-
-
-def build_geometry(env: Environment, scene: Scene) -> None:
-    """The environment's geometry in ``scene``: its type's own hook ``mujoco_geometry(scene)``, else
-    a shipped type's (:data:`BUILT_IN`); :class:`MuJoCoModelError` for an environment with neither."""
-    hook: Callable[[Scene], None] | None = getattr(env, "mujoco_geometry", None)
-    if hook is not None:
-        hook(scene)
-    elif env.type_name in BUILT_IN:
-        BUILT_IN[env.type_name](env, scene)
-    else:
-        raise MuJoCoModelError(
-            f"environment '{env.type_name or type(env).__name__}' ({env.title}) has no geometry for the "
-            "MuJoCo plant: use a wall (plane, wall) or give the type a mujoco_geometry(scene) method "
-            "(see examples/plugins/ball.py)"
-        )
