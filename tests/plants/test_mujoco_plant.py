@@ -95,7 +95,35 @@ def test_on_the_paper_s_circular_wall_the_mujoco_plant_keeps_the_contact_and_the
     assert np.linalg.norm(theirs.X - ours.X, axis=1).max() <= 5e-4
 
 
-def test_the_circular_wall_with_friction_is_refused_in_one_line() -> None:
-    overrides = {"plant.type": "mujoco", "environment.friction": 0.3, "simulation.duration": 0.01}
-    with pytest.raises(MuJoCoModelError, match=r"frictionless .*: set environment.friction = 0"):
-        build(load_scenario(PAPER, overrides=overrides))
+def test_the_circular_wall_s_turning_plate_is_a_still_surface_for_friction() -> None:
+    """μ = 0.3 on the paper's wall: while the tool slides at 1–4 m/s, the force it exerts on the
+    wall has a tangential part along its sliding, never above μ times the normal part, and MuJoCo
+    sees the contact slide at the tool's own speed: the plate that turns with the tool is still
+    within each step (a mocap pivot), as the wall is."""
+    overrides = {"plant.type": "mujoco", "environment.friction": 0.3, "simulation.duration": 0.6}
+    setup = build(load_scenario(PAPER, overrides=overrides))
+    sim = setup.scenario.simulation
+    plant = setup.plant
+    assert isinstance(plant, MuJoCoPlant)
+    run = drive(setup.loop, plant, setup.q0, duration=sim.duration, period=sim.dt)
+    assert run.status == COMPLETED
+    n = np.array([setup.environment.normal(X) for X in run.X])
+    normal = -np.einsum("ij,ij->i", run.F, n)  # the push out into the wall [N]
+    tangential = run.F + normal[:, None] * n
+    v = run.Xdot - np.einsum("ij,ij->i", run.Xdot, n)[:, None] * n  # the tool's sliding [m/s]
+    touching = normal > 0.0
+    sliding = touching & (np.linalg.norm(v, axis=1) > 0.1)  # (it sticks while it starts)
+    along = np.einsum("ij,ij->i", tangential, v)[sliding]
+    assert sliding.sum() > 100 and (along > 0.0).all()  # (the contact opens while it slides fast)
+    assert (np.linalg.norm(tangential, axis=1) <= 0.3 * (1 + 1e-6) * normal + 1e-12).all()
+    d = plant.data
+    for _ in range(400):  # on from the last state, the command held, to a sample in contact
+        measured = plant.step(run.U[-1], sim.dt)
+        contacts = [c for c in d.contact[: d.ncon] if plant.tool in (c.geom1, c.geom2)]
+        if contacts:
+            break
+    state = setup.robot.update(measured.q, measured.v)
+    n_now = setup.environment.normal(state.X)
+    speed = float(np.linalg.norm(state.Xdot - (state.Xdot @ n_now) * n_now))  # the tool's sliding
+    slip = d.efc_vel[contacts[0].efc_address + 1 : contacts[0].efc_address + 3]  # against the plate
+    assert speed > 1.0 and abs(float(np.linalg.norm(slip)) - speed) <= 0.02 * speed

@@ -20,7 +20,6 @@ along the plates' slides, so that the walls start at the spring wall's force.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -161,14 +160,12 @@ class MuJoCoPlant(Plant):
                 (int(self.model.jnt_qposadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)]), a)
                 for j, a in zip(mount.joints, mount.axes, strict=True)
             ]
-        joint = lambda name: mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name)  # noqa: E731
-        self.followers = [  # (pivot body, servo, hinge qpos address, slide joint, hinge joint, follower)
+        self.followers = [  # (mocap index of the pivot, slide joint or -1, follower)
             (
-                mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f.hub),
-                mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f.servo),
-                int(self.model.jnt_qposadr[joint(f.hinge)]),
-                joint(f.slide) if f.slide else -1,
-                joint(f.hinge),
+                int(
+                    self.model.body_mocapid[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f.pivot)]
+                ),
+                mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, f.slide) if f.slide else -1,
                 f,
             )
             for f in scene.followers
@@ -214,11 +211,8 @@ class MuJoCoPlant(Plant):
         mujoco.mj_resetData(m, d)
         d.qpos[self.qadr] = q0
         d.qvel[self.vadr] = v0
-        mujoco.mj_kinematics(m, d)
-        for pivot, _, adr, _, _, follower in self.followers:  # turned to the tool
-            d.qpos[adr] = follower.angle(d.geom_xpos[self.tool] - d.xpos[pivot])
+        self._follow()  # the plates turned to the tool, then pressed in
         self._touch()
-        self._follow()
         mujoco.mj_forward(m, d)
         return self._measure()
 
@@ -270,21 +264,18 @@ class MuJoCoPlant(Plant):
         return self._measure()
 
     def _follow(self) -> None:
-        """Each follower's servo target, the tool's angle seen from its pivot (unwrapped to the
-        plate's); its slide's stiffness at the plate's angle; the plate's centrifugal force m ω² ρ
-        undone on its slide, as its weight is (the wall it stands for has no mass)."""
+        """Each follower's pivot turned to the tool's angle α seen from it (a mocap body: the turn
+        gives the plate no velocity), and its slide's stiffness set to the wall's at α."""
+        import mujoco
+
         m, d = self.model, self.data
-        for pivot, servo, adr, slide, hinge, follower in self.followers:
-            target = follower.angle(d.geom_xpos[self.tool] - d.xpos[pivot])
-            d.ctrl[servo] = d.qpos[adr] + math.remainder(target - d.qpos[adr], 2.0 * math.pi)
-            if slide < 0:  # a plate fixed on its pivot (contact "solref")
-                continue
-            m.jnt_stiffness[slide] = follower.stiffness(float(d.qpos[adr]))
-            plate, omega = int(m.jnt_bodyid[slide]), float(d.qvel[m.jnt_dofadr[hinge]])
-            com = float(np.linalg.norm(d.xipos[plate] - d.xpos[pivot]))  # the plate's radius [m]
-            d.qfrc_applied[m.jnt_dofadr[slide]] = (
-                -float(m.body_mass[plate]) * omega**2 * com
-            )  # centrifugal, undone
+        if self.followers:
+            mujoco.mj_kinematics(m, d)  # the tool where it is now, not where the last step began
+        for mocap, slide, follower in self.followers:
+            alpha = follower.angle(d.geom_xpos[self.tool] - d.mocap_pos[mocap])
+            mujoco.mju_axisAngle2Quat(d.mocap_quat[mocap], follower.axis, alpha)
+            if slide >= 0:
+                m.jnt_stiffness[slide] = follower.stiffness(alpha)
 
     def contact_force(self) -> np.ndarray:
         """F_world (3,) [N]: what the tool exerts on the environment, summed over its contacts."""

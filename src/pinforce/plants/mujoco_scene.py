@@ -44,21 +44,20 @@ TOUCHING = SOLIMP[2]  # [m] where a wall starts pressed in, its impedance at the
 
 @dataclass(frozen=True)
 class Follower:
-    """A plate that a position servo turns (about ``hinge``) to face the tool from the ``hub`` body:
-    α = atan2(wᵀe₂, wᵀe₁), w the tool's offset from the hub, e₁ the plate's direction at α = 0;
-    its ``slide`` (none, "", in the "solref" model) has the stiffness ``stiffness(α)`` [N/m] at the
-    plate's angle α."""
+    """A plate on a mocap ``pivot`` that the plant turns, before each step, to face the tool:
+    α = atan2(wᵀe₂, wᵀe₁), w the tool's offset from the pivot, e₁ the plate's direction at α = 0,
+    about ``axis``; its ``slide`` (none, "", in the "solref" model) gets the stiffness
+    ``stiffness(α)`` [N/m] at that angle."""
 
-    hub: str
-    servo: str
-    hinge: str
+    pivot: str
     slide: str
     e1: np.ndarray
     e2: np.ndarray
+    axis: np.ndarray
     stiffness: Callable[[float], float]
 
     def angle(self, w: np.ndarray) -> float:
-        """α [rad] of the tool at world offset w (3,) from the hub."""
+        """α [rad] of the tool at world offset w (3,) from the pivot."""
         return math.atan2(float(w @ self.e2), float(w @ self.e1))
 
 

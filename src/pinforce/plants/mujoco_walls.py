@@ -4,8 +4,8 @@ Geometry per environment type (task coordinates to world: the task axes, the oth
 the tool's position at the start):
 
 - the plane wall (:class:`PlaneWall`): one box plate on one slide along −n (:func:`plane_geometry`);
-- the circular wall (:class:`CircularWall`): a plate turned by a servo to face the tool, on a
-  radial slide of stiffness u(α)ᵀ(Ke + ΔKe)u(α) at its angle α (:func:`ring_geometry`); frictionless;
+- the circular wall (:class:`CircularWall`): a plate turned to face the tool before each step, on a
+  radial slide of stiffness u(α)ᵀ(Ke + ΔKe)u(α) at its angle α (:func:`ring_geometry`);
 - free space: nothing;
 - any other environment through its own hook, a method ``mujoco_geometry(scene)`` that calls
   :meth:`Scene.mount` and :meth:`Scene.contact_geom` (``examples/plugins/ball.py``: a sphere);
@@ -26,8 +26,6 @@ from pinforce.world.environments.base import Environment
 from pinforce.world.environments.circular_wall import CircularWall
 from pinforce.world.environments.plane_wall import PlaneWall
 
-FOLLOW_KP = 1e3  # [N·m/rad] the servo that turns a circular wall's plate under the tool
-
 
 def plane_geometry(env: PlaneWall, scene: Scene) -> None:
     """One plate, its face the plane moved r into the solid, on a slide into the solid; it starts
@@ -41,57 +39,45 @@ def plane_geometry(env: PlaneWall, scene: Scene) -> None:
 
 
 def ring_geometry(env: CircularWall, scene: Scene) -> None:
-    """The circular wall as a plate that turns with the tool: a pivot at the centre c, turned by a
-    position servo about the circle's axis to the tool's angle α, carries on a radial slide a flat
-    plate whose face lies at R + r; the slide's spring is the wall's at the tool,
-    kₙ(α) = u(α)ᵀ(Ke + ΔKe)u(α) (set every step), its damper b. While the tool presses, the plate
-    is at s = δ and f = kₙ δ + b δ̇, :class:`CircularWall`'s force. The plate moves with the tool, so
-    a friction on it would not be the wall's: the circular wall is frictionless on this plant.
+    """The circular wall as a plate that turns with the tool: a pivot at the centre c, turned to the
+    tool's angle α before every step (a MuJoCo mocap body: moved, never dynamic, so its turning
+    gives the plate no velocity), carries on a radial slide a flat plate whose face lies at R + r;
+    the slide's spring is the wall's at the tool, kₙ(α) = u(α)ᵀ(Ke + ΔKe)u(α) (set every step), its
+    damper b. While the tool presses, the plate is at s = δ and f = kₙ δ + b δ̇, :class:`CircularWall`'s
+    force; friction acts on the tool's sliding over a plate that is still within each step.
 
     Measured alternatives (docs/plants.md): a plate per segment on its own radial slide fails, the
     tool presses deeper (5 cm in the paper) than a segment is wide and meets the next plate's side;
     a rigid ring of flat plates on a hub sprung in the plane bounces the tool off each kink of 2π/N
-    (max |ΔF| 1.4 N at N = 360, 4.4 N at 720), and with friction the tool drags the ring sideways."""
+    (max |ΔF| 1.4 N at N = 360, 4.4 N at 720), and with friction the tool drags the ring sideways;
+    a plate turned by a servo chatters in stick-slip with the servo's compliance."""
     import mujoco
 
     if scene.robot.p != 2:
         raise MuJoCoModelError("the circular wall is a wall of a 2-D task space")
-    if env.friction:
-        raise MuJoCoModelError(
-            "the circular wall on the MuJoCo plant is frictionless (its plate turns with the tool): "
-            "set environment.friction = 0, or use a plane wall"
-        )
     axis = np.cross(*scene.task)  # the circle's axis, out of the task plane
     face = env.radius + scene.tool_radius
     centre = scene.world_point(env.center)
     u0, e2 = scene.world_direction([1.0, 0.0]), scene.world_direction([0.0, 1.0])
     n = len(scene.mounts)
-    pivot = scene.spec.worldbody.add_body(name=f"pinforce_env{n}", pos=centre)
-    inertia = scene.plate_mass * face**2  # [kg·m²] the plate's about the axis
-    pivot.mass, pivot.inertia, pivot.explicitinertial = scene.plate_mass, [inertia] * 3, True
-    hinge, slide = f"pinforce_env{n}_turn", f"pinforce_env{n}_slide0"
-    pivot.add_joint(name=hinge, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis)
+    pivot = scene.spec.worldbody.add_body(name=f"pinforce_env{n}", pos=centre, mocap=True)
+    slide = f"pinforce_env{n}_slide0"
     plate = pivot.add_body(name=f"pinforce_env{n}_plate")
     plate.mass, plate.ipos, plate.explicitinertial, plate.gravcomp = scene.plate_mass, face * u0, True, 1.0
     plate.inertia = [scene.plate_mass * 1e-4] * 3
-    pivot.gravcomp = 1.0
     S = env.stiffness
     if scene.contact == "plate":
-        plate.add_joint(
-            name=slide, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=u0, damping=[env.damping, 0.0, 0.0]
-        )
+        damper = [env.damping, 0.0, 0.0]
+        plate.add_joint(name=slide, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=u0, damping=damper)
         mount = Mount(plate, np.array([u0]), np.array([1.0]), env.damping, [slide])
     else:  # the plate fixed on the pivot, MuJoCo's direct stiffness the mean of Ke + ΔKe's eigenvalues
         slide = ""
         mount = Mount(plate, np.zeros((0, 3)), np.array([float(np.trace(S)) / 2.0]), env.damping)
     scene.mounts.append(mount)
-    scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), mount, tangent=axis, origin=centre)
-    servo = scene.spec.add_actuator(name=f"{hinge}_servo", target=hinge, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-    servo.set_to_position(kp=FOLLOW_KP, kv=2.0 * math.sqrt(FOLLOW_KP * 2.0 * inertia))
-    follower = Follower(pivot.name, servo.name, hinge, slide, u0, e2, lambda a: _normal_stiffness(S, a))
-    scene.followers.append(follower)
+    scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), mount, axis, centre)
+    scene.followers.append(Follower(pivot.name, slide, u0, e2, axis, lambda a: _normal_stiffness(S, a)))
 
-    def touch(X: np.ndarray) -> np.ndarray:  # the plate pressed in by δ, the pivot turned to the tool
+    def touch(X: np.ndarray) -> np.ndarray:  # the plate pressed in by δ
         d = (X - centre) @ scene.task.T
         return np.array([max(float(np.linalg.norm(d)) - env.radius - TOUCHING, 0.0)])
 
