@@ -4,29 +4,50 @@ One step maps the state x = (q, q̇, U_held, terms_held) and the step's inputs
 r = (resample, Xd, Ẋd, Ẍd at t [, at t + h/2, at t + h for RK4]) to the next state and
 the sample recorded at t, exactly as :func:`pinforce.simulate` does:
 
-    q̈ = ABA(q, q̇, U − Jᵀ F)                         (1), U from the law, F from the environment
-    Euler (semi-implicit): q̇⁺ = q̇ + h q̈,  q⁺ = q + h q̇⁺
-    RK4: the classical four stages, the reference sampled at t, t + h/2, t + h
+    q̈ = ABA(q, q̇, U − Jᵀ F)   (1), U from the law, F from the environment,
+
+then semi-implicit Euler, or RK4 with the reference sampled at t, t + h/2 and t + h.
 
 With a control period (zero-order hold) the law is sampled when ``resample`` is 1
 and held otherwise, RK4's stages included. The run is the step accumulated over
 the steps (``mapaccum``), the numbers of the law and the environment (P) an input.
+The evaluation is :meth:`ClosedLoop.evaluate` and the step the integrator's own
+(:data:`~pinforce.simulation.integrators.STEPPERS`), on symbols, with the run's law
+and environment on symbols (:mod:`pinforce.compiled.traced`): this module holds the
+order of a step's parts and the layout of its vectors, no formula of a law, an
+environment, the dynamics' closure or an integrator.
 """
 
 from __future__ import annotations
 
-from functools import partial
 from typing import Any, NamedTuple
 
 import casadi as ca
 
-from pinforce.compiled.forms import Form
-from pinforce.compiled.symbolic import SymbolicRobot
+from pinforce.compiled.traced import Draw, Packing, Traced, on_symbols
+from pinforce.control.base import Controller, ControlOutput
+from pinforce.parameters import generators, set_states, states
 from pinforce.robot.model import KinematicState, Robot
+from pinforce.simulation.integrators import STEPPERS
+from pinforce.simulation.loop import ClosedLoop, Evaluation
+from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Reference
 
 Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
 CALL_FROM = 6  # [joints] from this many on, the step calls one evaluation (SymbolicLoop.stage)
+
+
+def _draws(calls: list[Draw]) -> Sym:
+    """The symbols of the random draws, one after the other: an input of the step (size 0 if none)."""
+    return ca.vertcat(*(call.symbol for call in calls)) if calls else _sym("w", 0)
+
+
+def _sym(name: str, *shape: int) -> Sym:
+    """A CasADi symbol, typed as the numbers it stands for are (the loop's own code takes both)."""
+    return ca.SX.sym(name, *shape)
+
+
+NO_STATES = Packing((), ())  # a law that keeps no state across calls
 
 
 class Layout(NamedTuple):
@@ -38,6 +59,7 @@ class Layout(NamedTuple):
     law_params: int
     environment_params: int
     rk4: bool
+    discrete: int = 0  # the law's states across calls (its STATE), flat
 
     @property
     def held(self) -> int:
@@ -45,7 +67,8 @@ class Layout(NamedTuple):
 
     @property
     def state(self) -> int:
-        return 2 * self.n + self.held
+        """q, q̇, the held (U, terms), the law's states."""
+        return 2 * self.n + self.held + self.discrete
 
     @property
     def step_input(self) -> int:
@@ -61,110 +84,192 @@ class Layout(NamedTuple):
         return self.law_params + self.environment_params
 
 
+def _sx(value: Any) -> Sym:
+    """A value as a CasADi expression (a numpy array of numbers, e.g. a zero force, becomes one)."""
+    return ca.SX(value)
+
+
+class _Guarded:
+    """A law or an environment on symbols whose failure there is one line naming it (:func:`on_symbols`),
+    its outputs CasADi expressions (a numpy array of numbers, e.g. a zero force, becomes one)."""
+
+    def __init__(self, obj: Any, what: str) -> None:
+        self.obj, self.what = obj, what
+
+    def compute(self, state: KinematicState, ref: Reference) -> ControlOutput:
+        with on_symbols(self.what):
+            U, terms = self.obj.compute(state, ref)
+            return ControlOutput(_sx(U), tuple(_sx(term) for term in terms))
+
+    def compute_force(self, X: Sym, Xdot: Sym, ref: Reference) -> Sym:
+        with on_symbols(self.what):
+            return _sx(self.obj.compute_force(X, Xdot, ref))
+
+
+class _OnSymbols(ClosedLoop):
+    """:meth:`ClosedLoop.evaluate` itself, on symbols: its robot a
+    :class:`~pinforce.compiled.traced.SymbolicModel`, its law and environment on the slices of P.
+    ``T`` is the kinetic energy [J] of the last evaluation's state."""
+
+    def __init__(self, model: Any, controller: Any, environment: Any, law: Any, draws: list[Draw]) -> None:
+        self.robot, self.controller, self.environment = model, controller, environment
+        self.law = law  # the law on symbols itself, whose states its calls move
+        self.draws = draws  # its random generators' calls so far
+
+    @property
+    def T(self) -> Sym:
+        return self.robot.last_kinetic_energy()
+
+
+class _Calling:
+    """The loop whose every evaluation is a call of :meth:`SymbolicLoop.stage`, not its inlined code."""
+
+    def __init__(self, symbolic: SymbolicLoop, P: Sym) -> None:
+        self.symbolic, self.P, self.T = symbolic, P, None
+
+    def evaluate(
+        self, t: float, q: Sym, v: Sym, held: ControlOutput | None = None, ref: Reference | None = None
+    ) -> Evaluation:
+        assert ref is not None  # the compiled step always passes its reference
+        inputs = [q, v, ca.vertcat(ref.Xd, ref.Xd_dot, ref.Xd_ddot), self.P]
+        if held is not None:
+            inputs.append(ca.vertcat(held.U, *held.terms))
+        a, X, Xdot, U, F, *terms, self.T = self.symbolic.stage(held is not None).call(inputs, False, True)
+        state = KinematicState(q, v, X, Xdot, None, None)  # type: ignore[arg-type]
+        return Evaluation(a, state, ref, ControlOutput(U, tuple(terms)), F)
+
+
 class SymbolicLoop:
-    """Robot (1) + a law's form + an environment's form, as CasADi functions of one step and of a run."""
+    """Robot (1) + a law + an environment on symbols, as CasADi functions of one step and of a run;
+    ``packings`` say where the law's and the environment's parameters lie in P."""
 
     def __init__(
-        self, robot: Robot, law: Form, environment: Form, layout: Layout, dt: float, hold: bool
+        self,
+        robot: Robot,
+        controller: Controller,
+        environment: Environment,
+        packings: tuple[Packing, Packing],
+        layout: Layout,
+        dt: float,
+        hold: bool,
+        discrete: Packing = NO_STATES,
     ) -> None:
-        self.model = SymbolicRobot(robot)
-        self.law, self.environment, self.layout = law, environment, layout
-        self.dt, self.hold = dt, hold
+        self.robot, self.controller, self.environment, self.packings = (
+            robot,
+            controller,
+            environment,
+            packings,
+        )
+        self.layout, self.dt, self.hold, self.discrete = layout, dt, hold, discrete
+        self.generators = {id(g): path for path, g in generators(controller).items()}
+        self.step_draws: list[Draw] = []  # the step's calls of the generators, once it is built
         self._stages: dict[bool, ca.Function] = {}  # held or not -> one evaluation (stage)
 
-    def _evaluate(
-        self, q: Sym, v: Sym, ref: Reference, P: Sym, held: Sym | None
-    ) -> tuple[Sym, Sym, Sym, Sym, Sym, list[Sym], Sym]:
-        """q̈, X, Ẋ, U, F, the terms and T at (q, q̇); the held (U, terms) if given."""
-        L = self.layout
-        kin = self.model.kinematics(q)
-        X, J = self.model.task(kin)
-        Xdot = J @ v
-        if held is None:
-            state = KinematicState(q, v, X, Xdot, J, self.model.gravity_torque(kin))
-            solve = partial(self.model.solve_mass, kin)  # M⁻¹ B, for a law that needs it
-            U, terms = self.law.build(P[: L.law_params], state, ref, L.p, solve)
-            terms = [ca.SX(term) for term in terms]
-        else:
-            U, terms = held[: L.n], self._split(held[L.n :])
-        F = self.environment.build(P[L.law_params :], X, Xdot, ref, L.p)
-        a, T = self.model.forward_dynamics(kin, v, U - J.T @ F)
-        return a, X, Xdot, U, F, terms, T
+    def _inline(self, P: Sym, d: Sym | None = None) -> _OnSymbols:
+        """The loop on symbols, the law's and the environment's numbers the slices of P, the law's
+        states those of d."""
+        law, environment = self.packings
+        traced = Traced(self.generators)
+        controller, env = self.controller, self.environment
+        with on_symbols(f"the controller '{controller.label}' ({type(controller).__name__})"):
+            on_law = traced.on(controller, law, P[: self.layout.law_params])
+        with on_symbols(f"the environment '{env.title}' ({type(env).__name__})"):
+            on_env = traced.on(env, environment, P[self.layout.law_params :])
+        if d is not None:
+            set_states(on_law, self.discrete.symbols(d))
+        return _OnSymbols(
+            traced.model(self.robot),
+            _Guarded(on_law, f"the controller '{controller.label}' ({type(controller).__name__})"),
+            _Guarded(on_env, f"the environment '{env.title}' ({type(env).__name__})"),
+            on_law,
+            traced.draws,
+        )
 
-    def evaluation(self) -> ca.Function:
-        """(q, q̇, [Xd; Ẋd; Ẍd], P) → (q̈, U, F, the terms): one evaluation, to check against Python."""
-        L = self.layout
-        q, v, P = ca.SX.sym("q", L.n), ca.SX.sym("v", L.n), ca.SX.sym("P", L.params)
-        r: Sym = ca.SX.sym("ref", 3 * L.p)
-        a, _, _, U, F, terms, _ = self._evaluate(q, v, self._reference(r, 0), P, None)
-        return ca.Function("evaluation", [q, v, r, P], [a, U, F, *terms])
+    def _loop(self, P: Sym, d: Sym) -> _OnSymbols | _Calling:
+        """The loop the step evaluates: inlined below :data:`CALL_FROM` joints, where a call costs 15 %
+        of an evaluation (planar3) and compiling RK4's four takes under a second, and for a law with
+        states (each call moves them); calls above."""
+        if self.layout.n < CALL_FROM or self.layout.discrete or self.generators:
+            return self._inline(P, d)
+        return _Calling(self, P)
+
+    def _states(self, loop: _OnSymbols | _Calling) -> Sym:
+        """The law's states after the calls so far, flat as :attr:`discrete` packs them."""
+        assert isinstance(loop, _OnSymbols)
+        now = states(loop.law)
+        return ca.vertcat(*(ca.vec(_sx(now[name])) for name in self.discrete.names))
 
     def _reference(self, r: Sym, start: int) -> Reference:
         """The (Xd, Ẋd, Ẍd) stored from ``start`` in r."""
         p = self.layout.p
         return Reference(r[start : start + p], r[start + p : start + 2 * p], r[start + 2 * p : start + 3 * p])
 
+    def _held(self, values: Sym) -> ControlOutput:
+        """The held (U, terms) stored in ``values``."""
+        n = self.layout.n
+        return ControlOutput(values[:n], tuple(self._split(values[n:])))
+
+    def evaluation(self) -> ca.Function:
+        """(q, q̇, [Xd; Ẋd; Ẍd], P, the law's states) → (q̈, U, F, the terms): one evaluation, to check
+        against Python."""
+        L = self.layout
+        q, v, P, d = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params), _sym("d", L.discrete)
+        r: Sym = _sym("ref", 3 * L.p)
+        loop = self._inline(P, d)
+        first = loop.evaluate(0.0, q, v, None, self._reference(r, 0))
+        outputs = [first.a, first.control.U, first.F, *first.control.terms]
+        self.evaluation_draws = list(loop.draws)
+        return ca.Function("evaluation", [q, v, r, P, d, _draws(loop.draws)], outputs)
+
     def stage(self, held: bool) -> ca.Function:
         """One evaluation as a function of its own, (q, q̇, [Xd; Ẋd; Ẍd], P[, the held (U, terms)])
-        → (q̈, X, Ẋ, U, F, the terms, T), that :meth:`step` calls without inlining it: the C compiler
+        → (q̈, X, Ẋ, U, F, the terms, T), that the step calls without inlining it: the C compiler
         sees one evaluation's code, not RK4's four (a third of the compile time and less, at the same
         speed: docs/performance.md, issue 22, point 6)."""
         if held not in self._stages:
             L = self.layout
-            q, v, P = ca.SX.sym("q", L.n), ca.SX.sym("v", L.n), ca.SX.sym("P", L.params)
-            r: Sym = ca.SX.sym("ref", 3 * L.p)
-            command = ca.SX.sym("held", L.held) if held else None
-            a, X, Xdot, U, F, terms, T = self._evaluate(q, v, self._reference(r, 0), P, command)
+            q, v, P = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params)
+            r: Sym = _sym("ref", 3 * L.p)
+            command = _sym("held", L.held) if held else None
+            loop = self._inline(P)
+            ev = loop.evaluate(0.0, q, v, self._held(command) if held else None, self._reference(r, 0))
+            outputs = [ev.a, ev.state.X, ev.state.Xdot, ev.control.U, ev.F, *ev.control.terms, loop.T]
             inputs = [q, v, r, P] + ([command] if held else [])
-            name = "held_stage" if held else "stage"
-            self._stages[held] = ca.Function(name, inputs, [a, X, Xdot, U, F, *terms, T], {"cse": True})
+            self._stages[held] = ca.Function(
+                "held_stage" if held else "stage", inputs, outputs, {"cse": True}
+            )
         return self._stages[held]
 
-    def _call(
-        self, q: Sym, v: Sym, r: Sym, P: Sym, held: Sym | None
-    ) -> tuple[Sym, Sym, Sym, Sym, Sym, list[Sym], Sym]:
-        """:meth:`_evaluate` at (q, q̇, the reference r = [Xd; Ẋd; Ẍd]): through :meth:`stage`, a call,
-        from :data:`CALL_FROM` joints on; inlined below, where the call costs 15 % of an evaluation
-        (planar3) and compiling the four takes under a second."""
-        if self.layout.n < CALL_FROM:
-            return self._evaluate(q, v, self._reference(r, 0), P, held)
-        inputs = [q, v, r, P] + ([held] if held is not None else [])
-        a, X, Xdot, U, F, *terms, T = self.stage(held is not None).call(inputs, False, True)
-        return a, X, Xdot, U, F, terms, T
-
     def step(self) -> ca.Function:
-        """(x, r, P) → (x⁺, the sample at t)."""
+        """(x, r, P) → (x⁺, the sample at t): the first evaluation at t, with the law sampled or held,
+        then the integrator's own step (:data:`~pinforce.simulation.integrators.STEPPERS`) on symbols."""
         L, h = self.layout, self.dt
         n, p = L.n, L.p
-        x, P = ca.SX.sym("x", L.state), ca.SX.sym("P", L.params)
-        r: Sym = ca.SX.sym("r", L.step_input)
-        q, v, held = x[:n], x[n : 2 * n], x[2 * n :]
-        refs = [
-            r[1 + 3 * p * i : 1 + 3 * p * (i + 1)] for i in range(3 if L.rk4 else 1)
-        ]  # t [, t + h/2, t + h]
-        a1, X, Xdot, U, F, terms, T = self._call(q, v, refs[0], P, None)
+        x, P = _sym("x", L.state), _sym("P", L.params)
+        r: Sym = _sym("r", L.step_input)
+        q, v = x[:n], x[n : 2 * n]
+        before, d = x[2 * n : 2 * n + L.held], x[2 * n + L.held :]
+        refs = [self._reference(r, 1 + 3 * p * i) for i in range(3 if L.rk4 else 1)]  # t [, t + h/2, t + h]
+        loop = self._loop(P, d)
+        held: ControlOutput | None = None
         if self.hold:
-            fresh = ca.vertcat(U, *terms)
-            now = ca.if_else(r[0] > 0, fresh, held)
-            U, terms = now[: L.n], self._split(now[L.n :])
-            a1 = self._call(q, v, refs[0], P, now)[0]
-        command = ca.vertcat(U, *terms) if self.hold else None
-        if L.rk4:
-            half, sixth = 0.5 * h, h / 6.0
-            q2, v2 = q + half * v, v + half * a1
-            a2 = self._call(q2, v2, refs[1], P, command)[0]
-            q3, v3 = q + half * v2, v + half * a2
-            a3 = self._call(q3, v3, refs[1], P, command)[0]
-            q4, v4 = q + h * v3, v + h * a3
-            a4 = self._call(q4, v4, refs[2], P, command)[0]
-            q_next = q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            v_next = v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        else:
-            v_next = v + h * a1
-            q_next = q + h * v_next
-        x_next = ca.vertcat(q_next, v_next, command if command is not None else held)
-        sample = ca.vertcat(q, v, X, Xdot, U, F, *terms, T)
-        return ca.Function("step", [x, r, P], [x_next, sample], {"cse": True})
+            fresh = loop.evaluate(0.0, q, v, None, refs[0]).control
+            held = self._held(ca.if_else(r[0] > 0, ca.vertcat(fresh.U, *fresh.terms), before))
+        first = loop.evaluate(0.0, q, v, held, refs[0])
+        T: Sym = loop.T
+        stepper = STEPPERS["rk4" if L.rk4 else "euler"]
+        ahead = (refs[1], refs[2]) if L.rk4 else None
+        q_next, v_next = stepper(loop, 0.0, q, v, h, first, held, ahead)  # type: ignore[arg-type]
+        kept: Sym = ca.vertcat(held.U, *held.terms) if held is not None else before
+        d_next: Sym = self._states(loop) if L.discrete else d
+        if L.discrete and self.hold:  # the law ran only if it was sampled
+            d_next = ca.if_else(r[0] > 0, d_next, d)
+        x_next = ca.vertcat(q_next, v_next, kept, d_next)
+        control, state = first.control, first.state
+        sample = ca.vertcat(q, v, state.X, state.Xdot, control.U, first.F, *control.terms, T)
+        self.step_draws = list(loop.draws) if isinstance(loop, _OnSymbols) else []
+        w = _draws(self.step_draws)
+        return ca.Function("step", [x, r, P, w], [x_next, sample], {"cse": True})
 
     def _split(self, values: Sym) -> list[Sym]:
         out, start = [], 0
@@ -174,9 +279,11 @@ class SymbolicLoop:
         return out
 
     def run(self, samples: int) -> ca.Function:
-        """(x0, R (r, samples), P) → (the samples (sample, samples), the states after each step)."""
+        """(x0, R (r, samples), P, W (draws, samples)) → (the samples (sample, samples), the states
+        after each step); W's column k holds the random draws of step k, in the order of the calls."""
         L = self.layout
         steps = self.step().mapaccum("steps", samples)
         x0, R, P = ca.MX.sym("x0", L.state), ca.MX.sym("R", L.step_input, samples), ca.MX.sym("P", L.params)
-        states, recorded = steps(x0, R, ca.repmat(P, 1, samples))
-        return ca.Function("run", [x0, R, P], [ca.densify(recorded), ca.densify(states)])
+        W = ca.MX.sym("W", sum(draw.size for draw in self.step_draws), samples)
+        states, recorded = steps(x0, R, ca.repmat(P, 1, samples), W)
+        return ca.Function("run", [x0, R, P, W], [ca.densify(recorded), ca.densify(states)])

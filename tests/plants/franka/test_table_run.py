@@ -134,6 +134,7 @@ def test_the_fr3_table_circle_tracks_and_presses_about_5_n(franky_sim: Any, tmp_
     assert run(sim.host, out) == 0
     s = summary(out)
     assert s["plant"] == "franka" and s["supervisor_trip"] is None and s["robot_mode_after"] == "Idle"
+    assert s["backend"] == "python" and "franka" in s["backend_reason"]  # never pinforce's compiled plant
     assert mode_of(sim.host) == "Idle"
     timing = s["timing"]
     assert timing["cycles"] == s["steps"] == 3500 and timing["command_success_rate"]["min"] > 0.9
@@ -232,6 +233,9 @@ def test_bad_input_is_one_line_and_status_2_before_any_torque(
         "unreachable": (SCENARIO, [], "cannot reach a Franka at 127.0.0.254:1337"),
         "not the robot": (ur5, [], "a Franka arm has 7 joints; the scenario's robot has 6"),
     }
+    compiled = ["--backend", "compiled", "--no-viewer", "--out", str(tmp_path / "run")]
+    assert main(["run", str(SCENARIO), "--robot", "127.0.0.254", *compiled]) == 2
+    assert "the compiled backend integrates pinforce's own plant" in capsys.readouterr().err
     for scenario, keys, words in cases.values():
         assert run("127.0.0.254", tmp_path / "run", *keys, scenario=scenario) == 2
         err = capsys.readouterr().err.strip()
