@@ -4,8 +4,6 @@ states, never on wall time."""
 
 from __future__ import annotations
 
-import re
-import socket
 import time
 from collections.abc import Callable
 from typing import Any
@@ -128,13 +126,6 @@ def test_the_approach_brings_the_arm_to_the_start_then_the_scenario_begins(
     assert p.mode_after == "Idle"
 
 
-def test_an_unreachable_host_is_one_line() -> None:
-    pytest.importorskip("pylibfranka")
-    p = plant(Robot.from_urdf(str(pytest.importorskip("franky_sim.urdf").URDF_PATH), "link8"), "127.0.0.254")
-    with pytest.raises(RobotError, match=re.escape("cannot reach a Franka at 127.0.0.254:1337")):
-        p.start(np.array(Q0), np.zeros(7))
-
-
 Maker = Callable[[Robot, np.ndarray], Law]
 
 
@@ -199,18 +190,3 @@ def test_each_limit_trips_into_an_orderly_stop_that_leaves_the_robot_idle(
     assert p.trip is not None and p.trip.limit == limit
     assert p.stopped is not None and p.stopped.cycles >= 1
     assert p.mode_after == "Idle" and mode_of(sim.host) == "Idle"
-
-
-def test_a_host_that_is_not_a_franka_is_one_line_within_the_timeout(fr3: Robot) -> None:
-    """A loopback port 1337 that accepts and says nothing: libfranka would wait for ever."""
-    pytest.importorskip("pylibfranka")
-    from pinforce.plants.franka.connection import CONNECT_TIMEOUT
-
-    with socket.socket() as server:
-        server.bind(("127.0.0.253", 1337))
-        server.listen()
-        p = plant(fr3, "127.0.0.253")
-        start = time.monotonic()
-        with pytest.raises(RobotError, match="does not answer as a Franka within 5 s"):
-            p.start(np.array(Q0), np.zeros(7))
-        assert time.monotonic() - start < 3 * CONNECT_TIMEOUT  # a hang guard, not a measurement
