@@ -140,3 +140,33 @@ def test_a_limit_that_closes_the_range_is_bad_input() -> None:
         limits(workspace_min=[0.0, 0.0, 0.5], workspace_max=[1.0, 1.0, 0.5])
     with pytest.raises(ScenarioError, match="7 numbers"):
         limits(torque_limit=[87.0] * 6)
+
+
+def test_the_one_pass_and_the_limit_by_limit_checks_agree_on_every_cycle() -> None:
+    """2000 seeded cycles near every bound (some entries NaN): check's one pass and its limit by limit
+    path give the same verdict, the same limit and the same message."""
+    rng = np.random.default_rng(24)
+    lim = limits(workspace_min=[0.3, -0.3, 0.1], workspace_max=[0.7, 0.3, 0.6], contact_force_limit=10.0)
+    tripped = set()
+    for _ in range(2000):
+        near = rng.uniform(0.9, 1.1, size=7)
+        values: dict[str, Any] = dict(
+            q=rng.uniform(lim.joint_low - 0.05, lim.joint_high + 0.05),
+            v=rng.uniform(-1.1, 1.1, 7) * lim.joint_speed * (rng.random() < 0.2),
+            tool=rng.uniform(lim.workspace_min - 0.02, lim.workspace_max + 0.02),
+            force=rng.uniform(-7.0, 7.0, 3),
+            U=lim.torque * near * rng.choice([-1.0, 1.0], 7) * (rng.random() < 0.2),
+            sent=rng.uniform(-1.1, 1.1, 7) * lim.torque_rate * H * (rng.random() < 0.2),
+            period=H,
+            compute=float(rng.uniform(0.0, 2.0 * lim.deadline)),
+        )
+        if rng.random() < 0.05:
+            values["U"] = np.where(rng.random(7) < 0.3, np.nan, values["U"])
+        fast, slow = Supervisor(lim), Supervisor(lim)
+        fast.in_a_row = slow.in_a_row = lim.deadline_misses - 1  # one miss more trips the watchdog
+        verdict = fast.check(**values)
+        assert verdict == slow._first_broken(**values)
+        assert (fast.in_a_row, fast.misses) == (slow.in_a_row, slow.misses)
+        tripped.add(verdict.limit if verdict is not None else None)
+    limits_named = {k.name for k in KEYS if k.name.endswith("_limit")} | {"joint_limit_margin"}
+    assert tripped == {None, "non_finite", "deadline", "workspace", *limits_named}  # every one, and none

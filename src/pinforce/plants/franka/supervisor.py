@@ -95,6 +95,12 @@ class Supervisor:
         self.last_sent = np.zeros(len(limits.torque))  # τ_−1 = 0: before the run, only gravity is commanded
         self.in_a_row = 0  # deadline misses in a row
         self.misses = 0  # deadline misses in all
+        n, lim = len(limits.torque), limits
+        # the bounds of every per-joint and per-axis check at once, in the order of _values
+        self._bounds = np.concatenate((
+            lim.torque, np.full(n, lim.torque_rate), lim.joint_high, -lim.joint_low,
+            np.full(n, lim.joint_speed), lim.workspace_max, -lim.workspace_min,
+        ))  # fmt: skip
 
     def check(
         self,
@@ -108,7 +114,34 @@ class Supervisor:
         compute: float,
     ) -> Trip | None:
         """The first limit cycle k breaks, or None; q, q̇, U, τ sent (n,), tool (3,) [m], force (3,) [N]
-        or None, period h and compute time c [s]. A cycle that passes becomes τ_k−1 of the next."""
+        or None, period h and compute time c [s]. A cycle that passes becomes τ_k−1 of the next.
+
+        Every bound is first compared in one pass (a NaN fails it too); only a cycle that fails it is
+        checked limit by limit, in the module's order, to name the first it breaks."""
+        lim = self.limits
+        values = np.concatenate((
+            np.abs(U), np.abs(sent - self.last_sent) / period, q, -q, np.abs(v), tool, -tool,
+        ))  # fmt: skip
+        within = bool(np.all(values <= self._bounds)) and compute <= lim.deadline
+        if within and (force is None or float(np.linalg.norm(force)) <= lim.contact_force):
+            self.in_a_row = 0
+            self.last_sent = np.array(sent, dtype=float)
+            return None
+        return self._first_broken(q, v, tool, force, U, sent, period, compute)
+
+    def _first_broken(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        tool: np.ndarray,
+        force: np.ndarray | None,
+        U: np.ndarray,
+        sent: np.ndarray,
+        period: float,
+        compute: float,
+    ) -> Trip | None:
+        """:meth:`check` limit by limit; None if only the deadline was missed, fewer times in a row than
+        allowed."""
         lim = self.limits
         if not all(np.all(np.isfinite(a)) for a in (U, sent, q, v)):
             what = "the law's command" if not np.all(np.isfinite(U)) else "the state or the torque sent"
