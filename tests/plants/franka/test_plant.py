@@ -190,3 +190,16 @@ def test_each_limit_trips_into_an_orderly_stop_that_leaves_the_robot_idle(
     assert p.trip is not None and p.trip.limit == limit
     assert p.stopped is not None and p.stopped.cycles >= 1
     assert p.mode_after == "Idle" and mode_of(sim.host) == "Idle"
+
+
+def test_the_franky_sim_force_source_takes_the_simulator_s_drive_losses_unless_given(fr3: Robot) -> None:
+    from pinforce.plants.franka.model import drive_losses, simulator_model
+
+    mjcf = drive_losses(fr3.model, simulator_model())
+    observer = plant(fr3, "127.0.0.254", force_source="franky_sim").observer
+    assert observer is not None
+    np.testing.assert_array_equal(observer.armature, mjcf["armature"])
+    np.testing.assert_array_equal(observer.coulomb, mjcf["coulomb"])
+    given = plant(fr3, "127.0.0.254", force_source="franky_sim", force_damping=[0.5] * 7).observer
+    assert given is not None and np.all(given.damping == 0.5)
+    assert plant(fr3, "127.0.0.254").observer is None  # the robot's own estimate

@@ -5,7 +5,6 @@ run folder and a robot left idle. Times are the robot's (tick-based) clock, neve
 
 from __future__ import annotations
 
-import functools
 import json
 import shutil
 import textwrap
@@ -23,16 +22,6 @@ SCENARIO = Path(__file__).parents[3] / "examples" / "scenarios" / "fr3_table.tom
 # reach 0.112 m below the flange (franky-sim's MJCF).
 TABLE_TOP = 0.1347
 DEADLINE = 4e-3  # [s]: the law here is not compiled, and the machine may be loaded (the 5 ms law trips)
-
-
-@functools.cache
-def losses() -> dict[str, list[float]]:
-    """franky-sim's drive losses, read from its MJCF, for the force estimate from measured joint torques."""
-    from pinforce.plants.franka.model import drive_losses, simulator_model
-    from pinforce.scenario.build import load_robot
-    from pinforce.scenario.load import load_scenario
-
-    return drive_losses(load_robot(load_scenario(SCENARIO)).model, simulator_model())
 
 
 LAWS = '''
@@ -110,8 +99,7 @@ def lowered_torque_limit() -> str:
 
 def run(host: str, out: Path, *sets: str, scenario: Path = SCENARIO) -> int:
     """``pinforce run SCENARIO --robot HOST`` against franky-sim; its exit status."""
-    keys = ["plant.realtime=false", "plant.force_source=joint_torques", f"plant.deadline={DEADLINE}"]
-    keys += [f"plant.force_{k}={v}" for k, v in losses().items()]
+    keys = ["plant.realtime=false", "plant.force_source=franky_sim", f"plant.deadline={DEADLINE}"]
     flags = [f for key in [*keys, *sets] for f in ("--set", key)]
     return main(["run", str(scenario), "--robot", host, "--no-viewer", "--out", str(out), *flags])
 

@@ -21,7 +21,9 @@ end; each is the orderly stop of :mod:`.hold`, then the connection is closed. A 
 
 The contact force F (the tool's on the world) is the robot's estimate of the external wrench,
 F = −O_F_ext_hat_K[:3] (``force_source = "robot"``), or pinforce's own from the measured joint
-torques τ_J (``"joint_torques"``, :mod:`.wrench`), for a simulator that leaves the robot's zero.
+torques τ_J (``"joint_torques"``, :mod:`.wrench`, its drive losses the ``force_*`` keys), for a
+simulator that leaves the robot's zero; ``"franky_sim"`` is the latter with the drive losses of
+franky-sim's MJCF (:func:`.model.drive_losses`), where the ``force_*`` keys leave them empty.
 """
 
 from __future__ import annotations
@@ -48,7 +50,8 @@ if TYPE_CHECKING:
 
 CYCLE = 1e-3  # [s], libfranka's control period
 JOINTS = 7
-FORCE_SOURCES = ("robot", "joint_torques")
+FORCE_SOURCES = ("robot", "joint_torques", "franky_sim")
+LOSSES = ("armature", "damping", "coulomb")  # the force estimate's drive losses (:mod:`.wrench`)
 
 
 def prefixed(prefix: str, keys: tuple[Key, ...]) -> tuple[Key, ...]:
@@ -72,8 +75,8 @@ class FrankaPlant(Plant):
         Key("approach", "bool", True, "", "move the arm to q0 first (false: refuse to start elsewhere)"),
         Key("handover_time", "number", 0.05, "s", "the blend from the approach's torque to the law's", 0.0),
         Key("shadow", "bool", False, "", "send only a hold; the law's commands are computed and recorded"),
-        Key("force_source", "string", "robot", "", "the contact force: the robot's estimate, or pinforce's "
-            "from measured joint torques", choices=FORCE_SOURCES),
+        Key("force_source", "string", "robot", "", "the contact force: the robot's estimate, pinforce's "
+            "from measured joint torques, or that with franky-sim's drive losses", choices=FORCE_SOURCES),
         *hold.KEYS,
         *supervisor.KEYS,
         *prefixed("approach", approach.KEYS),
@@ -101,11 +104,7 @@ class FrankaPlant(Plant):
         K, D = (np.array(params[k], dtype=float) for k in ("hold_stiffness", "hold_damping"))
         self.hold = hold.Hold(K, D, limits.torque, limits.torque_rate * CYCLE)
         self.approach = approach.Approach.for_robot(unprefixed("approach", params, approach.KEYS), robot)
-        self.observer = (
-            wrench.MomentumObserver(robot, unprefixed("force", params, wrench.KEYS))
-            if params["force_source"] == "joint_torques"
-            else None
-        )
+        self.observer = self.force_observer(params, robot)
         self.timing = CycleTimes(limits.deadline)
         self.trip: supervisor.Trip | None = None
         self.law_trip: supervisor.Trip | None = None  # the first limit the law would have broken (shadow)
@@ -123,6 +122,20 @@ class FrankaPlant(Plant):
         self._handover = round(params["handover_time"] / CYCLE)  # N cycles
         self._tau_h = np.zeros(JOINTS)  # τ_h [N·m]
         self._k = 0  # the scenario's cycles so far
+
+    @staticmethod
+    def force_observer(params: Params, robot: Robot) -> wrench.MomentumObserver | None:
+        """The observer of the contact force from τ_J, or None where the robot's estimate is read."""
+        source = params["force_source"]
+        if source == "robot":
+            return None
+        keys = dict(unprefixed("force", params, wrench.KEYS))
+        if source == "franky_sim":
+            from pinforce.plants.franka.model import drive_losses, simulator_model
+
+            losses = drive_losses(robot.model, simulator_model())
+            keys.update({k: losses[k] for k in LOSSES if not keys[k]})
+        return wrench.MomentumObserver(robot, Params(keys))
 
     def start(self, q0: np.ndarray, v0: np.ndarray) -> Measurement:
         """Check q0 (nq,) [rad], connect, check the robot, start torque control, approach q0 if it is
@@ -318,6 +331,7 @@ class FrankaPlant(Plant):
         source = {
             "robot": "the robot's external-wrench estimate (O_F_ext_hat_K)",
             "joint_torques": "pinforce's momentum observer on the measured joint torques tau_J",
+            "franky_sim": "pinforce's momentum observer on tau_J, franky-sim's drive losses",
         }[self.params["force_source"]]
         return {
             "robot_host": self.params["host"],
