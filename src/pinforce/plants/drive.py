@@ -69,6 +69,8 @@ def drive(
             first = plant.start(q, v)
         except SupervisorStop as exc:  # on a robot's way to the start: the run has no sample yet
             status, message = STOPPED, f"{exc} (on the way to the start, before t = 0)"
+        except KeyboardInterrupt:  # Ctrl-C or a signal there: the plant stops, the folder is written
+            status, message = INTERRUPTED, "interrupted on the way to the start, before t = 0"
         else:
             status, message = _run(
                 loop, plant, rec, first, grid.references(), period, max_joint_speed, progress

@@ -261,3 +261,31 @@ def test_from_elsewhere_the_approach_then_the_law(franky_sim: Any, tmp_path: Pat
     assert s["approach"]["cycles"] > 1000 and s["approach"]["final_error_rad"] < 0.01
     assert len(np.load(out / "approach.npz")["t"]) == s["approach"]["cycles"]
     assert mode_of(sim.host) == "Idle"
+
+
+def test_a_signal_on_the_way_to_the_start_stops_there_and_writes_the_run(
+    franky_sim: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """SIGTERM at the approach's 200th cycle (sent from its log, a known robot time)."""
+    import os
+    import signal
+
+    from pinforce.plants.franka.approach import ApproachLog
+
+    add = ApproachLog.add
+
+    def add_then_signal(self: ApproachLog, *args: Any) -> None:
+        add(self, *args)
+        if len(self.t) == 200:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(ApproachLog, "add", add_then_signal)
+    away = start_posture()
+    away[0] += 0.3
+    sim = franky_sim(q0=away)
+    out = tmp_path / "run"
+    assert run(sim.host, out) == 143
+    s = summary(out)
+    assert s["steps"] == 0 and s["supervisor_trip"] is None and s["orderly_stop"]["cycles"] >= 1
+    assert 200 <= len(np.load(out / "approach.npz")["t"]) < 210  # stopped where the signal came
+    assert s["robot_mode_after"] == "Idle" and mode_of(sim.host) == "Idle"
