@@ -74,7 +74,8 @@ class FrankaPlant(Plant):
         Key("start_tolerance", "number", 0.01, "rad", "largest |q − q0| that needs no approach", 0.0, True),
         Key("approach", "bool", True, "", "move the arm to q0 first (false: refuse to start elsewhere)"),
         Key("handover_time", "number", 0.05, "s", "the blend from the approach's torque to the law's", 0.0),
-        Key("shadow", "bool", False, "", "after the move to the start, send only a hold; the law's commands are recorded"),
+        Key("shadow", "bool", False, "", "after the move to the start, send only a hold; the law's commands "
+            "are recorded"),
         Key("force_source", "string", "robot", "", "the contact force: the robot's estimate, pinforce's "
             "from measured joint torques, or that with franky-sim's drive losses", choices=FORCE_SOURCES),
         *hold.KEYS,
