@@ -5,7 +5,9 @@ the command handed to the plant: the law, the recording and the loop's own work)
 period P_k = t_read,k − t_read,k−1 [s] (wall clock, ``time.perf_counter``), the robot's time step
 Δt_k [s] (its own clock, the state's ``time``) and libfranka's command success rate s_k (the share of
 the last 100 commands that reached the robot in time). The summary gives p50 / p99 / max of c and P,
-the deadline's misses, and the smallest and last s.
+the deadline's misses, and the smallest and last s. The compute times are the scenario's cycles
+(``cycles``); the periods, the robot's steps and the success rates are every cycle of torque control,
+the move to the start's included (the Franka plant reads them all alike).
 """
 
 from __future__ import annotations
