@@ -39,7 +39,7 @@ import pinocchio as pin
 from pinforce import signals
 from pinforce.errors import PinforceError, SupervisorStop
 from pinforce.plants.base import PLANTS, Measurement, Plant
-from pinforce.plants.franka import approach, hold, supervisor, wrench
+from pinforce.plants.franka import approach, checks, hold, supervisor, wrench
 from pinforce.plants.franka.connection import RobotError, connect, pylibfranka, recover
 from pinforce.plants.franka.timing import CycleTimes
 from pinforce.schema import REQUIRED, Key, Params
@@ -143,13 +143,14 @@ class FrankaPlant(Plant):
         not there; the first measurement of the scenario (t = 0)."""
         q0 = np.asarray(q0, dtype=float)
         self.approach.check_target(q0)  # the start posture inside the limits, before any connection
-        self.check_workspace(q0, "the scenario's start posture q0 puts", PinforceError)
+        limits = self.supervisor.limits
+        checks.inside_workspace(self._tool(q0), limits, "the scenario's start posture q0 puts", PinforceError)
         self._franka = pylibfranka()
         host = self.params["host"]
         self._robot = connect(host, self.params["realtime"])
         q = np.array(self._robot.read_once().q)
-        self.check_robot(q, host)
-        self.check_workspace(q, f"the arm at {host} has", RobotError)
+        checks.the_scenarios_robot(self.robot, q, host)
+        checks.inside_workspace(self._tool(q), limits, f"the arm at {host} has", RobotError)
         far = float(np.abs(q - q0).max()) > self.params["start_tolerance"]
         if far and not self.params["approach"]:
             i = int(np.argmax(np.abs(q - q0)))
@@ -171,34 +172,6 @@ class FrankaPlant(Plant):
         self._q_hold = np.array(self._state.q)
         self._tau_h = self.supervisor.last_sent.copy()
         return self._measurement(0.0)
-
-    def check_robot(self, q: np.ndarray, host: str) -> None:
-        """A :class:`RobotError` unless the robot at ``host`` can be the scenario's: as many joints, and
-        its posture q inside the scenario's URDF limits."""
-        if q.shape != (self.robot.n,):
-            raise RobotError(
-                f"the robot at {host} has {q.size} joints, the scenario's robot {self.robot.n}; set "
-                "robot.urdf to this robot's URDF"
-            )
-        lower, upper = self.robot.position_limits
-        outside = np.flatnonzero((q < lower) | (q > upper))
-        if outside.size:
-            i = int(outside[0])
-            raise RobotError(
-                f"the robot at {host} has joint {i + 1} at {q[i]:.4f} rad, outside the scenario's URDF "
-                f"limits [{lower[i]:.4f}, {upper[i]:.4f}]: it is not the scenario's robot, or its URDF "
-                "is not this robot's"
-            )
-
-    def check_workspace(self, q: np.ndarray, who: str, error: type[PinforceError]) -> None:
-        """An ``error`` unless the tool at q (n,) [rad] is inside the supervisor's workspace box."""
-        lim, tool = self.supervisor.limits, self._tool(q)
-        if np.any(tool < lim.workspace_min) or np.any(tool > lim.workspace_max):
-            raise error(
-                f"{who} the tool at {np.round(tool, 3).tolist()} m, outside the workspace box "
-                f"{lim.workspace_min.tolist()} to {lim.workspace_max.tolist()} m: widen plant.workspace_min "
-                "/ plant.workspace_max, or move the arm"
-            )
 
     def _approach(self, q0: np.ndarray) -> None:
         """The move to q0 and its settling (:mod:`.approach`), one cycle at a time through the
