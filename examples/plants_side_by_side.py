@@ -29,11 +29,17 @@ from pinforce.simulation.result import Result
 HERE = Path(__file__).resolve().parent
 SCENARIOS = {"paper": HERE / "scenarios" / "paper.toml", "ur5_table": HERE / "scenarios" / "ur5_table.toml"}
 FRICTION = 0.3
-VARIANTS: list[tuple[str, dict[str, Any]]] = [  # (what it changes, overrides of the MuJoCo run)
-    ("contact = solref (MuJoCo's direct stiffness)", {"plant.contact": "solref"}),
-    ("timeconst = 0.004 s (a softer hard contact)", {"plant.timeconst": 0.004}),
-    ("integrator = implicitfast", {"plant.integrator": "implicitfast"}),
-]
+VARIANTS: dict[float, list[tuple[str, dict[str, Any]]]] = {  # μ -> (what it changes, MuJoCo overrides)
+    0.0: [
+        ("contact = solref (MuJoCo's direct stiffness)", {"plant.contact": "solref"}),
+        ("timeconst = 0.004 s (a softer hard contact)", {"plant.timeconst": 0.004}),
+        ("integrator = implicitfast", {"plant.integrator": "implicitfast"}),
+    ],
+    FRICTION: [
+        ("timeconst = 0.01 s (a softer hard contact)", {"plant.timeconst": 0.01}),
+        ("cone = pyramidal", {"plant.cone": "pyramidal"}),
+    ],
+}
 
 
 def run(path: Path, overrides: dict[str, Any]) -> tuple[Result, Any]:
@@ -45,7 +51,8 @@ def run(path: Path, overrides: dict[str, Any]) -> tuple[Result, Any]:
 
 
 def metrics(result: Result, setup: Any) -> dict[str, float]:
-    """rms and max |Xd − X| [mm]; mean and std of the normal force |Fᵀn(X)| [N]."""
+    """rms and max |Xd − X| [mm]; mean and std of the normal force |Fᵀn(X)| [N]; the share of
+    samples without contact [%]."""
     error = np.linalg.norm(result.Xd - result.X, axis=1)
     env = setup.environment
     normal = np.array([abs(float(F @ env.normal(X))) for F, X in zip(result.F, result.X, strict=True)])
@@ -54,6 +61,7 @@ def metrics(result: Result, setup: Any) -> dict[str, float]:
         "max_mm": 1e3 * float(error.max()),
         "mean_n": float(normal.mean()),
         "std_n": float(normal.std()),
+        "open_pct": 100.0 * float(np.mean(normal == 0.0)),
         "end_s": float(result.t[-1]),
     }
 
@@ -69,7 +77,9 @@ def row(name: str, m: dict[str, float], base: dict[str, float] | None) -> str:
         diff = " | | "
     if m["end_s"] < base_end(base, m):
         name += f" (diverged at {m['end_s']:.3f} s)"
-    return f"| {name} | {m['rms_mm']:.3f} | {m['max_mm']:.3f} | {m['mean_n']:.3f} | {m['std_n']:.3f}{diff} |"
+    values = (m["rms_mm"], m["max_mm"], m["mean_n"], m["std_n"])
+    figures = " | ".join(f"{x:.3f}" for x in values) + f" | {m['open_pct']:.1f}"
+    return f"| {name} | {figures}{diff} |"
 
 
 def base_end(base: dict[str, float] | None, m: dict[str, float]) -> float:
@@ -84,8 +94,9 @@ def main() -> None:
     figures = args.out / "plants"
     figures.mkdir(parents=True, exist_ok=True)
     lines = [
-        "| run | rms error [mm] | max error [mm] | mean normal force [N] | std [N] | Δ rms | Δ mean force |",
-        "|---|---|---|---|---|---|---|",
+        "| run | rms error [mm] | max error [mm] | mean normal force [N] | std [N] | no contact [%] "
+        "| Δ rms | Δ mean force |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, path in SCENARIOS.items():
         paths = {}
@@ -98,14 +109,14 @@ def main() -> None:
             try:
                 theirs, _ = run(path, mj)
             except PinforceError as exc:  # what the MuJoCo plant does not build, said in its line
-                lines.append(f"| {name}, μ = {friction:g}, mujoco: refused, {exc} | | | | | | |")
+                lines.append(f"| {name}, μ = {friction:g}, mujoco: refused, {exc} | | | | | | | |")
                 continue
             lines.append(row(f"{name}, μ = {friction:g}, mujoco", metrics(theirs, setup), b))
             if friction == 0.0:
                 paths = {"pinforce": base, "mujoco": theirs}
-                for what, extra in VARIANTS:
-                    variant, _ = run(path, {**mj, **extra})
-                    lines.append(row(f"{name}, μ = 0, mujoco, {what}", metrics(variant, setup), b))
+            for what, extra in VARIANTS[friction]:
+                variant, _ = run(path, {**mj, **extra})
+                lines.append(row(f"{name}, μ = {friction:g}, mujoco, {what}", metrics(variant, setup), b))
         figure(name, paths, figures / f"{name}.png")
     print("\n".join(lines))
 
