@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
-from helpers import PAPER, ROOT
+from helpers import PAPER, ROOT, assert_one_line_error
 from pinforce.errors import PinforceError
 from pinforce.plants.drive import drive
 from pinforce.plants.mujoco_arm import MuJoCoModelError
@@ -127,3 +131,28 @@ def test_the_circular_wall_s_turning_plate_is_a_still_surface_for_friction() -> 
     speed = float(np.linalg.norm(state.Xdot - (state.Xdot @ n_now) * n_now))  # the tool's sliding
     slip = d.efc_vel[contacts[0].efc_address + 1 : contacts[0].efc_address + 3]  # against the plate
     assert speed > 1.0 and abs(float(np.linalg.norm(slip)) - speed) <= 0.02 * speed
+
+
+def test_a_scenario_mujoco_cannot_build_is_exit_2_in_one_line_and_writes_nothing(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    urdf = (ROOT / "robots" / "planar3" / "planar3.urdf").read_text()
+    (tmp_path / "broken.stl").write_bytes(b"not a mesh at all")
+    link = urdf.index("</link>")
+    broken = '<collision><geometry><mesh filename="broken.stl"/></geometry></collision>'
+    (tmp_path / "arm.urdf").write_text(urdf[:link] + broken + urdf[link:])
+    scenario = (ROOT / "examples" / "scenarios" / "paper_mujoco.toml").read_text()
+    scenario = scenario.replace('urdf = "../../robots/planar3/planar3.urdf"', 'urdf = "arm.urdf"')
+    (tmp_path / "bad.toml").write_text(scenario)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pinforce", "run", "bad.toml", "--no-viewer", "--out", "out"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+    )
+    assert_one_line_error(proc, "MuJoCo cannot build the arm of", "arm.urdf", "STL")
+    assert proc.stdout == "" and sorted(p.name for p in tmp_path.iterdir()) == [
+        "arm.urdf",
+        "bad.toml",
+        "broken.stl",
+    ]
