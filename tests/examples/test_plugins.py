@@ -48,3 +48,21 @@ def test_nothing_in_pinforce_knows_the_plugins() -> None:
     assert not {"joint_pd", "ball", "JointPD", "Ball"} & names
     sources = "\n".join(p.read_text() for p in (ROOT / "src").rglob("*.py"))
     assert "JointPD" not in sources and "joint_pd" not in sources and "ball:Ball" not in sources
+
+
+def test_the_ball_s_hook_builds_it_on_the_mujoco_plant() -> None:
+    """ball.py's mujoco_geometry: a sphere on the spring Ke + ΔKe (2500 N/m), the tool pressed 1 cm
+    in while it strokes the top; MuJoCo's normal force within 10 % of pinforce's on average and
+    the path within 2 mm (measured: +3 % and 1.1 mm)."""
+    from pinforce.plants.drive import drive
+    from pinforce.simulation.simulate import simulate
+
+    setup = pinforce.build(pinforce.load_scenario(SCENARIO, overrides={"plant.type": "mujoco"}))
+    sim = setup.scenario.simulation
+    ours = simulate(setup.loop, setup.q0, duration=sim.duration, dt=sim.dt, control_period=sim.dt)
+    assert setup.plant is not None
+    theirs = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=sim.dt)
+    assert theirs.status == "completed"
+    force_ours, force_theirs = np.linalg.norm(ours.F, axis=1), np.linalg.norm(theirs.F, axis=1)
+    assert abs(force_theirs.mean() / force_ours.mean() - 1.0) <= 0.1
+    assert np.linalg.norm(theirs.X - ours.X, axis=1).max() <= 2e-3
