@@ -25,6 +25,15 @@ if TYPE_CHECKING:
     from pinforce.context import PlantContext
 
 
+LAW = Key(
+    "law",
+    "string",
+    "python",
+    doc="the law the driver calls once per control period: python (its compute) or compiled (native code)",
+    choices=("python", "compiled"),
+)
+
+
 class Measurement(NamedTuple):
     """What a plant reports after a step: time t [s], q (nq,) [rad], q̇ (n,) [rad/s], and the contact
     force F (p,) [N] the tool exerts, in task coordinates, where the plant measures one (else None:

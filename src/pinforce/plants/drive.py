@@ -23,9 +23,11 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
+from pinforce.control.base import ControlOutput
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
 from pinforce.plants.base import Measurement, Plant, PlantDiverged
+from pinforce.robot.model import KinematicState
 from pinforce.simulation.loop import ClosedLoop, Evaluation, describe_command, is_command, sample_run
 from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, Result
@@ -44,12 +46,15 @@ def drive(
     max_joint_speed: float = 100.0,
     lyapunov: Lyapunov | None = None,
     progress: Callable[[int, int], None] | None = None,
+    law: Callable[[KinematicState, Reference], ControlOutput] | None = None,
 ) -> Result:
     """Run ``loop``'s law on ``plant`` from (q0, q̇0) for ``duration`` [s], sampled every ``period``
     [s] (a whole number of periods); the plant is closed at the end, also after an error.
 
     ``loop.robot`` is the law's model of the arm (its kinematics at the measured state), and
-    ``loop.environment`` gives F where the plant measures none; ``lyapunov``: V (17) recorded.
+    ``loop.environment`` gives F where the plant measures none; ``lyapunov``: V (17) recorded;
+    ``law``: what computes U from the state and the reference, ``loop.controller.compute`` unless
+    given (:class:`~pinforce.plants.compiled_law.CompiledLaw`, the law's native code).
     """
     steps = steps_of(duration, period)
     robot = loop.robot
@@ -65,7 +70,10 @@ def drive(
     rec = Recorder(steps + 1, robot, loop.controller.terms, lyapunov, (times, grid))
     try:
         first = plant.start(q, v)
-        status, message = _run(loop, plant, rec, first, grid.references(), period, max_joint_speed, progress)
+        compute = law if law is not None else loop.controller.compute
+        status, message = _run(
+            loop, compute, plant, rec, first, grid.references(), period, max_joint_speed, progress
+        )
     finally:
         plant.close()
     return rec.result(period, plant.integrator, status, message, time.perf_counter() - start)
@@ -73,6 +81,7 @@ def drive(
 
 def _run(
     loop: ClosedLoop,
+    law: Callable[[KinematicState, Reference], ControlOutput],
     plant: Plant,
     rec: Recorder,
     measured: Measurement,
@@ -82,7 +91,7 @@ def _run(
     progress: Callable[[int, int], None] | None,
 ) -> tuple[str, str]:
     """The periods of :func:`drive` from the first measurement, into ``rec``; returns (status, message)."""
-    robot, law, force = loop.robot, loop.controller.compute, loop.environment.compute_force
+    robot, force = loop.robot, loop.environment.compute_force
     steps = len(rec.q) - 1
     every = max(steps // 100, 1) if progress is not None else 0
     t_k = 0.0

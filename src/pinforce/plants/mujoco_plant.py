@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from pinforce.errors import PinforceError
-from pinforce.plants.base import PLANTS, Measurement, Plant, PlantDiverged
+from pinforce.plants.base import LAW, PLANTS, Measurement, Plant, PlantDiverged
 from pinforce.plants.mujoco_arm import (
     COLLIDES,
     TOOL,
@@ -99,6 +99,7 @@ class MuJoCoPlant(Plant):
             maximum=1.0,
         ),
         Key("cone", "string", "elliptic", doc="MuJoCo's friction cone", choices=("elliptic", "pyramidal")),
+        LAW,
     )
 
     def __init__(

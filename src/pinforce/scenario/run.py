@@ -115,6 +115,10 @@ def run_simulation(
 
         period = sim.control_period or sim.dt
         bounds = dict(max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov, progress=progress)
+        if setup.scenario.plant.params.get("law") == "compiled":  # the law's native code ([plant] law)
+            from pinforce.plants.compiled_law import CompiledLaw
+
+            bounds["law"] = CompiledLaw(setup.loop.controller, setup.loop.robot)
         result = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=period, **bounds)
     else:
         result = simulate(
