@@ -46,6 +46,10 @@ SCENARIOS = ROOT / "examples" / "scenarios"
 # on the 6-joint arms, one on the Panda, which its posture term holds.
 BOUNDS: dict[str, dict[str, Any]] = {
     "ur5_table": dict(error=(0.0035, 0.008, 0.0026), force=((5.0, 6.3), (5.3, 5.9)), torque=36.0, self=0.2),
+    # the same on the MuJoCo plant (docs/plants.md: within 0.2 % of it)
+    "ur5_table_mujoco": dict(
+        error=(0.0035, 0.008, 0.0026), force=((5.0, 6.3), (5.3, 5.9)), torque=36.0, self=0.2
+    ),
     "panda_table": dict(
         error=(0.0026, 0.0028, 0.0026), force=((5.0, 6.3), (5.3, 5.9)), torque=40.0, self=0.25
     ),
@@ -96,7 +100,8 @@ POSE = sorted(name for name, b in BOUNDS.items() if "orientation" in b)
 
 def test_every_shipped_scenario_is_covered() -> None:
     shipped = {p.stem for p in SCENARIOS.glob("*.toml")}
-    assert shipped == set(BOUNDS) | {"paper"}  # paper.toml: tests/scenario/test_paper.py
+    # paper.toml: tests/scenario/test_paper.py; paper_mujoco.toml: tests/plants/test_mujoco_plant.py
+    assert shipped == set(BOUNDS) | {"paper", "paper_mujoco"}
 
 
 @pytest.fixture(scope="module")
