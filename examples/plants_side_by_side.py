@@ -118,7 +118,46 @@ def main() -> None:
                 variant, _ = run(path, {**mj, **extra})
                 lines.append(row(f"{name}, μ = {friction:g}, mujoco, {what}", metrics(variant, setup), b))
         figure(name, paths, figures / f"{name}.png")
-    print("\n".join(lines))
+    print("\n".join(lines + sliding_table()))
+
+
+SLIDER = """<mujoco><option timestep="0.001" integrator="{integrator}" cone="elliptic"/><worldbody>
+<geom type="box" size="5 5 0.05" pos="0 0 -0.05" friction="0.3 0 0" condim="3" solref="{timeconst} 1"
+ solimp="{solimp}" priority="1"/>
+<body pos="0 0 0.002"><joint name="x" type="slide" axis="1 0 0"/><joint name="z" type="slide" axis="0 0 1"/>
+<geom type="sphere" size="0.002" mass="1" condim="1" friction="0 0 0"/></body></worldbody></mujoco>"""
+
+
+def sliding(integrator: str, timeconst: float, solimp: str, speed: float = 0.3) -> float:
+    """MuJoCo alone: a 1 kg sphere pressed on a floor fixed to the world (its weight and 6 N) and
+    kept sliding at ``speed`` [m/s] against μ = 0.3 for 2 s; the share of steps without contact [%]."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(
+        SLIDER.format(integrator=integrator, timeconst=timeconst, solimp=solimp)
+    )
+    d = mujoco.MjData(m)
+    x, z = m.joint("x").dofadr[0], m.joint("z").dofadr[0]
+    d.qvel[x], opened = speed, 0
+    for _ in range(2000):
+        d.qfrc_applied[x], d.qfrc_applied[z] = 0.3 * (9.81 + 6.0), -6.0  # friction cancelled; pressed
+        mujoco.mj_step(m, d)
+        opened += d.ncon == 0
+    return 100.0 * opened / 2000
+
+
+def sliding_table() -> list[str]:
+    """The share of steps a sliding contact is open, MuJoCo alone, by its settings."""
+    lines = ["", "| MuJoCo alone: integrator, solref timeconst, solimp | no contact [%] |", "|---|---|"]
+    for integrator, timeconst, solimp in [
+        ("Euler", 0.02, "0.9 0.95 0.001"),  # MuJoCo's defaults
+        ("RK4", 0.02, "0.9 0.95 0.001"),
+        ("RK4", 0.002, "0.5 0.999 1e-5"),  # the plant's at dt = 1 ms
+        ("RK4", 0.02, "0.5 0.999 1e-5"),
+    ]:
+        share = sliding(integrator, timeconst, solimp)
+        lines.append(f"| {integrator}, {timeconst:g} s, ({solimp}) | {share:.1f} |")
+    return lines
 
 
 def figure(name: str, runs: dict[str, Result], out: Path) -> None:
