@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from helpers import PAPER, ROOT, assert_one_line_error
-from pinforce.errors import PinforceError
+from pinforce.errors import PinforceError, URDFError
 from pinforce.plants.drive import drive
-from pinforce.plants.mujoco_arm import MuJoCoModelError
 from pinforce.plants.mujoco_plant import MuJoCoPlant
+from pinforce.plants.mujoco_scene import MuJoCoModelError
 from pinforce.robot.model import Robot
 from pinforce.scenario.build import build
 from pinforce.scenario.load import load_scenario
@@ -70,7 +70,9 @@ def test_a_mesh_mujoco_cannot_read_is_one_line_and_mujoco_says_nothing(tmp_path,
     (tmp_path / "arm.urdf").write_text(urdf[:link] + broken + urdf[link:])
     robot = Robot.from_urdf(tmp_path / "arm.urdf", "tip", "xz")
     capfd.readouterr()
-    with pytest.raises(MuJoCoModelError, match=r"^MuJoCo cannot build the arm of .*arm\.urdf: ") as caught:
+    with pytest.raises(
+        URDFError, match=r"^the MuJoCo model of URDF .*arm\.urdf: MuJoCo cannot build it: "
+    ) as caught:
         MuJoCoPlant(robot, FreeSpace(2), np.zeros(3), 1e-3)
     assert "\n" not in str(caught.value)
     out, err = capfd.readouterr()
@@ -150,9 +152,27 @@ def test_a_scenario_mujoco_cannot_build_is_exit_2_in_one_line_and_writes_nothing
         cwd=tmp_path,
         env=dict(os.environ, MPLBACKEND="Agg"),
     )
-    assert_one_line_error(proc, "MuJoCo cannot build the arm of", "arm.urdf", "STL")
+    assert_one_line_error(proc, "the MuJoCo model of URDF", "arm.urdf", "MuJoCo cannot build it", "STL")
     assert proc.stdout == "" and sorted(p.name for p in tmp_path.iterdir()) == [
         "arm.urdf",
         "bad.toml",
         "broken.stl",
     ]
+
+
+def test_the_tool_sits_at_the_end_effector_frame_in_any_posture() -> None:
+    import mujoco
+    import pinocchio as pin
+
+    setup = build(load_scenario(UR5_MUJOCO, overrides={"simulation.duration": 0.01}))
+    plant = setup.plant
+    assert isinstance(plant, MuJoCoPlant)
+    robot, data = setup.robot, mujoco.MjData(plant.model)
+    q = np.random.default_rng(7).uniform(-2.0, 2.0, robot.n)
+    data.qpos[plant.qadr] = q
+    mujoco.mj_kinematics(plant.model, data)
+    pdata = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, pdata, q)
+    ee = pdata.oMf[robot.frame_id]
+    np.testing.assert_allclose(data.geom_xpos[plant.tool], ee.translation, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(data.geom_xmat[plant.tool].reshape(3, 3), ee.rotation, rtol=0, atol=1e-12)

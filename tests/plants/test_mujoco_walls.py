@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from helpers import PAPER, ROOT
-from pinforce.plants.mujoco_arm import MuJoCoModelError
 from pinforce.plants.mujoco_plant import MuJoCoPlant
-from pinforce.plants.mujoco_scene import TOUCHING, Scene
+from pinforce.plants.mujoco_scene import TOUCHING, MuJoCoModelError, Scene
 from pinforce.plants.mujoco_walls import build_geometry
 from pinforce.scenario.build import build
 from pinforce.scenario.load import load_scenario

@@ -1,9 +1,10 @@
 """The MuJoCo plant: the law's torques applied to MuJoCo's model of the arm touching MuJoCo geometry.
 
-The model: the scenario's arm (:mod:`pinforce.plants.mujoco_arm`, checked equal to Pinocchio's),
-the tool as a sphere of radius r at the end-effector frame, and the environment as geometry
-(:mod:`pinforce.plants.mujoco_scene`). One control period of ``m = period / dt`` MuJoCo steps
-(``integrator`` RK4 or implicit-fast, at the scenario's dt), U held in ``qfrc_applied``.
+The model: the scenario's arm (:mod:`pinforce.plants.mujoco_build`, checked equal to Pinocchio's),
+its own geoms colliding with nothing, the tool as a sphere of radius r at the end-effector frame
+(the builder's site), and the environment as geometry (:mod:`pinforce.plants.mujoco_walls`).
+One control period is ``m = period / dt`` MuJoCo steps (``integrator`` RK4 or implicit-fast, at
+the scenario's dt), U held in ``qfrc_applied``.
 
 The measured force is what the tool exerts on the environment, summed over the tool's contacts,
 in the world frame (``mj_contactForce`` gives each contact's force in its frame, rows normal,
@@ -26,16 +27,8 @@ import numpy as np
 
 from pinforce.errors import PinforceError
 from pinforce.plants.base import LAW, PLANTS, Measurement, Plant, PlantDiverged
-from pinforce.plants.mujoco_arm import (
-    COLLIDES,
-    TOOL,
-    arm_spec,
-    check_arm,
-    compile_spec,
-    joint_addresses,
-    tool_mount,
-)
-from pinforce.plants.mujoco_scene import TOUCHING, Scene
+from pinforce.plants.mujoco_build import SITE, arm_spec, compile_arm
+from pinforce.plants.mujoco_scene import COLLIDES, TOOL, TOUCHING, Scene
 from pinforce.plants.mujoco_walls import build_geometry
 from pinforce.robot.model import Robot
 from pinforce.schema import Key, Params
@@ -122,11 +115,15 @@ class MuJoCoPlant(Plant):
             raise PinforceError(f"unknown MuJoCo integrator '{integrator}' or contact model '{contact}'")
         self.robot, self.dt, self.integrator_name, self.contact = robot, float(dt), integrator, contact
         spec = arm_spec(robot)
-        arm = compile_spec(spec, f"the arm of {robot.source.urdf if robot.source else robot.name}")
-        check_arm(robot, arm)
-        body, pos, quat = tool_mount(robot, arm)
-        tool = spec.body(body).add_geom(
-            name=TOOL, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[tool_radius, 0, 0], pos=pos, quat=quat
+        for geom in spec.geoms:  # the arm's (and a scene's) own geoms: read, inert
+            geom.contype, geom.conaffinity = 0, 0
+        site = spec.site(SITE)
+        tool = site.parent.add_geom(
+            name=TOOL,
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[tool_radius, 0, 0],
+            pos=site.pos,
+            quat=site.quat,
         )
         tool.contype, tool.conaffinity, tool.condim, tool.friction = COLLIDES, 0, 1, [0.0, 0.0, 0.0]
         scene = Scene(
@@ -149,10 +146,10 @@ class MuJoCoPlant(Plant):
             "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC,
             "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
         }[cone]
-        self.model = compile_spec(spec, "the scene of the arm and its environment")
+        arm = compile_arm(spec, robot, environment=[mount.root for mount in scene.mounts])
+        self.model, self.qadr, self.vadr = arm.model, arm.qpos, arm.dof
         self.data = mujoco.MjData(self.model)
         self.tool = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, TOOL)
-        self.qadr, self.vadr = joint_addresses(robot, self.model)
         self.slides: dict[int, list[tuple[int, np.ndarray]]] = {}  # body id -> (qpos address, world axis)
         self.mounts = scene.mounts
         for mount in scene.mounts:

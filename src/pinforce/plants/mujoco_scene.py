@@ -33,8 +33,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from pinforce.plants.mujoco_arm import TOUCHED
+from pinforce.errors import PinforceError
 from pinforce.robot.model import Robot
+
+TOOL = "pinforce_tool"  # the name of the tool's contact geom
+COLLIDES, TOUCHED = 1, 1  # contype of the tool, conaffinity of the environment's geoms: only they touch
+
+
+class MuJoCoModelError(PinforceError):
+    """The environment cannot be built as MuJoCo geometry (exit 2)."""
+
 
 SOLIMP = (0.5, 0.999, 1e-5, 0.5, 2.0)  # impedance 0.5 at touch to 0.999 at 10 µm (MuJoCo's: 0.9..0.95, 1 mm)
 PLATE_HALF = 2.0  # [m] half the side of a plane wall's plate, and of a ring's out-of-plane depth
@@ -75,6 +83,12 @@ class Mount:
     damping: float
     joints: list[str] = field(default_factory=list)
     touch: Callable[[np.ndarray], np.ndarray] | None = None  # tool centre (3,) -> slide positions (k,)
+    pivot: str = ""  # the body it hangs from, below the world, if not its own (a turned plate's)
+
+    @property
+    def root(self) -> str:
+        """The name of the world's child that carries it (what the arm's check leaves out)."""
+        return self.pivot or str(self.body.name)
 
 
 class Scene:

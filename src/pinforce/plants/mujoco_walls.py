@@ -20,8 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from pinforce.plants.mujoco_arm import MuJoCoModelError
-from pinforce.plants.mujoco_scene import PLATE_HALF, TOUCHING, Follower, Mount, Scene
+from pinforce.plants.mujoco_scene import PLATE_HALF, TOUCHING, Follower, Mount, MuJoCoModelError, Scene
 from pinforce.world.environments.base import Environment
 from pinforce.world.environments.circular_wall import CircularWall
 from pinforce.world.environments.plane_wall import PlaneWall
@@ -69,10 +68,11 @@ def ring_geometry(env: CircularWall, scene: Scene) -> None:
     if scene.contact == "plate":
         damper = [env.damping, 0.0, 0.0]
         plate.add_joint(name=slide, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=u0, damping=damper)
-        mount = Mount(plate, np.array([u0]), np.array([1.0]), env.damping, [slide])
+        mount = Mount(plate, np.array([u0]), np.array([1.0]), env.damping, [slide], pivot=pivot.name)
     else:  # the plate fixed on the pivot, MuJoCo's direct stiffness the mean of Ke + ΔKe's eigenvalues
         slide = ""
-        mount = Mount(plate, np.zeros((0, 3)), np.array([float(np.trace(S)) / 2.0]), env.damping)
+        k = np.array([float(np.trace(S)) / 2.0])
+        mount = Mount(plate, np.zeros((0, 3)), k, env.damping, pivot=pivot.name)
     scene.mounts.append(mount)
     scene.box_plate(centre + face * u0, -u0, (PLATE_HALF, 0.1), mount, axis, centre)
     scene.followers.append(Follower(pivot.name, slide, u0, e2, axis, lambda a: _normal_stiffness(S, a)))
