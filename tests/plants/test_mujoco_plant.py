@@ -176,3 +176,19 @@ def test_the_tool_sits_at_the_end_effector_frame_in_any_posture() -> None:
     ee = pdata.oMf[robot.frame_id]
     np.testing.assert_allclose(data.geom_xpos[plant.tool], ee.translation, rtol=0, atol=1e-12)
     np.testing.assert_allclose(data.geom_xmat[plant.tool].reshape(3, 3), ee.rotation, rtol=0, atol=1e-12)
+
+
+def test_mujoco_s_direct_solref_stiffness_is_not_the_wall_s_spring() -> None:
+    """contact = "solref": the table fixed, solref = (−1500, −5); the spring acts on the contact's
+    acceleration, so the force is not kₙ·depth: over ur5_table's first second it is far from the
+    plate model's (measured over the whole run: +166 %), which is kₙ·depth within 1 %."""
+    forces = {}
+    for contact in ("plate", "solref"):
+        overrides = {"plant.contact": contact, "simulation.duration": 1.0}
+        setup = build(load_scenario(UR5_MUJOCO, overrides=overrides))
+        sim = setup.scenario.simulation
+        assert setup.plant is not None
+        run = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=sim.dt)
+        assert run.status == COMPLETED
+        forces[contact] = float(np.mean(-run.F @ setup.environment.unit_normal))
+    assert forces["solref"] > 1.5 * forces["plate"] > 0.0

@@ -146,7 +146,8 @@ class MuJoCoPlant(Plant):
             "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC,
             "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
         }[cone]
-        arm = compile_arm(spec, robot, environment=[mount.root for mount in scene.mounts])
+        moving = [mount.root for mount in scene.mounts if mount.joints or mount.pivot]  # the others: fused
+        arm = compile_arm(spec, robot, environment=moving)
         self.model, self.qadr, self.vadr = arm.model, arm.qpos, arm.dof
         self.data = mujoco.MjData(self.model)
         self.tool = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, TOOL)
