@@ -29,11 +29,17 @@ from pinforce.simulation.result import Result
 HERE = Path(__file__).resolve().parent
 SCENARIOS = {"paper": HERE / "scenarios" / "paper.toml", "ur5_table": HERE / "scenarios" / "ur5_table.toml"}
 FRICTION = 0.3
-VARIANTS: list[tuple[str, dict[str, Any]]] = [  # (what it changes, overrides of the MuJoCo run)
-    ("contact = solref (MuJoCo's direct stiffness)", {"plant.contact": "solref"}),
-    ("timeconst = 0.004 s (a softer hard contact)", {"plant.timeconst": 0.004}),
-    ("integrator = implicitfast", {"plant.integrator": "implicitfast"}),
-]
+VARIANTS: dict[float, list[tuple[str, dict[str, Any]]]] = {  # μ -> (what it changes, MuJoCo overrides)
+    0.0: [
+        ("contact = solref (MuJoCo's direct stiffness)", {"plant.contact": "solref"}),
+        ("timeconst = 0.004 s (a softer hard contact)", {"plant.timeconst": 0.004}),
+        ("integrator = implicitfast", {"plant.integrator": "implicitfast"}),
+    ],
+    FRICTION: [
+        ("timeconst = 0.01 s (a softer hard contact)", {"plant.timeconst": 0.01}),
+        ("cone = pyramidal", {"plant.cone": "pyramidal"}),
+    ],
+}
 
 
 def run(path: Path, overrides: dict[str, Any]) -> tuple[Result, Any]:
@@ -45,7 +51,8 @@ def run(path: Path, overrides: dict[str, Any]) -> tuple[Result, Any]:
 
 
 def metrics(result: Result, setup: Any) -> dict[str, float]:
-    """rms and max |Xd − X| [mm]; mean and std of the normal force |Fᵀn(X)| [N]."""
+    """rms and max |Xd − X| [mm]; mean and std of the normal force |Fᵀn(X)| [N]; the share of
+    samples without contact [%]."""
     error = np.linalg.norm(result.Xd - result.X, axis=1)
     env = setup.environment
     normal = np.array([abs(float(F @ env.normal(X))) for F, X in zip(result.F, result.X, strict=True)])
@@ -54,6 +61,7 @@ def metrics(result: Result, setup: Any) -> dict[str, float]:
         "max_mm": 1e3 * float(error.max()),
         "mean_n": float(normal.mean()),
         "std_n": float(normal.std()),
+        "open_pct": 100.0 * float(np.mean(normal == 0.0)),
         "end_s": float(result.t[-1]),
     }
 
@@ -69,7 +77,9 @@ def row(name: str, m: dict[str, float], base: dict[str, float] | None) -> str:
         diff = " | | "
     if m["end_s"] < base_end(base, m):
         name += f" (diverged at {m['end_s']:.3f} s)"
-    return f"| {name} | {m['rms_mm']:.3f} | {m['max_mm']:.3f} | {m['mean_n']:.3f} | {m['std_n']:.3f}{diff} |"
+    values = (m["rms_mm"], m["max_mm"], m["mean_n"], m["std_n"])
+    figures = " | ".join(f"{x:.3f}" for x in values) + f" | {m['open_pct']:.1f}"
+    return f"| {name} | {figures}{diff} |"
 
 
 def base_end(base: dict[str, float] | None, m: dict[str, float]) -> float:
@@ -84,8 +94,9 @@ def main() -> None:
     figures = args.out / "plants"
     figures.mkdir(parents=True, exist_ok=True)
     lines = [
-        "| run | rms error [mm] | max error [mm] | mean normal force [N] | std [N] | Δ rms | Δ mean force |",
-        "|---|---|---|---|---|---|---|",
+        "| run | rms error [mm] | max error [mm] | mean normal force [N] | std [N] | no contact [%] "
+        "| Δ rms | Δ mean force |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, path in SCENARIOS.items():
         paths = {}
@@ -98,16 +109,55 @@ def main() -> None:
             try:
                 theirs, _ = run(path, mj)
             except PinforceError as exc:  # what the MuJoCo plant does not build, said in its line
-                lines.append(f"| {name}, μ = {friction:g}, mujoco: refused, {exc} | | | | | | |")
+                lines.append(f"| {name}, μ = {friction:g}, mujoco: refused, {exc} | | | | | | | |")
                 continue
             lines.append(row(f"{name}, μ = {friction:g}, mujoco", metrics(theirs, setup), b))
             if friction == 0.0:
                 paths = {"pinforce": base, "mujoco": theirs}
-                for what, extra in VARIANTS:
-                    variant, _ = run(path, {**mj, **extra})
-                    lines.append(row(f"{name}, μ = 0, mujoco, {what}", metrics(variant, setup), b))
+            for what, extra in VARIANTS[friction]:
+                variant, _ = run(path, {**mj, **extra})
+                lines.append(row(f"{name}, μ = {friction:g}, mujoco, {what}", metrics(variant, setup), b))
         figure(name, paths, figures / f"{name}.png")
-    print("\n".join(lines))
+    print("\n".join(lines + sliding_table()))
+
+
+SLIDER = """<mujoco><option timestep="0.001" integrator="{integrator}" cone="elliptic"/><worldbody>
+<geom type="box" size="5 5 0.05" pos="0 0 -0.05" friction="0.3 0 0" condim="3" solref="{timeconst} 1"
+ solimp="{solimp}" priority="1"/>
+<body pos="0 0 0.002"><joint name="x" type="slide" axis="1 0 0"/><joint name="z" type="slide" axis="0 0 1"/>
+<geom type="sphere" size="0.002" mass="1" condim="1" friction="0 0 0"/></body></worldbody></mujoco>"""
+
+
+def sliding(integrator: str, timeconst: float, solimp: str, speed: float = 0.3) -> float:
+    """MuJoCo alone: a 1 kg sphere pressed on a floor fixed to the world (its weight and 6 N) and
+    kept sliding at ``speed`` [m/s] against μ = 0.3 for 2 s; the share of steps without contact [%]."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(
+        SLIDER.format(integrator=integrator, timeconst=timeconst, solimp=solimp)
+    )
+    d = mujoco.MjData(m)
+    x, z = m.joint("x").dofadr[0], m.joint("z").dofadr[0]
+    d.qvel[x], opened = speed, 0
+    for _ in range(2000):
+        d.qfrc_applied[x], d.qfrc_applied[z] = 0.3 * (9.81 + 6.0), -6.0  # friction cancelled; pressed
+        mujoco.mj_step(m, d)
+        opened += d.ncon == 0
+    return 100.0 * opened / 2000
+
+
+def sliding_table() -> list[str]:
+    """The share of steps a sliding contact is open, MuJoCo alone, by its settings."""
+    lines = ["", "| MuJoCo alone: integrator, solref timeconst, solimp | no contact [%] |", "|---|---|"]
+    for integrator, timeconst, solimp in [
+        ("Euler", 0.02, "0.9 0.95 0.001"),  # MuJoCo's defaults
+        ("RK4", 0.02, "0.9 0.95 0.001"),
+        ("RK4", 0.002, "0.5 0.999 1e-5"),  # the plant's at dt = 1 ms
+        ("RK4", 0.02, "0.5 0.999 1e-5"),
+    ]:
+        share = sliding(integrator, timeconst, solimp)
+        lines.append(f"| {integrator}, {timeconst:g} s, ({solimp}) | {share:.1f} |")
+    return lines
 
 
 def figure(name: str, runs: dict[str, Result], out: Path) -> None:

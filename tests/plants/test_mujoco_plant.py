@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
-from helpers import PAPER, ROOT
-from pinforce.errors import PinforceError
+from helpers import PAPER, ROOT, assert_one_line_error
+from pinforce.errors import PinforceError, URDFError
 from pinforce.plants.drive import drive
-from pinforce.plants.mujoco_arm import MuJoCoModelError
 from pinforce.plants.mujoco_plant import MuJoCoPlant
+from pinforce.plants.mujoco_scene import MuJoCoModelError
 from pinforce.robot.model import Robot
 from pinforce.scenario.build import build
 from pinforce.scenario.load import load_scenario
@@ -66,7 +70,9 @@ def test_a_mesh_mujoco_cannot_read_is_one_line_and_mujoco_says_nothing(tmp_path,
     (tmp_path / "arm.urdf").write_text(urdf[:link] + broken + urdf[link:])
     robot = Robot.from_urdf(tmp_path / "arm.urdf", "tip", "xz")
     capfd.readouterr()
-    with pytest.raises(MuJoCoModelError, match=r"^MuJoCo cannot build the arm of .*arm\.urdf: ") as caught:
+    with pytest.raises(
+        URDFError, match=r"^the MuJoCo model of URDF .*arm\.urdf: MuJoCo cannot build it: "
+    ) as caught:
         MuJoCoPlant(robot, FreeSpace(2), np.zeros(3), 1e-3)
     assert "\n" not in str(caught.value)
     out, err = capfd.readouterr()
@@ -127,3 +133,62 @@ def test_the_circular_wall_s_turning_plate_is_a_still_surface_for_friction() -> 
     speed = float(np.linalg.norm(state.Xdot - (state.Xdot @ n_now) * n_now))  # the tool's sliding
     slip = d.efc_vel[contacts[0].efc_address + 1 : contacts[0].efc_address + 3]  # against the plate
     assert speed > 1.0 and abs(float(np.linalg.norm(slip)) - speed) <= 0.02 * speed
+
+
+def test_a_scenario_mujoco_cannot_build_is_exit_2_in_one_line_and_writes_nothing(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    urdf = (ROOT / "robots" / "planar3" / "planar3.urdf").read_text()
+    (tmp_path / "broken.stl").write_bytes(b"not a mesh at all")
+    link = urdf.index("</link>")
+    broken = '<collision><geometry><mesh filename="broken.stl"/></geometry></collision>'
+    (tmp_path / "arm.urdf").write_text(urdf[:link] + broken + urdf[link:])
+    scenario = (ROOT / "examples" / "scenarios" / "paper_mujoco.toml").read_text()
+    scenario = scenario.replace('urdf = "../../robots/planar3/planar3.urdf"', 'urdf = "arm.urdf"')
+    (tmp_path / "bad.toml").write_text(scenario)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pinforce", "run", "bad.toml", "--no-viewer", "--out", "out"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+    )
+    assert_one_line_error(proc, "the MuJoCo model of URDF", "arm.urdf", "MuJoCo cannot build it", "STL")
+    assert proc.stdout == "" and sorted(p.name for p in tmp_path.iterdir()) == [
+        "arm.urdf",
+        "bad.toml",
+        "broken.stl",
+    ]
+
+
+def test_the_tool_sits_at_the_end_effector_frame_in_any_posture() -> None:
+    import mujoco
+    import pinocchio as pin
+
+    setup = build(load_scenario(UR5_MUJOCO, overrides={"simulation.duration": 0.01}))
+    plant = setup.plant
+    assert isinstance(plant, MuJoCoPlant)
+    robot, data = setup.robot, mujoco.MjData(plant.model)
+    q = np.random.default_rng(7).uniform(-2.0, 2.0, robot.n)
+    data.qpos[plant.qadr] = q
+    mujoco.mj_kinematics(plant.model, data)
+    pdata = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, pdata, q)
+    ee = pdata.oMf[robot.frame_id]
+    np.testing.assert_allclose(data.geom_xpos[plant.tool], ee.translation, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(data.geom_xmat[plant.tool].reshape(3, 3), ee.rotation, rtol=0, atol=1e-12)
+
+
+def test_mujoco_s_direct_solref_stiffness_is_not_the_wall_s_spring() -> None:
+    """contact = "solref": the table fixed, solref = (−1500, −5); the spring acts on the contact's
+    acceleration, so the force is not kₙ·depth: over ur5_table's first second it is far from the
+    plate model's (measured over the whole run: +166 %), which is kₙ·depth within 1 %."""
+    forces = {}
+    for contact in ("plate", "solref"):
+        overrides = {"plant.contact": contact, "simulation.duration": 1.0}
+        setup = build(load_scenario(UR5_MUJOCO, overrides=overrides))
+        sim = setup.scenario.simulation
+        assert setup.plant is not None
+        run = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=sim.dt)
+        assert run.status == COMPLETED
+        forces[contact] = float(np.mean(-run.F @ setup.environment.unit_normal))
+    assert forces["solref"] > 1.5 * forces["plate"] > 0.0
