@@ -71,3 +71,11 @@ class ViewerError(PinforceError):
 
 class SweepError(PinforceError):
     """A sweep spec is missing, not valid TOML, or has an unknown key, an empty range or a bad value."""
+
+
+class SupervisorStop(PinforceError):
+    """A robot run was stopped by its safety supervisor, or by the robot itself: the arm was brought to
+    an orderly stop and left holding; the driver keeps the samples so far, which are written
+    (exit status 4)."""
+
+    exit_status = 4

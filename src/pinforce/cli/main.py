@@ -10,94 +10,34 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 from pinforce import signals
 from pinforce.cli import clock
-from pinforce.cli.arguments import SPEED_HELP, add_backend_argument, playback_speed
+from pinforce.cli.arguments import (
+    Parser,
+    add_backend_argument,
+    add_run_arguments,
+    add_viewer_arguments,
+    folder,
+)
 from pinforce.cli.exits import EXIT_OK, Exit, exit_status, guard
 from pinforce.cli.shipped import add_shipped_commands
 from pinforce.errors import PinforceError, SweepError
 from pinforce.shipped import find
 
 
-def add_run_arguments(parser: argparse.ArgumentParser) -> None:
-    """The flags of the run contract: --no-viewer, --out, --overwrite, --env, --hold, and a few more."""
-    parser.add_argument("--no-viewer", action="store_true", help="do not start the Meshcat viewer")
-    parser.add_argument(
-        "--out",
-        type=folder,
-        help="the run folder (default: a fresh one under runs/<scenario name>/; 'latest' points at it)",
-    )
-    parser.add_argument(
-        "--overwrite", action="store_true", help="replace the run already in --out (its files only)"
-    )
-    parser.add_argument(
-        "--env",
-        metavar="TYPE",
-        help="override the scenario's environment type (see `pinforce types environment`)",
-    )
-    parser.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a scenario key, e.g. --set controller.type=impedance --set 'controller.Kp=[400, 600]'",
-    )
-    add_viewer_arguments(parser)
-    parser.add_argument(
-        "--allow-unstable",
-        action="store_true",
-        help="run even if the law's stability preconditions are broken",
-    )
-    parser.add_argument(
-        "--reference",
-        action="store_true",
-        help="integrate with scipy's adaptive solve_ivp at tight tolerances (slow, for checks)",
-    )
-    add_backend_argument(parser)
-
-
 def overrides(args: argparse.Namespace) -> dict[str, Any]:
-    """The ``--set KEY=VALUE`` flags as dotted keys and values (see :mod:`pinforce.scenario.toml`)."""
+    """The ``--set KEY=VALUE`` flags as dotted keys and values (see :mod:`pinforce.scenario.toml`), and
+    those of ``--robot HOST`` (plant.type, plant.host) and ``--dry-run`` (plant.shadow)."""
     from pinforce.scenario.toml import parse_override
 
-    return dict(parse_override(text) for text in args.set)
-
-
-def add_viewer_arguments(parser: argparse.ArgumentParser) -> None:
-    """The live viewer's flags: --hold, --no-hold, --speed, --viewer-port."""
-    parser.add_argument(
-        "--hold", action="store_true", help="keep serving the viewer, replaying, until Ctrl-C"
-    )
-    parser.add_argument(
-        "--no-hold",
-        action="store_true",
-        help="play once and exit, even at a terminal (where the viewer otherwise stays up, "
-        "playing when a browser connects and on Enter)",
-    )
-    parser.add_argument("--speed", type=playback_speed, default=1.0, help=SPEED_HELP)
-    parser.add_argument(
-        "--viewer-port",
-        type=port_number,
-        default=None,
-        help="HTTP port of the live viewer (default: the first free one from 7000)",
-    )
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse, with a usage error as one line (and exit status 2)."""
-
-    def error(self, message: str) -> NoReturn:
-        print(f"pinforce: error: {message} (see {self.prog} --help)", file=sys.stderr)
-        sys.exit(2)
-
-
-def folder(text: str) -> Path:
-    """A folder argument: not empty (an empty one would mean the current folder)."""
-    if not text.strip():
-        raise argparse.ArgumentTypeError("the folder is empty; give a path")
-    return Path(text)
+    out: dict[str, Any] = dict(parse_override(text) for text in args.set)
+    if getattr(args, "robot", None):
+        out.update({"plant.type": "franka", "plant.host": args.robot})
+    if getattr(args, "dry_run", False):
+        out["plant.shadow"] = True
+    return out
 
 
 def interactive(args: argparse.Namespace) -> bool:
@@ -105,17 +45,6 @@ def interactive(args: argparse.Namespace) -> bool:
     and neither --hold nor --no-hold was given."""
     at_terminal = sys.stdin.isatty() and sys.stdout.isatty()
     return at_terminal and not os.environ.get("CI") and not (args.hold or args.no_hold)
-
-
-def port_number(text: str) -> int:
-    """A TCP port, 1 to 65535 (argparse refuses anything else with exit status 2)."""
-    try:
-        port = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a port number") from None
-    if not 1 <= port <= 65535:
-        raise argparse.ArgumentTypeError(f"port {port} is out of range; give 1 to 65535")
-    return port
 
 
 def run(args: argparse.Namespace) -> int:

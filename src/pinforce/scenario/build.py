@@ -6,7 +6,8 @@ controller (from its own type's ``from_params``) → its preconditions → its m
 error and posture term ([controller.nullspace]) → the step-size preflight
 (:mod:`pinforce.scenario.preflight`) → the decorators of [monitor] and [adaptation],
 [uncertainty] and [passivity], innermost first: the monitor, noise, delay, the
-monitor's force sensor, saturation, the passivity observer. Nothing here knows a type.
+monitor's force sensor, saturation, the passivity observer → the plant
+([plant], where the torques go). Nothing here knows a type.
 """
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pinforce.context import ControllerContext, EnvironmentContext, TrajectoryContext
+from pinforce.context import ControllerContext, EnvironmentContext, PlantContext, TrajectoryContext
 from pinforce.control.base import Controller, Precondition
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.control.nullspace import NullSpacePosture
 from pinforce.control.uncertainty import Delayed, ModelGravity, NoisyMeasurement, Saturated, scaled_model
 from pinforce.errors import ScenarioError, UnstableGains, UnstableStep
 from pinforce.monitoring.monitor import at_cap, force_sensor, monitored, observed, sensing
+from pinforce.plants.base import Plant
 from pinforce.robot.model import Robot
 from pinforce.robot.payload import with_payload
 from pinforce.robot.reach import check_reachable, solve_task_ik
@@ -33,6 +35,24 @@ from pinforce.simulation.stability import reference_states
 from pinforce.world.environments.base import Environment
 from pinforce.world.trajectories.base import Trajectory
 from pinforce.world.trajectories.oriented import Oriented, orientation_of
+
+
+def check_command_shape(
+    law: Controller, name: str, robot: Robot, q0: np.ndarray, trajectory: Trajectory
+) -> None:
+    """A plug-in law's command at the start, (q0, 0) and Xd(0), must have shape (n,): else one line
+    (exit status 2) before any step and any torque. The law evaluated is a copy, so that a law with a
+    state starts the run as built; pinforce's own laws, known to give (n,), are not evaluated."""
+    if ":" not in name:
+        return
+    import copy
+
+    U = np.asarray(copy.deepcopy(law).compute(robot.update(q0, np.zeros(robot.n)), trajectory.sample(0.0)).U)
+    if U.shape != (robot.n,):
+        raise ScenarioError(
+            f"the law '{name}' returns a command of shape {U.shape}; it must be ({robot.n},), one torque "
+            "per joint: fix its compute"
+        )
 
 
 @dataclass
@@ -47,6 +67,7 @@ class Setup:
     lyapunov: Lyapunov | None
     linear_loop: ClosedLoop | None = None  # what the step-size preflight linearises
     step: StepCheck | None = None  # the step-size preflight, unless instability was allowed
+    plant: Plant | None = None  # where the torques go ([plant]); built last, once the run is accepted
 
     @property
     def environment(self) -> Environment:
@@ -118,6 +139,7 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
     model = scaled_model(robot, s.uncertainty.mass_scale)
     context = ControllerContext(robot, s.folder, trajectory, environment, model, q0)
     law, preconditions = build_law(s, context, allow_unstable)
+    check_command_shape(law, s.controller.name, robot, q0, trajectory)
     modelled = with_model(law, s, model, q0)
     controller = decorate(modelled, s, robot, model, context)
     check_memory(s, robot, controller)
@@ -137,8 +159,15 @@ def build(scenario: Scenario, allow_unstable: bool = False) -> Setup:
             )
             step = None
     loop = ClosedLoop(robot, controller, environment, trajectory)
+    plant = build_plant(s, PlantContext(robot, s.folder, trajectory, environment, model, q0, s.simulation))
     warn_ignored(s)  # the run goes ahead: the keys it does not read, in one line
-    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step)
+    return Setup(s, robot, loop, q0, preconditions, law.lyapunov(environment), linear, step, plant)
+
+
+def build_plant(scenario: Scenario, context: PlantContext) -> Plant:
+    """The scenario's plant ([plant], pinforce's own by default), from its type's ``from_params``."""
+    p = scenario.plant
+    return p.cls.from_params(p.params, context)
 
 
 def build_environment(scenario: Scenario, robot: Robot, given: Trajectory) -> Environment:

@@ -1,5 +1,9 @@
 """A run from a built scenario: simulate, then write the contract files into its run folder.
 
+Where the torques go is the scenario's plant ([plant]): pinforce's own runs through
+:func:`~pinforce.simulation.simulate.simulate` as it always has; any other plant is driven by
+the sampled driver (:func:`~pinforce.plants.drive.drive`), whose Result is the same kind.
+
 Signals (:mod:`pinforce.signals`): from the moment the stepping loop ends until the
 files are in the run folder, a signal is only noted, and acted on once they are.
 """
@@ -30,11 +34,12 @@ from pinforce.scenario.preflight import diagnose
 from pinforce.simulation.drift import joint_drift, tool_rotation
 from pinforce.simulation.limits import limit_excess
 from pinforce.simulation.loop import NonFiniteCommand
-from pinforce.simulation.result import COMPLETED, DIVERGED, Result
+from pinforce.simulation.result import COMPLETED, DIVERGED, STOPPED, Result
 from pinforce.simulation.simulate import simulate, simulate_adaptive
 
 if TYPE_CHECKING:
     from pinforce.viewing.worker import FigureWorker
+OWN_PLANT = "pinforce"  # [plant] type of pinforce's own plant: simulate itself, as before the seam
 
 
 def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
@@ -76,6 +81,8 @@ def describe(setup: Setup, Xd: np.ndarray) -> dict[str, Any]:
         "effort_limit_nm": robot.effort_limit.tolist(),
         "dof": robot.n,
         "trajectory": s.trajectory.name,
+        "plant": s.plant.name,
+        **(setup.plant.describe() if setup.plant is not None else {}),
         "nullspace_posture_term": bool(s.nullspace.enabled),
         "step_preflight": setup.step.summary() if setup.step is not None else None,
         **(robot.source.describe() if robot.source is not None else {}),
@@ -107,6 +114,11 @@ def run_simulation(
     )
     choice, compile_time_s = Choice("python"), None
     if reference:
+        if setup.scenario.plant.name != OWN_PLANT:
+            raise PinforceError(
+                f"the reference solution integrates pinforce's own plant, not the plant "
+                f"'{setup.scenario.plant.name}': run without --reference"
+            )
         if setup.scenario.monitor.enabled or setup.scenario.passivity.enabled:
             raise PinforceError(
                 "the monitor and the passivity observer act at control instants; the reference "
@@ -114,6 +126,13 @@ def run_simulation(
             )
         if backend == "compiled":
             raise PinforceError("--reference integrates on the Python path; drop --backend compiled")
+    elif setup.scenario.plant.name != OWN_PLANT:  # the compiled loop integrates pinforce's own plant
+        if backend == "compiled":
+            raise PinforceError(
+                f"the compiled backend integrates pinforce's own plant, not the plant "
+                f"'{setup.scenario.plant.name}': run without --backend compiled"
+            )
+        choice = Choice("python", f"the plant '{setup.scenario.plant.name}' is driven on the Python path")
     else:
         choice = choose(setup.loop, backend)
     if choice.backend == "compiled":
@@ -128,6 +147,11 @@ def run_simulation(
     elif reference:
         signals.simulation_started()
         result = simulate_adaptive(setup.loop, setup.q0, **common)
+    elif setup.scenario.plant.name != OWN_PLANT and setup.plant is not None:  # the plant seam
+        from pinforce.plants.drive import drive_setup
+
+        signals.simulation_started()
+        result = drive_setup(setup, progress)
     else:
         signals.simulation_started()
         result = simulate(
@@ -216,8 +240,8 @@ def write_outputs(
             return folder.commit(complete=result.status == COMPLETED)
         except OSError as exc:  # a full disk, a quota, a folder made read-only: never a bug of pinforce
             folder.discard()
-            status = 1 if result.status == DIVERGED else 2
-            news = f"{result.message}; but " if status == 1 else ""
+            status = {DIVERGED: 1, STOPPED: 4}.get(result.status, 2)
+            news = f"{result.message}; but " if status != 2 else ""
             raise UnwritableFolder(
                 f"{news}the run could not be written into {folder.path}: {exc.strerror}; nothing of it was "
                 "kept (free some space or choose another --out)",
@@ -233,6 +257,8 @@ def _write_files(result: Result, setup: Setup, out: Path, worker: FigureWorker |
     sent = worker is not None and worker.send((result, out))
     try:
         result.save(out)
+        if setup.plant is not None:
+            setup.plant.write(out)  # a plant's own files (a robot's move to the start)
     finally:  # the worker done, or ended, before anything else touches the folder (a full disk, say)
         drawn = worker is not None and sent and worker.wait()
     if not drawn:
