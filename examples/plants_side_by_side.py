@@ -161,8 +161,9 @@ def sliding_table() -> list[str]:
 
 
 def figure(name: str, runs: dict[str, Result], out: Path) -> None:
-    """The task-space path of each plant and the reference (the first two task axes)."""
-    fig, ax = plt.subplots(figsize=(5, 5))
+    """The task-space path of each plant and the reference (the first two task axes), and beside it
+    the distance between the two plants' paths over time, |X_mujoco − X_pinforce| [mm]."""
+    fig, (ax, gap) = plt.subplots(1, 2, figsize=(10, 4.5))
     first = next(iter(runs.values()))
     ax.plot(first.Xd[:, 0], first.Xd[:, 1], "k--", lw=1, label="reference Xd")
     for label, result in runs.items():
@@ -172,6 +173,12 @@ def figure(name: str, runs: dict[str, Result], out: Path) -> None:
     ax.set_ylabel("task axis 2 [m]")
     ax.set_title(f"{name}: the path on both plants (μ = 0)")
     ax.legend(loc="best", fontsize=8)
+    ours, theirs = runs["pinforce"], runs["mujoco"]
+    n = min(len(ours.t), len(theirs.t))
+    gap.plot(theirs.t[:n], 1e3 * np.linalg.norm(theirs.X[:n] - ours.X[:n], axis=1), lw=1.2)
+    gap.set_xlabel("t [s]")
+    gap.set_ylabel("|X_mujoco − X_pinforce| [mm]")
+    gap.set_title("the two plants' paths apart")
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -6,10 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import record_reference
+import tomllib
 
 from helpers import ROOT
 
-SHIPPED = sorted(p.name for p in (ROOT / "examples" / "scenarios").glob("*.toml"))
+SHIPPED = sorted(  # pinforce's plant's; a MuJoCo variant is held to its twin by tests/plants
+    p.name
+    for p in (ROOT / "examples" / "scenarios").glob("*.toml")
+    if tomllib.loads(p.read_text()).get("plant", {}).get("type", "pinforce") == "pinforce"
+)
 
 
 def test_every_shipped_scenario_has_a_reference_run() -> None:

@@ -49,7 +49,9 @@ def test_draws_follow_the_seed(tmp_path: Path) -> None:
     assert other != draws
 
 
-@pytest.mark.parametrize(("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4), ("monitor", 101)])
+@pytest.mark.parametrize(
+    ("name", "runs"), [("study", 180), ("table", 20), ("tiny", 4), ("monitor", 101), ("plants", 4)]
+)
 def test_shipped_specs_expand_into_valid_runs(name: str, runs: int) -> None:
     """Each run's scenario is validated on the way. Only the study's chattering part sets a key that
     some of its runs do not read, knowingly: law (8) is its flat series across the boundary layer."""
@@ -62,7 +64,7 @@ def test_shipped_specs_expand_into_valid_runs(name: str, runs: int) -> None:
     assert [str(w.message).partition(", ")[2].partition(" is set")[0] for w in caught] == (
         expected if name == "study" else []
     )
-    assert {p.stem for p in path.parent.glob("*.toml")} == {"study", "table", "tiny", "monitor"}
+    assert {p.stem for p in path.parent.glob("*.toml")} == {"study", "table", "tiny", "monitor", "plants"}
 
 
 def test_a_base_scenario_that_is_not_toml_is_named(tmp_path: Path) -> None:
