@@ -35,7 +35,7 @@ with pinforce.guard():  # bad input: one line on stderr and exit status 2, no tr
         for condition in setup.preconditions:  # the law's own stability conditions, e.g. (10) for law (8)
             print(condition.describe())
 
-        # The stepping loop, compiled where it can be; a diverging run or Ctrl-C still returns what it recorded.
+        # The stepping loop, compiled where it can be; a divergence or Ctrl-C still returns what it recorded.
         result = pinforce.run_simulation(setup, reference=args.reference, backend=args.backend)
         # All the files or none, the folder's previous run kept until they are (Ctrl-C waits for them).
         where = pinforce.write_outputs(result, setup, folder)

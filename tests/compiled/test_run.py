@@ -5,14 +5,20 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import tomllib
 
 import pinforce
 from helpers import PAPER, ROOT
 from pinforce.compiled.run import CompiledRun, unsupported
 from pinforce.scenario.run import explain_divergence
 
+# pinforce's plant's (a MuJoCo variant's law compiled on its plant: tests/plants/test_compiled_law.py)
 SHIPPED = [
-    *sorted((ROOT / "examples" / "scenarios").glob("*.toml")),
+    *sorted(
+        p
+        for p in (ROOT / "examples" / "scenarios").glob("*.toml")
+        if tomllib.loads(p.read_text()).get("plant", {}).get("type", "pinforce") == "pinforce"
+    ),
     ROOT / "examples" / "plugins" / "joint_pd_on_ball.toml",  # a plug-in law with a state, and a wall
 ]
 VARIANTS = {

@@ -3,8 +3,8 @@
 Every shipped scenario, and the paper's scenario under each controller, environment,
 integrator and uncertainty decorator. The first five were recorded before the loop
 was optimised (issue 6), the others before the seams were opened (issue 9), the pose
-tasks' (ur5_table_pose ... kinova_table_pose) when they were shipped (issue 12), each
-from the code of its day: do not re-record to make a failing comparison pass.
+tasks' (ur5_table_pose ... kinova_table_pose) when they were shipped (issue 12), fr3_table
+when it was (issue 24), each from the code of its day: do not re-record to make a failing comparison pass.
 
 Usage: python tests/data/record_reference.py LABEL ...  (adds or replaces those runs
 in tests/data/reference_runs.npz; a new label only)
@@ -52,6 +52,7 @@ RUNS: dict[str, tuple[str, dict[str, Any], int]] = {
     "ur5_table_turning": ("ur5_table_turning.toml", {}, 20),
     "panda_table_pose": ("panda_table_pose.toml", {}, 20),
     "kinova_table_pose": ("kinova_table_pose.toml", {}, 40),
+    "fr3_table": ("fr3_table.toml", {}, 20),  # issue 24: franky-sim's FR3 (its URDF a package's)
     "paper_none": (PAPER, {"environment.type": "none", "simulation.duration": 0.5}, 10),
     "paper_pd": (PAPER, {"controller.type": "pd"}, 10),
     "paper_impedance": (PAPER, {"controller.type": "impedance"}, 10),
@@ -101,10 +102,11 @@ RUNS: dict[str, tuple[str, dict[str, Any], int]] = {
 
 
 def run(label: str) -> pinforce.Result:
-    """Run ``label`` of :data:`RUNS` with today's code."""
+    """Run ``label`` of :data:`RUNS` with today's code, on the Python path (the compiled one is held to
+    it by tests/compiled/test_run.py)."""
     file, overrides, _ = RUNS[label]
     scenario = pinforce.load_scenario(SCENARIOS / file, overrides=overrides)
-    return pinforce.run_simulation(pinforce.build(scenario, allow_unstable=True))
+    return pinforce.run_simulation(pinforce.build(scenario, allow_unstable=True), backend="python")
 
 
 def main(labels: list[str]) -> None:

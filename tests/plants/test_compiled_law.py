@@ -25,7 +25,7 @@ def test_the_compiled_law_on_the_mujoco_plant_is_its_python_form(path, duration)
     overrides = {"plant.type": "mujoco", "simulation.duration": duration}
     python = build(load_scenario(path, overrides=overrides))
     sim = python.scenario.simulation
-    law = CompiledLaw(python.loop.controller, python.loop.robot)
+    law = CompiledLaw(python.loop.controller, python.loop.robot, python.loop.trajectory.sample(0.0))
     assert python.plant is not None
     ours = drive(python.loop, python.plant, python.q0, duration=sim.duration, period=sim.dt)
     for k in range(0, len(ours.t), 37):  # the compiled law at the Python run's own states
@@ -46,8 +46,7 @@ def test_the_compiled_law_on_the_mujoco_plant_is_its_python_form(path, duration)
 
 
 def test_a_law_without_a_compiled_form_is_refused_in_one_line() -> None:
-    setup = build(
-        load_scenario(PAPER, overrides={"controller.type": "impedance", "simulation.duration": 0.01})
-    )
-    with pytest.raises(PinforceError, match=r"has no compiled form .*: drive it as Python, the default$"):
-        CompiledLaw(setup.loop.controller, setup.loop.robot)
+    """The monitor's law does not run on symbols (yet): one line naming it."""
+    setup = build(load_scenario(ROOT / "examples" / "monitor" / "monitor_step.toml"))
+    with pytest.raises(PinforceError, match=r"\(Observed\) did not run on CasADi symbols"):
+        CompiledLaw(setup.loop.controller, setup.loop.robot, setup.loop.trajectory.sample(0.0))

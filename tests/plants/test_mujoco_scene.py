@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from helpers import ROOT
+from helpers import ROOT, ulps
 from pinforce.plants.mujoco_scene import Scene
 from pinforce.robot.model import Robot
 
@@ -34,7 +34,7 @@ def test_a_task_point_takes_the_other_world_axis_from_the_tool_at_the_start() ->
     pin.framesForwardKinematics(robot.model, data, Q0)
     tool = data.oMf[robot.frame_id].translation
     np.testing.assert_array_equal(scene.world_point([0.3, -0.2]), [0.3, tool[1], -0.2])
-    np.testing.assert_allclose(scene.world_direction([3.0, 4.0]), [0.6, 0.0, 0.8], rtol=0, atol=4e-16)
+    np.testing.assert_allclose(scene.world_direction([3.0, 4.0]), [0.6, 0.0, 0.8], rtol=0, atol=ulps(1.0))
 
 
 def test_a_spring_mount_slides_along_the_stiffness_eigenvectors_with_its_eigenvalues() -> None:

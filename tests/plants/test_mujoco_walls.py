@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from helpers import PAPER, ROOT
+from helpers import PAPER, ROOT, ulps
 from pinforce.plants.mujoco_plant import MuJoCoPlant
 from pinforce.plants.mujoco_scene import TOUCHING, MuJoCoModelError, Scene
 from pinforce.plants.mujoco_walls import build_geometry
@@ -30,7 +30,7 @@ def test_the_table_s_plate_starts_pushed_in_by_the_tool_s_depth() -> None:
     ((adr, axis),) = next(iter(plant.slides.values()))
     assert depth == pytest.approx(0.006, abs=1e-4)
     assert plant.data.qpos[adr] == pytest.approx(depth - TOUCHING, abs=1e-12)
-    np.testing.assert_allclose(axis, -env.unit_normal, atol=1e-15)
+    np.testing.assert_allclose(axis, -env.unit_normal, atol=ulps(env.unit_normal))
     assert plant.model.jnt_stiffness[plant.model.jnt_qposadr.tolist().index(adr)] == env.normal_stiffness
     plant.close()
 

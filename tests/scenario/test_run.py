@@ -102,7 +102,7 @@ def test_format_summary_names_the_law_actually_run(runs) -> None:
     assert "law (8)" not in impedance
     assert len(robust.splitlines()) == 3 and "error rms" in robust.splitlines()[1]
     assert robust.splitlines()[2].startswith("  backend: compiled (its native code built or loaded in")
-    assert "backend: python, as the controller 'impedance control' (ImpedanceController)" in impedance
+    assert impedance.splitlines()[2].startswith("  backend: compiled")  # impedance has its form too
     assert "orientation" not in robust + impedance  # position tasks
 
 

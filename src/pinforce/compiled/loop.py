@@ -20,6 +20,7 @@ environment, the dynamics' closure or an integrator.
 
 from __future__ import annotations
 
+from itertools import pairwise
 from typing import Any, NamedTuple
 
 import casadi as ca
@@ -38,6 +39,16 @@ Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its o
 CALL_FROM = 6  # [joints] from this many on, the step calls one evaluation (SymbolicLoop.stage)
 
 
+def reference_of(r: Sym, start: int, p: int, pose: bool) -> Reference:
+    """The reference stored from ``start`` in r, as :func:`flat_reference` lays it out."""
+    Xd, Xd_dot, Xd_ddot = (r[start + i * p : start + (i + 1) * p] for i in range(3))
+    if not pose:
+        return Reference(Xd, Xd_dot, Xd_ddot)
+    at = start + 3 * p
+    R_d = ca.reshape(r[at : at + 9], 3, 3)
+    return Reference(Xd, Xd_dot, Xd_ddot, R_d, r[at + 9 : at + 12], r[at + 12 : at + 15])
+
+
 def flat_reference(samples: Samples) -> np.ndarray:
     """The reference at N samples as the compiled step reads it (N, Layout.reference): Xd, Ẋd, Ẍd,
     and a pose task's R_d column by column, ω_d and ω̇_d."""
@@ -47,6 +58,11 @@ def flat_reference(samples: Samples) -> np.ndarray:
         R_d = np.asarray(samples.R_d)
         parts += [R_d.transpose(0, 2, 1).reshape(len(R_d), 9), samples.omega_d, samples.omega_d_dot]
     return np.hstack(parts)
+
+
+def flat_sample(ref: Reference) -> np.ndarray:
+    """One reference sample as :func:`flat_reference` lays it out."""
+    return flat_reference(Samples._make(None if x is None else np.asarray(x)[None] for x in ref))[0]
 
 
 def _draws(calls: list[Draw]) -> Sym:
@@ -217,16 +233,6 @@ class SymbolicLoop:
         now = states(loop.law)
         return ca.vertcat(*(ca.vec(_sx(now[name])) for name in self.discrete.names))
 
-    def _reference(self, r: Sym, start: int) -> Reference:
-        """The reference stored from ``start`` in r, as :func:`flat_reference` lays it out."""
-        p = self.layout.p
-        Xd, Xd_dot, Xd_ddot = (r[start + i * p : start + (i + 1) * p] for i in range(3))
-        if not self.layout.pose:
-            return Reference(Xd, Xd_dot, Xd_ddot)
-        at = start + 3 * p
-        R_d = ca.reshape(r[at : at + 9], 3, 3)
-        return Reference(Xd, Xd_dot, Xd_ddot, R_d, r[at + 9 : at + 12], r[at + 12 : at + 15])
-
     def _held(self, values: Sym) -> ControlOutput:
         """The held (U, terms) stored in ``values``."""
         n = self.layout.n
@@ -239,7 +245,7 @@ class SymbolicLoop:
         q, v, P, d = _sym("q", L.n), _sym("v", L.n), _sym("P", L.params), _sym("d", L.discrete)
         r: Sym = _sym("ref", L.reference)
         loop = self._inline(P, d)
-        first = loop.evaluate(0.0, q, v, None, self._reference(r, 0))
+        first = loop.evaluate(0.0, q, v, None, reference_of(r, 0, L.p, L.pose))
         outputs = [first.a, first.control.U, first.F, *first.control.terms]
         self.evaluation_draws = list(loop.draws)
         return ca.Function("evaluation", [q, v, r, P, d, _draws(loop.draws)], outputs)
@@ -255,7 +261,9 @@ class SymbolicLoop:
             r: Sym = _sym("ref", L.reference)
             command = _sym("held", L.held) if held else None
             loop = self._inline(P)
-            ev = loop.evaluate(0.0, q, v, self._held(command) if held else None, self._reference(r, 0))
+            ev = loop.evaluate(
+                0.0, q, v, self._held(command) if held else None, reference_of(r, 0, L.p, L.pose)
+            )
             outputs = [ev.a, ev.state.X, ev.state.Xdot, ev.control.U, ev.F, *ev.control.terms, loop.T]
             inputs = [q, v, r, P] + ([command] if held else [])
             self._stages[held] = ca.Function(
@@ -273,7 +281,7 @@ class SymbolicLoop:
         q, v = x[:n], x[n : 2 * n]
         before, d = x[2 * n : 2 * n + L.held], x[2 * n + L.held :]
         refs = [
-            self._reference(r, 1 + L.reference * i) for i in range(3 if L.rk4 else 1)
+            reference_of(r, 1 + L.reference * i, L.p, L.pose) for i in range(3 if L.rk4 else 1)
         ]  # t [, t + h/2, t + h]
         loop = self._loop(P, d)
         held: ControlOutput | None = None
@@ -297,11 +305,9 @@ class SymbolicLoop:
         return ca.Function("step", [x, r, P, w], [x_next, sample], {"cse": True})
 
     def _split(self, values: Sym) -> list[Sym]:
-        out, start = [], 0
-        for size in self.layout.terms:
-            out.append(values[start : start + size])
-            start += size
-        return out
+        """The terms, each its slice of ``values``."""
+        ends = [int(e) for e in np.cumsum([0, *self.layout.terms])]
+        return [values[a:b] for a, b in pairwise(ends)]
 
     def run(self, samples: int) -> ca.Function:
         """(x0, R (r, samples), P, W (draws, samples)) → (the samples (sample, samples), the states

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinforce.compiled.codegen import compiled
-from pinforce.compiled.loop import Layout, SymbolicLoop, flat_reference
+from pinforce.compiled.loop import Layout, SymbolicLoop, flat_reference, flat_sample
 from pinforce.compiled.symbolic import unsupported as unsupported_robot
 from pinforce.compiled.traced import Packing
 from pinforce.control.base import Controller
@@ -31,7 +31,6 @@ from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, Result
 from pinforce.simulation.simulate import diverged_message, divergence, steps_of
 from pinforce.world.environments.base import Environment
-from pinforce.world.trajectories.base import Samples
 
 
 def unsupported(loop: ClosedLoop) -> str:
@@ -92,7 +91,7 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
         )
     )
     d = discrete.pack(start, "law's state")
-    r = flat_reference(Samples._make(None if x is None else np.asarray(x)[None] for x in ref))[0]
+    r = flat_sample(ref)
     a, U, F = (np.array(x).ravel() for x in evaluation(q, v, r, P, d, w)[:3])
     pairs = ((a, expected.a), (U, expected.control.U), (F, expected.F))
     for name, (value, number) in zip(("q̈", "U", "F"), pairs, strict=True):

@@ -30,8 +30,9 @@ LAW = Key(
     "law",
     "string",
     "python",
-    doc="the law the driver calls once per control period: python (its compute) or compiled (native code)",
-    choices=("python", "compiled"),
+    doc="the law the driver calls once per control period: python (its compute), compiled (native code) "
+    "or auto (compiled where the law has a form, else python)",
+    choices=("python", "compiled", "auto"),
 )
 
 

@@ -1,29 +1,35 @@
-"""The law's compiled form on any plant: native code of one kinematic state, called by the sampled
-driver (:mod:`pinforce.plants.drive`) once per control period.
+"""The law's compiled form on any plant: native code of the law at one measured state, called by the
+sampled driver (:mod:`pinforce.plants.drive`) once per control period.
 
-The law's symbolic form (:func:`pinforce.compiled.forms.controller_form`: law (8)-(9), PD, sliding
-mode, each with or without the null-space posture term, or a law that opted in with
-``symbolic = True``) is built on the symbols of one state and one reference sample,
+The law is the run's own object evaluated on symbols (:mod:`pinforce.compiled.traced`), as the
+compiled loop evaluates it: its numbers the parameters P, its states across calls (``STATE``) an
+input and an output, its random generators' draws an input (drawn here from the law's own
+generators, in the order its calls make them), and its kinematic state that of its own model at the
+measured (q, q̇), on symbols:
 
-    inputs   q (n), q̇ (n), X (p), Ẋ = J q̇ (p), J (p, n), G (n), M (n, n), Xd, Ẋd, Ẍd (p),
-             P (the law's numbers)
-    outputs  U (n), then the law's terms, in the order of its ``terms``
+    (q (nq), q̇ (n), the reference (Xd, Ẋd, Ẍd [, R_d, ω_d, ω̇_d]), P, states, draws)
+        → (U (n), the law's terms, the states after the call)
 
-and compiled to C (:func:`pinforce.compiled.codegen.compiled`, cached). The kinematics stay
-Pinocchio's, at the measured (q, q̇); M = CRBA(q) of the law's own model (a null-space law's
-``robot``) enters only through the null-space term's M⁻¹Jᵀ (solve(B) = M \\ B). The Python law and
-this code compute the same formulas in the same order (tests/plants/test_compiled_law.py: equal
-to 1e-9 on the MuJoCo plant).
+compiled to C (:func:`pinforce.compiled.codegen.compiled`, cached). It is checked against the Python
+law at a test state before use, as the compiled loop is (tests/plants/test_compiled_law.py: equal to
+1e-9 on the MuJoCo plant).
 """
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
+import casadi as ca
 import numpy as np
+import pinocchio as pin
 
+from pinforce.compiled.codegen import compiled
+from pinforce.compiled.loop import flat_sample, reference_of
+from pinforce.compiled.traced import Packing, Traced, on_symbols
 from pinforce.control.base import Controller, ControlOutput
 from pinforce.errors import PinforceError
+from pinforce.parameters import generators, set_states, states
 from pinforce.robot.model import KinematicState, Robot
 from pinforce.world.trajectories.base import Reference
 
@@ -31,53 +37,66 @@ from pinforce.world.trajectories.base import Reference
 class CompiledLaw:
     """``controller``'s law as native code; called as the law is, ``law(state, ref) -> ControlOutput``.
 
-    Raises :class:`PinforceError` (one line) for a law that has no compiled form, or a pose task."""
+    Raises :class:`PinforceError` (one line) for a law that does not run on symbols, or gives other
+    numbers there; ``ref`` is a reference sample to check it at."""
 
-    def __init__(self, controller: Controller, robot: Robot) -> None:
-        import casadi as ca
-
-        from pinforce.compiled.codegen import compiled
-        from pinforce.compiled.forms import controller_form
-
-        form = controller_form(controller)
-        if form is None:
-            raise PinforceError(
-                f"the law '{controller.title}' has no compiled form (a decorated or plug-in law without "
-                "symbolic = True): drive it as Python, the default"
+    def __init__(self, controller: Controller, robot: Robot, ref: Reference) -> None:
+        self.controller, self.robot = controller, robot
+        self.P = Packing.of(controller.parameters()).pack(controller.parameters(), "law")
+        start = {name: np.array(value, dtype=float) for name, value in states(controller).items()}
+        self.discrete = Packing.of(start)
+        self.d = self.discrete.pack(start, "law's state")
+        self.generators = generators(controller)
+        traced = Traced({id(g): path for path, g in self.generators.items()})
+        q, v = ca.SX.sym("q", robot.model.nq), ca.SX.sym("v", robot.n)
+        r = ca.SX.sym("r", flat_sample(ref).size)
+        P, d = ca.SX.sym("P", self.P.size), ca.SX.sym("d", self.d.size)
+        what = f"the controller '{controller.label}' ({type(controller).__name__})"
+        with on_symbols(what):
+            law = traced.on(controller, Packing.of(controller.parameters()), P)
+            set_states(law, self.discrete.symbols(d))
+            U, terms = law.compute(
+                traced.model(robot).update(q, v), reference_of(r, 0, robot.p, bool(robot.r))
             )
-        if robot.r:
-            raise PinforceError("the compiled law on a plant drives position tasks only; this is a pose task")
-        n, p = robot.n, robot.p
-        self.model: Robot = getattr(controller, "robot", None) or robot  # whose M the law solves with
-        self.P = np.asarray(form.pack(controller), dtype=float)
-        sym: Any = ca.SX.sym  # CasADi symbols stand where the law takes arrays
-        q, v, X, Xdot, G = sym("q", n), sym("v", n), sym("X", p), sym("Xdot", p), sym("G", n)
-        J, M, P = sym("J", p, n), sym("M", n, n), sym("P", self.P.size)
-        Xd, Xd_dot, Xd_ddot = sym("Xd", p), sym("Xd_dot", p), sym("Xd_ddot", p)
-        state = KinematicState(q, v, X, Xdot, J, G)
-        out = form.build(P, state, Reference(Xd, Xd_dot, Xd_ddot), p, lambda B: ca.solve(M, B))
-        outputs = [out.U, *(ca.densify(ca.SX(t)) for t in out.terms)]
-        function = ca.Function(
-            "pinforce_law", [q, v, X, Xdot, J, G, M, Xd, Xd_dot, Xd_ddot, P], [ca.densify(o) for o in outputs]
-        )
-        self.call = compiled(function)
+        now = states(law)
+        after = [ca.vec(ca.SX(now[name])) for name in self.discrete.names]
+        self.draws = [(draw.path, draw.size) for draw in traced.draws]
+        w = ca.vertcat(*(draw.symbol for draw in traced.draws)) if traced.draws else ca.SX.sym("w", 0)
+        outputs = [ca.densify(ca.SX(x)) for x in (U, *terms)] + [ca.vertcat(*after) if after else ca.SX(0, 1)]
+        self.call = compiled(ca.Function("pinforce_law", [q, v, r, P, d, w], outputs))
+        self._check(ref)
+
+    def _check(self, ref: Reference) -> None:
+        """The compiled law against the Python law at a test state, its states and generators as they
+        were after; a :class:`PinforceError` naming the law if U differs."""
+        robot, law = self.robot, self.controller
+        q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
+        state = robot.update(q, np.linspace(-0.2, 0.2, robot.n))
+        kept = {path: copy.deepcopy(g.bit_generator.state) for path, g in self.generators.items()}
+        start = {name: np.array(value, dtype=float) for name, value in states(law).items()}
+        expected = law.compute(state, ref).U
+        set_states(law, start)
+        for path, g in self.generators.items():
+            g.bit_generator.state = kept[path]
+        got = self._evaluate(state, ref, copies=True).U
+        set_states(law, start)
+        if not np.abs(got - expected).max() <= 1e-9 * (1.0 + float(np.abs(expected).max())):
+            raise PinforceError(
+                f"the law '{law.label}' gives another U on CasADi symbols than on numbers (a float() or a "
+                "branch on a value: write it with pinforce.ops, docs/extending.md): drive it as Python"
+            )
+
+    def _evaluate(self, state: KinematicState, ref: Reference, copies: bool = False) -> ControlOutput:
+        drawn = {p: copy.deepcopy(g) for p, g in self.generators.items()} if copies else self.generators
+        w = np.concatenate([np.zeros(0)] + [drawn[path].standard_normal(size) for path, size in self.draws])
+        values = self.call(state.q, state.v, flat_sample(ref), self.P, self.d, w)
+        *outputs, d = values
+        if not copies:
+            self.d = np.asarray(d).reshape(-1)
+        terms: list[Any] = [
+            float(t[0, 0]) if t.size == 1 else t.reshape(-1) for t in (np.asarray(x) for x in outputs[1:])
+        ]
+        return ControlOutput(np.asarray(outputs[0]).reshape(-1), tuple(terms))
 
     def __call__(self, state: KinematicState, ref: Reference) -> ControlOutput:
-        M = self.model.mass_matrix(state.q)
-        values = self.call(
-            state.q,
-            state.v,
-            state.X,
-            state.Xdot,
-            state.J,
-            state.G,
-            M,
-            ref.Xd,
-            ref.Xd_dot,
-            ref.Xd_ddot,
-            self.P,
-        )
-        terms: list[Any] = [
-            float(v[0, 0]) if v.size == 1 else v.reshape(-1) for v in (np.asarray(t) for t in values[1:])
-        ]
-        return ControlOutput(np.asarray(values[0]).reshape(-1), tuple(terms))
+        return self._evaluate(state, ref)

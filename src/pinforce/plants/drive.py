@@ -40,20 +40,30 @@ if TYPE_CHECKING:
     from pinforce.scenario.build import Setup
 
 
-def drive_setup(setup: Setup, progress: Callable[[int, int], None] | None = None) -> Result:
+def drive_setup(setup: Setup, progress: Callable[[int, int], None] | None = None) -> tuple[Result, str, str]:
     """:func:`drive` a built scenario's loop on its plant, one control period (or step) at a time; the
-    law as native code if ``[plant] law = "compiled"``."""
+    result, the law's backend and why it is Python if it fell back. ``[plant] law``: "compiled" the
+    law as native code (refused, one line, without a compiled form), "auto" compiled where it can."""
     sim = setup.scenario.simulation
     assert setup.plant is not None
     bounds: dict[str, Any] = dict(
         max_joint_speed=sim.max_joint_speed, lyapunov=setup.lyapunov, progress=progress
     )
-    if setup.scenario.plant.params.get("law") == "compiled":
+    asked, backend, reason = setup.scenario.plant.params.get("law", "python"), "python", ""
+    if asked in ("compiled", "auto"):
         from pinforce.plants.compiled_law import CompiledLaw
 
-        bounds["law"] = CompiledLaw(setup.loop.controller, setup.loop.robot)
+        loop = setup.loop
+        try:
+            bounds["law"] = CompiledLaw(loop.controller, loop.robot, loop.trajectory.sample(0.0))
+            backend = "compiled law"
+        except PinforceError as exc:
+            if asked == "compiled":
+                raise
+            reason = str(exc)
     period = sim.control_period or sim.dt
-    return drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=period, **bounds)
+    result = drive(setup.loop, setup.plant, setup.q0, duration=sim.duration, period=period, **bounds)
+    return result, backend, reason
 
 
 def drive(

@@ -132,7 +132,6 @@ def run_simulation(
                 f"the compiled backend integrates pinforce's own plant, not the plant "
                 f"'{setup.scenario.plant.name}': run without --backend compiled"
             )
-        choice = Choice("python", f"the plant '{setup.scenario.plant.name}' is driven on the Python path")
     else:
         choice = choose(setup.loop, backend)
     if choice.backend == "compiled":
@@ -151,7 +150,8 @@ def run_simulation(
         from pinforce.plants.drive import drive_setup
 
         signals.simulation_started()
-        result = drive_setup(setup, progress)
+        result, *law = drive_setup(setup, progress)  # the law's backend on the plant, and why
+        choice = Choice(*law)
     else:
         signals.simulation_started()
         result = simulate(

@@ -119,10 +119,11 @@ def mode_of(host: str) -> str:
 def test_the_fr3_table_circle_tracks_and_presses_about_5_n(franky_sim: Any, tmp_path: Path) -> None:
     sim = franky_sim(q0=start_posture(), table_top=TABLE_TOP, contact_log=tmp_path / "contacts.npy")
     out = tmp_path / "run"
-    assert run(sim.host, out) == 0
+    status = run(sim.host, out)
     s = summary(out)
+    assert status == 0, s.get("supervisor_trip")
     assert s["plant"] == "franka" and s["supervisor_trip"] is None and s["robot_mode_after"] == "Idle"
-    assert s["backend"] == "python" and "franka" in s["backend_reason"]  # never pinforce's compiled plant
+    assert s["backend"] == "python"  # the law on the robot; never pinforce's compiled plant
     assert mode_of(sim.host) == "Idle"
     timing = s["timing"]
     assert timing["cycles"] == s["steps"] == 3500 and timing["command_success_rate"]["min"] > 0.9

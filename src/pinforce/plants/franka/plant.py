@@ -19,11 +19,10 @@ scenario's time starts (t = 0). End: a trip, an error of the robot, Ctrl-C or SI
 end; each is the orderly stop of :mod:`.hold`, then the connection is closed. A trip raises
 :class:`~pinforce.errors.SupervisorStop` (exit status 4) once the arm is stopped.
 
-The contact force F (the tool's on the world) is the robot's estimate of the external wrench,
-F = −O_F_ext_hat_K[:3] (``force_source = "robot"``), or pinforce's own from the measured joint
-torques τ_J (``"joint_torques"``, :mod:`.wrench`, its drive losses the ``force_*`` keys), for a
-simulator that leaves the robot's zero; ``"franky_sim"`` is the latter with the drive losses of
-franky-sim's MJCF (:func:`.model.drive_losses`), where the ``force_*`` keys leave them empty.
+The contact force F (the tool's on the world) is the robot's estimate of the external wrench, F =
+−O_F_ext_hat_K[:3] (``force_source = "robot"``), or pinforce's own from the measured joint torques τ_J
+(``"joint_torques"``, :mod:`.wrench`, its drive losses the ``force_*`` keys) for a simulator that leaves
+the robot's zero; ``"franky_sim"``: the latter with franky-sim's MJCF's (:func:`.model.drive_losses`).
 """
 
 from __future__ import annotations
@@ -38,7 +37,7 @@ import pinocchio as pin
 
 from pinforce import signals
 from pinforce.errors import PinforceError, SupervisorStop
-from pinforce.plants.base import PLANTS, Measurement, Plant
+from pinforce.plants.base import LAW, PLANTS, Measurement, Plant
 from pinforce.plants.franka import approach, checks, hold, supervisor, wrench
 from pinforce.plants.franka.connection import RobotError, connect, pylibfranka, recover
 from pinforce.plants.franka.timing import CycleTimes
@@ -78,7 +77,7 @@ class FrankaPlant(Plant):
             "are recorded"),
         Key("force_source", "string", "robot", "", "the contact force: the robot's estimate, pinforce's "
             "from measured joint torques, or that with franky-sim's drive losses", choices=FORCE_SOURCES),
-        *hold.KEYS,
+        LAW, *hold.KEYS,
         *supervisor.KEYS,
         *prefixed("approach", approach.KEYS),
         *prefixed("force", wrench.KEYS),
