@@ -33,7 +33,7 @@ from pinforce.robot.model import KinematicState
 from pinforce.simulation.loop import ClosedLoop, Evaluation, describe_command, is_command, sample_run
 from pinforce.simulation.recorder import Recorder
 from pinforce.simulation.result import COMPLETED, DIVERGED, INTERRUPTED, STOPPED, Result
-from pinforce.simulation.simulate import diverged_message, divergence, steps_of
+from pinforce.simulation.simulate import diverged_message, divergence, start_state, steps_of
 from pinforce.world.trajectories.base import Reference
 
 if TYPE_CHECKING:
@@ -89,12 +89,7 @@ def drive(
     """
     steps = steps_of(duration, period)
     robot = loop.robot
-    q = np.array(q0, dtype=float)
-    v = np.zeros(robot.n) if v0 is None else np.array(v0, dtype=float)
-    if q.shape != (robot.model.nq,) or v.shape != (robot.n,):
-        raise PinforceError(
-            f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
-        )
+    q, v = start_state(robot, q0, v0)
     times = np.arange(steps + 1) * period
     start = time.perf_counter()
     grid = sample_run(loop.trajectory, times, period, False)[0]

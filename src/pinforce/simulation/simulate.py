@@ -22,6 +22,7 @@ import numpy as np
 from pinforce.control.base import ControlOutput
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
+from pinforce.robot.model import Robot
 from pinforce.simulation.integrators import INTEGRATORS, STEPPERS, Ahead, Stepper, euler_step
 from pinforce.simulation.loop import (
     CheckedLoop,
@@ -68,6 +69,18 @@ def divergence(q: np.ndarray, v: np.ndarray, max_joint_speed: float) -> str:
     return ""
 
 
+def start_state(robot: Robot, q0: np.ndarray, v0: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """(q0, q̇0) as the run's own float arrays, q̇0 = 0 if not given; a :class:`PinforceError` if they
+    are not of the robot's shapes."""
+    q = np.array(q0, dtype=float)
+    v = np.zeros(robot.n) if v0 is None else np.array(v0, dtype=float)
+    if q.shape != (robot.model.nq,) or v.shape != (robot.n,):
+        raise PinforceError(
+            f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
+        )
+    return q, v
+
+
 def simulate(
     loop: ClosedLoop,
     q0: np.ndarray,
@@ -104,12 +117,7 @@ def simulate(
     steps = steps_of(duration, dt)
     hold_every = 0 if control_period is None else steps_of(control_period, dt, "control period")
     robot = loop.robot
-    q = np.array(q0, dtype=float)
-    v = np.zeros(robot.n) if v0 is None else np.array(v0, dtype=float)
-    if q.shape != (robot.model.nq,) or v.shape != (robot.n,):
-        raise PinforceError(
-            f"start state has shapes {q.shape}, {v.shape}; the robot needs ({robot.model.nq},), ({robot.n},)"
-        )
+    q, v = start_state(robot, q0, v0)
     times = np.arange(steps + 1) * dt  # k dt, as the loop computes t
     start = time.perf_counter()
     grid, *stages = sample_run(loop.trajectory, times, dt, integrator == "rk4")
