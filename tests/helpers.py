@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -130,3 +132,14 @@ def assert_one_line_error(proc: subprocess.CompletedProcess[str], *fragments: st
     assert len(lines) == 1 and "Traceback" not in proc.stderr
     for fragment in fragments:
         assert fragment in lines[0]
+
+
+@contextmanager
+def benchmarks_importable() -> Iterator[None]:
+    """benchmarks/ on sys.path meanwhile: its scripts import as modules, and each other."""
+    folder = str(ROOT / "benchmarks")
+    sys.path.insert(0, folder)
+    try:
+        yield
+    finally:
+        sys.path.remove(folder)

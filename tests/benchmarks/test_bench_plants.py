@@ -5,7 +5,6 @@ built for an arm said and not timed, and the ratios; no timing is asserted."""
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Iterator
 from types import ModuleType
 
@@ -13,23 +12,18 @@ import mujoco
 import numpy as np
 import pytest
 
-from helpers import ROOT
+from helpers import benchmarks_importable
 from pinforce.errors import PinforceError
 from pinforce.plants.base import PLANTS, Measurement, Plant
-
-BENCHMARKS = ROOT / "benchmarks"
 
 
 @pytest.fixture(scope="module")
 def bench() -> Iterator[ModuleType]:
     """The script as a module, benchmarks/ on sys.path meanwhile (it imports bench_step's timers)."""
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
+    with benchmarks_importable():
         import bench_plants
 
         yield bench_plants
-    finally:
-        sys.path.remove(str(BENCHMARKS))
 
 
 @pytest.fixture(scope="module")

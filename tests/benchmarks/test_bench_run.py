@@ -10,18 +10,13 @@ from types import ModuleType
 
 import pytest
 
-from helpers import PAPER, ROOT
-
-SCRIPT = ROOT / "benchmarks" / "bench_run.py"
+from helpers import PAPER, benchmarks_importable
 
 
 @pytest.fixture(scope="module")
 def bench() -> ModuleType:
-    sys.path.insert(0, str(SCRIPT.parent))
-    try:
+    with benchmarks_importable():
         import bench_run
-    finally:
-        sys.path.remove(str(SCRIPT.parent))
     return bench_run
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import pinforce
-from helpers import ROOT
+from helpers import ROOT, benchmarks_importable
 
 SCRIPT = ROOT / "benchmarks" / "bench_step.py"
 PLANAR3_KEYS = (
@@ -44,11 +44,8 @@ PLANAR3_KEYS = (
 @pytest.fixture(scope="module")
 def bench() -> ModuleType:
     """The script as a module (benchmarks/ on sys.path meanwhile)."""
-    sys.path.insert(0, str(SCRIPT.parent))
-    try:
+    with benchmarks_importable():
         import bench_step
-    finally:
-        sys.path.remove(str(SCRIPT.parent))
     return bench_step
 
 
