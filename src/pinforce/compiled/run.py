@@ -14,16 +14,15 @@ import copy
 import time
 
 import numpy as np
-import pinocchio as pin
 
 from pinforce.compiled.codegen import compiled
 from pinforce.compiled.loop import Layout, SymbolicLoop, flat_reference, flat_sample
 from pinforce.compiled.symbolic import unsupported as unsupported_robot
-from pinforce.compiled.traced import Packing
+from pinforce.compiled.traced import Packing, agrees, check_state, untouched
 from pinforce.control.base import Controller
 from pinforce.control.lyapunov import Lyapunov
 from pinforce.errors import PinforceError
-from pinforce.parameters import generators, set_states, states
+from pinforce.parameters import generators, states
 from pinforce.scenario.build import Setup
 from pinforce.simulation.integrators import INTEGRATORS
 from pinforce.simulation.loop import ClosedLoop, sample_run
@@ -70,17 +69,11 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
         loop.robot, loop.controller, loop.environment, (law, environment), layout, dt, hold, discrete
     )
     evaluation = symbolic.evaluation()
-    robot = loop.robot
-    q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
-    v = np.linspace(-0.2, 0.2, robot.n)
+    q, v = check_state(loop.robot)
     ref = loop.trajectory.sample(0.1)
     drawn = {path: copy.deepcopy(g) for path, g in generators(loop.controller).items()}
-    try:
+    with untouched(loop.controller):  # the law's states and random generators, which the call moves
         expected = loop.evaluate(0.1, q, v, None, ref)
-    finally:  # a law's states and random generators, which that call moved, as they were
-        set_states(loop.controller, {name: value.copy() for name, value in start.items()})
-        for path, g in generators(loop.controller).items():
-            g.bit_generator.state = copy.deepcopy(drawn[path].bit_generator.state)
     w = np.concatenate(
         [np.zeros(0)] + [drawn[c.path].standard_normal(c.size) for c in symbolic.evaluation_draws]
     )
@@ -95,7 +88,7 @@ def trace(loop: ClosedLoop, layout: Layout, dt: float, hold: bool) -> SymbolicLo
     a, U, F = (np.array(x).ravel() for x in evaluation(q, v, r, P, d, w)[:3])
     pairs = ((a, expected.a), (U, expected.control.U), (F, expected.F))
     for name, (value, number) in zip(("q̈", "U", "F"), pairs, strict=True):
-        if not np.abs(value - number).max() <= 1e-9 * (1.0 + float(np.abs(number).max())):
+        if not agrees(value, number):
             raise PinforceError(
                 f"the controller '{loop.controller.label}' or the environment '{loop.environment.title}' "
                 f"gives another {name} on CasADi symbols than on numbers (a float() or a branch on a "

@@ -9,15 +9,18 @@ change to its type's module, and the compiled code follows (docs/performance.md)
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any, NamedTuple
 
 import casadi as ca
 import numpy as np
+import pinocchio as pin
 
 from pinforce.compiled.symbolic import Kinematics, SymbolicRobot
 from pinforce.errors import PinforceError
+from pinforce.parameters import generators, set_states, states
 from pinforce.robot.model import KinematicState, Pose, Robot
 
 Sym = Any  # a CasADi SX expression (CasADi's own annotations do not cover its operators)
@@ -40,6 +43,32 @@ def on_symbols(what: str) -> Iterator[None]:
         raise PinforceError(f"{what} did not run on CasADi symbols ({type(exc).__name__}: {first})") from None
     finally:
         ca.GlobalOptions.setNumpyMode(mode)
+
+
+def check_state(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """The (q, q̇) a form on symbols is checked at against its Python code: away from zero, so that
+    no term vanishes there."""
+    q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
+    return q, np.linspace(-0.2, 0.2, robot.n)
+
+
+def agrees(value: np.ndarray, number: np.ndarray) -> bool:
+    """Whether a form's value on symbols is its Python value, to 1e-9 of the latter's magnitude."""
+    return bool(np.abs(value - number).max() <= 1e-9 * (1.0 + float(np.abs(number).max())))
+
+
+@contextmanager
+def untouched(obj: Any) -> Iterator[None]:
+    """``obj``'s states (:func:`~pinforce.parameters.states`) and random generators as they were before
+    the block, whatever the calls in it moved."""
+    kept = {name: np.array(value, dtype=float) for name, value in states(obj).items()}
+    drawn = {path: copy.deepcopy(g.bit_generator.state) for path, g in generators(obj).items()}
+    try:
+        yield
+    finally:
+        set_states(obj, {name: value.copy() for name, value in kept.items()})
+        for path, g in generators(obj).items():
+            g.bit_generator.state = copy.deepcopy(drawn[path])
 
 
 class Packing(NamedTuple):

@@ -22,11 +22,10 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-import pinocchio as pin
 
 from pinforce.compiled.codegen import compiled
 from pinforce.compiled.loop import flat_sample, reference_of
-from pinforce.compiled.traced import Packing, Traced, on_symbols
+from pinforce.compiled.traced import Packing, Traced, agrees, check_state, on_symbols, untouched
 from pinforce.control.base import Controller, ControlOutput
 from pinforce.errors import PinforceError
 from pinforce.parameters import generators, set_states, states
@@ -69,18 +68,13 @@ class CompiledLaw:
     def _check(self, ref: Reference) -> None:
         """The compiled law against the Python law at a test state, its states and generators as they
         were after; a :class:`PinforceError` naming the law if U differs."""
-        robot, law = self.robot, self.controller
-        q = pin.neutral(robot.model) + np.linspace(0.1, 0.3, robot.model.nq)
-        state = robot.update(q, np.linspace(-0.2, 0.2, robot.n))
-        kept = {path: copy.deepcopy(g.bit_generator.state) for path, g in self.generators.items()}
-        start = {name: np.array(value, dtype=float) for name, value in states(law).items()}
-        expected = law.compute(state, ref).U
-        set_states(law, start)
-        for path, g in self.generators.items():
-            g.bit_generator.state = kept[path]
-        got = self._evaluate(state, ref, copies=True).U
-        set_states(law, start)
-        if not np.abs(got - expected).max() <= 1e-9 * (1.0 + float(np.abs(expected).max())):
+        law = self.controller
+        state = self.robot.update(*check_state(self.robot))
+        with untouched(law):  # the law's states and random generators, which the calls move
+            expected = law.compute(state, ref).U
+        with untouched(law):
+            got = self._evaluate(state, ref, copies=True).U
+        if not agrees(got, expected):
             raise PinforceError(
                 f"the law '{law.label}' gives another U on CasADi symbols than on numbers (a float() or a "
                 "branch on a value: write it with pinforce.ops, docs/extending.md): drive it as Python"
